@@ -1,0 +1,13 @@
+# ftasim_assembly: what an assembly is and can do; pure math on Eigen (no Bullet, OMPL, TBB or EGL).
+add_library(ftasim_assembly STATIC
+  tetrahedron.cpp
+  module_geometry.cpp
+  module_parts.cpp
+  mass_properties.cpp
+  fractal.cpp
+  assembly_mass.cpp
+  rotor_set.cpp
+  disks.cpp
+  truss.cpp
+)
+target_link_libraries(ftasim_assembly PUBLIC Eigen3::Eigen PRIVATE fmt::fmt)

@@ -1,0 +1,30 @@
+# GoogleTest suites, mirroring the source tree: one executable per source folder, labelled by it.
+include(GoogleTest)
+
+add_executable(assembly_tests
+  assembly/tetrahedron_test.cpp
+  assembly/fractal_test.cpp
+  assembly/module_geometry_test.cpp
+  assembly/mass_properties_test.cpp
+  assembly/module_parts_test.cpp
+  assembly/assembly_mass_test.cpp
+  assembly/rotor_set_test.cpp
+  assembly/disks_test.cpp
+  assembly/truss_test.cpp
+)
+target_link_libraries(assembly_tests PRIVATE ftasim_assembly GTest::gtest_main)
+gtest_discover_tests(assembly_tests PROPERTIES LABELS "assembly" DISCOVERY_TIMEOUT 60)
+
+add_executable(tools_tests
+  tools/scenario/yaml_reader_test.cpp
+  tools/scenario/scenario_loader_test.cpp
+  tools/scenario/scenario_writer_test.cpp
+  tools/output/atomic_file_test.cpp
+  tools/cli/cli_test.cpp
+)
+target_link_libraries(tools_tests PRIVATE ftasim_tools GTest::gtest_main)
+target_compile_definitions(tools_tests PRIVATE
+  FTASIM_SOURCE_DIR="${PROJECT_SOURCE_DIR}"
+  FTASIM_BINARY="$<TARGET_FILE:ftasim>")
+add_dependencies(tools_tests ftasim)
+gtest_discover_tests(tools_tests PROPERTIES LABELS "tools" DISCOVERY_TIMEOUT 60)

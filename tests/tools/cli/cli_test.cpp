@@ -1,0 +1,191 @@
+// End-to-end tests of the ftasim command line: run and every analyze verb, their JSON, and bad input.
+#include <algorithm>
+#include <cmath>
+#include <cstdio>
+#include <filesystem>
+#include <fstream>
+#include <sstream>
+#include <string>
+
+#include <gtest/gtest.h>
+#include <nlohmann/json.hpp>
+#include <sys/wait.h>
+
+#include "assembly/assembly_mass.h"
+#include "tools/scenario/scenario_loader.h"
+
+namespace {
+
+namespace fs = std::filesystem;
+using nlohmann::json;
+
+struct Result {
+  int exit_code = -1;
+  std::string out;
+  std::string err;
+};
+
+fs::path scratch(const std::string& name) {
+  const fs::path d = fs::temp_directory_path() / ("ftasim_cli_" + name + "_" + std::to_string(::getpid()));
+  fs::remove_all(d);
+  fs::create_directories(d);
+  return d;
+}
+
+std::string slurp(const fs::path& p) {
+  std::ifstream in(p);
+  std::stringstream s;
+  s << in.rdbuf();
+  return s.str();
+}
+
+// Runs the built binary from the source folder (scenario paths are relative to it).
+Result ftasim(const std::string& args) {
+  const fs::path err_file = fs::temp_directory_path() / ("ftasim_cli_stderr_" + std::to_string(::getpid()));
+  const std::string cmd = "cd '" FTASIM_SOURCE_DIR "' && '" FTASIM_BINARY "' " + args + " 2>'" + err_file.string() + "'";
+  Result r;
+  FILE* pipe = ::popen(cmd.c_str(), "r");
+  char buf[4096];
+  std::size_t n;
+  while ((n = std::fread(buf, 1, sizeof buf, pipe)) > 0) r.out.append(buf, n);
+  const int status = ::pclose(pipe);
+  r.exit_code = WIFEXITED(status) ? WEXITSTATUS(status) : -1;
+  r.err = slurp(err_file);
+  fs::remove(err_file);
+  return r;
+}
+
+json parse_json_stdout(const Result& r) {
+  // The whole of stdout must be one JSON object: json::parse rejects anything after it.
+  json j = json::parse(r.out);
+  EXPECT_TRUE(j.is_object());
+  return j;
+}
+
+int lines(const std::string& s) { return static_cast<int>(std::count(s.begin(), s.end(), '\n')); }
+
+TEST(Cli, RunWritesTheResolvedScenarioAndModel) {
+  const fs::path out = scratch("run");
+  const Result r = ftasim("run scenarios/default.yaml --out '" + out.string() + "' --seed 42");
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  EXPECT_NE(r.out.find(out.string()), std::string::npos) << "tells where the outputs went";
+  const auto resolved = ftasim::scenario::load_scenario((out / "scenario.resolved.yaml").string());
+  const auto original = ftasim::scenario::load_scenario(FTASIM_SOURCE_DIR "/scenarios/default.yaml");
+  EXPECT_EQ(resolved.sim.seed, 42u);  // --seed overrides sim.seed
+  EXPECT_EQ(resolved.assembly.level, original.assembly.level);
+  EXPECT_EQ(resolved.module.rotor.k_thrust_N_per_rad2s2, original.module.rotor.k_thrust_N_per_rad2s2);
+  const json model = json::parse(slurp(out / "model.json"));
+  const int level = original.assembly.level;
+  EXPECT_EQ(model["level"], level);
+  EXPECT_EQ(model["rotors"], 4 << (2 * level));
+  double payload = 0;
+  for (const auto& p : original.payloads) payload += p.mass_kg;
+  EXPECT_NEAR(model["mass_kg"].get<double>(), ftasim::assembly::assembly_mass(original.module, level).total.mass_kg + payload,
+              1e-12);
+  fs::remove_all(out);
+}
+
+TEST(Cli, AnalyzeInertiaJson) {
+  const Result r = ftasim("analyze inertia --level 1 --json");
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  const json j = parse_json_stdout(r);
+  EXPECT_EQ(j["level"], 1);
+  EXPECT_EQ(j["modules"], 4);
+  EXPECT_EQ(j["rotors"], 16);
+  EXPECT_NEAR(j["mass_kg"].get<double>(), 3.1, 1e-12);  // the paper's 16-rotor FTA
+  EXPECT_NEAR(j["module_mass_kg"].get<double>(), 0.775, 1e-12);
+  EXPECT_NEAR(j["module_circumradius_m"].get<double>(), 0.5 * std::sqrt(1.5) * 2 * 0.24455, 1e-12);
+  ASSERT_EQ(j["com_m"].size(), 3u);
+  ASSERT_EQ(j["inertia_kgm2"].size(), 3u);
+  // About the com, world axes: I_1 = 4 I_0 + (8/3) m_0 r^2 1 (the generation rule, one level).
+  const double r0 = j["module_circumradius_m"].get<double>(), m0 = j["module_mass_kg"].get<double>();
+  for (int a = 0; a < 3; ++a) {
+    ASSERT_EQ(j["inertia_kgm2"][a].size(), 3u);
+    for (int b = 0; b < 3; ++b) {
+      const double expected = 4 * j["module_inertia_kgm2"][a][b].get<double>() + (a == b ? 8.0 / 3.0 * m0 * r0 * r0 : 0.0);
+      EXPECT_NEAR(j["inertia_kgm2"][a][b].get<double>(), expected, 1e-12);
+    }
+  }
+}
+
+TEST(Cli, AnalyzeDisksJson) {
+  const Result r = ftasim("analyze disks --level 2 --json");
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  const json j = parse_json_stdout(r);
+  EXPECT_EQ(j["rotors"], 64);
+  EXPECT_EQ(j["overlapping_pairs"], 0);
+  EXPECT_EQ(j["touching_pairs"], 3 * (64 - 27));
+  EXPECT_NEAR(j["disk_area_over_base_area"].get<double>(), M_PI / (3 * std::sqrt(3.0)), 1e-12);
+  EXPECT_EQ(j["prop_overlapping_pairs"], 0);
+  EXPECT_TRUE(j.contains("prop_disk_area_over_base_area"));
+}
+
+TEST(Cli, AnalyzeTopologyJson) {
+  const Result r = ftasim("analyze topology --level 3 --json");
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  const json j = parse_json_stdout(r);
+  EXPECT_EQ(j["level"], 3);
+  EXPECT_EQ(j["tetrahedra"], 256);
+  EXPECT_EQ(j["members"], 6 * 256);
+  EXPECT_EQ(j["joints"], 2 * 256 + 2);
+  EXPECT_EQ(j["statically_determinate"], true);
+}
+
+TEST(Cli, AnalyzeTablesAreReadable) {
+  for (const char* verb : {"inertia", "disks", "topology"}) {
+    const Result r = ftasim(std::string("analyze ") + verb + " --level 2");
+    EXPECT_EQ(r.exit_code, 0) << verb << ": " << r.err;
+    EXPECT_NE(r.out.find("2-assembly"), std::string::npos) << verb;
+    EXPECT_FALSE(json::accept(r.out)) << verb << " prints a table, not JSON, by default";
+  }
+}
+
+TEST(Cli, AnalyzeTakesModuleParametersFromAScenario) {
+  const fs::path d = scratch("analyze_scenario");
+  std::ofstream(d / "big.yaml") << "format: ftasim/1\nassembly:\n  level: 2\nmodule:\n  geometry:\n    submodule_edge_m: 0.5\n";
+  const Result r = ftasim("analyze inertia --json --scenario '" + (d / "big.yaml").string() + "'");
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  const json j = parse_json_stdout(r);
+  EXPECT_EQ(j["level"], 2);  // the scenario's level when --level is not given
+  EXPECT_NEAR(j["module_circumradius_m"].get<double>(), 0.5 * std::sqrt(1.5) * 1.0, 1e-12);
+  const Result with_level = ftasim("analyze topology --json --level 0 --scenario '" + (d / "big.yaml").string() + "'");
+  EXPECT_EQ(parse_json_stdout(with_level)["joints"], 10);  // --level wins over the scenario's
+  fs::remove_all(d);
+}
+
+TEST(Cli, BadFlagsExitTwoWithOneLine) {
+  for (const char* args : {"analyze inertia --level 9", "analyze inertia --level x", "analyze disks --bogus",
+                           "analyze topology", "run", "frobnicate", "run scenarios/default.yaml --seed -3"}) {
+    const Result r = ftasim(args);
+    EXPECT_EQ(r.exit_code, 2) << args;
+    EXPECT_EQ(lines(r.err), 1) << args << ": " << r.err;
+    EXPECT_TRUE(r.out.empty()) << args;
+  }
+}
+
+TEST(Cli, HelpExitsZero) {
+  for (const char* args : {"--help", "run --help", "analyze --help", "analyze inertia --help"}) {
+    const Result r = ftasim(args);
+    EXPECT_EQ(r.exit_code, 0) << args;
+    EXPECT_NE(r.out.find("Usage"), std::string::npos) << args;
+  }
+}
+
+TEST(Cli, BadScenarioNamesFileLineAndFieldAndWritesNothing) {
+  const fs::path d = scratch("bad_scenario");
+  std::ofstream(d / "bad.yaml") << "format: ftasim/1\nmodule:\n  rotor:\n    k_thrust_N_per_rad2s2: abc\n";
+  const fs::path out = d / "out";
+  const Result r = ftasim("run '" + (d / "bad.yaml").string() + "' --out '" + out.string() + "'");
+  EXPECT_EQ(r.exit_code, 2);
+  EXPECT_EQ(lines(r.err), 1) << r.err;
+  EXPECT_NE(r.err.find((d / "bad.yaml").string() + ":4:5: module.rotor.k_thrust_N_per_rad2s2:"), std::string::npos)
+      << r.err;
+  EXPECT_FALSE(fs::exists(out)) << "a rejected scenario writes no outputs";
+  const Result missing = ftasim("run '" + (d / "none.yaml").string() + "' --out '" + out.string() + "'");
+  EXPECT_EQ(missing.exit_code, 2);
+  EXPECT_NE(missing.err.find("none.yaml"), std::string::npos);
+  EXPECT_FALSE(fs::exists(out));
+  fs::remove_all(d);
+}
+
+}  // namespace

@@ -1,0 +1,467 @@
+// Tests of load_scenario/parse_scenario: good files, defaults, and every class of bad input.
+#include "tools/scenario/scenario_loader.h"
+
+#include <gtest/gtest.h>
+
+#include <filesystem>
+#include <fstream>
+#include <string>
+
+#ifndef FTASIM_SOURCE_DIR
+#error "FTASIM_SOURCE_DIR must be defined as the repository root (a string literal)"
+#endif
+
+namespace ftasim::scenario {
+namespace {
+
+namespace fs = std::filesystem;
+
+// The one-line message parse_scenario gives for `text`, or "(no error)".
+std::string error_of(const std::string& text) {
+  try {
+    parse_scenario(text, "x.yaml");
+  } catch (const ScenarioError& e) {
+    return e.what();
+  }
+  return "(no error)";
+}
+
+const std::string kHead = "format: ftasim/1\n";
+
+fs::path scenarios_dir() { return fs::path(FTASIM_SOURCE_DIR) / "scenarios"; }
+
+// ---- good input ----
+
+TEST(ScenarioLoader, MinimalFileGivesTheStructDefaults) {
+  const Scenario s = parse_scenario(kHead, "some/dir/minimal.yaml");
+  Scenario expected;
+  expected.source = "some/dir/minimal.yaml";
+  expected.name = "minimal";
+  expected.initial = {InitialBody{}};
+  expected.initial[0].position_m = {0.0, 0.0, 1.0};
+  EXPECT_EQ(s, expected);
+  EXPECT_EQ(s.sim.seed, 1u);
+  EXPECT_DOUBLE_EQ(s.module.rotor.k_thrust_N_per_rad2s2, 1.716e-6);
+  EXPECT_EQ(s.outputs.dir, "out");
+}
+
+TEST(ScenarioLoader, AbsentInitialIsTheWholeAssemblyAtOneMetre) {
+  const Scenario s = parse_scenario(kHead + "assembly: {level: 3}\n", "a.yaml");
+  ASSERT_EQ(s.initial.size(), 1u);
+  EXPECT_EQ(s.initial[0].level, 3);
+  EXPECT_EQ(s.initial[0].first_module, 0);
+  EXPECT_EQ(s.initial[0].position_m, (std::array<double, 3>{0.0, 0.0, 1.0}));
+}
+
+TEST(ScenarioLoader, ReadsEveryKindOfValue) {
+  const std::string text = kHead + R"(name: "my run"
+description: a test
+module:
+  geometry: {submodule_edge_m: 0.25, rotor_radial_m: 0.13, rotor_plane_gap_m: 0.17}
+  rotor:
+    radius_m: 0.07
+    k_thrust_N_per_rad2s2: 2e-6
+    k_friction_Nm_s_per_rad: 0
+    speed_min_rad_s: 0
+    speed_max_rad_s: +3000.
+    efficiency: [0.4, 0.4, .4, 1]
+    spin: [-1, 1, -1, 1]
+  drag: {linear_N_per_m2s2: [0.1, 0.2, 0.3], angular_Nm_per_rad2s2: [0, 0, 0]}
+  parts: {battery_kg: 0.3, battery_size_m: [0.1, 0.04, 0.03], plate_offset_m: [0, 0, -0.01]}
+  latch: {mass_kg: 0.04, mode: off}
+  tube: {outer_diameter_m: 0.006, inner_diameter_m: 0, youngs_modulus_Pa: 7e10}
+assembly: {level: 1, representation: links}
+initial:
+  - {level: 0, first_module: 3, position_m: [1, 2, 3], rpy_deg: [10, -20, 30]}
+  - {level: 0, first_module: 0, velocity_m_s: [0.5, 0, 0], angular_velocity_rad_s: [0, 0, 0.1]}
+  - {first_module: 1}
+  - {first_module: 2}
+payloads:
+  - {name: box, mass_kg: 1.25, module: 2, vertex: p1}
+  - {name: "two", mass_kg: 0.5, module: 3}
+sim: {duration_s: 2.5, physics_rate_hz: 2000, control_rate_hz: 400, record_rate_hz: 100, seed: 18446744073709551615}
+outputs: {dir: results/run1}
+)";
+  const Scenario s = parse_scenario(text, "x.yaml");
+  EXPECT_EQ(s.name, "my run");
+  EXPECT_EQ(s.description, "a test");
+  EXPECT_EQ(s.module.geometry.submodule_edge_m, 0.25);
+  EXPECT_EQ(s.module.rotor.radius_m, 0.07);
+  EXPECT_EQ(s.module.rotor.k_thrust_N_per_rad2s2, 2e-6);
+  EXPECT_EQ(s.module.rotor.k_drag_Nm_per_rad2s2, 0.014 * 1.716e-6);  // not given: default
+  EXPECT_EQ(s.module.rotor.k_friction_Nm_s_per_rad, 0.0);
+  EXPECT_EQ(s.module.rotor.speed_max_rad_s, 3000.0);
+  EXPECT_EQ(s.module.rotor.efficiency, (std::array<double, 4>{0.4, 0.4, 0.4, 1.0}));
+  EXPECT_EQ(s.module.rotor.spin, (std::array<int, 4>{-1, 1, -1, 1}));
+  EXPECT_EQ(s.module.drag.linear_N_per_m2s2, (std::array<double, 3>{0.1, 0.2, 0.3}));
+  EXPECT_EQ(s.module.parts.battery_kg, 0.3);
+  EXPECT_EQ(s.module.parts.motor_kg, 0.032);
+  EXPECT_EQ(s.module.parts.plate_offset_m, (std::array<double, 3>{0.0, 0.0, -0.01}));
+  EXPECT_EQ(s.module.latch.mode, assembly::LatchMode::Off);
+  EXPECT_EQ(s.module.latch.mass_kg, 0.04);
+  EXPECT_EQ(s.module.tube.youngs_modulus_Pa, 7e10);
+  EXPECT_EQ(s.assembly.level, 1);
+  EXPECT_EQ(s.assembly.representation, Representation::Links);
+  ASSERT_EQ(s.initial.size(), 4u);
+  EXPECT_EQ(s.initial[0].first_module, 3);
+  EXPECT_EQ(s.initial[0].rpy_deg, (std::array<double, 3>{10.0, -20.0, 30.0}));
+  EXPECT_EQ(s.initial[1].angular_velocity_rad_s, (std::array<double, 3>{0.0, 0.0, 0.1}));
+  EXPECT_EQ(s.initial[2].position_m, (std::array<double, 3>{0.0, 0.0, 0.0}));  // a listed body: origin
+  ASSERT_EQ(s.payloads.size(), 2u);
+  EXPECT_EQ(s.payloads[0].name, "box");
+  EXPECT_EQ(s.payloads[0].vertex, 1);
+  EXPECT_EQ(s.payloads[1].vertex, 4);
+  EXPECT_EQ(s.payloads[1].mass_kg, 0.5);
+  EXPECT_EQ(s.sim.duration_s, 2.5);
+  EXPECT_EQ(s.sim.control_rate_hz, 400.0);
+  EXPECT_EQ(s.sim.seed, 18446744073709551615u);
+  EXPECT_EQ(s.outputs.dir, "results/run1");
+}
+
+TEST(ScenarioLoader, RatesWithinOnePartInABillionAreMultiples) {
+  const Scenario s = parse_scenario(kHead + "sim: {physics_rate_hz: 1000, control_rate_hz: 333.3333333333333}\n", "x.yaml");
+  EXPECT_EQ(s.sim.control_rate_hz, 333.3333333333333);
+}
+
+TEST(ScenarioLoader, DefaultScenarioFile) {
+  const std::string path = (scenarios_dir() / "default.yaml").string();
+  const Scenario s = load_scenario(path);
+  EXPECT_EQ(s.source, path);
+  EXPECT_EQ(s.name, "default");
+  EXPECT_EQ(s.assembly.level, 1);
+  EXPECT_EQ(s.assembly.representation, Representation::Collapsed);
+  ASSERT_EQ(s.initial.size(), 1u);
+  EXPECT_EQ(s.initial[0].level, 1);
+  EXPECT_EQ(s.initial[0].position_m, (std::array<double, 3>{0.0, 0.0, 1.5}));
+  EXPECT_EQ(s.sim.duration_s, 10.0);
+  EXPECT_TRUE(s.payloads.empty());
+}
+
+TEST(ScenarioLoader, TetracopterScenarioFile) {
+  const Scenario s = load_scenario((scenarios_dir() / "hover_tetracopter.yaml").string());
+  EXPECT_EQ(s.name, "hover_tetracopter");
+  EXPECT_EQ(s.assembly.level, 0);
+  ASSERT_EQ(s.initial.size(), 1u);
+  EXPECT_EQ(s.initial[0].position_m, (std::array<double, 3>{0.0, 0.0, 1.0}));
+}
+
+TEST(ScenarioLoader, Level2PayloadScenarioFile) {
+  const Scenario s = load_scenario((scenarios_dir() / "hover_level2_payload.yaml").string());
+  EXPECT_EQ(s.assembly.level, 2);
+  EXPECT_EQ(s.assembly.representation, Representation::Links);
+  ASSERT_EQ(s.payloads.size(), 1u);
+  EXPECT_EQ(s.payloads[0].mass_kg, 2.0);
+  EXPECT_EQ(s.payloads[0].module, 15);  // base-4 digits 3 3: the top module
+  EXPECT_EQ(s.payloads[0].vertex, 4);
+}
+
+TEST(ScenarioLoader, EveryFileInScenariosLoads) {
+  int count = 0;
+  for (const auto& entry : fs::directory_iterator(scenarios_dir())) {
+    if (entry.path().extension() != ".yaml") continue;
+    ++count;
+    SCOPED_TRACE(entry.path().string());
+    EXPECT_NO_THROW(load_scenario(entry.path().string()));
+  }
+  EXPECT_GE(count, 3);
+}
+
+// ---- file-level problems ----
+
+TEST(ScenarioLoader, MissingFile) {
+  const std::string path = (fs::temp_directory_path() / "ftasim_no_such_dir_xyz" / "none.yaml").string();
+  try {
+    load_scenario(path);
+    FAIL() << "no error";
+  } catch (const ScenarioError& e) {
+    EXPECT_EQ(std::string(e.what()), path + ": cannot open file: No such file or directory");
+    EXPECT_EQ(e.file, path);
+    EXPECT_EQ(e.line, 0);
+    EXPECT_EQ(e.path, "");
+  }
+}
+
+TEST(ScenarioLoader, ADirectoryIsNotAFile) {
+  const std::string path = fs::temp_directory_path().string();
+  EXPECT_THROW(load_scenario(path), ScenarioError);
+}
+
+TEST(ScenarioLoader, LoadsFromATempFile) {
+  const fs::path dir = fs::temp_directory_path() / ("ftasim_loader_test_" + std::to_string(::testing::UnitTest::GetInstance()->random_seed()));
+  fs::create_directories(dir);
+  const fs::path file = dir / "tmp_case.yaml";
+  std::ofstream(file) << kHead << "sim: {duration_s: 3}\n";
+  const Scenario s = load_scenario(file.string());
+  EXPECT_EQ(s.name, "tmp_case");
+  EXPECT_EQ(s.sim.duration_s, 3.0);
+  fs::remove_all(dir);
+}
+
+TEST(ScenarioLoader, SyntaxErrorAtTheParsersMark) {
+  EXPECT_EQ(error_of("format: ftasim/1\nsim: [1, 2\nx: 3\n"), "x.yaml:3:2: end of sequence flow not found");
+  EXPECT_EQ(error_of("format: ftasim/1\n name: 2\n"), "x.yaml:2:6: illegal map value");
+}
+
+TEST(ScenarioLoader, EmptyFile) {
+  EXPECT_EQ(error_of(""), "x.yaml: the file is empty (it must at least say format: ftasim/1)");
+  EXPECT_EQ(error_of("# only a comment\n"), "x.yaml: the file is empty (it must at least say format: ftasim/1)");
+}
+
+TEST(ScenarioLoader, SecondDocument) {
+  EXPECT_EQ(error_of(kHead + "---\nname: b\n"),
+            "x.yaml:3:1: a second YAML document: a scenario file holds one (remove the \"---\")");
+}
+
+TEST(ScenarioLoader, RootNotAMap) {
+  EXPECT_EQ(error_of("- a\n- b\n"), "x.yaml:1:1: expected a map of sections at the top of the file, got a list");
+  EXPECT_EQ(error_of("hello\n"), "x.yaml:1:1: expected a map of sections at the top of the file, got \"hello\"");
+}
+
+TEST(ScenarioLoader, FormatMissing) {
+  EXPECT_EQ(error_of("name: x\n"), "x.yaml:1:1: format: required key is missing");
+  EXPECT_EQ(error_of("# a comment first\n\nname: x\n"), "x.yaml:3:1: format: required key is missing");
+}
+
+TEST(ScenarioLoader, FormatWrong) {
+  EXPECT_EQ(error_of("format: ftasim/2\n"), "x.yaml:1:1: format: expected \"ftasim/1\", got \"ftasim/2\"");
+  EXPECT_EQ(error_of("format: 1\n"), "x.yaml:1:1: format: expected \"ftasim/1\", got 1");
+}
+
+TEST(ScenarioLoader, FormatIsCheckedBeforeAnythingElse) {
+  EXPECT_EQ(error_of("faults: []\nformat: ftasim/0\n"), "x.yaml:2:1: format: expected \"ftasim/1\", got \"ftasim/0\"");
+}
+
+TEST(ScenarioLoader, ErrorCarriesItsParts) {
+  try {
+    parse_scenario(kHead + "module:\n  rotor:\n    k_thrust_N_per_rad2s2: abc\n", "scenarios/x.yaml");
+    FAIL() << "no error";
+  } catch (const ScenarioError& e) {
+    EXPECT_EQ(std::string(e.what()),
+              "scenarios/x.yaml:4:5: module.rotor.k_thrust_N_per_rad2s2: expected a positive number, got \"abc\"");
+    EXPECT_EQ(e.file, "scenarios/x.yaml");
+    EXPECT_EQ(e.line, 4);
+    EXPECT_EQ(e.column, 5);
+    EXPECT_EQ(e.path, "module.rotor.k_thrust_N_per_rad2s2");
+    EXPECT_EQ(e.message, "expected a positive number, got \"abc\"");
+  }
+}
+
+// ---- keys ----
+
+TEST(ScenarioLoader, UnknownKeyWithSuggestion) {
+  EXPECT_EQ(error_of(kHead + "module:\n  rotor:\n    radius_m: 0.07\n    k_thrst: 2e-6\n"),
+            "x.yaml:5:5: module.rotor: unknown key \"k_thrst\"; did you mean \"k_thrust_N_per_rad2s2\"?");
+  EXPECT_EQ(error_of(kHead + "initial:\n  - level: 0\n    positon_m: [0, 0, 1]\n"),
+            "x.yaml:4:5: initial[0]: unknown key \"positon_m\"; did you mean \"position_m\"?");
+  EXPECT_EQ(error_of(kHead + "sim:\n  duration: 5\n"),
+            "x.yaml:3:3: sim: unknown key \"duration\"; did you mean \"duration_s\"?");
+}
+
+TEST(ScenarioLoader, UnknownSectionWithoutSuggestion) {
+  EXPECT_EQ(error_of(kHead + "faults:\n  - {module: 3}\n"), "x.yaml:2:1: unknown key \"faults\"");
+  EXPECT_EQ(error_of(kHead + "assembly: {level: 1, colour: red}\n"), "x.yaml:2:22: assembly: unknown key \"colour\"");
+}
+
+TEST(ScenarioLoader, MisspellingsComeBeforeTheErrorsTheyCause) {
+  EXPECT_EQ(error_of("fromat: ftasim/1\n"), "x.yaml:1:1: unknown key \"fromat\"; did you mean \"format\"?");
+  EXPECT_EQ(error_of(kHead + "initial:\n  - level: 2\nasembly: {level: 2}\n"),
+            "x.yaml:4:1: unknown key \"asembly\"; did you mean \"assembly\"?");
+  EXPECT_EQ(error_of(kHead + "payloads:\n  - {name: a, mas_kg: 1, module: 0}\n"),
+            "x.yaml:3:15: payloads[0]: unknown key \"mas_kg\"; did you mean \"mass_kg\"?");
+  EXPECT_EQ(error_of(kHead + "module:\n  rotor: {speed_min_rad_s: 3000, speed_max: 3500}\n"),
+            "x.yaml:3:34: module.rotor: unknown key \"speed_max\"; did you mean \"speed_max_rad_s\"?");
+  EXPECT_EQ(error_of(kHead + "assembly: {level: 2}\ninitial:\n  - {levl: 1, first_module: 4}\n"),
+            "x.yaml:4:6: initial[0]: unknown key \"levl\"; did you mean \"level\"?");
+  EXPECT_EQ(error_of(kHead + "sim: {physics_rate_hz: 999, seeed: 2}\n"),
+            "x.yaml:2:29: sim: unknown key \"seeed\"; did you mean \"seed\"?");
+}
+
+TEST(ScenarioLoader, DuplicateKey) {
+  EXPECT_EQ(error_of(kHead + "assembly:\n  level: 1\n  level: 2\n"),
+            "x.yaml:4:3: assembly.level: duplicate key \"level\" (first at line 3)");
+  EXPECT_EQ(error_of(kHead + "sim: {}\nformat: ftasim/1\n"), "x.yaml:3:1: format: duplicate key \"format\" (first at line 1)");
+}
+
+TEST(ScenarioLoader, RequiredKeyMissingAtTheParentMap) {
+  EXPECT_EQ(error_of(kHead + "payloads:\n  - name: box\n    module: 0\n"), "x.yaml:3:5: payloads[0].mass_kg: required key is missing");
+  EXPECT_EQ(error_of(kHead + "payloads:\n  - {mass_kg: 1, module: 0}\n"), "x.yaml:3:5: payloads[0].name: required key is missing");
+}
+
+// ---- types ----
+
+TEST(ScenarioLoader, SectionNotAMap) {
+  EXPECT_EQ(error_of(kHead + "module:\n  rotor: [1, 2]\n"), "x.yaml:3:3: module.rotor: expected a map, got a list");
+  EXPECT_EQ(error_of(kHead + "sim: 5\n"), "x.yaml:2:1: sim: expected a map, got 5");
+  EXPECT_EQ(error_of(kHead + "sim:\n"), "x.yaml:2:1: sim: expected a map, got nothing");
+  EXPECT_EQ(error_of(kHead + "initial: {level: 0}\n"), "x.yaml:2:1: initial: expected a list, got a map");
+  EXPECT_EQ(error_of(kHead + "payloads:\n  - box\n"), "x.yaml:3:5: payloads[0]: expected a map, got \"box\"");
+}
+
+TEST(ScenarioLoader, StringWhereANumberIsExpected) {
+  EXPECT_EQ(error_of(kHead + "module:\n  rotor:\n    k_thrust_N_per_rad2s2: abc\n"),
+            "x.yaml:4:5: module.rotor.k_thrust_N_per_rad2s2: expected a positive number, got \"abc\"");
+}
+
+TEST(ScenarioLoader, QuotedNumberIsAString) {
+  EXPECT_EQ(error_of(kHead + "module:\n  rotor:\n    radius_m: \"0.07\"\n"),
+            "x.yaml:4:5: module.rotor.radius_m: expected a positive number, got \"0.07\" "
+            "(a quoted string: write the number without quotes)");
+  EXPECT_EQ(error_of(kHead + "assembly: {level: '1'}\n"),
+            "x.yaml:2:12: assembly.level: expected an integer, got \"1\" (a quoted string: write the number without quotes)");
+}
+
+TEST(ScenarioLoader, NonFiniteRejected) {
+  EXPECT_EQ(error_of(kHead + "sim:\n  duration_s: .inf\n"),
+            "x.yaml:3:3: sim.duration_s: expected a positive number, got .inf (numbers must be finite)");
+  EXPECT_EQ(error_of(kHead + "initial:\n  - position_m: [0, .NaN, 1]\n"),
+            "x.yaml:3:21: initial[0].position_m[1]: expected a number, got .NaN (numbers must be finite)");
+  EXPECT_EQ(error_of(kHead + "sim:\n  duration_s: 1e999\n"),
+            "x.yaml:3:3: sim.duration_s: expected a positive number, got 1e999 (beyond the range of a double)");
+}
+
+TEST(ScenarioLoader, IntegersMustBeIntegers) {
+  EXPECT_EQ(error_of(kHead + "assembly:\n  level: 1.5\n"), "x.yaml:3:3: assembly.level: expected an integer, got 1.5");
+  EXPECT_EQ(error_of(kHead + "assembly:\n  level: 1e0\n"), "x.yaml:3:3: assembly.level: expected an integer, got 1e0");
+  EXPECT_EQ(error_of(kHead + "sim: {seed: 2.0}\n"), "x.yaml:2:7: sim.seed: expected an integer, got 2.0");
+}
+
+TEST(ScenarioLoader, BooleansAreNotNumbers) {
+  EXPECT_EQ(error_of(kHead + "sim:\n  duration_s: true\n"), "x.yaml:3:3: sim.duration_s: expected a positive number, got true");
+  EXPECT_EQ(error_of(kHead + "assembly: {level: yes}\n"), "x.yaml:2:12: assembly.level: expected an integer, got yes");
+}
+
+TEST(ScenarioLoader, FixedLengthLists) {
+  EXPECT_EQ(error_of(kHead + "initial:\n  - level: 0\n    position_m: [0, 1]\n"),
+            "x.yaml:4:5: initial[0].position_m: expected a list of 3 numbers, got 2 items");
+  EXPECT_EQ(error_of(kHead + "module:\n  rotor: {spin: [1]}\n"),
+            "x.yaml:3:11: module.rotor.spin: expected a list of 4 integers, got 1 item");
+  EXPECT_EQ(error_of(kHead + "initial:\n  - level: 0\n    position_m: 1\n"),
+            "x.yaml:4:5: initial[0].position_m: expected a list of 3 numbers, got 1");
+  EXPECT_EQ(error_of(kHead + "initial:\n  - level: 0\n    position_m: [0, x, 1]\n"),
+            "x.yaml:4:21: initial[0].position_m[1]: expected a number, got \"x\"");
+}
+
+TEST(ScenarioLoader, EmptyValues) {
+  EXPECT_EQ(error_of(kHead + "sim:\n  duration_s:\n  seed: 3\n"), "x.yaml:3:3: sim.duration_s: expected a positive number, got nothing");
+  EXPECT_EQ(error_of(kHead + "name:\n"), "x.yaml:2:1: name: expected a string, got nothing");
+  EXPECT_EQ(error_of(kHead + "sim: {duration_s: ~}\n"), "x.yaml:2:7: sim.duration_s: expected a positive number, got nothing");
+  EXPECT_EQ(error_of(kHead + "outputs: {dir: \"\"}\n"), "x.yaml:2:11: outputs.dir: expected a non-empty string, got \"\"");
+}
+
+TEST(ScenarioLoader, StringsMustBeScalars) {
+  EXPECT_EQ(error_of(kHead + "name: [a, b]\n"), "x.yaml:2:1: name: expected a string, got a list");
+}
+
+// ---- ranges ----
+
+TEST(ScenarioLoader, NumbersOutOfRange) {
+  EXPECT_EQ(error_of(kHead + "sim:\n  duration_s: -3\n"), "x.yaml:3:3: sim.duration_s: expected a positive number, got -3");
+  EXPECT_EQ(error_of(kHead + "sim:\n  duration_s: 0\n"), "x.yaml:3:3: sim.duration_s: expected a positive number, got 0");
+  EXPECT_EQ(error_of(kHead + "module:\n  parts: {motor_kg: -0.001}\n"),
+            "x.yaml:3:11: module.parts.motor_kg: expected a non-negative number, got -0.001");
+  EXPECT_EQ(error_of(kHead + "module:\n  rotor:\n    efficiency: [0.4, 0.4, 1.2, 0.5]\n"),
+            "x.yaml:4:28: module.rotor.efficiency[2]: expected a number greater than 0 and at most 1, got 1.2");
+  EXPECT_EQ(error_of(kHead + "module:\n  rotor:\n    efficiency: [0, 0.4, 0.4, 0.5]\n"),
+            "x.yaml:4:18: module.rotor.efficiency[0]: expected a number greater than 0 and at most 1, got 0");
+  EXPECT_EQ(error_of(kHead + "module:\n  parts: {battery_size_m: [0.1, 0, 0.1]}\n"),
+            "x.yaml:3:33: module.parts.battery_size_m[1]: expected a positive number, got 0");
+}
+
+TEST(ScenarioLoader, IntegersOutOfRange) {
+  EXPECT_EQ(error_of(kHead + "assembly:\n  level: 9\n"), "x.yaml:3:3: assembly.level: expected an integer from 0 to 6, got 9");
+  EXPECT_EQ(error_of(kHead + "assembly:\n  level: -1\n"), "x.yaml:3:3: assembly.level: expected an integer from 0 to 6, got -1");
+  EXPECT_EQ(error_of(kHead + "assembly:\n  level: 99999999999999999999\n"),
+            "x.yaml:3:3: assembly.level: expected an integer from 0 to 6, got 99999999999999999999");
+  EXPECT_EQ(error_of(kHead + "sim:\n  seed: -1\n"),
+            "x.yaml:3:3: sim.seed: expected an integer from 0 to 18446744073709551615, got -1");
+  EXPECT_EQ(error_of(kHead + "sim:\n  seed: 18446744073709551616\n"),
+            "x.yaml:3:3: sim.seed: expected an integer from 0 to 18446744073709551615, got 18446744073709551616");
+}
+
+TEST(ScenarioLoader, EnumsOutOfRange) {
+  EXPECT_EQ(error_of(kHead + "assembly:\n  representation: link\n"),
+            "x.yaml:3:3: assembly.representation: expected one of collapsed, links, got \"link\"");
+  EXPECT_EQ(error_of(kHead + "module:\n  latch: {mode: true}\n"),
+            "x.yaml:3:11: module.latch.mode: expected one of auto, on, off, got true");
+  EXPECT_EQ(error_of(kHead + "payloads:\n  - {name: a, mass_kg: 1, module: 0, vertex: p5}\n"),
+            "x.yaml:3:38: payloads[0].vertex: expected one of p1, p2, p3, p4, got \"p5\"");
+}
+
+TEST(ScenarioLoader, SpinIsPlusOrMinusOne) {
+  EXPECT_EQ(error_of(kHead + "module:\n  rotor:\n    spin: [1, -1, 2, -1]\n"),
+            "x.yaml:4:19: module.rotor.spin[2]: expected 1 or -1, got 2");
+  EXPECT_EQ(error_of(kHead + "module:\n  rotor:\n    spin: [1, -1, 0.5, -1]\n"),
+            "x.yaml:4:19: module.rotor.spin[2]: expected an integer, got 0.5");
+}
+
+// ---- rules across fields ----
+
+TEST(ScenarioLoader, RotorSpeedMaxAboveMin) {
+  EXPECT_EQ(error_of(kHead + "module:\n  rotor:\n    speed_max_rad_s: 50\n"),
+            "x.yaml:4:5: module.rotor.speed_max_rad_s: expected a number greater than speed_min_rad_s (100), got 50");
+  EXPECT_EQ(error_of(kHead + "module:\n  rotor:\n    speed_min_rad_s: 3000\n"),
+            "x.yaml:4:5: module.rotor.speed_min_rad_s: expected a number less than speed_max_rad_s (2930), got 3000");
+  EXPECT_EQ(error_of(kHead + "module:\n  rotor: {speed_min_rad_s: 500, speed_max_rad_s: 500}\n"),
+            "x.yaml:3:33: module.rotor.speed_max_rad_s: expected a number greater than speed_min_rad_s (500), got 500");
+}
+
+TEST(ScenarioLoader, TubeInnerBelowOuter) {
+  EXPECT_EQ(error_of(kHead + "module:\n  tube:\n    inner_diameter_m: 0.005\n"),
+            "x.yaml:4:5: module.tube.inner_diameter_m: expected a number less than outer_diameter_m (0.005), got 0.005");
+  EXPECT_EQ(error_of(kHead + "module:\n  tube:\n    outer_diameter_m: 0.002\n"),
+            "x.yaml:4:5: module.tube.outer_diameter_m: expected a number greater than inner_diameter_m (0.003), got 0.002");
+}
+
+TEST(ScenarioLoader, PartsMustWeighSomething) {
+  EXPECT_EQ(error_of(kHead + "module:\n  parts: {motor_kg: 0, propeller_kg: 0, esc_kg: 0, arm_mounts_kg: 0, tube_kg: 0,"
+                             " connectors_kg: 0, battery_kg: 0, electronics_kg: 0, wiring_kg: 0}\n"),
+            "x.yaml:3:3: module.parts: the module's parts weigh nothing in total: at least one part mass must be positive");
+}
+
+TEST(ScenarioLoader, RatesMustDivideThePhysicsRate) {
+  EXPECT_EQ(error_of(kHead + "sim:\n  control_rate_hz: 300\n"),
+            "x.yaml:3:3: sim.control_rate_hz: expected a rate that divides physics_rate_hz (1000) a whole number of times, got 300");
+  EXPECT_EQ(error_of(kHead + "sim:\n  physics_rate_hz: 750\n"),
+            "x.yaml:3:3: sim.physics_rate_hz: expected a whole multiple of control_rate_hz (500), got 750");
+  EXPECT_EQ(error_of(kHead + "sim:\n  record_rate_hz: 2000\n"),
+            "x.yaml:3:3: sim.record_rate_hz: expected a rate that divides physics_rate_hz (1000) a whole number of times, got 2000");
+}
+
+TEST(ScenarioLoader, InitialBodyLevelAndFirstModule) {
+  EXPECT_EQ(error_of(kHead + "assembly: {level: 1}\ninitial:\n  - level: 2\n"),
+            "x.yaml:4:5: initial[0].level: expected an integer from 0 to 1 (the assembly's level), got 2");
+  EXPECT_EQ(error_of(kHead + "initial:\n  - level: 1\n"),
+            "x.yaml:3:5: initial[0].level: expected 0 (the assembly's level), got 1");
+  EXPECT_EQ(error_of(kHead + "assembly: {level: 2}\ninitial:\n  - level: 1\n    first_module: 6\n"),
+            "x.yaml:5:5: initial[0].first_module: expected a multiple of 4 (a level-1 body starts at a multiple of 4^1), got 6");
+  EXPECT_EQ(error_of(kHead + "assembly: {level: 2}\ninitial:\n  - level: 1\n    first_module: 16\n"),
+            "x.yaml:5:5: initial[0].first_module: expected an integer from 0 to 15 (a level-2 assembly has 16 modules), got 16");
+}
+
+TEST(ScenarioLoader, InitialBodiesMustNotShareModules) {
+  EXPECT_EQ(error_of(kHead + "assembly: {level: 2}\ninitial:\n  - level: 1\n    first_module: 4\n  - level: 1\n    first_module: 4\n"),
+            "x.yaml:7:5: initial[1].first_module: modules 4..7 already belong to initial[0]");
+  EXPECT_EQ(error_of(kHead + "assembly: {level: 1}\ninitial:\n  - {first_module: 2}\n  - {level: 1}\n"),
+            "x.yaml:5:5: initial[1].first_module: module 2 already belongs to initial[0]");
+}
+
+TEST(ScenarioLoader, InitialBodiesMustCoverTheAssembly) {
+  EXPECT_EQ(error_of(kHead + "assembly: {level: 1}\ninitial:\n  - {first_module: 0}\n  - {first_module: 2}\n  - {first_module: 1}\n"),
+            "x.yaml:3:1: initial: module 3 is in no initial body (every module of the level-1 assembly, 0..3, must be in one)");
+  EXPECT_EQ(error_of(kHead + "initial: []\n"),
+            "x.yaml:2:1: initial: module 0 is in no initial body (every module of the level-0 assembly, 0..0, must be in one)");
+}
+
+TEST(ScenarioLoader, PayloadRules) {
+  EXPECT_EQ(error_of(kHead + "payloads:\n  - {name: a, mass_kg: 1, module: 4}\n"),
+            "x.yaml:3:27: payloads[0].module: expected 0 (a level-0 assembly has 1 module), got 4");
+  EXPECT_EQ(error_of(kHead + "payloads:\n  - {name: a, mass_kg: 0, module: 0}\n"),
+            "x.yaml:3:15: payloads[0].mass_kg: expected a positive number, got 0");
+  EXPECT_EQ(error_of(kHead + "payloads:\n  - {name: a, mass_kg: 1, module: 0}\n  - {name: a, mass_kg: 2, module: 0}\n"),
+            "x.yaml:4:6: payloads[1].name: duplicate payload name \"a\" (first in payloads[0])");
+  EXPECT_EQ(error_of(kHead + "payloads:\n  - {name: \"\", mass_kg: 1, module: 0}\n"),
+            "x.yaml:3:6: payloads[0].name: expected a non-empty string, got \"\"");
+}
+
+}  // namespace
+}  // namespace ftasim::scenario

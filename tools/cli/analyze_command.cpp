@@ -1,0 +1,158 @@
+// `ftasim analyze ...`: the assembly's static figures (inertia, rotor disks, truss topology) as a table or JSON.
+#include <iostream>
+#include <optional>
+#include <string>
+
+#include <fmt/core.h>
+#include <nlohmann/json.hpp>
+
+#include "assembly/assembly_mass.h"
+#include "assembly/disks.h"
+#include "assembly/module_geometry.h"
+#include "assembly/truss.h"
+#include "tools/cli/commands.h"
+#include "tools/output/json_eigen.h"
+#include "tools/scenario/scenario.h"
+#include "tools/scenario/scenario_loader.h"
+
+namespace ftasim::cli {
+
+namespace {
+
+using nlohmann::json;
+
+// Flags every analyze verb shares.
+struct AnalyzeOptions {
+  std::optional<int> level;
+  std::string scenario_path;
+  bool json = false;
+};
+
+// The module parameters and level to analyse: the scenario's when one is given, else the defaults.
+struct AnalyzeInput {
+  assembly::ModuleSpec module;
+  int level = 0;
+};
+
+AnalyzeInput resolve(const AnalyzeOptions& o) {
+  AnalyzeInput in;
+  if (!o.scenario_path.empty()) {
+    const scenario::Scenario s = scenario::load_scenario(o.scenario_path);
+    in.module = s.module;
+    in.level = s.assembly.level;
+  } else if (!o.level) {
+    throw CLI::RequiredError("--level (or --scenario, whose assembly.level is used)");
+  }
+  if (o.level) in.level = *o.level;
+  return in;
+}
+
+void print_matrix(const char* label, const Eigen::Matrix3d& m) {
+  for (int r = 0; r < 3; ++r)
+    fmt::print("{:<28}{:>14.6e} {:>14.6e} {:>14.6e}\n", r == 0 ? label : "", m(r, 0), m(r, 1), m(r, 2));
+}
+
+int analyze_inertia(const AnalyzeOptions& o) {
+  const AnalyzeInput in = resolve(o);
+  const assembly::AssemblyMass am = assembly::assembly_mass(in.module, in.level);
+  const double circumradius = assembly::module_geometry(in.module).module_circumradius_m;
+  if (o.json) {
+    json j;
+    j["level"] = in.level;
+    j["modules"] = am.modules;
+    j["rotors"] = 4 * am.modules;
+    j["latch"] = am.latch;
+    j["mass_kg"] = am.total.mass_kg;
+    j["com_m"] = output::vector_json(am.total.com_m);
+    j["inertia_kgm2"] = output::matrix_json(am.total.inertia_kgm2);
+    j["module_mass_kg"] = am.module.mass_kg;
+    j["module_com_m"] = output::vector_json(am.module.com_m);
+    j["module_inertia_kgm2"] = output::matrix_json(am.module.inertia_kgm2);
+    j["module_circumradius_m"] = circumradius;
+    std::cout << j.dump(2) << '\n';
+    return kExitOk;
+  }
+  fmt::print("{}-assembly: {} modules, {} rotors, latch hardware {}\n", in.level, am.modules, 4 * am.modules,
+             am.latch ? "on" : "off");
+  fmt::print("{:<28}{:.6f}\n", "mass [kg]", am.total.mass_kg);
+  fmt::print("{:<28}{:>14.6e} {:>14.6e} {:>14.6e}\n", "centre of mass [m]", am.total.com_m.x(), am.total.com_m.y(),
+             am.total.com_m.z());
+  print_matrix("inertia about com [kg m^2]", am.total.inertia_kgm2);
+  fmt::print("{:<28}{:.6f}\n", "module mass [kg]", am.module.mass_kg);
+  print_matrix("module inertia [kg m^2]", am.module.inertia_kgm2);
+  fmt::print("{:<28}{:.6f}\n", "module circumradius [m]", circumradius);
+  fmt::print("(centre of mass relative to the assembly's geometric centre; world axes)\n");
+  return kExitOk;
+}
+
+int analyze_disks(const AnalyzeOptions& o) {
+  const AnalyzeInput in = resolve(o);
+  const assembly::DiskReport r = assembly::disk_report(in.module, in.level);
+  if (o.json) {
+    json j;
+    j["level"] = r.level;
+    j["rotors"] = r.rotors;
+    j["overlapping_pairs"] = r.overlapping_pairs;
+    j["touching_pairs"] = r.touching_pairs;
+    j["disk_area_over_base_area"] = r.disk_area_over_base_area;
+    j["prop_overlapping_pairs"] = r.prop_overlapping_pairs;
+    j["prop_touching_pairs"] = r.prop_touching_pairs;
+    j["prop_disk_area_over_base_area"] = r.prop_disk_area_over_base_area;
+    std::cout << j.dump(2) << '\n';
+    return kExitOk;
+  }
+  fmt::print("{}-assembly: {} rotors, disks projected on the horizontal plane\n", r.level, r.rotors);
+  fmt::print("{:<34}{:>12}{:>12}{:>14}\n", "", "overlapping", "touching", "area / base");
+  fmt::print("{:<34}{:>12}{:>12}{:>14.6f}\n", "submodule base incircles", r.overlapping_pairs, r.touching_pairs,
+             r.disk_area_over_base_area);
+  fmt::print("{:<34}{:>12}{:>12}{:>14.6f}\n", "propellers at the rotor hubs", r.prop_overlapping_pairs,
+             r.prop_touching_pairs, r.prop_disk_area_over_base_area);
+  return kExitOk;
+}
+
+int analyze_topology(const AnalyzeOptions& o) {
+  const AnalyzeInput in = resolve(o);
+  const assembly::Truss truss = assembly::assembly_truss(in.module.geometry.submodule_edge_m, in.level);
+  const assembly::TopologyReport r = assembly::truss_topology(truss, in.level);
+  if (o.json) {
+    json j;
+    j["level"] = r.level;
+    j["tetrahedra"] = r.tetrahedra;
+    j["members"] = r.members;
+    j["joints"] = r.joints;
+    j["statically_determinate"] = r.statically_determinate;
+    std::cout << j.dump(2) << '\n';
+    return kExitOk;
+  }
+  fmt::print("{}-assembly as a pin-jointed truss of submodule edges\n", r.level);
+  fmt::print("{:<26}{}\n{:<26}{}\n{:<26}{}\n", "tetrahedra", r.tetrahedra, "members", r.members, "joints", r.joints);
+  fmt::print("{:<26}{} (members + 6 = {}, 3 x joints = {})\n", "statically determinate",
+             r.statically_determinate ? "yes" : "no", r.members + 6, 3 * r.joints);
+  return kExitOk;
+}
+
+CLI::App* add_verb(CLI::App& analyze, Action& action, const char* name, const char* help,
+                   int (*run)(const AnalyzeOptions&)) {
+  auto options = std::make_shared<AnalyzeOptions>();
+  CLI::App* verb = analyze.add_subcommand(name, help);
+  verb->add_option("--level", options->level, "assembly level n (4^n modules)")
+      ->check(CLI::Range(0, scenario::kMaxLevel));
+  verb->add_option("--scenario", options->scenario_path, "use this scenario file's module parameters and level");
+  verb->add_flag("--json", options->json, "print one JSON object instead of a table");
+  verb->callback([&action, options, run] { action = [options, run] { return run(*options); }; });
+  return verb;
+}
+
+}  // namespace
+
+void add_analyze_commands(CLI::App& app, Action& action) {
+  CLI::App* analyze = app.add_subcommand("analyze", "static figures of an assembly (no simulation)");
+  analyze->require_subcommand(1);
+  add_verb(*analyze, action, "inertia", "mass, centre of mass and inertia of an n-assembly", analyze_inertia);
+  add_verb(*analyze, action, "disks", "rotor disks projected on the horizontal plane: overlaps and area ratio",
+           analyze_disks);
+  add_verb(*analyze, action, "topology", "the assembly as a truss: members, joints, static determinacy",
+           analyze_topology);
+}
+
+}  // namespace ftasim::cli

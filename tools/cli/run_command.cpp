@@ -1,0 +1,85 @@
+// `ftasim run SCENARIO`: loads and validates a scenario, compiles its model and writes the run's outputs.
+#include <filesystem>
+#include <iostream>
+#include <optional>
+#include <string>
+
+#include <fmt/core.h>
+#include <nlohmann/json.hpp>
+
+#include "assembly/assembly_mass.h"
+#include "assembly/fractal.h"
+#include "tools/cli/commands.h"
+#include "tools/output/atomic_file.h"
+#include "tools/output/json_eigen.h"
+#include "tools/scenario/scenario.h"
+#include "tools/scenario/scenario_loader.h"
+#include "tools/scenario/scenario_writer.h"
+
+namespace ftasim::cli {
+
+namespace {
+
+struct RunOptions {
+  std::string scenario_path;
+  std::optional<std::string> out_dir;
+  std::optional<std::uint64_t> seed;
+};
+
+// What the scenario compiles to: the target assembly with its payloads, as the engine will fly it.
+nlohmann::json model_summary(const scenario::Scenario& s) {
+  std::vector<assembly::VertexMass> payloads;
+  double payload_kg = 0.0;
+  for (const auto& p : s.payloads) {
+    payloads.push_back({assembly::ModuleId{p.module}, p.vertex - 1, p.mass_kg});
+    payload_kg += p.mass_kg;
+  }
+  const assembly::AssemblyMass am = assembly::assembly_mass(s.module, s.assembly.level, payloads);
+  nlohmann::json j;
+  j["scenario"] = s.name;
+  j["source"] = s.source;
+  j["seed"] = s.sim.seed;
+  j["level"] = s.assembly.level;
+  j["representation"] = s.assembly.representation == scenario::Representation::Links ? "links" : "collapsed";
+  j["modules"] = am.modules;
+  j["rotors"] = 4 * am.modules;
+  j["ports"] = assembly::assembly_ports(s.assembly.level).size();
+  j["bodies_at_start"] = s.initial.size();
+  j["latch"] = am.latch;
+  j["payload_kg"] = payload_kg;
+  j["mass_kg"] = am.total.mass_kg;
+  j["com_m"] = output::vector_json(am.total.com_m);
+  j["inertia_kgm2"] = output::matrix_json(am.total.inertia_kgm2);
+  return j;
+}
+
+int run(const RunOptions& o) {
+  scenario::Scenario s = scenario::load_scenario(o.scenario_path);
+  if (o.seed) s.sim.seed = *o.seed;
+  const std::filesystem::path dir = o.out_dir.value_or(s.outputs.dir);
+  // Everything is computed before the first byte is written: a rejected scenario leaves no outputs.
+  const std::string resolved = scenario::resolved_yaml(s);
+  const std::string model = model_summary(s).dump(2) + "\n";
+  const std::filesystem::path resolved_path = dir / "scenario.resolved.yaml";
+  const std::filesystem::path model_path = dir / "model.json";
+  output::write_files_atomically({{resolved_path.string(), resolved}, {model_path.string(), model}});
+  fmt::print("ftasim run: {} (seed {}): {}-assembly, {} rotors\n", s.name, s.sim.seed, s.assembly.level,
+             4 * assembly::modules_in_level(s.assembly.level));
+  fmt::print("outputs in {}/:\n  {}  the scenario with every default filled in\n  {}  the compiled model\n",
+             dir.string(), resolved_path.filename().string(), model_path.filename().string());
+  return kExitOk;
+}
+
+}  // namespace
+
+void add_run_command(CLI::App& app, Action& action) {
+  auto options = std::make_shared<RunOptions>();
+  CLI::App* cmd = app.add_subcommand("run", "run a scenario file and write its outputs");
+  cmd->add_option("scenario", options->scenario_path, "scenario file (YAML, format ftasim/1)")->required();
+  cmd->add_option("--out", options->out_dir, "output folder (default: the scenario's outputs.dir)");
+  cmd->add_option("--seed", options->seed, "random seed, overrides sim.seed")
+      ->check(CLI::NonNegativeNumber);  // CLI11 would wrap "-3" into a huge unsigned value
+  cmd->callback([&action, options] { action = [options] { return run(*options); }; });
+}
+
+}  // namespace ftasim::cli

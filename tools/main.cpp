@@ -1,0 +1,37 @@
+// ftasim: the command line. Parses the verb and its flags, runs it, and maps errors to exit codes.
+#include <iostream>
+
+#include "tools/cli/commands.h"
+#include "tools/scenario/scenario_error.h"
+
+int main(int argc, char** argv) {
+  using namespace ftasim::cli;
+  CLI::App app{"ftasim: a simulator of tetrahedral rotorcraft that assemble in flight into a fractal", "ftasim"};
+  app.require_subcommand(1);
+  Action action;
+  add_run_command(app, action);
+  add_analyze_commands(app, action);
+  try {
+    app.parse(argc, argv);
+  } catch (const CLI::CallForHelp& e) {
+    return app.exit(e);
+  } catch (const CLI::CallForAllHelp& e) {
+    return app.exit(e);
+  } catch (const CLI::ParseError& e) {
+    // CLI11 exits with its own codes (100 and up); bad input is exit 2 throughout ftasim.
+    std::cerr << "ftasim: " << e.what() << " (see 'ftasim --help')\n";
+    return kExitBadInput;
+  }
+  try {
+    return action();
+  } catch (const CLI::ParseError& e) {  // a flag combination only the verb itself can check
+    std::cerr << "ftasim: " << e.what() << " (see 'ftasim --help')\n";
+    return kExitBadInput;
+  } catch (const ftasim::scenario::ScenarioError& e) {
+    std::cerr << e.what() << '\n';
+    return kExitBadInput;
+  } catch (const std::exception& e) {
+    std::cerr << "ftasim: error: " << e.what() << '\n';
+    return kExitFailure;
+  }
+}

@@ -1,0 +1,290 @@
+// The ftasim/1 schema: which keys each section has, their ranges, and the rules across fields.
+#include "tools/scenario/scenario_loader.h"
+
+#include <fmt/format.h>
+#include <yaml-cpp/yaml.h>
+
+#include <cerrno>
+#include <climits>
+#include <cmath>
+#include <cstring>
+#include <filesystem>
+#include <fstream>
+#include <sstream>
+#include <tuple>
+
+#include "tools/scenario/yaml_reader.h"
+
+namespace ftasim::scenario {
+namespace {
+
+using assembly::LatchMode;
+
+int modules_in(int level) { return 1 << (2 * level); }  // 4^level
+
+std::string number_text(double value) { return fmt::format("{}", value); }
+
+// Why module ids stop where they do, for range messages.
+std::string module_count_note(int level) {
+  const int total = modules_in(level);
+  return fmt::format("a level-{} assembly has {} module{}", level, total, total == 1 ? "" : "s");
+}
+
+void read_geometry(MapReader& m, assembly::GeometrySpec& g) {
+  m.read("submodule_edge_m", g.submodule_edge_m, NumberRule::Positive);
+  m.read("rotor_radial_m", g.rotor_radial_m, NumberRule::Positive);
+  m.read("rotor_plane_gap_m", g.rotor_plane_gap_m, NumberRule::Positive);
+}
+
+void read_rotor(MapReader& m, assembly::RotorSpec& r) {
+  m.read("radius_m", r.radius_m, NumberRule::Positive);
+  m.read("k_thrust_N_per_rad2s2", r.k_thrust_N_per_rad2s2, NumberRule::Positive);
+  m.read("k_drag_Nm_per_rad2s2", r.k_drag_Nm_per_rad2s2, NumberRule::Positive);
+  m.read("k_friction_Nm_s_per_rad", r.k_friction_Nm_s_per_rad, NumberRule::NonNegative);
+  m.read("inertia_kgm2", r.inertia_kgm2, NumberRule::NonNegative);
+  m.read("motor_time_constant_s", r.motor_time_constant_s, NumberRule::NonNegative);
+  const bool has_min = m.read("speed_min_rad_s", r.speed_min_rad_s, NumberRule::NonNegative);
+  const bool has_max = m.read("speed_max_rad_s", r.speed_max_rad_s, NumberRule::Positive);
+  m.read("efficiency", r.efficiency, NumberRule::Fraction);
+  if (const auto spin = m.get("spin")) {
+    const std::vector<Value> items = spin->items(4, "integers");
+    for (std::size_t k = 0; k < 4; ++k) {
+      const std::int64_t s = items[k].integer(INT64_MIN, INT64_MAX);
+      if (s != 1 && s != -1) items[k].expected("1 or -1");
+      r.spin[k] = static_cast<int>(s);
+    }
+  }
+  m.finish();  // a misspelt speed key is the likelier mistake than the check below
+  if (!(r.speed_max_rad_s > r.speed_min_rad_s)) {
+    // Point at the one the file wrote; when it wrote both, at the maximum.
+    if (has_max)
+      m.expected("speed_max_rad_s", "a number greater than speed_min_rad_s (" + number_text(r.speed_min_rad_s) + ")");
+    if (has_min)
+      m.expected("speed_min_rad_s", "a number less than speed_max_rad_s (" + number_text(r.speed_max_rad_s) + ")");
+  }
+}
+
+void read_drag(MapReader& m, assembly::DragSpec& d) {
+  m.read("linear_N_per_m2s2", d.linear_N_per_m2s2, NumberRule::NonNegative);
+  m.read("angular_Nm_per_rad2s2", d.angular_Nm_per_rad2s2, NumberRule::NonNegative);
+}
+
+void read_parts(MapReader& m, assembly::PartsSpec& p) {
+  m.read("motor_kg", p.motor_kg, NumberRule::NonNegative);
+  m.read("propeller_kg", p.propeller_kg, NumberRule::NonNegative);
+  m.read("esc_kg", p.esc_kg, NumberRule::NonNegative);
+  m.read("arm_mounts_kg", p.arm_mounts_kg, NumberRule::NonNegative);
+  m.read("tube_kg", p.tube_kg, NumberRule::NonNegative);
+  m.read("connectors_kg", p.connectors_kg, NumberRule::NonNegative);
+  m.read("battery_kg", p.battery_kg, NumberRule::NonNegative);
+  m.read("battery_size_m", p.battery_size_m, NumberRule::Positive);
+  m.read("electronics_kg", p.electronics_kg, NumberRule::NonNegative);
+  m.read("wiring_kg", p.wiring_kg, NumberRule::NonNegative);
+  m.read("plate_offset_m", p.plate_offset_m, NumberRule::Any);
+  m.finish();
+  // Counts as in PHYSICS.md 1b: motors, propellers and ESCs 4 each, 24 tubes.
+  const double total = 4 * (p.motor_kg + p.propeller_kg + p.esc_kg) + p.arm_mounts_kg + 24 * p.tube_kg +
+                       p.connectors_kg + p.battery_kg + p.electronics_kg + p.wiring_kg;
+  if (!(total > 0.0)) m.fail("the module's parts weigh nothing in total: at least one part mass must be positive");
+}
+
+void read_latch(MapReader& m, assembly::LatchSpec& l) {
+  m.read("mass_kg", l.mass_kg, NumberRule::NonNegative);
+  m.read("mode", l.mode, {{"auto", LatchMode::Auto}, {"on", LatchMode::On}, {"off", LatchMode::Off}});
+}
+
+void read_tube(MapReader& m, assembly::TubeSpec& t) {
+  const bool has_outer = m.read("outer_diameter_m", t.outer_diameter_m, NumberRule::Positive);
+  const bool has_inner = m.read("inner_diameter_m", t.inner_diameter_m, NumberRule::NonNegative);
+  m.read("youngs_modulus_Pa", t.youngs_modulus_Pa, NumberRule::Positive);
+  m.finish();
+  if (!(t.inner_diameter_m < t.outer_diameter_m)) {
+    if (has_inner)
+      m.expected("inner_diameter_m", "a number less than outer_diameter_m (" + number_text(t.outer_diameter_m) + ")");
+    if (has_outer)
+      m.expected("outer_diameter_m", "a number greater than inner_diameter_m (" + number_text(t.inner_diameter_m) + ")");
+  }
+}
+
+void read_module(MapReader& m, assembly::ModuleSpec& spec) {
+  m.section("geometry", [&](MapReader& r) { read_geometry(r, spec.geometry); });
+  m.section("rotor", [&](MapReader& r) { read_rotor(r, spec.rotor); });
+  m.section("drag", [&](MapReader& r) { read_drag(r, spec.drag); });
+  m.section("parts", [&](MapReader& r) { read_parts(r, spec.parts); });
+  m.section("latch", [&](MapReader& r) { read_latch(r, spec.latch); });
+  m.section("tube", [&](MapReader& r) { read_tube(r, spec.tube); });
+}
+
+void read_assembly(MapReader& m, AssemblySpec& a) {
+  m.read("level", a.level, 0, kMaxLevel);
+  m.read("representation", a.representation,
+         {{"collapsed", Representation::Collapsed}, {"links", Representation::Links}});
+}
+
+std::string module_range_text(int lo, int hi) {
+  return lo == hi ? fmt::format("module {}", lo) : fmt::format("modules {}..{}", lo, hi);
+}
+
+// The bodies at the start: aligned blocks of modules that together make the assembly once each.
+std::vector<InitialBody> read_initial(MapReader& root, int assembly_level) {
+  const std::optional<Value> list = root.get("initial");
+  if (!list) {
+    InitialBody whole;
+    whole.level = assembly_level;
+    whole.position_m = {0.0, 0.0, 1.0};
+    return {whole};
+  }
+  const int total = modules_in(assembly_level);
+  std::vector<int> owner(static_cast<std::size_t>(total), -1);  // which body holds each module
+  std::vector<InitialBody> bodies;
+  const std::vector<Value> items = list->items();
+  for (std::size_t i = 0; i < items.size(); ++i) {
+    MapReader m(items[i]);
+    InitialBody body;
+    m.read("level", body.level, 0, assembly_level, "the assembly's level");
+    m.read("first_module", body.first_module, 0, total - 1, module_count_note(assembly_level));
+    m.read("position_m", body.position_m);
+    m.read("rpy_deg", body.rpy_deg);
+    m.read("velocity_m_s", body.velocity_m_s);
+    m.read("angular_velocity_rad_s", body.angular_velocity_rad_s);
+    m.finish();  // before the block checks: a misspelt "level" would make them misleading
+    const int size = modules_in(body.level);
+    if (body.first_module % size != 0)  // aligned and below total, so the whole block fits
+      m.expected("first_module", fmt::format("a multiple of {} (a level-{} body starts at a multiple of 4^{})",
+                                             size, body.level, body.level));
+    for (int id = body.first_module; id < body.first_module + size; ++id) {
+      const int other = owner[static_cast<std::size_t>(id)];
+      if (other < 0) {
+        owner[static_cast<std::size_t>(id)] = static_cast<int>(i);
+        continue;
+      }
+      // Aligned blocks are nested or apart: the shared modules are the smaller of the two blocks.
+      const InitialBody& o = bodies[static_cast<std::size_t>(other)];
+      const int lo = std::max(body.first_module, o.first_module);
+      const int hi = std::min(body.first_module + size, o.first_module + modules_in(o.level)) - 1;
+      m.fail("first_module", fmt::format("{} already {} to initial[{}]", module_range_text(lo, hi),
+                                         lo == hi ? "belongs" : "belong", other));
+    }
+    bodies.push_back(body);
+  }
+  for (int id = 0; id < total; ++id)
+    if (owner[static_cast<std::size_t>(id)] < 0)
+      list->fail(fmt::format("module {} is in no initial body (every module of the level-{} assembly, 0..{}, must be in one)",
+                             id, assembly_level, total - 1));
+  return bodies;
+}
+
+std::vector<Payload> read_payloads(MapReader& root, int assembly_level) {
+  std::vector<Payload> payloads;
+  const std::optional<Value> list = root.get("payloads");
+  if (!list) return payloads;
+  const int total = modules_in(assembly_level);
+  const std::vector<Value> items = list->items();
+  for (std::size_t i = 0; i < items.size(); ++i) {
+    MapReader m(items[i]);
+    // Every key looked up before any is required, so that "mas_kg" is reported as a misspelling
+    // rather than as a missing mass_kg.
+    const std::optional<Value> name = m.get("name"), mass = m.get("mass_kg"), module = m.get("module"),
+                               vertex = m.get("vertex");
+    m.finish();
+    Payload p;
+    p.name = (name ? *name : m.require("name")).text(true);
+    for (std::size_t j = 0; j < payloads.size(); ++j)
+      if (payloads[j].name == p.name)
+        m.fail("name", fmt::format("duplicate payload name {} (first in payloads[{}])", quote(p.name), j));
+    p.mass_kg = (mass ? *mass : m.require("mass_kg")).number(NumberRule::Positive);
+    p.module = static_cast<int>((module ? *module : m.require("module")).integer(0, total - 1, module_count_note(assembly_level)));
+    if (vertex) p.vertex = vertex->choice({std::pair{"p1", 1}, std::pair{"p2", 2}, std::pair{"p3", 3}, std::pair{"p4", 4}});
+    payloads.push_back(p);
+  }
+  return payloads;
+}
+
+// True when `fast` is an integer multiple (at least 1) of `slow`, within 1e-9 relative.
+bool is_multiple(double fast, double slow) {
+  const double ratio = fast / slow;
+  const double whole = std::round(ratio);
+  return whole >= 1.0 && std::abs(ratio - whole) <= 1e-9 * whole;
+}
+
+void read_sim(MapReader& m, SimSpec& s) {
+  m.read("duration_s", s.duration_s, NumberRule::Positive);
+  const bool has_physics = m.read("physics_rate_hz", s.physics_rate_hz, NumberRule::Positive);
+  const bool has_control = m.read("control_rate_hz", s.control_rate_hz, NumberRule::Positive);
+  const bool has_record = m.read("record_rate_hz", s.record_rate_hz, NumberRule::Positive);
+  if (const auto seed = m.get("seed")) s.seed = seed->unsigned64();
+  m.finish();
+  for (const auto& [key, rate, has_rate] : {std::tuple{"control_rate_hz", s.control_rate_hz, has_control},
+                                            std::tuple{"record_rate_hz", s.record_rate_hz, has_record}}) {
+    if (is_multiple(s.physics_rate_hz, rate)) continue;
+    if (has_rate)
+      m.expected(key, fmt::format("a rate that divides physics_rate_hz ({}) a whole number of times", number_text(s.physics_rate_hz)));
+    if (has_physics)
+      m.expected("physics_rate_hz", fmt::format("a whole multiple of {} ({})", key, number_text(rate)));
+  }
+}
+
+void read_outputs(MapReader& m, OutputsSpec& o) { m.read("dir", o.dir, true); }
+
+Scenario read_root(const YAML::Node& root_node, const std::string& file) {
+  Scenario s;
+  s.source = file;
+  s.name = std::filesystem::path(file).stem().string();
+  MapReader root(Value(root_node, "", file, place_of(root_node)));
+  // The format first: a file of another version should not be judged by this one's keys.
+  if (const auto format = root.get("format"); format && !(format->node().IsScalar() && format->node().Scalar() == kFormat))
+    format->fail(fmt::format("expected {}, got {}", quote(kFormat), format->shown()));
+  // Then unknown sections, before reading any: a misspelt "asembly" would otherwise show up as
+  // a wrong level in `initial`, and "fromat" as a missing format. Every section listed here is
+  // read below (the loader test reads a file that has them all).
+  for (const char* key : {"name", "description", "module", "assembly", "initial", "payloads", "sim", "outputs"})
+    root.has(key);
+  root.finish();
+  root.require("format");
+  root.read("name", s.name);
+  root.read("description", s.description);
+  root.section("module", [&](MapReader& m) { read_module(m, s.module); });
+  root.section("assembly", [&](MapReader& m) { read_assembly(m, s.assembly); });
+  s.initial = read_initial(root, s.assembly.level);
+  s.payloads = read_payloads(root, s.assembly.level);
+  root.section("sim", [&](MapReader& m) { read_sim(m, s.sim); });
+  root.section("outputs", [&](MapReader& m) { read_outputs(m, s.outputs); });
+  root.finish();
+  return s;
+}
+
+}  // namespace
+
+Scenario parse_scenario(const std::string& yaml_text, const std::string& source_name) {
+  std::vector<YAML::Node> documents;
+  try {
+    documents = YAML::LoadAll(yaml_text);
+  } catch (const YAML::Exception& e) {  // syntax: yaml-cpp's own words at its (0-based) mark
+    const Place where = place_of(e.mark);
+    throw ScenarioError(source_name, where.line, where.column, "", e.msg);
+  }
+  if (documents.empty())
+    throw ScenarioError(source_name, 0, 0, "", fmt::format("the file is empty (it must at least say format: {})", kFormat));
+  if (documents.size() > 1) {
+    const Place where = place_of(documents[1]);
+    throw ScenarioError(source_name, where.line, where.column, "",
+                        "a second YAML document: a scenario file holds one (remove the \"---\")");
+  }
+  const YAML::Node& root = documents[0];
+  if (!root.IsMap()) Value(root, "", source_name, place_of(root)).expected("a map of sections at the top of the file");
+  return read_root(root, source_name);
+}
+
+Scenario load_scenario(const std::string& path) {
+  std::error_code ec;
+  if (std::filesystem::is_directory(path, ec))
+    throw ScenarioError(path, 0, 0, "", std::string("cannot open file: ") + std::strerror(EISDIR));
+  std::ifstream in(path, std::ios::binary);
+  if (!in) throw ScenarioError(path, 0, 0, "", std::string("cannot open file: ") + std::strerror(errno));
+  std::ostringstream text;
+  text << in.rdbuf();
+  if (in.bad()) throw ScenarioError(path, 0, 0, "", std::string("cannot read file: ") + std::strerror(errno));
+  return parse_scenario(text.str(), path);
+}
+
+}  // namespace ftasim::scenario

@@ -1,0 +1,132 @@
+// The resolved scenario: a Scenario written out in full in the ftasim/1 schema.
+#include "tools/scenario/scenario_writer.h"
+
+#include <fmt/format.h>
+
+#include <array>
+#include <cstddef>
+
+#include "tools/scenario/yaml_reader.h"
+
+namespace ftasim::scenario {
+namespace {
+
+// Builds the text line by line; numbers use fmt's "{}", the shortest form that reads back exact.
+class Out {
+ public:
+  void line(int depth, const std::string& text) { text_ += std::string(2 * static_cast<std::size_t>(depth), ' ') + text + "\n"; }
+  void number(int depth, const char* key, double value) { line(depth, fmt::format("{}: {}", key, value)); }
+  template <class Integer>
+  void integer(int depth, const char* key, Integer value) { line(depth, fmt::format("{}: {}", key, value)); }
+  void text(int depth, const char* key, const std::string& value) { line(depth, fmt::format("{}: {}", key, quote(value))); }
+  void word(int depth, const char* key, const char* value) { line(depth, fmt::format("{}: {}", key, value)); }
+  template <class T, std::size_t N>
+  void list(int depth, const char* key, const std::array<T, N>& values) {
+    line(depth, fmt::format("{}: [{}]", key, fmt::join(values, ", ")));
+  }
+  const std::string& str() const { return text_; }
+
+ private:
+  std::string text_;
+};
+
+// A comment holds one line: anything below a space would end it or make it unreadable.
+std::string one_line(std::string text) {
+  for (char& c : text)
+    if (static_cast<unsigned char>(c) < 0x20 || c == 0x7f) c = ' ';
+  return text;
+}
+
+const char* latch_mode_word(assembly::LatchMode mode) {
+  switch (mode) {
+    case assembly::LatchMode::On: return "on";
+    case assembly::LatchMode::Off: return "off";
+    case assembly::LatchMode::Auto: break;
+  }
+  return "auto";
+}
+
+const char* representation_word(Representation r) { return r == Representation::Links ? "links" : "collapsed"; }
+
+void write_module(Out& o, const assembly::ModuleSpec& m) {
+  o.line(0, "module:");
+  o.line(1, "geometry:");
+  o.number(2, "submodule_edge_m", m.geometry.submodule_edge_m);
+  o.number(2, "rotor_radial_m", m.geometry.rotor_radial_m);
+  o.number(2, "rotor_plane_gap_m", m.geometry.rotor_plane_gap_m);
+  o.line(1, "rotor:");
+  o.number(2, "radius_m", m.rotor.radius_m);
+  o.number(2, "k_thrust_N_per_rad2s2", m.rotor.k_thrust_N_per_rad2s2);
+  o.number(2, "k_drag_Nm_per_rad2s2", m.rotor.k_drag_Nm_per_rad2s2);
+  o.number(2, "k_friction_Nm_s_per_rad", m.rotor.k_friction_Nm_s_per_rad);
+  o.number(2, "inertia_kgm2", m.rotor.inertia_kgm2);
+  o.number(2, "motor_time_constant_s", m.rotor.motor_time_constant_s);
+  o.number(2, "speed_min_rad_s", m.rotor.speed_min_rad_s);
+  o.number(2, "speed_max_rad_s", m.rotor.speed_max_rad_s);
+  o.list(2, "efficiency", m.rotor.efficiency);
+  o.list(2, "spin", m.rotor.spin);
+  o.line(1, "drag:");
+  o.list(2, "linear_N_per_m2s2", m.drag.linear_N_per_m2s2);
+  o.list(2, "angular_Nm_per_rad2s2", m.drag.angular_Nm_per_rad2s2);
+  o.line(1, "parts:");
+  o.number(2, "motor_kg", m.parts.motor_kg);
+  o.number(2, "propeller_kg", m.parts.propeller_kg);
+  o.number(2, "esc_kg", m.parts.esc_kg);
+  o.number(2, "arm_mounts_kg", m.parts.arm_mounts_kg);
+  o.number(2, "tube_kg", m.parts.tube_kg);
+  o.number(2, "connectors_kg", m.parts.connectors_kg);
+  o.number(2, "battery_kg", m.parts.battery_kg);
+  o.list(2, "battery_size_m", m.parts.battery_size_m);
+  o.number(2, "electronics_kg", m.parts.electronics_kg);
+  o.number(2, "wiring_kg", m.parts.wiring_kg);
+  o.list(2, "plate_offset_m", m.parts.plate_offset_m);
+  o.line(1, "latch:");
+  o.number(2, "mass_kg", m.latch.mass_kg);
+  o.word(2, "mode", latch_mode_word(m.latch.mode));
+  o.line(1, "tube:");
+  o.number(2, "outer_diameter_m", m.tube.outer_diameter_m);
+  o.number(2, "inner_diameter_m", m.tube.inner_diameter_m);
+  o.number(2, "youngs_modulus_Pa", m.tube.youngs_modulus_Pa);
+}
+
+}  // namespace
+
+std::string resolved_yaml(const Scenario& s) {
+  Out o;
+  o.line(0, "# Resolved scenario of " + (s.source.empty() ? std::string("(built in code)") : one_line(s.source)) +
+                ": every key with the value used, defaults filled in.");
+  o.word(0, "format", kFormat);
+  o.text(0, "name", s.name);
+  o.text(0, "description", s.description);
+  write_module(o, s.module);
+  o.line(0, "assembly:");
+  o.integer(1, "level", s.assembly.level);
+  o.word(1, "representation", representation_word(s.assembly.representation));
+  o.line(0, s.initial.empty() ? "initial: []" : "initial:");
+  for (const InitialBody& b : s.initial) {
+    o.integer(1, "- level", b.level);
+    o.integer(2, "first_module", b.first_module);
+    o.list(2, "position_m", b.position_m);
+    o.list(2, "rpy_deg", b.rpy_deg);
+    o.list(2, "velocity_m_s", b.velocity_m_s);
+    o.list(2, "angular_velocity_rad_s", b.angular_velocity_rad_s);
+  }
+  o.line(0, s.payloads.empty() ? "payloads: []" : "payloads:");
+  for (const Payload& p : s.payloads) {
+    o.text(1, "- name", p.name);
+    o.number(2, "mass_kg", p.mass_kg);
+    o.integer(2, "module", p.module);
+    o.word(2, "vertex", fmt::format("p{}", p.vertex).c_str());
+  }
+  o.line(0, "sim:");
+  o.number(1, "duration_s", s.sim.duration_s);
+  o.number(1, "physics_rate_hz", s.sim.physics_rate_hz);
+  o.number(1, "control_rate_hz", s.sim.control_rate_hz);
+  o.number(1, "record_rate_hz", s.sim.record_rate_hz);
+  o.integer(1, "seed", s.sim.seed);
+  o.line(0, "outputs:");
+  o.text(1, "dir", s.outputs.dir);
+  return o.str();
+}
+
+}  // namespace ftasim::scenario
