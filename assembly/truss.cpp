@@ -6,6 +6,7 @@
 
 #include <Eigen/Geometry>
 #include <Eigen/SparseCholesky>
+#include <Eigen/OrderingMethods>
 
 #include "assembly/fractal.h"
 #include "assembly/ids.h"
@@ -62,60 +63,116 @@ std::vector<Support> base_supports(const Truss& truss, int level) {
 
 Eigen::SparseMatrix<double> stiffness_matrix(const Truss& truss, double axial_stiffness_N,
                                              const std::vector<Support>& supports, double support_N_per_m) {
-  // Assembled by 3x3 joint blocks straight into compressed columns: at 10^5 members a triplet
-  // list (36 entries a member, sorted afterwards) took most of the analysis time.
+  // Assembled by 3x3 joint blocks straight into compressed columns, each joint's column of blocks
+  // in one flat array (its own block, then one per member): at 10^5 members a triplet list, or a
+  // small vector per joint, spent more time allocating and sorting than the factorisation took.
   const std::size_t joints = truss.joints_m.size();
-  std::vector<std::vector<std::pair<int, Eigen::Matrix3d>>> column(joints);
-  const auto add_block = [&](int row, int col, const Eigen::Matrix3d& block) {
-    auto& blocks = column[col];
-    for (auto& [r, b] : blocks) {
-      if (r == row) {
-        b += block;
-        return;
-      }
-    }
-    blocks.emplace_back(row, block);
+  std::vector<std::size_t> start(joints + 1, 0);
+  for (const auto& [a, b] : truss.members) {
+    ++start[a + 1];
+    ++start[b + 1];
+  }
+  for (std::size_t j = 0; j < joints; ++j) start[j + 1] += start[j] + 1;  // +1: the diagonal block
+  struct Block {
+    int row;
+    Eigen::Matrix3d value;
   };
+  std::vector<Block> blocks(start[joints]);
+  std::vector<std::size_t> fill(start.begin(), start.end() - 1);
+  for (std::size_t j = 0; j < joints; ++j) blocks[fill[j]++] = {static_cast<int>(j), Eigen::Matrix3d::Zero()};
   for (const auto& [a, b] : truss.members) {
     const Eigen::Vector3d d = truss.joints_m[b] - truss.joints_m[a];
     const double length = d.norm();
     const Eigen::Vector3d u = d / length;
     const Eigen::Matrix3d k = axial_stiffness_N / length * (u * u.transpose());
-    add_block(a, a, k);
-    add_block(b, b, k);
-    add_block(a, b, -k);
-    add_block(b, a, -k);
+    blocks[start[a]].value += k;
+    blocks[start[b]].value += k;
+    blocks[fill[a]++] = {b, -k};
+    blocks[fill[b]++] = {a, -k};
   }
-  for (const auto& s : supports) add_block(s.joint, s.joint, support_N_per_m * (s.direction * s.direction.transpose()));
+  for (const auto& s : supports) blocks[start[s.joint]].value += support_N_per_m * (s.direction * s.direction.transpose());
 
-  std::size_t nonzeros = 0;
-  for (auto& blocks : column) {
-    std::sort(blocks.begin(), blocks.end(), [](const auto& x, const auto& y) { return x.first < y.first; });
-    nonzeros += 9 * blocks.size();
-  }
   const Eigen::Index n = 3 * static_cast<Eigen::Index>(joints);
   Eigen::SparseMatrix<double> k(n, n);
-  k.reserve(static_cast<Eigen::Index>(nonzeros));
+  k.reserve(static_cast<Eigen::Index>(9 * blocks.size()));
   for (std::size_t j = 0; j < joints; ++j) {
+    // Rows in increasing order within a column; two members between the same joints (only in a
+    // deliberately broken truss) give two blocks of one row, which are summed.
+    std::sort(blocks.begin() + start[j], blocks.begin() + start[j + 1],
+              [](const Block& x, const Block& y) { return x.row < y.row; });
     for (int c = 0; c < 3; ++c) {
       const Eigen::Index col = 3 * static_cast<Eigen::Index>(j) + c;
       k.startVec(col);
-      for (const auto& [row_joint, block] : column[j])
-        for (int r = 0; r < 3; ++r) k.insertBack(3 * static_cast<Eigen::Index>(row_joint) + r, col) = block(r, c);
+      for (std::size_t i = start[j]; i < start[j + 1]; ++i) {
+        Eigen::Matrix3d value = blocks[i].value;
+        while (i + 1 < start[j + 1] && blocks[i + 1].row == blocks[i].row) value += blocks[++i].value;
+        for (int r = 0; r < 3; ++r) k.insertBack(3 * static_cast<Eigen::Index>(blocks[i].row) + r, col) = value(r, c);
+      }
     }
   }
   k.finalize();
   return k;
 }
 
-bool has_full_rank(const Eigen::SparseMatrix<double>& k, double relative_tolerance) {
-  // The fractal has separators of a few joints per level, so with AMD ordering the factor
-  // stays nearly as sparse as k itself: linear cost in the joint count.
-  Eigen::SimplicialLDLT<Eigen::SparseMatrix<double>> ldlt(k);
+namespace {
+template <typename Solver>
+bool pivots_regular(const Solver& ldlt, double relative_tolerance) {
   if (ldlt.info() != Eigen::Success) return false;
   const Eigen::VectorXd d = ldlt.vectorD();
-  const double largest = d.cwiseAbs().maxCoeff();
-  return d.minCoeff() > relative_tolerance * largest;
+  return d.minCoeff() > relative_tolerance * d.cwiseAbs().maxCoeff();
+}
+}  // namespace
+
+bool has_full_rank(const Eigen::SparseMatrix<double>& k, Elimination order, double relative_tolerance) {
+  using Matrix = Eigen::SparseMatrix<double>;
+  if (order == Elimination::AsNumbered)
+    return pivots_regular(Eigen::SimplicialLDLT<Matrix, Eigen::Lower, Eigen::NaturalOrdering<int>>(k),
+                          relative_tolerance);
+  return pivots_regular(Eigen::SimplicialLDLT<Matrix>(k), relative_tolerance);
+}
+
+std::vector<int> fractal_elimination_order(const Truss& truss, int level) {
+  // Key of a joint: the group it is interior to, in post-order: (last module of the group, level).
+  // A module's own six edge midpoints are interior to the module (level 0); a port of level L
+  // to its group; the assembly's corners to nothing (last).
+  std::unordered_map<LatticePoint, std::pair<std::int64_t, int>, LatticePointHash> port_key;
+  for (const Port& p : assembly_ports(level))
+    port_key.emplace(p.point, std::pair{(std::int64_t{p.group} + 1) * modules_in_level(p.level) - 1, p.level});
+  std::unordered_map<LatticePoint, std::int64_t, LatticePointHash> owner;  // module of a midpoint
+  for (std::int64_t m = 0; m < modules_in_level(level); ++m)
+    for (int s = 0; s < 4; ++s)
+      for (int j = s + 1; j < 4; ++j)
+        owner.emplace(submodule_centre_lattice(ModuleId{static_cast<std::int32_t>(m)}, level, s).add(j, 1), m);
+  std::vector<std::pair<std::int64_t, int>> key(truss.joint_lattice.size());
+  for (std::size_t i = 0; i < key.size(); ++i) {
+    const LatticePoint& v = truss.joint_lattice[i];
+    if (const auto o = owner.find(v); o != owner.end()) {
+      key[i] = {o->second, 0};
+    } else if (const auto p = port_key.find(v); p != port_key.end()) {
+      key[i] = p->second;
+    } else {
+      key[i] = {modules_in_level(level), level + 1};
+    }
+  }
+  std::vector<int> order(key.size());
+  for (std::size_t i = 0; i < order.size(); ++i) order[i] = static_cast<int>(i);
+  std::stable_sort(order.begin(), order.end(), [&](int a, int b) { return key[a] < key[b]; });
+  return order;
+}
+
+Truss renumbered(const Truss& truss, const std::vector<int>& order) {
+  Truss out;
+  out.tetrahedra = truss.tetrahedra;
+  std::vector<int> new_index(order.size());
+  for (std::size_t i = 0; i < order.size(); ++i) {
+    new_index[order[i]] = static_cast<int>(i);
+    out.joint_lattice.push_back(truss.joint_lattice[order[i]]);
+    out.joints_m.push_back(truss.joints_m[order[i]]);
+  }
+  out.members.reserve(truss.members.size());
+  for (const auto& [a, b] : truss.members)
+    out.members.push_back({std::min(new_index[a], new_index[b]), std::max(new_index[a], new_index[b])});
+  return out;
 }
 
 TopologyReport truss_topology(const Truss& truss, int level) {
@@ -124,10 +181,14 @@ TopologyReport truss_topology(const Truss& truss, int level) {
   r.tetrahedra = truss.tetrahedra;
   r.members = static_cast<int>(truss.members.size());
   r.joints = static_cast<int>(truss.joints_m.size());
-  const bool counts_match = r.members + 6 == 3 * r.joints;
   // Unit stiffness: rank does not depend on the material, and unit values keep the pivots well scaled.
-  r.statically_determinate =
-      counts_match && has_full_rank(stiffness_matrix(truss, 1.0, base_supports(truss, level), 1.0));
+  const bool counts_match = r.members + 6 == 3 * r.joints;
+  if (!counts_match) return r;
+  // Numbered in nested-dissection order the factor costs O(joints): at level 6 AMD ordering
+  // alone took longer than the whole factorisation does in this order.
+  const Truss ordered = renumbered(truss, fractal_elimination_order(truss, level));
+  r.statically_determinate = has_full_rank(stiffness_matrix(ordered, 1.0, base_supports(ordered, level), 1.0),
+                                           Elimination::AsNumbered);
   return r;
 }
 

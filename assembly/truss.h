@@ -39,8 +39,20 @@ Eigen::SparseMatrix<double> stiffness_matrix(const Truss& truss, double axial_st
                                              const std::vector<Support>& supports, double support_N_per_m);
 
 // Whether a symmetric positive semi-definite matrix has full rank: its sparse LDL^T
-// factorisation has no pivot below `relative_tolerance` times the largest.
-bool has_full_rank(const Eigen::SparseMatrix<double>& k, double relative_tolerance = 1e-9);
+// factorisation has no pivot below `relative_tolerance` times the largest. It eliminates in AMD
+// order, or in the matrix's own order (for a truss already numbered well, see below).
+enum class Elimination { Amd, AsNumbered };
+bool has_full_rank(const Eigen::SparseMatrix<double>& k, Elimination order = Elimination::Amd,
+                   double relative_tolerance = 1e-9);
+
+// Nested dissection along the fractal: the joints inside each group before the ports that join
+// its four sub-assemblies, groups in post-order, the assembly's four corners last. Eliminating in
+// this order only ever couples a group's few boundary joints, so the factor stays as sparse as
+// the truss. Returns order[i] = the joint to number i-th.
+std::vector<int> fractal_elimination_order(const Truss& truss, int level);
+
+// The same truss with joint order[i] renumbered i.
+Truss renumbered(const Truss& truss, const std::vector<int>& order);
 
 struct TopologyReport {
   int level = 0;

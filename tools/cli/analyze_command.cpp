@@ -1,4 +1,5 @@
 // `ftasim analyze ...`: the assembly's static figures (inertia, rotor disks, truss topology) as a table or JSON.
+#include <cmath>
 #include <iostream>
 #include <optional>
 #include <string>
@@ -47,9 +48,17 @@ AnalyzeInput resolve(const AnalyzeOptions& o) {
   return in;
 }
 
+// Tables show rounding residues (1e-18 where symmetry makes a value zero) as 0; JSON keeps them.
+double shown(double x, double scale) { return std::abs(x) < 1e-12 * scale ? 0.0 : x; }
+
+void print_row(const char* label, const Eigen::Vector3d& v, double scale) {
+  fmt::print("{:<28}{:>14.6e} {:>14.6e} {:>14.6e}\n", label, shown(v.x(), scale), shown(v.y(), scale),
+             shown(v.z(), scale));
+}
+
 void print_matrix(const char* label, const Eigen::Matrix3d& m) {
-  for (int r = 0; r < 3; ++r)
-    fmt::print("{:<28}{:>14.6e} {:>14.6e} {:>14.6e}\n", r == 0 ? label : "", m(r, 0), m(r, 1), m(r, 2));
+  const double scale = m.cwiseAbs().maxCoeff();
+  for (int r = 0; r < 3; ++r) print_row(r == 0 ? label : "", m.row(r).transpose(), scale);
 }
 
 int analyze_inertia(const AnalyzeOptions& o) {
@@ -75,8 +84,7 @@ int analyze_inertia(const AnalyzeOptions& o) {
   fmt::print("{}-assembly: {} modules, {} rotors, latch hardware {}\n", in.level, am.modules, 4 * am.modules,
              am.latch ? "on" : "off");
   fmt::print("{:<28}{:.6f}\n", "mass [kg]", am.total.mass_kg);
-  fmt::print("{:<28}{:>14.6e} {:>14.6e} {:>14.6e}\n", "centre of mass [m]", am.total.com_m.x(), am.total.com_m.y(),
-             am.total.com_m.z());
+  print_row("centre of mass [m]", am.total.com_m, circumradius);
   print_matrix("inertia about com [kg m^2]", am.total.inertia_kgm2);
   fmt::print("{:<28}{:.6f}\n", "module mass [kg]", am.module.mass_kg);
   print_matrix("module inertia [kg m^2]", am.module.inertia_kgm2);

@@ -29,11 +29,21 @@ class ScenarioError : public std::runtime_error {
  private:
   static std::string format(const std::string& file, int line, int column, const std::string& path,
                             const std::string& message) {
+    // Appended piece by piece: GCC 12 at -O3 gives a false -Wrestrict for "literal" + std::string.
     std::string out = file;
-    if (line > 0) out += ":" + std::to_string(line) + ":" + std::to_string(column);
+    if (line > 0) {
+      out += ':';
+      out += std::to_string(line);
+      out += ':';
+      out += std::to_string(column);
+    }
     out += ": ";
-    if (!path.empty()) out += path + ": ";
-    return out + message;
+    if (!path.empty()) {
+      out += path;
+      out += ": ";
+    }
+    out += message;
+    return out;
   }
 };
 

@@ -169,7 +169,8 @@ std::vector<InitialBody> read_initial(MapReader& root, int assembly_level) {
   }
   for (int id = 0; id < total; ++id)
     if (owner[static_cast<std::size_t>(id)] < 0)
-      list->fail(fmt::format("module {} is in no initial body (every module of the level-{} assembly, 0..{}, must be in one)",
+      list->fail(fmt::format("module {} is in no initial body "
+                             "(every module of the level-{} assembly, 0..{}, must be in one)",
                              id, assembly_level, total - 1));
   return bodies;
 }
@@ -193,8 +194,10 @@ std::vector<Payload> read_payloads(MapReader& root, int assembly_level) {
       if (payloads[j].name == p.name)
         m.fail("name", fmt::format("duplicate payload name {} (first in payloads[{}])", quote(p.name), j));
     p.mass_kg = (mass ? *mass : m.require("mass_kg")).number(NumberRule::Positive);
-    p.module = static_cast<int>((module ? *module : m.require("module")).integer(0, total - 1, module_count_note(assembly_level)));
-    if (vertex) p.vertex = vertex->choice({std::pair{"p1", 1}, std::pair{"p2", 2}, std::pair{"p3", 3}, std::pair{"p4", 4}});
+    p.module = static_cast<int>(
+        (module ? *module : m.require("module")).integer(0, total - 1, module_count_note(assembly_level)));
+    if (vertex)
+      p.vertex = vertex->choice({std::pair{"p1", 1}, std::pair{"p2", 2}, std::pair{"p3", 3}, std::pair{"p4", 4}});
     payloads.push_back(p);
   }
   return payloads;
@@ -218,7 +221,8 @@ void read_sim(MapReader& m, SimSpec& s) {
                                             std::tuple{"record_rate_hz", s.record_rate_hz, has_record}}) {
     if (is_multiple(s.physics_rate_hz, rate)) continue;
     if (has_rate)
-      m.expected(key, fmt::format("a rate that divides physics_rate_hz ({}) a whole number of times", number_text(s.physics_rate_hz)));
+      m.expected(key, fmt::format("a rate that divides physics_rate_hz ({}) a whole number of times",
+                                  number_text(s.physics_rate_hz)));
     if (has_physics)
       m.expected("physics_rate_hz", fmt::format("a whole multiple of {} ({})", key, number_text(rate)));
   }
@@ -232,7 +236,8 @@ Scenario read_root(const YAML::Node& root_node, const std::string& file) {
   s.name = std::filesystem::path(file).stem().string();
   MapReader root(Value(root_node, "", file, place_of(root_node)));
   // The format first: a file of another version should not be judged by this one's keys.
-  if (const auto format = root.get("format"); format && !(format->node().IsScalar() && format->node().Scalar() == kFormat))
+  const std::optional<Value> format = root.get("format");
+  if (format && !(format->node().IsScalar() && format->node().Scalar() == kFormat))
     format->fail(fmt::format("expected {}, got {}", quote(kFormat), format->shown()));
   // Then unknown sections, before reading any: a misspelt "asembly" would otherwise show up as
   // a wrong level in `initial`, and "fromat" as a missing format. Every section listed here is

@@ -14,11 +14,17 @@ namespace {
 // Builds the text line by line; numbers use fmt's "{}", the shortest form that reads back exact.
 class Out {
  public:
-  void line(int depth, const std::string& text) { text_ += std::string(2 * static_cast<std::size_t>(depth), ' ') + text + "\n"; }
+  void line(int depth, const std::string& text) {
+    text_.append(2 * static_cast<std::size_t>(depth), ' ');
+    text_ += text;
+    text_ += '\n';
+  }
   void number(int depth, const char* key, double value) { line(depth, fmt::format("{}: {}", key, value)); }
   template <class Integer>
   void integer(int depth, const char* key, Integer value) { line(depth, fmt::format("{}: {}", key, value)); }
-  void text(int depth, const char* key, const std::string& value) { line(depth, fmt::format("{}: {}", key, quote(value))); }
+  void text(int depth, const char* key, const std::string& value) {
+    line(depth, fmt::format("{}: {}", key, quote(value)));
+  }
   void word(int depth, const char* key, const char* value) { line(depth, fmt::format("{}: {}", key, value)); }
   template <class T, std::size_t N>
   void list(int depth, const char* key, const std::array<T, N>& values) {

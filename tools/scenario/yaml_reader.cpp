@@ -68,6 +68,15 @@ bool looks_bare(const std::string& s) {
 // quoted scalars get "!", explicitly tagged ones their tag.
 bool is_plain_scalar(const YAML::Node& node) { return node.IsScalar() && node.Tag() == "?"; }
 
+// Why a scalar that reads as a number was not taken as one: quotes or a tag make it something else.
+std::string not_plain_note(const YAML::Node& node) {
+  if (node.Tag() == "!") return " (a quoted string: write the number without quotes)";
+  std::string tag = node.Tag();
+  const std::string core = "tag:yaml.org,2002:";
+  if (tag.rfind(core, 0) == 0) tag = "!!" + tag.substr(core.size());
+  return " (tagged " + tag + ": write the number without a tag)";
+}
+
 std::string integer_range_words(std::int64_t lo, std::int64_t hi, const std::string& note) {
   std::string words = lo == hi ? fmt::format("{}", lo) : fmt::format("an integer from {} to {}", lo, hi);
   if (!note.empty()) words += " (" + note + ")";
@@ -85,7 +94,8 @@ std::pair<std::size_t, std::size_t> edit_distances(const std::string& a, const s
     for (std::size_t j = 1; j <= m; ++j) {
       const std::size_t cost = a[i - 1] == b[j - 1] ? 0 : 1;
       d[i][j] = std::min({d[i - 1][j] + 1, d[i][j - 1] + 1, d[i - 1][j - 1] + cost});
-      if (i > 1 && j > 1 && a[i - 1] == b[j - 2] && a[i - 2] == b[j - 1]) d[i][j] = std::min(d[i][j], d[i - 2][j - 2] + 1);
+      if (i > 1 && j > 1 && a[i - 1] == b[j - 2] && a[i - 2] == b[j - 1])
+        d[i][j] = std::min(d[i][j], d[i - 2][j - 2] + 1);
     }
   }
   const std::size_t to_prefix = *std::min_element(d[n].begin(), d[n].end());
@@ -175,7 +185,7 @@ double Value::number(NumberRule rule) const {
   const char* words = number_rule_words(rule);
   if (!is_plain_scalar(node_)) {
     if (node_.IsScalar() && is_decimal(node_.Scalar()))
-      fail(fmt::format("expected {}, got {} (a quoted string: write the number without quotes)", words, shown()));
+      fail(fmt::format("expected {}, got {}{}", words, shown(), not_plain_note(node_)));
     expected(words);
   }
   const std::string& text = node_.Scalar();
@@ -199,14 +209,18 @@ double Value::number(NumberRule rule) const {
   return value;
 }
 
-std::int64_t Value::integer(std::int64_t lo, std::int64_t hi, const std::string& note) const {
+const std::string& Value::integer_text() const {
   if (!is_plain_scalar(node_)) {
     if (node_.IsScalar() && is_integer_text(node_.Scalar()))
-      fail("expected an integer, got " + shown() + " (a quoted string: write the number without quotes)");
+      fail("expected an integer, got " + shown() + not_plain_note(node_));
     expected("an integer");
   }
-  const std::string& text = node_.Scalar();
-  if (!is_integer_text(text)) expected("an integer");
+  if (!is_integer_text(node_.Scalar())) expected("an integer");
+  return node_.Scalar();
+}
+
+std::int64_t Value::integer(std::int64_t lo, std::int64_t hi, const std::string& note) const {
+  const std::string& text = integer_text();
   std::int64_t value = 0;
   const auto [end, error] = std::from_chars(skip_plus(text), text.data() + text.size(), value);
   if (error != std::errc() || end != text.data() + text.size() || value < lo || value > hi)
@@ -215,14 +229,8 @@ std::int64_t Value::integer(std::int64_t lo, std::int64_t hi, const std::string&
 }
 
 std::uint64_t Value::unsigned64() const {
+  const std::string& text = integer_text();
   const std::string range = fmt::format("an integer from 0 to {}", std::numeric_limits<std::uint64_t>::max());
-  if (!is_plain_scalar(node_)) {
-    if (node_.IsScalar() && is_integer_text(node_.Scalar()))
-      fail("expected an integer, got " + shown() + " (a quoted string: write the number without quotes)");
-    expected("an integer");
-  }
-  const std::string& text = node_.Scalar();
-  if (!is_integer_text(text)) expected("an integer");
   if (text[0] == '-') {
     if (std::all_of(text.begin() + 1, text.end(), [](char c) { return c == '0'; })) return 0;  // "-0"
     expected(range);

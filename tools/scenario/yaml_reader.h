@@ -89,6 +89,7 @@ class Value {
   [[noreturn]] void expected(const std::string& what) const;  // "expected <what>, got <shown()>"
 
  private:
+  const std::string& integer_text() const;  // the digits of a bare integer, or the error why not
   YAML::Node node_;
   std::string path_;
   std::string file_;

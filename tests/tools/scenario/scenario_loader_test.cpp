@@ -7,6 +7,8 @@
 #include <fstream>
 #include <string>
 
+#include <unistd.h>
+
 #ifndef FTASIM_SOURCE_DIR
 #error "FTASIM_SOURCE_DIR must be defined as the repository root (a string literal)"
 #endif
@@ -183,11 +185,16 @@ TEST(ScenarioLoader, MissingFile) {
 
 TEST(ScenarioLoader, ADirectoryIsNotAFile) {
   const std::string path = fs::temp_directory_path().string();
-  EXPECT_THROW(load_scenario(path), ScenarioError);
+  try {
+    load_scenario(path);
+    FAIL() << "no error";
+  } catch (const ScenarioError& e) {
+    EXPECT_EQ(std::string(e.what()), path + ": cannot open file: Is a directory");
+  }
 }
 
 TEST(ScenarioLoader, LoadsFromATempFile) {
-  const fs::path dir = fs::temp_directory_path() / ("ftasim_loader_test_" + std::to_string(::testing::UnitTest::GetInstance()->random_seed()));
+  const fs::path dir = fs::temp_directory_path() / ("ftasim_loader_test_" + std::to_string(::getpid()));
   fs::create_directories(dir);
   const fs::path file = dir / "tmp_case.yaml";
   std::ofstream(file) << kHead << "sim: {duration_s: 3}\n";

@@ -10,9 +10,8 @@ namespace {
 
 // The value of the single key `v` in `text`, as a map entry of file "f.yaml".
 Value value_of(const std::string& text) {
-  static std::vector<YAML::Node> keep;  // Values hold nodes by handle; keep the documents alive
-  keep.push_back(YAML::Load(text));
-  MapReader map(Value(keep.back(), "", "f.yaml", place_of(keep.back())));
+  const YAML::Node root = YAML::Load(text);  // a Node handle keeps its document alive
+  MapReader map(Value(root, "", "f.yaml", place_of(root)));
   return map.require("v");
 }
 
@@ -57,8 +56,12 @@ TEST(YamlReader, NotNumbers) {
   EXPECT_EQ(error_of([] { value_of("v: 1_000").number(); }), "f.yaml:1:1: v: expected a number, got 1_000");
   EXPECT_EQ(error_of([] { value_of("v: 1e").number(); }), "f.yaml:1:1: v: expected a number, got 1e");
   EXPECT_EQ(error_of([] { value_of("v: false").number(); }), "f.yaml:1:1: v: expected a number, got false");
+  EXPECT_EQ(error_of([] { value_of("v: '1.5'").number(); }), "f.yaml:1:1: v: expected a number, got \"1.5\" "
+                                                              "(a quoted string: write the number without quotes)");
   EXPECT_EQ(error_of([] { value_of("v: !!float 1.5").number(); }), "f.yaml:1:1: v: expected a number, got \"1.5\" "
-                                                                   "(a quoted string: write the number without quotes)");
+                                                                   "(tagged !!float: write the number without a tag)");
+  EXPECT_EQ(error_of([] { value_of("v: !!int 2").integer(0, 5); }), "f.yaml:1:1: v: expected an integer, got \"2\" "
+                                                                    "(tagged !!int: write the number without a tag)");
   EXPECT_EQ(error_of([] { value_of("v: -.inf").number(); }), "f.yaml:1:1: v: expected a number, got -.inf (numbers must be finite)");
   EXPECT_EQ(error_of([] { value_of("v: {a: 1}").number(); }), "f.yaml:1:1: v: expected a number, got a map");
 }
