@@ -29,6 +29,7 @@ find_package(ompl REQUIRED)
 include_directories(${PROJECT_SOURCE_DIR})
 
 add_subdirectory(assembly)
+add_subdirectory(engine)
 add_subdirectory(tools)
 
 enable_testing()

@@ -19,7 +19,9 @@ configure: $(BUILD)/build.ninja
 build: deps configure
 	cmake --build $(BUILD) -j $(JOBS)
 
-run: build
+# The default job needs only the ftasim executable, not the test suites.
+run: deps configure
+	cmake --build $(BUILD) -j $(JOBS) --target ftasim
 	./$(BUILD)/ftasim run scenarios/default.yaml --out out/default
 
 test: build

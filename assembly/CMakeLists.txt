@@ -9,5 +9,6 @@ add_library(ftasim_assembly STATIC
   rotor_set.cpp
   disks.cpp
   truss.cpp
+  allocation.cpp
 )
 target_link_libraries(ftasim_assembly PUBLIC Eigen3::Eigen PRIVATE fmt::fmt)

@@ -11,9 +11,16 @@ add_executable(assembly_tests
   assembly/rotor_set_test.cpp
   assembly/disks_test.cpp
   assembly/truss_test.cpp
+  assembly/allocation_test.cpp
 )
 target_link_libraries(assembly_tests PRIVATE ftasim_assembly GTest::gtest_main)
 gtest_discover_tests(assembly_tests PROPERTIES LABELS "assembly" DISCOVERY_TIMEOUT 60)
+
+add_executable(engine_tests
+  engine/replay_file_test.cpp
+)
+target_link_libraries(engine_tests PRIVATE ftasim_engine GTest::gtest_main)
+gtest_discover_tests(engine_tests PROPERTIES LABELS "engine" DISCOVERY_TIMEOUT 60)
 
 add_executable(tools_tests
   tools/scenario/yaml_reader_test.cpp
@@ -21,6 +28,7 @@ add_executable(tools_tests
   tools/scenario/scenario_writer_test.cpp
   tools/output/atomic_file_test.cpp
   tools/cli/cli_test.cpp
+  tools/cli/replay_command_test.cpp
 )
 target_link_libraries(tools_tests PRIVATE ftasim_tools GTest::gtest_main)
 target_compile_definitions(tools_tests PRIVATE

@@ -6,8 +6,9 @@ add_library(ftasim_tools STATIC
   output/atomic_file.cpp
   cli/analyze_command.cpp
   cli/run_command.cpp
+  cli/replay_command.cpp
 )
-target_link_libraries(ftasim_tools PUBLIC ftasim_assembly yaml-cpp CLI11::CLI11 nlohmann_json::nlohmann_json fmt::fmt)
+target_link_libraries(ftasim_tools PUBLIC ftasim_engine ftasim_assembly yaml-cpp CLI11::CLI11 nlohmann_json::nlohmann_json fmt::fmt)
 
 add_executable(ftasim main.cpp)
 target_link_libraries(ftasim PRIVATE ftasim_tools)

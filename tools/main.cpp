@@ -11,6 +11,7 @@ int main(int argc, char** argv) {
   Action action;
   add_run_command(app, action);
   add_analyze_commands(app, action);
+  add_replay_commands(app, action);
   try {
     app.parse(argc, argv);
   } catch (const CLI::CallForHelp& e) {
