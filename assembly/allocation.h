@@ -1,0 +1,109 @@
+// Control allocation: the effectiveness matrix of a rotor set and a bounded, prioritised least-squares allocator.
+#pragma once
+
+#include <cstdint>
+#include <span>
+#include <vector>
+
+#include <Eigen/Core>
+
+#include "assembly/rotor_set.h"
+
+namespace ftasim::assembly {
+
+// Wrench per unit control: column j is what F_j = w_j^2 [rad^2/s^2] of rotor j produces.
+// Row 0: thrust along body +z [N]; rows 1..3: torque about body x, y, z through the com [N m].
+using Effectiveness = Eigen::Matrix<double, 4, Eigen::Dynamic>;
+
+// Column j from geometry: thrust t_j = eta_j k_T along the axis a_j, moment (r_j - com) x (t_j a_j)
+// plus the reaction torque -s_j k_D a_j. The friction torque k_F w is linear in w, so it is not
+// part of this matrix: a controller subtracts it from the desired yaw torque.
+Effectiveness effectiveness_matrix(std::span<const Rotor> rotors, const Eigen::Vector3d& com_m,
+                                   double k_thrust_N_per_rad2s2, double k_drag_Nm_per_rad2s2);
+
+struct AllocatorOptions {
+  // The first priority level minimises (roll_weight Mx_err)^2 + (pitch_weight My_err)^2; thrust
+  // and yaw are one row each, so their levels need no weight.
+  double roll_weight = 1.0;
+  double pitch_weight = 1.0;
+  // W_j in the distance to `preferred`, sum_j W_j (F_j - preferred_j)^2; empty means all 1.
+  std::vector<double> rotor_weights;
+  // Cap on active-set iterations per call (predictor and exact phase each); when it runs out the
+  // result still lies within the bounds but may be suboptimal (AllocationResult::converged).
+  int max_iterations = 500;
+  // When the first min-norm step leaves at least this many rotors outside their bounds, a Newton
+  // predictor guesses the whole active set before the exact phase (1: always, a huge value: never).
+  int predictor_min_violations = 3;
+};
+
+struct AllocationResult {
+  Eigen::Vector4d achieved = Eigen::Vector4d::Zero();  // B F: (T [N], Mx, My, Mz [N m])
+  bool saturated = false;   // the desired wrench is not achievable within the bounds
+  bool converged = true;    // false only when max_iterations ran out
+  int iterations = 0;       // active-set iterations, predictor included
+};
+
+// Bounded lexicographic least squares, F = argmin over lower <= F <= upper of, in this order:
+//   1. |(Mx, My) - desired| (weighted as in the options),
+//   2. |T - desired|,
+//   3. |Mz - desired|,
+//   4. sum_j W_j (F_j - preferred_j)^2,
+// each level minimised exactly over the minimisers of the levels before it. An achievable wrench
+// is therefore met exactly (to rounding) by the F nearest to `preferred`. Built once per rotor set;
+// allocate() does no heap allocation.
+class Allocator {
+ public:
+  explicit Allocator(Effectiveness b, AllocatorOptions options = {});
+
+  // All spans have rotor_count() entries; lower <= upper (a failed rotor has lower = upper = 0);
+  // bounds may be infinite. `out` may be the same buffer as `preferred`. Not thread safe: it
+  // works in the allocator's own buffers.
+  AllocationResult allocate(const Eigen::Vector4d& wrench, std::span<const double> lower,
+                            std::span<const double> upper, std::span<const double> preferred,
+                            std::span<double> out);
+
+  const Effectiveness& effectiveness() const { return b_; }
+  Eigen::Index rotor_count() const { return b_.cols(); }
+
+ private:
+  enum : std::int8_t { kFree = 0, kLower = 1, kUpper = 2, kFixed = 3 };
+  struct Subproblem;
+  struct Call;
+
+  void start(Call& call);
+  void subproblem_sums(const Call& call, Eigen::Matrix4d& gram, Eigen::Vector4d& target) const;
+  Subproblem solve_subproblem(const Eigen::Matrix4d& gram, const Eigen::Vector4d& target) const;
+  bool exact_phase(Call& call);
+  void predict(Call& call, const Eigen::Vector4d& lambda0, Eigen::Index expected_free);
+  struct DualCounts {
+    Eigen::Index changed = 0;  // rotors whose status differs from status_
+    Eigen::Index free = 0;
+  };
+  DualCounts evaluate_dual(const Call& call, const Eigen::Vector4d& eps, const Eigen::Vector4d& lambda,
+                           bool sum_free, Eigen::Matrix4d& gram, Eigen::Vector4d& gradient);
+  Eigen::Index release_candidate(const Call& call, const Subproblem& sub) const;
+
+  Effectiveness b_;            // as given, physical units
+  Effectiveness scaled_;       // D b: rows scaled so that B W^-1 B^T has a unit diagonal
+  Eigen::Vector4d row_scale_;  // D
+  Eigen::VectorXd weight_;     // W_j
+  Eigen::VectorXd weight_inv_;
+  Eigen::Matrix4d gram_all_;   // scaled_ W^-1 scaled_^T over all rotors
+  int max_iterations_;
+  int predictor_min_violations_;
+
+  // Per-call workspaces, sized in the constructor.
+  Eigen::VectorXd f_;        // current iterate
+  Eigen::VectorXd trial_;    // candidate iterate
+  std::vector<std::int8_t> status_;
+  std::vector<std::int8_t> trial_status_;
+};
+
+// Whether some lower <= F <= upper gives exactly (weight, 0, 0, 0): PHYSICS.md section 6. Decided
+// by the allocator (exact lexicographic, so an achievable wrench is met to rounding): feasible when
+// the allocation of hover is not saturated, i.e. every row is met to 1e-9 of the sum of the
+// magnitudes of that row's contributions.
+bool can_hover(const Effectiveness& b, double weight_N, std::span<const double> lower,
+               std::span<const double> upper);
+
+}  // namespace ftasim::assembly

@@ -1,0 +1,176 @@
+// The replay file (.ftr): a flight recorded frame by frame for a renderer, its writer and its reader.
+#pragma once
+
+#include <array>
+#include <cstddef>
+#include <cstdint>
+#include <cstdio>
+#include <span>
+#include <stdexcept>
+#include <string>
+#include <vector>
+
+#include <nlohmann/json.hpp>
+
+namespace ftasim::engine {
+
+// The byte layout is docs/replay-format.md; these are the versions this code writes and reads.
+inline constexpr std::uint16_t kReplayVersionMajor = 1;  // readers reject a newer major version
+inline constexpr std::uint16_t kReplayVersionMinor = 0;  // additions only: readers accept any minor
+
+// Bits of a rotor's flags byte; bits 2..7 are reserved (written 0, ignored by readers).
+inline constexpr std::uint8_t kRotorFailed = 1u << 0;     // the rotor is failed (bounded to zero speed)
+inline constexpr std::uint8_t kRotorSaturated = 1u << 1;  // its command was clipped at a speed bound
+
+// A payload as drawn: a point mass at one vertex of one module.
+struct ReplayPayload {
+  std::string name;
+  double mass_kg = 0.0;
+  int module = 0;  // module id
+  int vertex = 4;  // 1..4: the module vertex in direction p_1..p_4 (4 = top)
+
+  bool operator==(const ReplayPayload&) const = default;
+};
+
+// What a renderer needs to redraw the flight without the scenario; stored as the header's JSON.
+struct ReplayHeader {
+  std::string scenario;  // the scenario's name
+  std::uint64_t seed = 0;
+  int level = 0;    // the target assembly's level
+  int modules = 1;  // M; the rotors are R = 4 M, rotor 4 m + (k - 1) being rotor k of module m
+  double record_rate_hz = 50.0;
+  double duration_s = 0.0;  // the scenario's planned duration; the recorded one is the last frame's time
+  double module_edge_m = 0.4891;
+  double submodule_edge_m = 0.24455;
+  double rotor_radius_m = 0.0635;
+  std::array<std::array<double, 3>, 4> rotor_hub_m{};  // module frame: origin at the module's centroid
+  std::array<std::array<double, 3>, 4> rotor_axis{{{0, 0, 1}, {0, 0, 1}, {0, 0, 1}, {0, 0, 1}}};  // module frame
+  std::array<int, 4> rotor_spin = {+1, -1, +1, -1};  // +1 counter-clockwise seen from above
+  double rotor_speed_max_rad_s = 2930.0;             // to colour a rotor by its thrust fraction
+  std::vector<ReplayPayload> payloads;
+  nlohmann::json extra = nlohmann::json::object();  // free-form additions, stored under "extra"
+
+  int rotors() const { return 4 * modules; }
+  bool operator==(const ReplayHeader&) const = default;
+};
+
+// One frame, viewing the reader's bytes: valid while the reader lives.
+struct ReplayFrameView {
+  double t_s = 0.0;
+  std::span<const float> module_pose;          // M x 7: centroid x y z [m], unit quaternion w x y z; world frame
+  std::span<const float> rotor_speed_rad_s;    // R
+  std::span<const std::uint16_t> module_body;  // M: the rigid body each module belongs to at this time
+  std::span<const std::uint8_t> rotor_flags;   // R: kRotorFailed | kRotorSaturated
+};
+
+// One event: the stored JSON object, with its "type" and "t" read out.
+struct ReplayEvent {
+  double t_s = 0.0;
+  std::string type;
+  nlohmann::json data;  // the whole object, "type" and "t" included
+};
+
+// What is wrong with a replay file, for callers that react differently (a renderer may offer to
+// play a truncated file's frames; the command line only reports).
+enum class ReplayProblem {
+  Unreadable,    // missing, unreadable, a folder
+  Foreign,       // not an ftasim replay (bad magic)
+  NewerVersion,  // a major version this code does not read
+  Truncated,     // no valid trailer at the end: the writer did not finish
+  Damaged,       // a checksum mismatch or an inconsistent record
+};
+
+// A replay file that cannot be read; what() is one line: "<file>: <problem>".
+class ReplayError : public std::runtime_error {
+ public:
+  ReplayError(ReplayProblem problem, const std::string& file, const std::string& message)
+      : std::runtime_error(file + ": " + message), problem_(problem) {}
+  ReplayProblem problem() const { return problem_; }
+
+ private:
+  ReplayProblem problem_;
+};
+
+// Streams a replay to "<path>.tmp.<pid>" and renames it to <path> in finish(): the target path
+// never holds a half-written replay. Destroyed without finish(), it removes the temporary.
+// I/O failures throw std::runtime_error naming the path; misuse (wrong sizes, time going
+// backwards, writing after finish) throws std::invalid_argument or std::logic_error.
+class ReplayWriter {
+ public:
+  ReplayWriter(const std::string& path, const ReplayHeader& header);
+  ~ReplayWriter();
+  ReplayWriter(const ReplayWriter&) = delete;
+  ReplayWriter& operator=(const ReplayWriter&) = delete;
+
+  // module_pose is M x 7 (x y z [m], qw qx qy qz), stored as float32; t_s strictly increases from
+  // frame to frame and is not before the last event. Allocates nothing once the index reserved
+  // in the constructor (duration x rate frames) is not outgrown.
+  void write_frame(double t_s, std::span<const double> module_pose, std::span<const std::uint16_t> module_body,
+                   std::span<const double> rotor_speed_rad_s, std::span<const std::uint8_t> rotor_flags);
+  // event is a JSON object with a string "type"; its "t" is set to t_s (not before the last frame).
+  void write_event(double t_s, const nlohmann::json& event);
+  // Writes the trailer with the final status ("ok", "crashed", ...) and renames the file into place.
+  void finish(const std::string& status);
+
+  std::size_t frames_written() const { return frame_offsets_.size(); }
+  std::size_t events_written() const { return event_offsets_.size(); }
+
+ private:
+  void write_record(const char (&tag)[5], std::uint32_t seq, const std::uint8_t* payload, std::size_t length);
+  void put(const void* data, std::size_t n);
+  void check_open(const char* what) const;
+
+  std::string path_;
+  std::string tmp_path_;
+  std::FILE* file_ = nullptr;
+  std::uint64_t offset_ = 0;  // bytes written so far
+  int modules_ = 0;
+  double last_frame_t_s_ = 0.0;
+  double last_t_s_ = 0.0;    // of the last frame or event
+  bool any_record_ = false;  // a frame or an event has been written
+  bool finished_ = false;
+  std::vector<std::uint8_t> frame_buffer_;  // one whole frame record, reused
+  std::vector<std::uint64_t> frame_offsets_;
+  std::vector<std::uint64_t> event_offsets_;
+};
+
+// Opens a replay and validates all of it up front (every checksum, the trailer and its index),
+// so that frame(i) afterwards is a constant-time view into the memory-mapped file.
+class ReplayReader {
+ public:
+  explicit ReplayReader(const std::string& path);  // throws ReplayError
+  ~ReplayReader();
+  ReplayReader(const ReplayReader&) = delete;
+  ReplayReader& operator=(const ReplayReader&) = delete;
+
+  const std::string& path() const { return path_; }
+  const ReplayHeader& header() const { return header_; }
+  std::uint16_t version_minor() const { return version_minor_; }
+  std::size_t frame_count() const { return frame_times_s_.size(); }
+  ReplayFrameView frame(std::size_t i) const;  // throws std::out_of_range
+  double frame_time_s(std::size_t i) const { return frame_times_s_.at(i); }
+  // The last frame at or before t_s; frame 0 for a time before it. Throws std::out_of_range without frames.
+  std::size_t frame_at_time(double t_s) const;
+  const std::vector<ReplayEvent>& events() const { return events_; }
+  const std::string& status() const { return status_; }
+  double duration_s() const;  // the last frame's time (0 without frames)
+  std::uint64_t file_size_bytes() const { return size_; }
+
+ private:
+  void parse();
+  void parse_trailer(const std::uint8_t* payload, std::uint32_t length, std::uint64_t at);
+
+  std::string path_;
+  const std::uint8_t* data_ = nullptr;  // the mapped file
+  std::uint64_t size_ = 0;
+  std::uint16_t version_minor_ = 0;
+  ReplayHeader header_;
+  std::vector<std::uint64_t> frame_payload_offsets_;
+  std::vector<double> frame_times_s_;
+  std::vector<ReplayEvent> events_;
+  std::vector<std::uint64_t> event_record_offsets_;  // to check the trailer's index
+  std::uint64_t trailer_offset_ = 0;
+  std::string status_;
+};
+
+}  // namespace ftasim::engine

@@ -18,6 +18,9 @@ gtest_discover_tests(assembly_tests PROPERTIES LABELS "assembly" DISCOVERY_TIMEO
 
 add_executable(engine_tests
   engine/replay_file_test.cpp
+  engine/rotor_bank_test.cpp
+  engine/physics_world_test.cpp
+  engine/simulation_test.cpp
 )
 target_link_libraries(engine_tests PRIVATE ftasim_engine GTest::gtest_main)
 gtest_discover_tests(engine_tests PROPERTIES LABELS "engine" DISCOVERY_TIMEOUT 60)
@@ -26,6 +29,7 @@ add_executable(tools_tests
   tools/scenario/yaml_reader_test.cpp
   tools/scenario/scenario_loader_test.cpp
   tools/scenario/scenario_writer_test.cpp
+  tools/scenario/rotor_commands_csv_test.cpp
   tools/output/atomic_file_test.cpp
   tools/cli/cli_test.cpp
   tools/cli/replay_command_test.cpp

@@ -3,6 +3,7 @@ add_library(ftasim_tools STATIC
   scenario/yaml_reader.cpp
   scenario/scenario_loader.cpp
   scenario/scenario_writer.cpp
+  scenario/rotor_commands_csv.cpp
   output/atomic_file.cpp
   cli/analyze_command.cpp
   cli/run_command.cpp
@@ -13,3 +14,8 @@ target_link_libraries(ftasim_tools PUBLIC ftasim_engine ftasim_assembly yaml-cpp
 add_executable(ftasim main.cpp)
 target_link_libraries(ftasim PRIVATE ftasim_tools)
 set_target_properties(ftasim PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${PROJECT_BINARY_DIR})
+
+# Micro-benchmark of the control allocator (Google Benchmark).
+find_package(benchmark REQUIRED)
+add_executable(allocation_bench bench/allocation_bench.cpp)
+target_link_libraries(allocation_bench PRIVATE ftasim_assembly benchmark::benchmark)

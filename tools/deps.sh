@@ -9,7 +9,7 @@ PACKAGES=(
   # assembly/: math and analysis
   libeigen3-dev coinor-libclp-dev coinor-libcbc-dev
   # engine/: physics and threading (Bullet double precision via pkg-config bullet-float64)
-  libbullet-dev libtbb-dev
+  libbullet-dev libtbb-dev zlib1g-dev
   # planning/: OMPL and the Boost libraries its link line names (PITFALLS.md)
   libompl-dev libboost-serialization-dev libboost-filesystem-dev libboost-system-dev
   # tools/: command line, scenario files, outputs

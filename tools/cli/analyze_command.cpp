@@ -13,7 +13,7 @@
 #include "assembly/truss.h"
 #include "tools/cli/commands.h"
 #include "tools/output/json_eigen.h"
-#include "tools/scenario/scenario.h"
+#include "engine/scenario.h"
 #include "tools/scenario/scenario_loader.h"
 
 namespace ftasim::cli {

@@ -1,4 +1,5 @@
-// `ftasim run SCENARIO`: loads and validates a scenario, compiles its model and writes the run's outputs.
+// `ftasim run SCENARIO`: loads and validates a scenario, flies it and writes the run's outputs.
+#include <chrono>
 #include <filesystem>
 #include <iostream>
 #include <optional>
@@ -9,10 +10,12 @@
 
 #include "assembly/assembly_mass.h"
 #include "assembly/fractal.h"
+#include "engine/recorder.h"
+#include "engine/simulation.h"
 #include "tools/cli/commands.h"
 #include "tools/output/atomic_file.h"
 #include "tools/output/json_eigen.h"
-#include "tools/scenario/scenario.h"
+#include "engine/scenario.h"
 #include "tools/scenario/scenario_loader.h"
 #include "tools/scenario/scenario_writer.h"
 
@@ -24,7 +27,23 @@ struct RunOptions {
   std::string scenario_path;
   std::optional<std::string> out_dir;
   std::optional<std::uint64_t> seed;
+  bool profile = false;
 };
+
+void print_profile(const engine::Simulation& sim, double wall_s) {
+  const auto& p = sim.profile();
+  fmt::print("\nstage profile ({} steps, {:.3f} s wall, {:.1f} x real time):\n", sim.steps(), wall_s,
+             sim.time_s() / wall_s);
+  std::int64_t total = 0;
+  for (std::size_t i = 0; i < engine::kStageNames.size(); ++i) total += p.total_ns(static_cast<engine::Stage>(i));
+  for (std::size_t i = 0; i < engine::kStageNames.size(); ++i) {
+    const auto s = static_cast<engine::Stage>(i);
+    if (p.calls(s) == 0) continue;
+    fmt::print("  {:<10} {:>10} calls {:>12.3f} ms {:>9.2f} us/call {:>6.1f} %\n", engine::kStageNames[i], p.calls(s),
+               p.total_ns(s) * 1e-6, p.total_ns(s) * 1e-3 / static_cast<double>(p.calls(s)),
+               100.0 * static_cast<double>(p.total_ns(s)) / static_cast<double>(total));
+  }
+}
 
 // What the scenario compiles to: the target assembly with its payloads, as the engine will fly it.
 nlohmann::json model_summary(const scenario::Scenario& s) {
@@ -62,11 +81,26 @@ int run(const RunOptions& o) {
   const std::string model = model_summary(s).dump(2) + "\n";
   const std::filesystem::path resolved_path = dir / "scenario.resolved.yaml";
   const std::filesystem::path model_path = dir / "model.json";
+  engine::Simulation sim(s);
+  fmt::print("ftasim run: {} (seed {}): {}-assembly, {} rotors, {} s at {} Hz\n", s.name, s.sim.seed, s.assembly.level,
+             4 * assembly::modules_in_level(s.assembly.level), s.sim.duration_s, s.sim.physics_rate_hz);
+  const auto start = std::chrono::steady_clock::now();
+  engine::RunRecorder recorder(dir.string(), sim);
+  recorder.record(sim);
+  recorder.events(sim);
+  while (!sim.finished()) {
+    sim.step();
+    if (sim.record_due() || sim.finished()) recorder.record(sim);
+    recorder.events(sim);
+  }
+  const double wall_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
   output::write_files_atomically({{resolved_path.string(), resolved}, {model_path.string(), model}});
-  fmt::print("ftasim run: {} (seed {}): {}-assembly, {} rotors\n", s.name, s.sim.seed, s.assembly.level,
-             4 * assembly::modules_in_level(s.assembly.level));
-  fmt::print("outputs in {}/:\n  {}  the scenario with every default filled in\n  {}  the compiled model\n",
-             dir.string(), resolved_path.filename().string(), model_path.filename().string());
+  const nlohmann::json summary = recorder.finish(sim);
+  fmt::print("status {} after {} s: position error {:.4f} m, max tilt {:.2f} deg\n", summary["status"].get<std::string>(),
+             sim.time_s(), summary["final_position_error_m"].get<double>(), summary["max_tilt_deg"].get<double>());
+  fmt::print("outputs in {}/: summary.json timeseries.csv events.jsonl replay.ftr scenario.resolved.yaml model.json\n",
+             dir.string());
+  if (o.profile) print_profile(sim, wall_s);
   return kExitOk;
 }
 
@@ -77,6 +111,7 @@ void add_run_command(CLI::App& app, Action& action) {
   CLI::App* cmd = app.add_subcommand("run", "run a scenario file and write its outputs");
   cmd->add_option("scenario", options->scenario_path, "scenario file (YAML, format ftasim/1)")->required();
   cmd->add_option("--out", options->out_dir, "output folder (default: the scenario's outputs.dir)");
+  cmd->add_flag("--profile", options->profile, "print the time spent in each stage of the step");
   cmd->add_option("--seed", options->seed, "random seed, overrides sim.seed")
       ->check(CLI::NonNegativeNumber);  // CLI11 would wrap "-3" into a huge unsigned value
   cmd->callback([&action, options] { action = [options] { return run(*options); }; });

@@ -4,15 +4,12 @@
 #include <fmt/format.h>
 #include <yaml-cpp/yaml.h>
 
-#include <cerrno>
 #include <climits>
 #include <cmath>
-#include <cstring>
 #include <filesystem>
-#include <fstream>
-#include <sstream>
 #include <tuple>
 
+#include "tools/scenario/rotor_commands_csv.h"
 #include "tools/scenario/yaml_reader.h"
 
 namespace ftasim::scenario {
@@ -121,6 +118,36 @@ void read_assembly(MapReader& m, AssemblySpec& a) {
          {{"collapsed", Representation::Collapsed}, {"links", Representation::Links}});
 }
 
+// A body's scripted reference. Omitted fields are filled in from the body's start (so that the
+// resolved file shows them and the Spec needs no "unset"): position_m from its position_m,
+// yaw_deg from its yaw, rpy_deg as [0, 0, its yaw].
+std::vector<Waypoint> read_waypoints(const Value& list, const InitialBody& body) {
+  std::vector<Waypoint> waypoints;
+  for (const Value& item : list.items()) {
+    MapReader m(item);
+    // Every key looked up before any is read, so that a misspelt key is reported first.
+    const std::optional<Value> t = m.get("t_s"), position = m.get("position_m"), yaw = m.get("yaw_deg"),
+                               rpy = m.get("rpy_deg");
+    m.finish();
+    Waypoint w;
+    const Value t_value = t ? *t : m.require("t_s");
+    w.t_s = t_value.number(NumberRule::NonNegative);
+    if (!waypoints.empty() && !(w.t_s > waypoints.back().t_s))
+      t_value.expected(fmt::format("a time after the previous waypoint's {} s", number_text(waypoints.back().t_s)));
+    w.position_m = position ? position->numbers<3>() : body.position_m;
+    w.yaw_deg = yaw ? yaw->number() : body.rpy_deg[2];
+    w.rpy_deg = {0.0, 0.0, body.rpy_deg[2]};
+    if (rpy) {
+      const std::vector<Value> angles = rpy->items(3, "numbers");
+      w.rpy_deg[0] = angles[0].number_between(-90.0, 90.0);  // beyond, the Z-Y-X angles are ambiguous
+      w.rpy_deg[1] = angles[1].number_between(-90.0, 90.0);
+      w.rpy_deg[2] = angles[2].number();
+    }
+    waypoints.push_back(w);
+  }
+  return waypoints;
+}
+
 std::string module_range_text(int lo, int hi) {
   return lo == hi ? fmt::format("module {}", lo) : fmt::format("modules {}..{}", lo, hi);
 }
@@ -147,6 +174,8 @@ std::vector<InitialBody> read_initial(MapReader& root, int assembly_level) {
     m.read("rpy_deg", body.rpy_deg);
     m.read("velocity_m_s", body.velocity_m_s);
     m.read("angular_velocity_rad_s", body.angular_velocity_rad_s);
+    m.read("guidance", body.guidance, {{"position", Guidance::Position}, {"attitude", Guidance::Attitude}});
+    const std::optional<Value> waypoints = m.get("waypoints");  // read below, once the body's keys are known good
     m.finish();  // before the block checks: a misspelt "level" would make them misleading
     const int size = modules_in(body.level);
     if (body.first_module % size != 0)  // aligned and below total, so the whole block fits
@@ -165,6 +194,7 @@ std::vector<InitialBody> read_initial(MapReader& root, int assembly_level) {
       m.fail("first_module", fmt::format("{} already {} to initial[{}]", module_range_text(lo, hi),
                                          lo == hi ? "belongs" : "belong", other));
     }
+    if (waypoints) body.waypoints = read_waypoints(*waypoints, body);
     bodies.push_back(body);
   }
   for (int id = 0; id < total; ++id)
@@ -210,12 +240,42 @@ bool is_multiple(double fast, double slow) {
   return whole >= 1.0 && std::abs(ratio - whole) <= 1e-9 * whole;
 }
 
-void read_sim(MapReader& m, SimSpec& s) {
+void read_pid(MapReader& m, PidSpec& p) {
+  m.read("position_kp_per_s2", p.position_kp_per_s2, NumberRule::Positive);
+  m.read("position_kd_per_s", p.position_kd_per_s, NumberRule::Positive);
+  m.read("position_ki_per_s3", p.position_ki_per_s3, NumberRule::NonNegative);
+  if (const auto tilt = m.get("max_tilt_deg")) p.max_tilt_deg = tilt->number_between(0.0, 90.0);
+  m.read("attitude_kp_per_s", p.attitude_kp_per_s, NumberRule::Positive);
+  m.read("yaw_kp_per_s", p.yaw_kp_per_s, NumberRule::Positive);
+  m.read("max_rate_rad_s", p.max_rate_rad_s, NumberRule::Positive);
+  m.read("rate_kp_per_s", p.rate_kp_per_s, NumberRule::Positive);
+  m.read("rate_ki_per_s2", p.rate_ki_per_s2, NumberRule::NonNegative);
+}
+
+void read_controller(MapReader& m, ControllerSpec& c) {
+  m.read("type", c.type, {{"pid", ControllerType::Pid}, {"lqr", ControllerType::Lqr}});
+  m.section("pid", [&](MapReader& r) { read_pid(r, c.pid); });
+}
+
+// The rotor-commands CSV named under `key`, relative to the scenario file's folder unless absolute.
+RotorCommandTable read_rotor_commands_key(const Value& key, const std::string& scenario_file, int assembly_level) {
+  const std::string written = key.text(true);
+  const std::filesystem::path as_written(written);
+  const std::string path = as_written.is_absolute()
+                               ? written
+                               : (std::filesystem::path(scenario_file).parent_path() / as_written).string();
+  std::string text;
+  if (const auto problem = read_file_text(path, text)) key.fail(problem->words(path));
+  return parse_rotor_commands(text, path, written, 4 * static_cast<std::size_t>(modules_in(assembly_level)));
+}
+
+void read_sim(MapReader& m, SimSpec& s, const std::string& scenario_file, int assembly_level) {
   m.read("duration_s", s.duration_s, NumberRule::Positive);
   const bool has_physics = m.read("physics_rate_hz", s.physics_rate_hz, NumberRule::Positive);
   const bool has_control = m.read("control_rate_hz", s.control_rate_hz, NumberRule::Positive);
   const bool has_record = m.read("record_rate_hz", s.record_rate_hz, NumberRule::Positive);
   if (const auto seed = m.get("seed")) s.seed = seed->unsigned64();
+  const std::optional<Value> rotor_commands = m.get("rotor_commands");
   m.finish();
   for (const auto& [key, rate, has_rate] : {std::tuple{"control_rate_hz", s.control_rate_hz, has_control},
                                             std::tuple{"record_rate_hz", s.record_rate_hz, has_record}}) {
@@ -226,6 +286,7 @@ void read_sim(MapReader& m, SimSpec& s) {
     if (has_physics)
       m.expected("physics_rate_hz", fmt::format("a whole multiple of {} ({})", key, number_text(rate)));
   }
+  if (rotor_commands) s.rotor_commands = read_rotor_commands_key(*rotor_commands, scenario_file, assembly_level);
 }
 
 void read_outputs(MapReader& m, OutputsSpec& o) { m.read("dir", o.dir, true); }
@@ -242,7 +303,8 @@ Scenario read_root(const YAML::Node& root_node, const std::string& file) {
   // Then unknown sections, before reading any: a misspelt "asembly" would otherwise show up as
   // a wrong level in `initial`, and "fromat" as a missing format. Every section listed here is
   // read below (the loader test reads a file that has them all).
-  for (const char* key : {"name", "description", "module", "assembly", "initial", "payloads", "sim", "outputs"})
+  for (const char* key : {"name", "description", "module", "assembly", "initial", "payloads", "controller", "sim",
+                          "outputs"})
     root.has(key);
   root.finish();
   root.require("format");
@@ -252,7 +314,8 @@ Scenario read_root(const YAML::Node& root_node, const std::string& file) {
   root.section("assembly", [&](MapReader& m) { read_assembly(m, s.assembly); });
   s.initial = read_initial(root, s.assembly.level);
   s.payloads = read_payloads(root, s.assembly.level);
-  root.section("sim", [&](MapReader& m) { read_sim(m, s.sim); });
+  root.section("controller", [&](MapReader& m) { read_controller(m, s.controller); });
+  root.section("sim", [&](MapReader& m) { read_sim(m, s.sim, file, s.assembly.level); });
   root.section("outputs", [&](MapReader& m) { read_outputs(m, s.outputs); });
   root.finish();
   return s;
@@ -281,15 +344,9 @@ Scenario parse_scenario(const std::string& yaml_text, const std::string& source_
 }
 
 Scenario load_scenario(const std::string& path) {
-  std::error_code ec;
-  if (std::filesystem::is_directory(path, ec))
-    throw ScenarioError(path, 0, 0, "", std::string("cannot open file: ") + std::strerror(EISDIR));
-  std::ifstream in(path, std::ios::binary);
-  if (!in) throw ScenarioError(path, 0, 0, "", std::string("cannot open file: ") + std::strerror(errno));
-  std::ostringstream text;
-  text << in.rdbuf();
-  if (in.bad()) throw ScenarioError(path, 0, 0, "", std::string("cannot read file: ") + std::strerror(errno));
-  return parse_scenario(text.str(), path);
+  std::string text;
+  if (const auto problem = read_file_text(path, text)) throw ScenarioError(path, 0, 0, "", problem->words());
+  return parse_scenario(text, path);
 }
 
 }  // namespace ftasim::scenario

@@ -3,7 +3,7 @@
 
 #include <string>
 
-#include "tools/scenario/scenario.h"
+#include "engine/scenario.h"
 #include "tools/scenario/scenario_error.h"
 
 namespace ftasim::scenario {

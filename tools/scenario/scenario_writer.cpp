@@ -5,6 +5,8 @@
 
 #include <array>
 #include <cstddef>
+#include <filesystem>
+#include <system_error>
 
 #include "tools/scenario/yaml_reader.h"
 
@@ -53,6 +55,40 @@ const char* latch_mode_word(assembly::LatchMode mode) {
 }
 
 const char* representation_word(Representation r) { return r == Representation::Links ? "links" : "collapsed"; }
+
+const char* guidance_word(Guidance g) { return g == Guidance::Attitude ? "attitude" : "position"; }
+
+const char* controller_word(ControllerType c) { return c == ControllerType::Lqr ? "lqr" : "pid"; }
+
+// The rotor-commands file as an absolute path, so that the resolved file (written elsewhere, in
+// the output folder) still finds it: the loader read it relative to the scenario file's folder,
+// and the scenario file relative to the working directory, which is this process's. Links and
+// ".." are resolved as the system resolves them (weakly_canonical), not by dropping "dir/..".
+std::string absolute_commands_path(const Scenario& s) {
+  namespace fs = std::filesystem;
+  const fs::path written(s.sim.rotor_commands.file);
+  const fs::path path = written.is_absolute() ? written : fs::path(s.source).parent_path() / written;
+  std::error_code ec;
+  const fs::path resolved = fs::weakly_canonical(path, ec);
+  if (!ec) return resolved.string();
+  const fs::path absolute = fs::absolute(path, ec);
+  return (ec ? path : absolute).lexically_normal().string();
+}
+
+void write_controller(Out& o, const ControllerSpec& c) {
+  o.line(0, "controller:");
+  o.word(1, "type", controller_word(c.type));
+  o.line(1, "pid:");
+  o.number(2, "position_kp_per_s2", c.pid.position_kp_per_s2);
+  o.number(2, "position_kd_per_s", c.pid.position_kd_per_s);
+  o.number(2, "position_ki_per_s3", c.pid.position_ki_per_s3);
+  o.number(2, "max_tilt_deg", c.pid.max_tilt_deg);
+  o.number(2, "attitude_kp_per_s", c.pid.attitude_kp_per_s);
+  o.number(2, "yaw_kp_per_s", c.pid.yaw_kp_per_s);
+  o.number(2, "max_rate_rad_s", c.pid.max_rate_rad_s);
+  o.number(2, "rate_kp_per_s", c.pid.rate_kp_per_s);
+  o.number(2, "rate_ki_per_s2", c.pid.rate_ki_per_s2);
+}
 
 void write_module(Out& o, const assembly::ModuleSpec& m) {
   o.line(0, "module:");
@@ -116,6 +152,14 @@ std::string resolved_yaml(const Scenario& s) {
     o.list(2, "rpy_deg", b.rpy_deg);
     o.list(2, "velocity_m_s", b.velocity_m_s);
     o.list(2, "angular_velocity_rad_s", b.angular_velocity_rad_s);
+    o.word(2, "guidance", guidance_word(b.guidance));
+    o.line(2, b.waypoints.empty() ? "waypoints: []" : "waypoints:");
+    for (const Waypoint& w : b.waypoints) {
+      o.number(3, "- t_s", w.t_s);
+      o.list(4, "position_m", w.position_m);
+      o.number(4, "yaw_deg", w.yaw_deg);
+      o.list(4, "rpy_deg", w.rpy_deg);
+    }
   }
   o.line(0, s.payloads.empty() ? "payloads: []" : "payloads:");
   for (const Payload& p : s.payloads) {
@@ -124,12 +168,17 @@ std::string resolved_yaml(const Scenario& s) {
     o.integer(2, "module", p.module);
     o.word(2, "vertex", fmt::format("p{}", p.vertex).c_str());
   }
+  write_controller(o, s.controller);
   o.line(0, "sim:");
   o.number(1, "duration_s", s.sim.duration_s);
   o.number(1, "physics_rate_hz", s.sim.physics_rate_hz);
   o.number(1, "control_rate_hz", s.sim.control_rate_hz);
   o.number(1, "record_rate_hz", s.sim.record_rate_hz);
   o.integer(1, "seed", s.sim.seed);
+  if (s.sim.rotor_commands.file.empty())
+    o.line(1, "# rotor_commands: none (the controller flies)");
+  else
+    o.text(1, "rotor_commands", absolute_commands_path(s));
   o.line(0, "outputs:");
   o.text(1, "dir", s.outputs.dir);
   return o.str();

@@ -3,7 +3,7 @@
 
 #include <string>
 
-#include "tools/scenario/scenario.h"
+#include "engine/scenario.h"
 
 namespace ftasim::scenario {
 

@@ -181,8 +181,7 @@ void Value::fail(const std::string& message) const {
 
 void Value::expected(const std::string& what) const { fail("expected " + what + ", got " + shown()); }
 
-double Value::number(NumberRule rule) const {
-  const char* words = number_rule_words(rule);
+double Value::finite_number(const std::string& words) const {
   if (!is_plain_scalar(node_)) {
     if (node_.IsScalar() && is_decimal(node_.Scalar()))
       fail(fmt::format("expected {}, got {}{}", words, shown(), not_plain_note(node_)));
@@ -198,6 +197,12 @@ double Value::number(NumberRule rule) const {
   if (error == std::errc::result_out_of_range || !std::isfinite(value))
     fail(fmt::format("expected {}, got {} (beyond the range of a double)", words, shown()));
   if (error != std::errc() || end != text.data() + text.size()) expected(words);
+  return value;
+}
+
+double Value::number(NumberRule rule) const {
+  const char* words = number_rule_words(rule);
+  const double value = finite_number(words);
   bool ok = true;
   switch (rule) {
     case NumberRule::Any: break;
@@ -206,6 +211,13 @@ double Value::number(NumberRule rule) const {
     case NumberRule::Fraction: ok = value > 0.0 && value <= 1.0; break;
   }
   if (!ok) expected(words);
+  return value;
+}
+
+double Value::number_between(double lo, double hi) const {
+  const std::string words = fmt::format("a number greater than {} and less than {}", lo, hi);
+  const double value = finite_number(words);
+  if (!(value > lo && value < hi)) expected(words);
   return value;
 }
 

@@ -56,6 +56,8 @@ class Value {
 
   // A finite number written bare (a quoted "1.5" is a string, true is not a number).
   double number(NumberRule rule = NumberRule::Any) const;
+  // A finite number strictly between lo and hi: "expected a number greater than <lo> and less than <hi>".
+  double number_between(double lo, double hi) const;
   // An integer in lo..hi; `note` says in the range message why those bounds, e.g. "the assembly's level".
   std::int64_t integer(std::int64_t lo, std::int64_t hi, const std::string& note = "") const;
   std::uint64_t unsigned64() const;  // 0 .. 2^64-1, e.g. a seed
@@ -90,6 +92,7 @@ class Value {
 
  private:
   const std::string& integer_text() const;  // the digits of a bare integer, or the error why not
+  double finite_number(const std::string& words) const;  // any finite number; `words` name what was expected
   YAML::Node node_;
   std::string path_;
   std::string file_;

@@ -1,6 +1,7 @@
 // Tests of load_scenario/parse_scenario: good files, defaults, and every class of bad input.
 #include "tools/scenario/scenario_loader.h"
 
+#include <fmt/format.h>
 #include <gtest/gtest.h>
 
 #include <filesystem>
@@ -468,6 +469,281 @@ TEST(ScenarioLoader, PayloadRules) {
             "x.yaml:4:6: payloads[1].name: duplicate payload name \"a\" (first in payloads[0])");
   EXPECT_EQ(error_of(kHead + "payloads:\n  - {name: \"\", mass_kg: 1, module: 0}\n"),
             "x.yaml:3:6: payloads[0].name: expected a non-empty string, got \"\"");
+}
+
+
+// ---- guidance and waypoints ----
+
+TEST(ScenarioLoader, GuidanceAndWaypointsLoadIntoTheirFields) {
+  const Scenario s = parse_scenario(kHead + R"(initial:
+  - position_m: [1, 2, 3]
+    rpy_deg: [0, 0, 45]
+    guidance: attitude
+    waypoints:
+      - {t_s: 0, position_m: [4, 5, 6], yaw_deg: -30, rpy_deg: [10, -20.5, 90]}
+      - t_s: 2.5
+        rpy_deg: [-89.9, 89.9, 720]
+)",
+                                    "x.yaml");
+  ASSERT_EQ(s.initial.size(), 1u);
+  const InitialBody& b = s.initial[0];
+  EXPECT_EQ(b.guidance, Guidance::Attitude);
+  ASSERT_EQ(b.waypoints.size(), 2u);
+  EXPECT_EQ(b.waypoints[0], (Waypoint{0.0, {4.0, 5.0, 6.0}, -30.0, {10.0, -20.5, 90.0}}));
+  EXPECT_EQ(b.waypoints[1], (Waypoint{2.5, {1.0, 2.0, 3.0}, 45.0, {-89.9, 89.9, 720.0}}));  // position, yaw: the body's
+}
+
+TEST(ScenarioLoader, WaypointDefaultsComeFromTheBody) {
+  const Scenario s = parse_scenario(kHead + R"(assembly: {level: 1}
+initial:
+  - {first_module: 0, position_m: [1, -2, 3], rpy_deg: [5, -6, 30], waypoints: [{t_s: 1}, {t_s: 2, position_m: [0, 0, 2]}, {t_s: 3, yaw_deg: 10}]}
+  - {first_module: 1, waypoints: []}
+  - {first_module: 2, guidance: position}
+  - {first_module: 3}
+)",
+                                    "x.yaml");
+  const InitialBody& b = s.initial[0];
+  EXPECT_EQ(b.guidance, Guidance::Position);  // the default
+  ASSERT_EQ(b.waypoints.size(), 3u);
+  EXPECT_EQ(b.waypoints[0], (Waypoint{1.0, {1.0, -2.0, 3.0}, 30.0, {0.0, 0.0, 30.0}}));  // roll and pitch 0, not the body's
+  EXPECT_EQ(b.waypoints[1], (Waypoint{2.0, {0.0, 0.0, 2.0}, 30.0, {0.0, 0.0, 30.0}}));
+  EXPECT_EQ(b.waypoints[2], (Waypoint{3.0, {1.0, -2.0, 3.0}, 10.0, {0.0, 0.0, 30.0}}));  // rpy yaw: the body's, not yaw_deg
+  EXPECT_TRUE(s.initial[1].waypoints.empty());
+  EXPECT_EQ(s.initial[2].guidance, Guidance::Position);
+  EXPECT_TRUE(s.initial[3].waypoints.empty());
+  // The default body (no `initial`) has no waypoints either: it holds its start.
+  EXPECT_TRUE(parse_scenario(kHead, "x.yaml").initial[0].waypoints.empty());
+}
+
+TEST(ScenarioLoader, WaypointTimesIncreaseStrictly) {
+  EXPECT_EQ(error_of(kHead + "initial:\n  - waypoints:\n      - {t_s: 2}\n      - {t_s: 1.5}\n"),
+            "x.yaml:5:10: initial[0].waypoints[1].t_s: expected a time after the previous waypoint's 2 s, got 1.5");
+  EXPECT_EQ(error_of(kHead + "initial:\n  - waypoints:\n      - t_s: 0\n      - t_s: 0.25\n      - t_s: 0.25\n"),
+            "x.yaml:6:9: initial[0].waypoints[2].t_s: expected a time after the previous waypoint's 0.25 s, got 0.25");
+  EXPECT_EQ(error_of(kHead + "initial:\n  - waypoints: [{t_s: -1}]\n"),
+            "x.yaml:3:18: initial[0].waypoints[0].t_s: expected a non-negative number, got -1");
+}
+
+TEST(ScenarioLoader, WaypointValuesOfTheWrongType) {
+  EXPECT_EQ(error_of(kHead + "initial:\n  - waypoints: [{t_s: soon}]\n"),
+            "x.yaml:3:18: initial[0].waypoints[0].t_s: expected a non-negative number, got \"soon\"");
+  EXPECT_EQ(error_of(kHead + "initial:\n  - waypoints: [{t_s: \"1\"}]\n"),
+            "x.yaml:3:18: initial[0].waypoints[0].t_s: expected a non-negative number, got \"1\" "
+            "(a quoted string: write the number without quotes)");
+  EXPECT_EQ(error_of(kHead + "initial:\n  - waypoints: [{t_s: 1, position_m: [1, 2]}]\n"),
+            "x.yaml:3:26: initial[0].waypoints[0].position_m: expected a list of 3 numbers, got 2 items");
+  EXPECT_EQ(error_of(kHead + "initial:\n  - waypoints: [{t_s: 1, yaw_deg: [90]}]\n"),
+            "x.yaml:3:26: initial[0].waypoints[0].yaw_deg: expected a number, got a list");
+  EXPECT_EQ(error_of(kHead + "initial:\n  - waypoints: [{t_s: 1, rpy_deg: [0, 0, north]}]\n"),
+            "x.yaml:3:42: initial[0].waypoints[0].rpy_deg[2]: expected a number, got \"north\"");
+  EXPECT_EQ(error_of(kHead + "initial:\n  - waypoints: {t_s: 1}\n"),
+            "x.yaml:3:5: initial[0].waypoints: expected a list, got a map");
+  EXPECT_EQ(error_of(kHead + "initial:\n  - waypoints: [3]\n"),
+            "x.yaml:3:17: initial[0].waypoints[0]: expected a map, got 3");
+  EXPECT_EQ(error_of(kHead + "initial:\n  - waypoints:\n      - position_m: [0, 0, 1]\n"),
+            "x.yaml:4:9: initial[0].waypoints[0].t_s: required key is missing");
+}
+
+TEST(ScenarioLoader, WaypointRollAndPitchWithinNinetyDegrees) {
+  EXPECT_EQ(error_of(kHead + "initial:\n  - waypoints: [{t_s: 1, rpy_deg: [90, 0, 0]}]\n"),
+            "x.yaml:3:36: initial[0].waypoints[0].rpy_deg[0]: expected a number greater than -90 and less than 90, got 90");
+  EXPECT_EQ(error_of(kHead + "initial:\n  - waypoints: [{t_s: 1, rpy_deg: [0, -95, 0]}]\n"),
+            "x.yaml:3:39: initial[0].waypoints[0].rpy_deg[1]: expected a number greater than -90 and less than 90, got -95");
+  EXPECT_EQ(error_of(kHead + "initial:\n  - waypoints: [{t_s: 1, rpy_deg: [0, 0]}]\n"),
+            "x.yaml:3:26: initial[0].waypoints[0].rpy_deg: expected a list of 3 numbers, got 2 items");
+}
+
+TEST(ScenarioLoader, UnknownKeyInsideAWaypoint) {
+  EXPECT_EQ(error_of(kHead + "initial:\n  - waypoints:\n      - t_s: 1\n        yaw_dg: 90\n"),
+            "x.yaml:5:9: initial[0].waypoints[0]: unknown key \"yaw_dg\"; did you mean \"yaw_deg\"?");
+  EXPECT_EQ(error_of(kHead + "initial:\n  - waypoints: [{t_s: 1, position: [0, 0, 1]}]\n"),
+            "x.yaml:3:26: initial[0].waypoints[0]: unknown key \"position\"; did you mean \"position_m\"?");
+  EXPECT_EQ(error_of(kHead + "initial:\n  - waypoints: [{t_s: 1, speed_m_s: 2}]\n"),
+            "x.yaml:3:26: initial[0].waypoints[0]: unknown key \"speed_m_s\"");
+  // The misspelling comes first, before the bad time it sits beside and the missing t_s it may be.
+  EXPECT_EQ(error_of(kHead + "initial:\n  - waypoints: [{t_s: -1, yaw_dg: 3}]\n"),
+            "x.yaml:3:27: initial[0].waypoints[0]: unknown key \"yaw_dg\"; did you mean \"yaw_deg\"?");
+  EXPECT_EQ(error_of(kHead + "initial:\n  - waypoints: [{ts: 1}]\n"),
+            "x.yaml:3:18: initial[0].waypoints[0]: unknown key \"ts\"");  // too short for a guess
+  // And a body's misspelt key before its waypoints' errors.
+  EXPECT_EQ(error_of(kHead + "initial:\n  - guidence: attitude\n    waypoints: [{t_s: -1}]\n"),
+            "x.yaml:3:5: initial[0]: unknown key \"guidence\"; did you mean \"guidance\"?");
+}
+
+TEST(ScenarioLoader, GuidanceIsPositionOrAttitude) {
+  EXPECT_EQ(error_of(kHead + "initial:\n  - guidance: altitude\n"),
+            "x.yaml:3:5: initial[0].guidance: expected one of position, attitude, got \"altitude\"");
+  EXPECT_EQ(error_of(kHead + "initial:\n  - guidance: 1\n"),
+            "x.yaml:3:5: initial[0].guidance: expected one of position, attitude, got 1");
+}
+
+// ---- controller ----
+
+TEST(ScenarioLoader, ControllerDefaultsAreTheStructs) {
+  const Scenario s = parse_scenario(kHead, "x.yaml");
+  EXPECT_EQ(s.controller, ControllerSpec{});
+  EXPECT_EQ(s.controller.type, ControllerType::Pid);
+  EXPECT_EQ(s.controller.pid.max_tilt_deg, 30.0);
+  EXPECT_EQ(parse_scenario(kHead + "controller: {}\n", "x.yaml").controller, ControllerSpec{});
+  EXPECT_EQ(parse_scenario(kHead + "controller: {pid: {}}\n", "x.yaml").controller, ControllerSpec{});
+}
+
+TEST(ScenarioLoader, ControllerValuesLoadIntoTheirFields) {
+  const Scenario s = parse_scenario(kHead + R"(controller:
+  type: lqr
+  pid:
+    position_kp_per_s2: 1.5
+    position_kd_per_s: 2.25
+    position_ki_per_s3: 0
+    max_tilt_deg: 89.5
+    attitude_kp_per_s: 6
+    yaw_kp_per_s: 2
+    max_rate_rad_s: 4.5
+    rate_kp_per_s: 30
+    rate_ki_per_s2: 0
+)",
+                                    "x.yaml");
+  EXPECT_EQ(s.controller.type, ControllerType::Lqr);
+  EXPECT_EQ(s.controller.pid, (PidSpec{1.5, 2.25, 0.0, 89.5, 6.0, 2.0, 4.5, 30.0, 0.0}));
+  const Scenario partial = parse_scenario(kHead + "controller: {pid: {yaw_kp_per_s: 1}}\n", "x.yaml");
+  PidSpec expected;
+  expected.yaw_kp_per_s = 1.0;
+  EXPECT_EQ(partial.controller.pid, expected);
+  EXPECT_EQ(partial.controller.type, ControllerType::Pid);
+}
+
+TEST(ScenarioLoader, ControllerTypeIsPidOrLqr) {
+  EXPECT_EQ(error_of(kHead + "controller:\n  type: mpc\n"), "x.yaml:3:3: controller.type: expected one of pid, lqr, got \"mpc\"");
+  EXPECT_EQ(error_of(kHead + "controller:\n  type: PID\n"), "x.yaml:3:3: controller.type: expected one of pid, lqr, got \"PID\"");
+}
+
+TEST(ScenarioLoader, ControllerGainRanges) {
+  EXPECT_EQ(error_of(kHead + "controller:\n  pid:\n    max_tilt_deg: 95\n"),
+            "x.yaml:4:5: controller.pid.max_tilt_deg: expected a number greater than 0 and less than 90, got 95");
+  EXPECT_EQ(error_of(kHead + "controller:\n  pid:\n    max_tilt_deg: 90\n"),
+            "x.yaml:4:5: controller.pid.max_tilt_deg: expected a number greater than 0 and less than 90, got 90");
+  EXPECT_EQ(error_of(kHead + "controller:\n  pid:\n    max_tilt_deg: 0\n"),
+            "x.yaml:4:5: controller.pid.max_tilt_deg: expected a number greater than 0 and less than 90, got 0");
+  EXPECT_EQ(error_of(kHead + "controller:\n  pid:\n    max_tilt_deg: steep\n"),
+            "x.yaml:4:5: controller.pid.max_tilt_deg: expected a number greater than 0 and less than 90, got \"steep\"");
+  for (const char* key : {"position_kp_per_s2", "position_kd_per_s", "attitude_kp_per_s", "yaw_kp_per_s",
+                          "max_rate_rad_s", "rate_kp_per_s"}) {
+    SCOPED_TRACE(key);
+    EXPECT_EQ(error_of(kHead + "controller:\n  pid:\n    " + key + ": 0\n"),
+              std::string("x.yaml:4:5: controller.pid.") + key + ": expected a positive number, got 0");
+  }
+  for (const char* key : {"position_ki_per_s3", "rate_ki_per_s2"}) {
+    SCOPED_TRACE(key);
+    EXPECT_EQ(error_of(kHead + "controller:\n  pid:\n    " + key + ": -0.1\n"),
+              std::string("x.yaml:4:5: controller.pid.") + key + ": expected a non-negative number, got -0.1");
+  }
+  EXPECT_EQ(error_of(kHead + "controller:\n  pid: {rate_kp_per_s: [25]}\n"),
+            "x.yaml:3:9: controller.pid.rate_kp_per_s: expected a positive number, got a list");
+}
+
+TEST(ScenarioLoader, ControllerUnknownKeysAndShapes) {
+  EXPECT_EQ(error_of(kHead + "controller:\n  pid:\n    max_tilt: 20\n"),
+            "x.yaml:4:5: controller.pid: unknown key \"max_tilt\"; did you mean \"max_tilt_deg\"?");
+  EXPECT_EQ(error_of(kHead + "controller:\n  lqr: {q: 1}\n"), "x.yaml:3:3: controller: unknown key \"lqr\"");
+  EXPECT_EQ(error_of(kHead + "controller: pid\n"), "x.yaml:2:1: controller: expected a map, got \"pid\"");
+  EXPECT_EQ(error_of(kHead + "controller:\n  pid: [1]\n"), "x.yaml:3:3: controller.pid: expected a map, got a list");
+  EXPECT_EQ(error_of(kHead + "controler: {type: pid}\n"), "x.yaml:2:1: unknown key \"controler\"; did you mean \"controller\"?");
+}
+
+// ---- sim.rotor_commands ----
+
+// A folder of its own for files, removed at the end of the test.
+class TempDir {
+ public:
+  TempDir() : path_(fs::temp_directory_path() / ("ftasim_loader_csv_" + std::to_string(::getpid()))) {
+    fs::remove_all(path_);
+    fs::create_directories(path_);
+  }
+  ~TempDir() { fs::remove_all(path_); }
+  fs::path write(const std::string& name, const std::string& text) const {
+    const fs::path file = path_ / name;
+    fs::create_directories(file.parent_path());
+    std::ofstream(file, std::ios::binary) << text;
+    return file;
+  }
+  const fs::path& path() const { return path_; }
+
+ private:
+  fs::path path_;
+};
+
+std::string load_error(const fs::path& file) {
+  try {
+    load_scenario(file.string());
+  } catch (const ScenarioError& e) {
+    return e.what();
+  }
+  return "(no error)";
+}
+
+TEST(ScenarioLoader, RotorCommandsRelativeToTheScenarioFolder) {
+  TempDir dir;
+  dir.write("cmds/open_loop.csv", "t,w0,w1,w2,w3\n0,100,200,300,400\n0.5,500,600,700,800.25\n");
+  const fs::path file = dir.write("s.yaml", kHead + "sim:\n  duration_s: 1\n  rotor_commands: cmds/open_loop.csv\n");
+  const Scenario s = load_scenario(file.string());
+  const RotorCommandTable& table = s.sim.rotor_commands;
+  EXPECT_EQ(table.file, "cmds/open_loop.csv");  // as written
+  EXPECT_EQ(table.rotors, 4u);
+  EXPECT_EQ(table.t_s, (std::vector<double>{0.0, 0.5}));
+  EXPECT_EQ(table.speed_rad_s, (std::vector<double>{100, 200, 300, 400, 500, 600, 700, 800.25}));
+  EXPECT_FALSE(table.empty());
+  EXPECT_TRUE(parse_scenario(kHead, "x.yaml").sim.rotor_commands.empty());  // none by default
+}
+
+TEST(ScenarioLoader, RotorCommandsAbsolutePathAndAssemblyRotorCount) {
+  TempDir dir;
+  std::string csv = "t";
+  for (int r = 0; r < 16; ++r) csv += fmt::format(",m{}r{}", r / 4, r % 4 + 1);
+  csv += "\n2";
+  for (int r = 0; r < 16; ++r) csv += fmt::format(",{}", 100 * r);
+  csv += "\n";
+  const fs::path commands = dir.write("sixteen.csv", csv);
+  const Scenario s = parse_scenario(kHead + "assembly: {level: 1}\nsim: {rotor_commands: " + commands.string() + "}\n",
+                                    "elsewhere/x.yaml");
+  EXPECT_EQ(s.sim.rotor_commands.file, commands.string());
+  EXPECT_EQ(s.sim.rotor_commands.rotors, 16u);
+  EXPECT_EQ(s.sim.rotor_commands.t_s, (std::vector<double>{2.0}));
+  ASSERT_EQ(s.sim.rotor_commands.speed_rad_s.size(), 16u);
+  EXPECT_EQ(s.sim.rotor_commands.speed_rad_s[15], 1500.0);
+  // The same file for a level-0 assembly has 12 columns too many.
+  EXPECT_EQ(error_of(kHead + "sim: {rotor_commands: " + commands.string() + "}\n"),
+            commands.string() + ":1:23: expected 4 rotor columns after t for the level-0 assembly, got 16");
+}
+
+TEST(ScenarioLoader, RotorCommandsMissingFileIsReportedAtTheKey) {
+  TempDir dir;
+  const fs::path file = dir.write("s.yaml", kHead + "sim:\n  rotor_commands: none.csv\n");
+  EXPECT_EQ(load_error(file), file.string() + ":3:3: sim.rotor_commands: cannot open file \"" +
+                                  (dir.path() / "none.csv").string() + "\": No such file or directory");
+  const fs::path folder = dir.write("t.yaml", kHead + "sim:\n  rotor_commands: .\n");
+  EXPECT_EQ(load_error(folder), folder.string() + ":3:3: sim.rotor_commands: cannot open file \"" +
+                                    (dir.path() / ".").string() + "\": Is a directory");
+}
+
+TEST(ScenarioLoader, RotorCommandsKeyValues) {
+  EXPECT_EQ(error_of(kHead + "sim: {rotor_commands: \"\"}\n"),
+            "x.yaml:2:7: sim.rotor_commands: expected a non-empty string, got \"\"");
+  EXPECT_EQ(error_of(kHead + "sim: {rotor_commands: [a.csv]}\n"),
+            "x.yaml:2:7: sim.rotor_commands: expected a non-empty string, got a list");
+  EXPECT_EQ(error_of(kHead + "sim: {rotor_command: a.csv}\n"),
+            "x.yaml:2:7: sim: unknown key \"rotor_command\"; did you mean \"rotor_commands\"?");
+}
+
+TEST(ScenarioLoader, RotorCommandsErrorsNameTheCsv) {
+  TempDir dir;
+  dir.write("bad.csv", "# speeds\nt,a,b,c,d\n0,1,2,3,4\n1,1,2,x,4\n");
+  const fs::path file = dir.write("s.yaml", kHead + "sim:\n  rotor_commands: bad.csv\n");
+  EXPECT_EQ(load_error(file), (dir.path() / "bad.csv").string() + ":4:7: expected a non-negative rotor speed, got \"x\"");
+  // Checked after the rest of sim: a misspelt key or bad rate comes first.
+  const fs::path rates = dir.write("r.yaml", kHead + "sim:\n  rotor_commands: bad.csv\n  control_rate_hz: 300\n");
+  EXPECT_EQ(load_error(rates), rates.string() +
+                                   ":4:3: sim.control_rate_hz: expected a rate that divides physics_rate_hz (1000) a whole "
+                                   "number of times, got 300");
 }
 
 }  // namespace

@@ -1,11 +1,15 @@
 // Tests of resolved_yaml: complete, commented, and read back by the loader into an equal Scenario.
 #include "tools/scenario/scenario_writer.h"
 
+#include <fmt/format.h>
 #include <gtest/gtest.h>
 
 #include <filesystem>
+#include <fstream>
 #include <limits>
 #include <string>
+
+#include <unistd.h>
 
 #include "tools/scenario/scenario_loader.h"
 
@@ -28,7 +32,12 @@ TEST(ScenarioWriter, EveryScenarioFileRoundTrips) {
     SCOPED_TRACE(entry.path().string());
     const Scenario loaded = load_scenario(entry.path().string());
     const std::string text = resolved_yaml(loaded);
-    const Scenario again = parse_scenario(text, loaded.source);
+    Scenario again = parse_scenario(text, loaded.source);
+    // The one field that may differ: the resolved file names rotor commands by absolute path.
+    if (!loaded.sim.rotor_commands.empty()) {
+      EXPECT_TRUE(fs::path(again.sim.rotor_commands.file).is_absolute());
+      again.sim.rotor_commands.file = loaded.sim.rotor_commands.file;
+    }
     EXPECT_EQ(again, loaded);
     EXPECT_EQ(resolved_yaml(again), text);  // a fixed point
   }
@@ -49,7 +58,10 @@ TEST(ScenarioWriter, WritesEveryDefault) {
                            "    k_drag_Nm_per_rad2s2: 2.4024e-08\n", "    efficiency: [0.38, 0.38, 0.38, 0.56]\n",
                            "    spin: [1, -1, 1, -1]\n", "    mode: auto\n", "    youngs_modulus_Pa: 150000000000\n",
                            "  representation: collapsed\n", "  - level: 0\n", "    position_m: [0, 0, 1]\n",
-                           "payloads: []\n", "  seed: 1\n", "  dir: \"out\"\n"})
+                           "payloads: []\n", "  seed: 1\n", "  dir: \"out\"\n", "    guidance: position\n",
+                           "    waypoints: []\n", "controller:\n  type: pid\n  pid:\n    position_kp_per_s2: 2\n",
+                           "    max_tilt_deg: 30\n", "    rate_ki_per_s2: 5\n",
+                           "  # rotor_commands: none (the controller flies)\n"})
     EXPECT_NE(text.find(line), std::string::npos) << line << "\nin\n" << text;
 }
 
@@ -68,6 +80,13 @@ TEST(ScenarioWriter, AwkwardValuesRoundTripExactly) {
   s.initial[2].rpy_deg = {180.0, -90.0, 359.99999999999994};
   s.initial[3].velocity_m_s = {1e21, 2.5e-7, 123456789.125};
   s.payloads = {Payload{"a", 0.1, 3, 1}, Payload{"b", 7.0, 0, 4}};
+  s.initial[1].guidance = Guidance::Attitude;
+  s.initial[1].waypoints = {Waypoint{0.0, {0.1, -0.0, 1e-300}, -720.0, {89.99999999999999, -1.0 / 3.0, 1e300}},
+                            Waypoint{5e-324, {0, 0, 0}, 0.0, {0, 0, 0}}, Waypoint{1e300, {1, 2, 3}, 4.0, {5, 6, 7}}};
+  s.controller.type = ControllerType::Lqr;
+  s.controller.pid.position_ki_per_s3 = 0.0;
+  s.controller.pid.max_tilt_deg = 89.99999999999999;
+  s.controller.pid.rate_kp_per_s = 0.1 + 0.7;
   s.sim.seed = std::numeric_limits<std::uint64_t>::max();
   s.sim.control_rate_hz = 1000.0 / 3.0;
   s.outputs.dir = "C:\\runs\\\"odd\"";
@@ -76,6 +95,64 @@ TEST(ScenarioWriter, AwkwardValuesRoundTripExactly) {
   EXPECT_EQ(again, s) << text;
   EXPECT_EQ(again.module.rotor.k_thrust_N_per_rad2s2, 0.1 + 0.2);
   EXPECT_EQ(again.name, s.name);
+}
+
+TEST(ScenarioWriter, WaypointsControllerAndRotorCommandsRoundTrip) {
+  const fs::path dir = fs::temp_directory_path() / ("ftasim_writer_test_" + std::to_string(::getpid()));
+  fs::remove_all(dir);
+  fs::create_directories(dir / "runs");
+  std::string csv = "# sixteen rotors\nt";
+  for (int r = 0; r < 16; ++r) csv += fmt::format(",w{}", r);
+  for (const char* row : {"\n0", "\n0.1", "\n2.5"})
+    for (int r = 0; r <= 16; ++r) csv += r == 0 ? std::string(row) : fmt::format(",{}.125", 400 + r);
+  std::ofstream(dir / "runs" / "spin up.csv", std::ios::binary) << csv << "\n";
+  const fs::path file = dir / "runs" / "case.yaml";
+  std::ofstream(file) << R"(format: ftasim/1
+assembly: {level: 1}
+initial:
+  - level: 1
+    position_m: [0.5, 0, 1.5]
+    rpy_deg: [0, 0, 30]
+    guidance: attitude
+    waypoints:
+      - {t_s: 0}
+      - {t_s: 2, rpy_deg: [10, 0, 30]}
+      - {t_s: 4, position_m: [0.5, 0, 2], yaw_deg: 0.1}
+controller:
+  type: lqr
+  pid: {max_tilt_deg: 20, rate_ki_per_s2: 0}
+sim:
+  rotor_commands: "../runs/./spin up.csv"
+)";
+  // Loaded through a relative path with a ".." in it, as a command line might name it.
+  const fs::path cwd = fs::current_path();
+  fs::current_path(dir);
+  const Scenario loaded = load_scenario("runs/../runs/case.yaml");
+  ASSERT_EQ(loaded.initial[0].waypoints.size(), 3u);
+  EXPECT_EQ(loaded.initial[0].waypoints[0], (Waypoint{0.0, {0.5, 0.0, 1.5}, 30.0, {0.0, 0.0, 30.0}}));
+  EXPECT_EQ(loaded.sim.rotor_commands.t_s, (std::vector<double>{0.0, 0.1, 2.5}));
+  EXPECT_EQ(loaded.sim.rotor_commands.speed_rad_s.back(), 416.125);
+
+  const std::string text = resolved_yaml(loaded);
+  fs::current_path(cwd);  // the resolved file loads from anywhere: its CSV path is absolute
+  const std::string absolute = (fs::canonical(dir) / "runs" / "spin up.csv").string();
+  EXPECT_NE(text.find("  rotor_commands: \"" + absolute + "\"\n"), std::string::npos) << text;
+  for (const char* line : {"    guidance: attitude\n", "      - t_s: 2\n        position_m: [0.5, 0, 1.5]\n"
+                                                         "        yaw_deg: 30\n        rpy_deg: [10, 0, 30]\n",
+                           "controller:\n  type: lqr\n", "    max_tilt_deg: 20\n", "    rate_ki_per_s2: 0\n"})
+    EXPECT_NE(text.find(line), std::string::npos) << line << "\nin\n" << text;
+
+  Scenario again = parse_scenario(text, loaded.source);
+  // The table is the same; only `file` differs: as written in the source, absolute in the resolved file.
+  EXPECT_EQ(again.sim.rotor_commands.file, absolute);
+  EXPECT_EQ(loaded.sim.rotor_commands.file, "../runs/./spin up.csv");
+  EXPECT_EQ(again.sim.rotor_commands.t_s, loaded.sim.rotor_commands.t_s);
+  EXPECT_EQ(again.sim.rotor_commands.speed_rad_s, loaded.sim.rotor_commands.speed_rad_s);
+  EXPECT_EQ(again.sim.rotor_commands.rotors, 16u);
+  EXPECT_EQ(resolved_yaml(again), text);  // with the absolute path, a fixed point
+  again.sim.rotor_commands.file = loaded.sim.rotor_commands.file;
+  EXPECT_EQ(again, loaded);
+  fs::remove_all(dir);
 }
 
 TEST(ScenarioWriter, ASourceWithANewlineStaysInTheComment) {

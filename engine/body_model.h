@@ -1,0 +1,39 @@
+// BodyModel: one rigid body of the simulation (a free module or an assembled group), compiled from the Spec.
+#pragma once
+
+#include <vector>
+
+#include <Eigen/Core>
+
+#include "assembly/ids.h"
+#include "assembly/mass_properties.h"
+#include "assembly/module_spec.h"
+#include "assembly/rotor_set.h"
+#include "engine/scenario.h"
+
+namespace ftasim::engine {
+
+// Frames: G is the body's geometric frame (origin at the centroid of its own tetrahedron, axes
+// the world's at zero attitude); B has the same axes with its origin at the body's centre of
+// mass; P is B turned onto the principal axes (Bullet keeps inertia diagonal in its base frame).
+struct BodyModel {
+  int level = 0;               // the body is a `level`-assembly ...
+  int first_module = 0;        // ... of modules first_module .. first_module + 4^level - 1
+  std::vector<assembly::ModuleId> modules;
+  assembly::MassProperties mass_G;        // com relative to G's origin, inertia about the com, B axes
+  Eigen::Matrix3d principal_axes_B;       // columns: P's axes in B (a proper rotation)
+  Eigen::Vector3d principal_moments_kgm2; // inertia in P (diagonal)
+  std::vector<Eigen::Vector3d> module_centres_B;  // each module's centroid relative to the com
+  double module_circumradius_m = 0;       // of one module's tetrahedron (for its collider)
+  std::vector<assembly::Rotor> rotors;    // flat ids, positions relative to G's origin
+  double mass_kg() const { return mass_G.mass_kg; }
+};
+
+// The body of initial entry `body`: its modules (with latch hardware as the target assembly
+// says), the payloads that sit on its modules, and its rotors.
+BodyModel compile_body(const scenario::Scenario& scenario, const scenario::InitialBody& body);
+
+// Rotation of attitude `rpy_deg` (roll, pitch, yaw; Z-Y-X): world from body.
+Eigen::Matrix3d rotation_from_rpy_deg(const std::array<double, 3>& rpy_deg);
+
+}  // namespace ftasim::engine

@@ -1,0 +1,43 @@
+// The cascaded controller of the prototype: position loop -> attitude loop -> body-rate PID, with yaw.
+#pragma once
+
+#include <Eigen/Core>
+#include <Eigen/Geometry>
+
+#include "engine/scenario.h"
+
+namespace ftasim::engine {
+
+// What the guidance asks of one body at one instant.
+struct Setpoint {
+  scenario::Guidance guidance = scenario::Guidance::Position;
+  Eigen::Vector3d position_W = Eigen::Vector3d::Zero();  // of the body's geometric centre
+  double yaw_rad = 0.0;
+  Eigen::Matrix3d attitude_WB = Eigen::Matrix3d::Identity();  // attitude guidance only
+};
+
+// The body as the controller sees it: geometric-centre position, attitude and velocities.
+struct ControlState {
+  Eigen::Vector3d position_W;
+  Eigen::Vector3d velocity_W;  // of the centre of mass
+  Eigen::Matrix3d R_WB;
+  Eigen::Vector3d omega_B;
+};
+
+// Output: thrust along body z [N] and torques about the body axes at the com [N m].
+class CascadedPid {
+ public:
+  CascadedPid(const scenario::PidSpec& gains, double mass_kg, const Eigen::Matrix3d& inertia_B, double dt_s);
+  Eigen::Vector4d update(const ControlState& s, const Setpoint& sp);
+  void reset();
+
+ private:
+  scenario::PidSpec g_;
+  double mass_kg_;
+  Eigen::Matrix3d inertia_B_;
+  double dt_s_;
+  Eigen::Vector3d position_integral_ = Eigen::Vector3d::Zero();
+  Eigen::Vector3d rate_integral_ = Eigen::Vector3d::Zero();
+};
+
+}  // namespace ftasim::engine

@@ -1,0 +1,158 @@
+// RunRecorder: streaming the run's outputs to temporaries and committing them together.
+#include "engine/recorder.h"
+
+#include <algorithm>
+#include <cmath>
+#include <filesystem>
+#include <numbers>
+
+#include <fmt/core.h>
+
+#include "assembly/module_geometry.h"
+
+namespace ftasim::engine {
+
+namespace {
+constexpr double kRadToDeg = 180.0 / std::numbers::pi;
+constexpr double kGravity = 9.80665;
+
+// Z-Y-X Euler angles (roll, pitch, yaw) of world-from-body R, degrees.
+Eigen::Vector3d rpy_deg(const Eigen::Matrix3d& R) {
+  const double pitch = -std::asin(std::clamp(R(2, 0), -1.0, 1.0));
+  return Eigen::Vector3d(std::atan2(R(2, 1), R(2, 2)), pitch, std::atan2(R(1, 0), R(0, 0))) * kRadToDeg;
+}
+
+ReplayHeader replay_header(const Simulation& sim) {
+  const auto& s = sim.scenario();
+  const assembly::ModuleGeometry g = assembly::module_geometry(s.module);
+  ReplayHeader h;
+  h.scenario = s.name;
+  h.seed = s.sim.seed;
+  h.level = s.assembly.level;
+  h.modules = sim.module_count();
+  h.record_rate_hz = s.sim.record_rate_hz;
+  h.duration_s = s.sim.duration_s;
+  h.module_edge_m = g.module_edge_m;
+  h.submodule_edge_m = g.submodule_edge_m;
+  h.rotor_radius_m = s.module.rotor.radius_m;
+  for (int k = 0; k < 4; ++k) {
+    for (int c = 0; c < 3; ++c) {
+      h.rotor_hub_m[k][c] = g.rotors[k].pos_B[c];
+      h.rotor_axis[k][c] = g.rotors[k].axis_B[c];
+    }
+    h.rotor_spin[k] = g.rotors[k].spin;
+  }
+  h.rotor_speed_max_rad_s = s.module.rotor.speed_max_rad_s;
+  for (const auto& p : s.payloads) h.payloads.push_back({p.name, p.mass_kg, p.module, p.vertex});
+  return h;
+}
+}  // namespace
+
+const std::vector<std::string>& timeseries_columns() {
+  static const std::vector<std::string> columns = {
+      "t_s",        "body",         "x_m",          "y_m",          "z_m",          "roll_deg",
+      "pitch_deg",  "yaw_deg",      "vx_m_s",       "vy_m_s",       "vz_m_s",       "p_rad_s",
+      "q_rad_s",    "r_rad_s",      "ref_x_m",      "ref_y_m",      "ref_z_m",      "ref_yaw_deg",
+      "thrust_cmd_N", "thrust_max_N", "weight_N",   "rotor_speed_min_rad_s", "rotor_speed_mean_rad_s",
+      "rotor_speed_max_rad_s", "saturated"};
+  return columns;
+}
+
+RunRecorder::RunRecorder(const std::string& dir, const Simulation& sim) : dir_(dir) {
+  std::filesystem::create_directories(dir_);
+  timeseries_ = std::make_unique<StagedFile>(dir_ + "/timeseries.csv");
+  events_ = std::make_unique<StagedFile>(dir_ + "/events.jsonl");
+  replay_ = std::make_unique<ReplayWriter>(dir_ + "/replay.ftr", replay_header(sim));
+  std::string header;
+  for (const auto& c : timeseries_columns()) header += (header.empty() ? "" : ",") + c;
+  timeseries_->write(header + "\n");
+  pose7_.resize(7 * static_cast<std::size_t>(sim.module_count()));
+  body_of_module_.resize(static_cast<std::size_t>(sim.module_count()));
+  speeds_.resize(sim.rotors().size());
+  flags_.resize(sim.rotors().size());
+}
+
+void RunRecorder::record(const Simulation& sim) {
+  const double t = sim.time_s();
+  const RotorBank& rotors = sim.rotors();
+  const double k_T = sim.scenario().module.rotor.k_thrust_N_per_rad2s2;
+  for (int b = 0; b < sim.body_count(); ++b) {
+    const BodyRuntime& body = sim.body(b);
+    const BodyState s = sim.body_state(b);
+    const Eigen::Matrix3d R = s.q_WB.toRotationMatrix();
+    const Eigen::Vector3d p = sim.body_position_W(b), rpy = rpy_deg(R), omega_B = R.transpose() * s.omega_W;
+    double w_min = 1e300, w_max = 0, w_sum = 0, thrust_max = 0;
+    for (std::size_t i = body.rotor_begin; i < body.rotor_end; ++i) {
+      const double w = rotors.speed_rad_s()[i];
+      w_min = std::min(w_min, w);
+      w_max = std::max(w_max, w);
+      w_sum += w;
+      const double top = rotors.upper_rad_s()[i];
+      thrust_max += body.model.rotors[i - body.rotor_begin].efficiency * k_T * top * top;
+    }
+    const std::size_t n = body.rotor_end - body.rotor_begin;
+    const Setpoint& sp = body.setpoint;
+    row_.clear();
+    fmt::format_to(std::back_inserter(row_), "{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{}\n",
+                   t, b, p.x(), p.y(), p.z(), rpy.x(), rpy.y(), rpy.z(), s.velocity_W.x(), s.velocity_W.y(),
+                   s.velocity_W.z(), omega_B.x(), omega_B.y(), omega_B.z(), sp.position_W.x(), sp.position_W.y(),
+                   sp.position_W.z(), sp.yaw_rad * kRadToDeg, body.wrench_cmd[0], thrust_max,
+                   body.model.mass_kg() * kGravity, w_min, w_sum / static_cast<double>(n), w_max,
+                   body.saturated ? 1 : 0);
+    timeseries_->write(row_);
+  }
+  sim.module_poses(pose7_, body_of_module_);
+  for (std::size_t i = 0; i < rotors.size(); ++i) {
+    const std::size_t id = static_cast<std::size_t>(rotors.rotor_id()[i]);
+    speeds_[id] = rotors.speed_rad_s()[i];
+    flags_[id] = static_cast<std::uint8_t>((rotors.failed()[i] ? kRotorFailed : 0));
+  }
+  for (int b = 0; b < sim.body_count(); ++b) {
+    if (!sim.body(b).saturated) continue;
+    for (std::size_t i = sim.body(b).rotor_begin; i < sim.body(b).rotor_end; ++i)
+      flags_[static_cast<std::size_t>(rotors.rotor_id()[i])] |= kRotorSaturated;
+  }
+  replay_->write_frame(t, pose7_, body_of_module_, speeds_, flags_);
+}
+
+void RunRecorder::events(Simulation& sim) {
+  for (const std::string& e : sim.take_events()) {
+    events_->write(e + "\n");
+    const nlohmann::json j = nlohmann::json::parse(e);
+    replay_->write_event(j.at("t").get<double>(), j);
+  }
+}
+
+nlohmann::json run_summary(const Simulation& sim) {
+  const auto& s = sim.scenario();
+  nlohmann::json j;
+  j["scenario"] = s.name;
+  j["source"] = s.source;
+  j["seed"] = s.sim.seed;
+  j["duration_s"] = sim.time_s();
+  j["steps"] = sim.steps();
+  j["status"] = sim.status();
+  j["final_position_error_m"] = sim.position_error_m();
+  j["max_tilt_deg"] = sim.max_tilt_deg();
+  j["rotor_energy_J"] = sim.rotors().shaft_energy_J();
+  j["bodies"] = sim.body_count();
+  j["modules"] = sim.module_count();
+  j["rotors"] = sim.rotors().size();
+  return j;
+}
+
+nlohmann::json RunRecorder::finish(Simulation& sim) {
+  events(sim);
+  const nlohmann::json summary = run_summary(sim);
+  StagedFile summary_file(dir_ + "/summary.json");
+  summary_file.write(summary.dump(2) + "\n");
+  // Everything is complete before the first rename; summary.json last, so that its presence
+  // says the run's outputs are all there.
+  replay_->finish(sim.status());
+  timeseries_->commit();
+  events_->commit();
+  summary_file.commit();
+  return summary;
+}
+
+}  // namespace ftasim::engine

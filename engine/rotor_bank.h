@@ -1,0 +1,67 @@
+// RotorBank: every rotor of a simulation as structure-of-arrays, with the motor lag and the per-body rotor wrench.
+#pragma once
+
+#include <cstdint>
+#include <span>
+#include <vector>
+
+#include <Eigen/Core>
+#include <Eigen/Geometry>
+
+#include "assembly/module_spec.h"
+#include "assembly/rotor_set.h"
+
+namespace ftasim::engine {
+
+// Force and torque on a body in its own frame B (the assembly frame: origin at the body's
+// centre of mass, axes the world's at zero attitude).
+struct Wrench {
+  Eigen::Vector3d force_B = Eigen::Vector3d::Zero();
+  Eigen::Vector3d torque_B = Eigen::Vector3d::Zero();
+};
+
+// Rotors ordered by body, each body's rotors contiguous; `rotor_id` maps back to the flat id.
+// Plain arrays so that the per-step loops vectorise and touch memory once.
+class RotorBank {
+ public:
+  RotorBank() = default;
+  // Rotors of one body, positions relative to the body's centre of mass (frame B); returns the
+  // index of the body's first rotor. Call once per body, bodies in order.
+  std::size_t add_body(std::span<const assembly::Rotor> rotors, const Eigen::Vector3d& com_m,
+                       const assembly::RotorSpec& spec);
+
+  std::size_t size() const { return speed_.size(); }
+
+  // Commands are clamped to [w_min, w_max] ([0, 0] when failed) and reached through a first-order
+  // lag, integrated exactly over dt: w <- c + (w - c) exp(-dt / tau). Records dw/dt for the spin-up
+  // torque and adds the step's shaft energy (aerodynamic and friction) to `shaft_energy_J`.
+  void update_motors(double dt_s);
+
+  // The wrench of rotors [begin, end) on a body turning at omega_B: thrust, reaction and friction
+  // torque, gyroscopic torque of the spinning rotors and their spin-up torque (PHYSICS.md 1a, 2).
+  Wrench body_wrench(std::size_t begin, std::size_t end, const Eigen::Vector3d& omega_B) const;
+
+  std::span<double> command_rad_s() { return command_; }
+  std::span<const double> speed_rad_s() const { return speed_; }
+  std::span<double> speed_rad_s() { return speed_; }
+  std::span<const std::int32_t> rotor_id() const { return rotor_id_; }
+  std::span<const double> lower_rad_s() const { return lower_; }
+  std::span<const double> upper_rad_s() const { return upper_; }
+  std::span<const std::uint8_t> failed() const { return failed_; }
+  void set_failed(std::size_t i, bool failed);
+  double max_speed_rad_s(std::size_t i) const { return w_max_[i]; }
+  double shaft_energy_J() const { return shaft_energy_J_; }
+
+ private:
+  // Geometry, body frame relative to the body's com.
+  std::vector<double> pos_x_, pos_y_, pos_z_, axis_x_, axis_y_, axis_z_;
+  // Constants per rotor.
+  std::vector<double> spin_, thrust_coeff_, drag_coeff_, friction_coeff_, inertia_, time_constant_, w_min_, w_max_;
+  // State.
+  std::vector<double> speed_, command_, accel_, lower_, upper_;
+  std::vector<std::uint8_t> failed_;
+  std::vector<std::int32_t> rotor_id_;
+  double shaft_energy_J_ = 0.0;
+};
+
+}  // namespace ftasim::engine

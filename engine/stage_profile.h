@@ -1,0 +1,45 @@
+// Per-stage wall-clock counters of the step, printed by `ftasim run --profile` (never written to outputs).
+#pragma once
+
+#include <array>
+#include <chrono>
+#include <cstdint>
+#include <string_view>
+
+namespace ftasim::engine {
+
+enum class Stage { Sense, Guide, Control, Actuate, Forces, Integrate, Monitor, Record, Count };
+
+constexpr std::array<std::string_view, static_cast<std::size_t>(Stage::Count)> kStageNames = {
+    "sense", "guide", "control", "actuate", "forces", "integrate", "monitor", "record"};
+
+class StageProfile {
+ public:
+  using Clock = std::chrono::steady_clock;
+  void add(Stage s, Clock::duration d) {
+    ns_[static_cast<std::size_t>(s)] += std::chrono::duration_cast<std::chrono::nanoseconds>(d).count();
+    ++calls_[static_cast<std::size_t>(s)];
+  }
+  std::int64_t total_ns(Stage s) const { return ns_[static_cast<std::size_t>(s)]; }
+  std::int64_t calls(Stage s) const { return calls_[static_cast<std::size_t>(s)]; }
+
+ private:
+  std::array<std::int64_t, static_cast<std::size_t>(Stage::Count)> ns_{};
+  std::array<std::int64_t, static_cast<std::size_t>(Stage::Count)> calls_{};
+};
+
+// Times one stage for as long as it lives.
+class StageTimer {
+ public:
+  StageTimer(StageProfile& p, Stage s) : p_(p), s_(s), start_(StageProfile::Clock::now()) {}
+  ~StageTimer() { p_.add(s_, StageProfile::Clock::now() - start_); }
+  StageTimer(const StageTimer&) = delete;
+  StageTimer& operator=(const StageTimer&) = delete;
+
+ private:
+  StageProfile& p_;
+  Stage s_;
+  StageProfile::Clock::time_point start_;
+};
+
+}  // namespace ftasim::engine

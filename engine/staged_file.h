@@ -1,0 +1,28 @@
+// StagedFile: an output streamed to a temporary beside its target and renamed into place on commit.
+#pragma once
+
+#include <cstdio>
+#include <string>
+#include <string_view>
+
+namespace ftasim::engine {
+
+// Outputs are never half-written: a reader sees either no file or the whole one. Destroyed
+// without commit(), the temporary is removed. Failures throw std::runtime_error naming the path.
+class StagedFile {
+ public:
+  explicit StagedFile(std::string path);
+  ~StagedFile();
+  StagedFile(const StagedFile&) = delete;
+  StagedFile& operator=(const StagedFile&) = delete;
+
+  void write(std::string_view text);
+  void commit();
+  const std::string& path() const { return path_; }
+
+ private:
+  std::string path_, tmp_path_;
+  std::FILE* file_ = nullptr;
+};
+
+}  // namespace ftasim::engine

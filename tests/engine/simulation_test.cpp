@@ -1,0 +1,107 @@
+// Tests of engine/simulation: hover against the closed form, position hold, waypoints and determinism.
+#include "engine/simulation.h"
+
+#include <cmath>
+
+#include <gtest/gtest.h>
+
+#include "assembly/assembly_mass.h"
+
+namespace ftasim::engine {
+namespace {
+
+constexpr double kG = 9.80665;
+
+scenario::Scenario hover(int level, double seconds) {
+  scenario::Scenario s;
+  s.assembly.level = level;
+  scenario::InitialBody b;
+  b.level = level;
+  b.position_m = {0.0, 0.0, 3.0};
+  s.initial = {b};
+  s.sim.duration_s = seconds;
+  return s;
+}
+
+void run(Simulation& sim) {
+  while (!sim.finished()) sim.step();
+}
+
+TEST(Simulation, TetracopterHoversAtTheClosedFormSpeed) {
+  // Four rotors, four equations: hover is unique. With the com on the axis and spins 1, 3 against
+  // 2, 4, equal speeds balance every moment, so w0 = sqrt(m g / (k_T sum eta_j)).
+  Simulation sim(hover(0, 3.0));
+  run(sim);
+  ASSERT_EQ(sim.status(), "ok");
+  const scenario::Scenario& s = sim.scenario();
+  const double m = 0.740, eta_sum = 0.38 * 3 + 0.56;
+  const double w0 = std::sqrt(m * kG / (s.module.rotor.k_thrust_N_per_rad2s2 * eta_sum));
+  for (std::size_t i = 0; i < 4; ++i) EXPECT_NEAR(sim.rotors().speed_rad_s()[i], w0, 1e-3 * w0) << "rotor " << i;
+  EXPECT_LT(sim.position_error_m(), 1e-6);
+}
+
+TEST(Simulation, ThrustToWeightIsOnePointNineFourAtThreeQuartersThrottle) {
+  // PHYSICS.md: with the frame losses, T/W = 1.94 at 75 % throttle (w = 0.75 w_max).
+  const scenario::Scenario s = hover(0, 0.01);
+  const auto& r = s.module.rotor;
+  const double w = 0.75 * r.speed_max_rad_s;
+  const double eta_sum = r.efficiency[0] + r.efficiency[1] + r.efficiency[2] + r.efficiency[3];
+  EXPECT_NEAR(eta_sum * r.k_thrust_N_per_rad2s2 * w * w / (0.740 * kG), 1.94, 0.01);
+}
+
+TEST(Simulation, AssembliesHoverWithTheirWeight) {
+  for (int level = 1; level <= 2; ++level) {
+    Simulation sim(hover(level, 2.0));
+    run(sim);
+    ASSERT_EQ(sim.status(), "ok");
+    const double mass = assembly::assembly_mass(sim.scenario().module, level).total.mass_kg;
+    double thrust = 0;
+    const auto& r = sim.scenario().module.rotor;
+    for (std::size_t i = 0; i < sim.rotors().size(); ++i) {
+      const double w = sim.rotors().speed_rad_s()[i];
+      thrust += r.efficiency[static_cast<std::size_t>(sim.rotors().rotor_id()[i] % 4)] * r.k_thrust_N_per_rad2s2 * w * w;
+    }
+    EXPECT_NEAR(thrust, mass * kG, 1e-4 * mass * kG) << "level " << level;
+    EXPECT_LT(sim.position_error_m(), 1e-4);
+  }
+}
+
+TEST(Simulation, PositionHoldSettlesWithinOneCentimetre) {
+  scenario::Scenario s = hover(0, 8.0);
+  s.initial[0].position_m = {0.4, -0.3, 2.5};  // released 0.64 m from its setpoint
+  s.initial[0].waypoints = {scenario::Waypoint{0.0, {0.0, 0.0, 3.0}, 30.0, {}}};
+  Simulation sim(s);
+  run(sim);
+  ASSERT_EQ(sim.status(), "ok");
+  EXPECT_LT(sim.position_error_m(), 0.01);
+  const Eigen::Matrix3d R = sim.body_state(0).q_WB.toRotationMatrix();
+  EXPECT_NEAR(std::atan2(R(1, 0), R(0, 0)) * 180.0 / M_PI, 30.0, 0.5);  // yaw reached
+}
+
+TEST(Simulation, SameScenarioGivesTheSameTrajectoryBitForBit) {
+  scenario::Scenario s = hover(1, 2.0);
+  s.initial[0].waypoints = {scenario::Waypoint{0.5, {0.5, 0.2, 3.2}, 10.0, {}}};
+  Simulation a(s), b(s);
+  run(a);
+  run(b);
+  const BodyState sa = a.body_state(0), sb = b.body_state(0);
+  EXPECT_EQ(sa.com_W, sb.com_W);
+  EXPECT_EQ(sa.q_WB.coeffs(), sb.q_WB.coeffs());
+  for (std::size_t i = 0; i < a.rotors().size(); ++i) EXPECT_EQ(a.rotors().speed_rad_s()[i], b.rotors().speed_rad_s()[i]);
+}
+
+TEST(Simulation, ADropFromLowHoverCrashes) {
+  scenario::Scenario s = hover(0, 3.0);
+  s.initial[0].position_m = {0.0, 0.0, 0.5};
+  s.initial[0].waypoints = {scenario::Waypoint{0.0, {0.0, 0.0, -2.0}, 0.0, {}}};  // commanded into the ground
+  Simulation sim(s);
+  run(sim);
+  EXPECT_EQ(sim.status(), "crashed");
+  EXPECT_LT(sim.time_s(), 3.0);
+  const auto events = sim.take_events();
+  ASSERT_FALSE(events.empty());
+  EXPECT_NE(events.back().find("\"crashed\""), std::string::npos);
+}
+
+}  // namespace
+}  // namespace ftasim::engine
