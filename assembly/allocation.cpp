@@ -5,6 +5,7 @@
 #include <array>
 #include <cassert>
 #include <cmath>
+#include <cstdlib>
 #include <limits>
 #include <utility>
 #ifdef FTASIM_ALLOC_DEBUG
@@ -65,9 +66,25 @@ constexpr double kSaturatedTol = 1e-9;
 // priority level weighs 1e4 times the next and the distance to `preferred` least.
 const Eigen::Vector4d kPredictorEps(1e-8, 1e-12, 1e-12, 1e-4);
 constexpr int kLineSearchSteps = 12;
+#ifdef FTASIM_ALLOC_TUNE
+int env_int(const char* name, int def) { const char* v = std::getenv(name); return v ? std::atoi(v) : def; }
+double env_double(const char* name, double def) { const char* v = std::getenv(name); return v ? std::atof(v) : def; }
+const int kPredictorStages = env_int("STAGES", 5);
+const double kPredictorStageFactor = env_double("FACTOR", 100.0);
+const int kPredictorNewtonPerStage = env_int("NEWTON", 6);
+const int kPredictorLastStage = env_int("LAST", 0);
+const double kEpsScale = env_double("EPSSCALE", 1.0);
+const double kRhoUp = env_double("RHOUP", 0.0);
+const double kRhoMin = env_double("RHOMIN", 1e-6);
+#else
 constexpr int kPredictorStages = 5;
 constexpr double kPredictorStageFactor = 100.0;
 constexpr int kPredictorNewtonPerStage = 6;
+constexpr int kPredictorLastStage = 0;
+constexpr double kEpsScale = 1.0;
+constexpr double kRhoUp = 0.0;
+constexpr double kRhoMin = 1e-6;
+#endif
 
 }  // namespace
 
@@ -327,6 +344,9 @@ bool Allocator::exact_phase(Call& call) {
       trial_(j) = t;
     }
 
+#ifdef FTASIM_ALLOC_DEBUG
+    std::fprintf(stderr, "exact it %d: full_rank %d block %ld violators %d clamped %ld\n", call.iterations, sub.full_rank, (long)block, violators, (long)call.clamped_count);
+#endif
     if (block >= 0) {
       // Many rotors outside their bounds: let the predictor guess the whole active set at once.
       if (call.predictor_left && violators >= predictor_min_violations_) {
@@ -408,14 +428,16 @@ void Allocator::predict(Call& call, const Eigen::Vector4d& lambda0, Eigen::Index
   Eigen::Vector4d lambda = lambda0;
   Eigen::Matrix4d gram;
   Eigen::Vector4d gradient;
-  for (int stage = kPredictorStages - 1; stage >= 0; --stage) {
-    const Eigen::Vector4d eps = kPredictorEps * std::pow(kPredictorStageFactor, stage);
+  for (int stage = kPredictorStages - 1; stage >= kPredictorLastStage; --stage) {
+    const Eigen::Vector4d eps = kEpsScale * kPredictorEps * std::pow(kPredictorStageFactor, stage);
     sum_free = 2 * evaluate_dual(call, eps, lambda, sum_free, gram, gradient).free < n;
     std::swap(f_, trial_);
     std::swap(status_, trial_status_);
+    double rho = 0.0;
     for (int newton = 0; newton < kPredictorNewtonPerStage && call.iterations < max_iterations_; ++newton) {
       ++call.iterations;
-      const Eigen::Vector4d step = (Eigen::Matrix4d(eps.asDiagonal()) + gram).llt().solve(gradient);
+      const Eigen::Vector4d step =
+          (Eigen::Matrix4d(eps.asDiagonal()) + (1.0 - rho) * gram + rho * gram_all_).llt().solve(gradient);
       const double slope = step.dot(gradient);
       if (!(slope > 0)) break;
       // h(a) = d(lambda + a step): h' is non-increasing and piecewise linear, so regula falsi
@@ -456,6 +478,10 @@ void Allocator::predict(Call& call, const Eigen::Vector4d& lambda0, Eigen::Index
                    (long)counts.changed, (long)counts.free);
 #endif
       if (!accepted) break;
+      if (kRhoUp > 0) {
+        if (alpha < 0.25) rho = std::min(1.0, std::max(kRhoMin, rho * kRhoUp));
+        else if (alpha == 1.0 && slope_at > 0.5 * slope) rho /= kRhoUp;
+      }
       lambda += alpha * step;
       gram = trial_gram;
       gradient = trial_gradient;

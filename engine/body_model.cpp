@@ -9,6 +9,7 @@
 #include "assembly/assembly_mass.h"
 #include "assembly/fractal.h"
 #include "assembly/module_geometry.h"
+#include "assembly/module_parts.h"
 #include "assembly/rotor_set.h"
 
 namespace ftasim::engine {
@@ -53,6 +54,30 @@ BodyModel compile_body(const scenario::Scenario& scenario, const scenario::Initi
     b.modules.push_back(assembly::ModuleId{body.first_module + local.value});
     b.module_centres_B.push_back(assembly::module_centre_lattice(local, body.level).position(unit_m) - b.mass_G.com_m);
   }
+  // Per-module mass properties: the module itself plus the payloads at its vertices.
+  const assembly::MassProperties module = assembly::module_mass_properties(spec, assembly::latch_on(spec.latch, 0));
+  for (std::int64_t m = 0; m < count; ++m) {
+    const Eigen::Vector3d centre = b.module_centres_B[static_cast<std::size_t>(m)];
+    std::vector<assembly::MassProperties> parts{assembly::translated(module, centre)};
+    for (const auto& p : payloads)
+      if (p.module.value == m) parts.push_back(assembly::point_mass(p.mass_kg, centre + geometry.vertices_B[p.vertex]));
+    b.module_mass_B.push_back(assembly::combine(parts));
+  }
+  // Spanning tree of the latch graph: every port joins two modules.
+  std::vector<std::vector<int>> neighbours(static_cast<std::size_t>(count));
+  for (const auto& port : assembly::assembly_ports(body.level)) {
+    neighbours[port.module_a.value].push_back(port.module_b.value);
+    neighbours[port.module_b.value].push_back(port.module_a.value);
+  }
+  b.tree_parent.assign(static_cast<std::size_t>(count), -2);
+  b.tree_parent[0] = -1;
+  b.tree_order = {0};
+  for (std::size_t head = 0; head < b.tree_order.size(); ++head)
+    for (const int n : neighbours[b.tree_order[head]])
+      if (b.tree_parent[n] == -2) {
+        b.tree_parent[n] = b.tree_order[head];
+        b.tree_order.push_back(n);
+      }
   for (auto r : assembly::assembly_rotors(spec, body.level)) {
     r.id = assembly::RotorId{r.id.value + 4 * body.first_module};
     b.rotors.push_back(r);

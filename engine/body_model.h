@@ -24,6 +24,13 @@ struct BodyModel {
   Eigen::Matrix3d principal_axes_B;       // columns: P's axes in B (a proper rotation)
   Eigen::Vector3d principal_moments_kgm2; // inertia in P (diagonal)
   std::vector<Eigen::Vector3d> module_centres_B;  // each module's centroid relative to the com
+  // Each module with the payloads fixed to it, com relative to the body's com, B axes: the links
+  // of the multibody representation.
+  std::vector<assembly::MassProperties> module_mass_B;
+  // The latch graph as a spanning tree in breadth-first order from module 0 (parents before
+  // children, as Bullet's multibody wants): parent[i] is the index of module i's parent, -1 for
+  // the root; order[] lists module indices in that order.
+  std::vector<int> tree_parent, tree_order;
   double module_circumradius_m = 0;       // of one module's tetrahedron (for its collider)
   std::vector<assembly::Rotor> rotors;    // flat ids, positions relative to G's origin
   double mass_kg() const { return mass_G.mass_kg; }

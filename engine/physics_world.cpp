@@ -3,6 +3,8 @@
 
 #include <vector>
 
+#include <Eigen/Eigenvalues>
+
 #include <btBulletDynamicsCommon.h>
 #include <BulletDynamics/Featherstone/btMultiBody.h>
 #include <BulletDynamics/Featherstone/btMultiBodyConstraintSolver.h>
@@ -26,6 +28,30 @@ constexpr int kGroundGroup = 1;
 constexpr int kBodyGroup = 2;
 }  // namespace
 
+namespace {
+// Bullet's defaults distort free flight: damping 0.04, a 100 (m|rad)/s speed clamp, sleeping.
+void set_up_for_flight(btMultiBody& mb) {
+  mb.setLinearDamping(0.0);
+  mb.setAngularDamping(0.0);
+  mb.setMaxCoordinateVelocity(1e6);
+  mb.setCanSleep(false);
+  mb.setUseGyroTerm(true);
+  mb.setHasSelfCollision(false);
+}
+
+// Links of one multibody never collide with each other: filtered before the broadphase pairs
+// them (PITFALLS.md: at 1024 links the pairs alone cost more than the dynamics).
+struct SameBodyFilter : btOverlapFilterCallback {
+  bool needBroadphaseCollision(btBroadphaseProxy* a, btBroadphaseProxy* b) const override {
+    if (!(a->m_collisionFilterGroup & b->m_collisionFilterMask) || !(b->m_collisionFilterGroup & a->m_collisionFilterMask))
+      return false;
+    const auto* ca = btMultiBodyLinkCollider::upcast(static_cast<btCollisionObject*>(a->m_clientObject));
+    const auto* cb = btMultiBodyLinkCollider::upcast(static_cast<btCollisionObject*>(b->m_clientObject));
+    return !(ca && cb && ca->m_multiBody == cb->m_multiBody);
+  }
+};
+}  // namespace
+
 struct PhysicsWorld::Impl {
   double dt_s;
   btDefaultCollisionConfiguration config;
@@ -38,17 +64,27 @@ struct PhysicsWorld::Impl {
   std::unique_ptr<btDefaultMotionState> ground_motion;
   struct Body {
     std::unique_ptr<btMultiBody> multibody;
-    std::unique_ptr<btMultiBodyLinkCollider> collider;
-    std::unique_ptr<btCompoundShape> compound;
+    std::unique_ptr<btMultiBodyLinkCollider> collider;  // the base's
+    std::vector<std::unique_ptr<btMultiBodyLinkCollider>> link_colliders;
+    std::unique_ptr<btCompoundShape> compound;                  // collapsed: every module
+    std::vector<std::unique_ptr<btCompoundShape>> link_shapes;  // links: one module each
     std::unique_ptr<btConvexHullShape> module_shape;
-    Eigen::Matrix3d principal_axes_B;  // R_BP
+    // Bullet's base frame relative to frame B: rotation R_B,base and the base's com relative to
+    // the body's com. For the collapsed body the base is P at the com.
+    Eigen::Matrix3d base_axes_B;
+    Eigen::Vector3d base_offset_B = Eigen::Vector3d::Zero();
+    bool links = false;
+    std::vector<int> link_of_module;  // -1: the base
+    std::vector<Eigen::Vector3d> module_com_B;  // each module's com relative to the body com
   };
   std::vector<Body> bodies;
+  SameBodyFilter filter;
 
   explicit Impl(double dt) : dt_s(dt) {}
   ~Impl() {
     for (auto& b : bodies) {
       world.removeCollisionObject(b.collider.get());
+      for (auto& c : b.link_colliders) world.removeCollisionObject(c.get());
       world.removeMultiBody(b.multibody.get());
     }
     if (ground) world.removeRigidBody(ground.get());
@@ -60,6 +96,7 @@ PhysicsWorld::PhysicsWorld(double dt_s, const GroundDef& ground) : impl_(std::ma
   w.setGravity(btVector3(0, 0, -9.80665));
   // Keep the solver's order fixed: determinism across runs (PITFALLS.md).
   w.getSolverInfo().m_solverMode &= ~SOLVER_RANDMIZE_ORDER;
+  w.getPairCache()->setOverlapFilterCallback(&impl_->filter);
   impl_->ground_shape = std::make_unique<btBoxShape>(btVector3(ground.half_extent_m, ground.half_extent_m, 0.5));
   btTransform at;
   at.setIdentity();
@@ -73,72 +110,168 @@ PhysicsWorld::PhysicsWorld(double dt_s, const GroundDef& ground) : impl_(std::ma
 
 PhysicsWorld::~PhysicsWorld() = default;
 
-int PhysicsWorld::add_body(const BodyModel& body, const BodyState& initial) {
+
+int PhysicsWorld::add_body(const BodyModel& body, const BodyState& initial, scenario::Representation representation) {
   Impl::Body b;
-  b.principal_axes_B = body.principal_axes_B;
-  const Eigen::Vector3d& moments = body.principal_moments_kgm2;
-  b.multibody = std::make_unique<btMultiBody>(0, body.mass_kg(), bt(moments), false, false);
-  btMultiBody& mb = *b.multibody;
-  // Bullet's defaults distort free flight: damping 0.04, a 100 (m|rad)/s speed clamp, sleeping.
-  mb.setLinearDamping(0.0);
-  mb.setAngularDamping(0.0);
-  mb.setMaxCoordinateVelocity(1e6);
-  mb.setCanSleep(false);
-  mb.setUseGyroTerm(true);
-  mb.setHasSelfCollision(false);
-  mb.finalizeMultiDof();  // sizes the velocity buffers: before any velocity is set
-
-  const Eigen::Quaterniond q_WP(initial.q_WB.toRotationMatrix() * body.principal_axes_B);
-  mb.setBasePos(bt(initial.com_W));
-  mb.setWorldToBaseRot(bt(q_WP.inverse()));  // Bullet stores the base's rotation from world to base
-  mb.setBaseVel(bt(initial.velocity_W));
-  mb.setBaseOmega(bt(initial.omega_W));
-
-  // One tetrahedron per module, shared; each child placed in the principal frame P.
+  b.links = representation == scenario::Representation::Links && body.modules.size() > 1;
+  for (const auto& m : body.module_mass_B) b.module_com_B.push_back(m.com_m);
   b.module_shape = std::make_unique<btConvexHullShape>();
-  const double module_r = body.module_circumradius_m;
-  for (const auto& p : assembly::vertex_directions()) b.module_shape->addPoint(bt(module_r * p), false);
+  for (const auto& p : assembly::vertex_directions()) b.module_shape->addPoint(bt(body.module_circumradius_m * p), false);
   b.module_shape->recalcLocalAabb();
   b.module_shape->setMargin(0.002);
-  b.compound = std::make_unique<btCompoundShape>(true, static_cast<int>(body.modules.size()));
-  const Eigen::Matrix3d R_PB = body.principal_axes_B.transpose();
-  const Eigen::Quaterniond q_PB(R_PB);
-  for (const auto& c : body.module_centres_B) {
-    btTransform child;
-    child.setOrigin(bt(Eigen::Vector3d(R_PB * c)));
-    child.setRotation(bt(q_PB));
-    b.compound->addChildShape(child, b.module_shape.get());
+  const Eigen::Matrix3d R_WB = initial.q_WB.toRotationMatrix();
+
+  // Principal axes of one link's (or the collapsed body's) inertia, as a proper rotation in B.
+  const auto principal = [](const Eigen::Matrix3d& inertia, Eigen::Vector3d& moments) {
+    Eigen::SelfAdjointEigenSolver<Eigen::Matrix3d> solver(inertia);
+    moments = solver.eigenvalues();
+    Eigen::Matrix3d axes = solver.eigenvectors();
+    if (axes.determinant() < 0) axes.col(2) *= -1.0;
+    return axes;
+  };
+  std::vector<Eigen::Matrix3d> link_axes_B;  // per tree position
+  std::vector<Eigen::Vector3d> link_moments;
+  if (b.links) {
+    const std::size_t n = body.tree_order.size();
+    link_axes_B.resize(n);
+    link_moments.resize(n);
+    for (std::size_t i = 0; i < n; ++i)
+      link_axes_B[i] = principal(body.module_mass_B[body.tree_order[i]].inertia_kgm2, link_moments[i]);
+    b.base_axes_B = link_axes_B[0];
+    b.base_offset_B = body.module_mass_B[0].com_m;
+    b.multibody = std::make_unique<btMultiBody>(static_cast<int>(n) - 1, body.module_mass_B[0].mass_kg,
+                                                bt(link_moments[0]), false, false);
+    b.link_of_module.assign(n, -1);
+    std::vector<int> position_of_module(n);
+    for (std::size_t i = 0; i < n; ++i) position_of_module[body.tree_order[i]] = static_cast<int>(i);
+    for (std::size_t i = 1; i < n; ++i) {
+      const int module = body.tree_order[i];
+      const int parent_pos = position_of_module[body.tree_parent[module]];
+      b.link_of_module[module] = static_cast<int>(i) - 1;
+      const Eigen::Matrix3d& R_Bp = link_axes_B[parent_pos];
+      const Eigen::Matrix3d& R_Bc = link_axes_B[i];
+      // Child frame from parent frame: v_c = R_Bc^T R_Bp v_p; the joint's pivot sits at the child's com.
+      const Eigen::Quaterniond rot_parent_to_this(R_Bc.transpose() * R_Bp);
+      const Eigen::Vector3d offset_p =
+          R_Bp.transpose() * (body.module_mass_B[module].com_m - body.module_mass_B[body.tree_order[parent_pos]].com_m);
+      b.multibody->setupFixed(static_cast<int>(i) - 1, body.module_mass_B[module].mass_kg, bt(link_moments[i]),
+                              parent_pos - 1, bt(rot_parent_to_this), bt(offset_p), btVector3(0, 0, 0));
+    }
+  } else {
+    b.base_axes_B = body.principal_axes_B;
+    b.multibody = std::make_unique<btMultiBody>(0, body.mass_kg(), bt(body.principal_moments_kgm2), false, false);
   }
-  b.collider = std::make_unique<btMultiBodyLinkCollider>(&mb, -1);
-  b.collider->setCollisionShape(b.compound.get());
-  btTransform pose;
-  pose.setOrigin(bt(initial.com_W));
-  pose.setRotation(bt(q_WP));
-  b.collider->setWorldTransform(pose);
-  b.collider->setFriction(0.8);
-  impl_->world.addCollisionObject(b.collider.get(), kBodyGroup, kGroundGroup | kBodyGroup);
-  mb.setBaseCollider(b.collider.get());
+  btMultiBody& mb = *b.multibody;
+  set_up_for_flight(mb);
+  mb.finalizeMultiDof();  // sizes the velocity buffers: before any velocity is set
+
+  const Eigen::Vector3d base_pos = initial.com_W + R_WB * b.base_offset_B;
+  const Eigen::Quaterniond q_W_base(R_WB * b.base_axes_B);
+  mb.setBasePos(bt(base_pos));
+  mb.setWorldToBaseRot(bt(q_W_base.inverse()));  // Bullet stores the base's rotation from world to base
+  mb.setBaseVel(bt(Eigen::Vector3d(initial.velocity_W + initial.omega_W.cross(base_pos - initial.com_W))));
+  mb.setBaseOmega(bt(initial.omega_W));
+
+  // Colliders: one tetrahedron per module, shared.
+  const auto add_collider = [&](int link, const btTransform& pose, btCollisionShape* shape) {
+    auto c = std::make_unique<btMultiBodyLinkCollider>(&mb, link);
+    c->setCollisionShape(shape);
+    c->setWorldTransform(pose);
+    c->setFriction(0.8);
+    impl_->world.addCollisionObject(c.get(), kBodyGroup, kGroundGroup | kBodyGroup);
+    return c;
+  };
+  if (b.links) {
+    // Each link's collider is its module's tetrahedron, which is centred on the module's
+    // centroid, not on its com: a one-child compound places it in the link frame.
+    for (std::size_t i = 0; i < body.tree_order.size(); ++i) {
+      const int module = body.tree_order[i];
+      const int link = static_cast<int>(i) - 1;
+      const Eigen::Matrix3d R_link_B = link_axes_B[i].transpose();
+      btTransform child;
+      child.setOrigin(bt(Eigen::Vector3d(R_link_B * (body.module_centres_B[module] - body.module_mass_B[module].com_m))));
+      child.setRotation(bt(Eigen::Quaterniond(R_link_B)));
+      auto shape = std::make_unique<btCompoundShape>(false, 1);
+      shape->addChildShape(child, b.module_shape.get());
+      btTransform pose;
+      pose.setOrigin(bt(Eigen::Vector3d(initial.com_W + R_WB * body.module_mass_B[module].com_m)));
+      pose.setRotation(bt(Eigen::Quaterniond(R_WB * link_axes_B[i])));
+      auto c = add_collider(link, pose, shape.get());
+      b.link_shapes.push_back(std::move(shape));
+      if (link < 0) {
+        b.collider = std::move(c);
+        mb.setBaseCollider(b.collider.get());
+      } else {
+        mb.getLink(link).m_collider = c.get();
+        b.link_colliders.push_back(std::move(c));
+      }
+    }
+  } else {
+    b.compound = std::make_unique<btCompoundShape>(true, static_cast<int>(body.modules.size()));
+    const Eigen::Matrix3d R_PB = b.base_axes_B.transpose();
+    const Eigen::Quaterniond q_PB(R_PB);
+    for (const auto& c : body.module_centres_B) {
+      btTransform child;
+      child.setOrigin(bt(Eigen::Vector3d(R_PB * c)));
+      child.setRotation(bt(q_PB));
+      b.compound->addChildShape(child, b.module_shape.get());
+    }
+    btTransform pose;
+    pose.setOrigin(bt(base_pos));
+    pose.setRotation(bt(q_W_base));
+    b.collider = add_collider(-1, pose, b.compound.get());
+    mb.setBaseCollider(b.collider.get());
+  }
   impl_->world.addMultiBody(&mb);
   impl_->bodies.push_back(std::move(b));
   return static_cast<int>(impl_->bodies.size()) - 1;
 }
 
+bool PhysicsWorld::has_links(int body) const { return impl_->bodies[body].links; }
+
 BodyState PhysicsWorld::state(int body) const {
   const Impl::Body& b = impl_->bodies[body];
   const btMultiBody& mb = *b.multibody;
+  // The base is rigidly fixed to the body: frame B and the com follow from it.
+  const Eigen::Matrix3d R_W_base = eig(mb.getWorldToBaseRot()).inverse().toRotationMatrix();
+  const Eigen::Matrix3d R_WB = R_W_base * b.base_axes_B.transpose();
+  const Eigen::Vector3d base_pos = eig(mb.getBasePos());
   BodyState s;
-  s.com_W = eig(mb.getBasePos());
-  const Eigen::Quaterniond q_WP = eig(mb.getWorldToBaseRot()).inverse();
-  s.q_WB = Eigen::Quaterniond(q_WP.toRotationMatrix() * b.principal_axes_B.transpose()).normalized();
-  s.velocity_W = eig(mb.getBaseVel());
+  s.q_WB = Eigen::Quaterniond(R_WB).normalized();
+  s.com_W = base_pos - R_WB * b.base_offset_B;
   s.omega_W = eig(mb.getBaseOmega());
+  s.velocity_W = eig(mb.getBaseVel()) + s.omega_W.cross(s.com_W - base_pos);
   return s;
 }
 
 void PhysicsWorld::apply(int body, const Eigen::Vector3d& force_W, const Eigen::Vector3d& torque_W) {
-  btMultiBody& mb = *impl_->bodies[body].multibody;
+  const Impl::Body& b = impl_->bodies[body];
+  btMultiBody& mb = *b.multibody;
+  // At the body's com: for a base away from the com, the force's moment about the base moves too.
+  const Eigen::Vector3d arm = -(eig(mb.getWorldToBaseRot()).inverse().toRotationMatrix() * b.base_axes_B.transpose()) *
+                              b.base_offset_B;  // base -> com, world
   mb.addBaseForce(bt(force_W));
-  mb.addBaseTorque(bt(torque_W));
+  mb.addBaseTorque(bt(Eigen::Vector3d(torque_W + arm.cross(force_W))));
+}
+
+void PhysicsWorld::apply_to_module(int body, int module, const Eigen::Vector3d& force_W, const Eigen::Vector3d& torque_W) {
+  const Impl::Body& b = impl_->bodies[body];
+  btMultiBody& mb = *b.multibody;
+  if (!b.links) {
+    const Eigen::Matrix3d R_WB = eig(mb.getWorldToBaseRot()).inverse().toRotationMatrix() * b.base_axes_B.transpose();
+    const Eigen::Vector3d arm = R_WB * b.module_com_B[module];  // com -> module com
+    mb.addBaseForce(bt(force_W));
+    mb.addBaseTorque(bt(Eigen::Vector3d(torque_W + arm.cross(force_W))));
+    return;
+  }
+  const int link = b.link_of_module[module];
+  if (link < 0) {
+    mb.addBaseForce(bt(force_W));
+    mb.addBaseTorque(bt(torque_W));
+  } else {
+    mb.addLinkForce(link, bt(force_W));
+    mb.addLinkTorque(link, bt(torque_W));
+  }
 }
 
 void PhysicsWorld::step() {
@@ -149,12 +282,37 @@ void PhysicsWorld::step() {
 BulletMassReadback PhysicsWorld::readback(int body) const {
   const Impl::Body& b = impl_->bodies[body];
   const btMultiBody& mb = *b.multibody;
+  // Composite of what Bullet holds: base and links, each its mass, diagonal inertia and world pose.
+  struct Piece {
+    double mass;
+    Eigen::Vector3d com_W;
+    Eigen::Matrix3d inertia_W;
+  };
+  std::vector<Piece> pieces;
+  const Eigen::Matrix3d R_W_base = eig(mb.getWorldToBaseRot()).inverse().toRotationMatrix();
+  pieces.push_back({mb.getBaseMass(), eig(mb.getBasePos()),
+                    R_W_base * eig(mb.getBaseInertia()).asDiagonal() * R_W_base.transpose()});
+  for (int i = 0; i < mb.getNumLinks(); ++i) {
+    const btMatrix3x3 frame = mb.localFrameToWorld(i, btMatrix3x3::getIdentity());
+    Eigen::Matrix3d R;
+    for (int r = 0; r < 3; ++r)
+      for (int c = 0; c < 3; ++c) R(r, c) = frame[r][c];
+    const Eigen::Vector3d I = eig(mb.getLinkInertia(i));
+    pieces.push_back({mb.getLinkMass(i), eig(mb.localPosToWorld(i, btVector3(0, 0, 0))), R * I.asDiagonal() * R.transpose()});
+  }
   BulletMassReadback r;
-  r.mass_kg = mb.getBaseMass();
-  r.inertia_diag_kgm2 = eig(mb.getBaseInertia());
-  const Eigen::Matrix3d R_WP = eig(mb.getWorldToBaseRot()).inverse().toRotationMatrix();
-  r.inertia_W_kgm2 = R_WP * r.inertia_diag_kgm2.asDiagonal() * R_WP.transpose();
-  r.collider_children = b.compound->getNumChildShapes();
+  Eigen::Vector3d moment = Eigen::Vector3d::Zero();
+  for (const auto& p : pieces) {
+    r.mass_kg += p.mass;
+    moment += p.mass * p.com_W;
+  }
+  r.com_W = moment / r.mass_kg;
+  for (const auto& p : pieces) {
+    const Eigen::Vector3d d = p.com_W - r.com_W;
+    r.inertia_W_kgm2 += p.inertia_W + p.mass * (d.squaredNorm() * Eigen::Matrix3d::Identity() - d * d.transpose());
+  }
+  r.links = mb.getNumLinks();
+  r.collider_children = b.links ? static_cast<int>(b.link_shapes.size()) : b.compound->getNumChildShapes();
   return r;
 }
 

@@ -20,11 +20,13 @@ struct BodyState {
 };
 
 // What Bullet itself holds for a body, read back from its own objects (for cross-checks).
+// The composite of the base and every link (each its mass, diagonal inertia and world pose).
 struct BulletMassReadback {
   double mass_kg = 0;
-  Eigen::Vector3d inertia_diag_kgm2 = Eigen::Vector3d::Zero();  // in Bullet's base frame P
-  Eigen::Matrix3d inertia_W_kgm2 = Eigen::Matrix3d::Zero();     // the same, turned into world axes
-  int collider_children = 0;
+  Eigen::Vector3d com_W = Eigen::Vector3d::Zero();
+  Eigen::Matrix3d inertia_W_kgm2 = Eigen::Matrix3d::Zero();  // about com_W, world axes
+  int links = 0;
+  int collider_children = 0;  // module tetrahedra
 };
 
 struct GroundDef {
@@ -39,13 +41,21 @@ class PhysicsWorld {
   PhysicsWorld(const PhysicsWorld&) = delete;
   PhysicsWorld& operator=(const PhysicsWorld&) = delete;
 
-  // A rigid body (collapsed representation): one base with the body's mass and principal
-  // inertia and a compound collider of its modules' tetrahedra. Returns its index.
-  int add_body(const BodyModel& body, const BodyState& initial);
+  // A rigid body, as one of two representations of the same physics. Collapsed: one base with
+  // the body's mass and principal inertia and a compound collider of its modules' tetrahedra
+  // (fastest). Links: one multibody whose modules are links held by fixed joints along the latch
+  // tree, each with its own mass, inertia and collider (joint structure kept). Returns its index.
+  int add_body(const BodyModel& body, const BodyState& initial,
+               scenario::Representation representation = scenario::Representation::Collapsed);
+  // Links: module tree index 0 is the base, the others are links 0.. in tree order.
+  bool has_links(int body) const;
 
   BodyState state(int body) const;
   // World-frame force at the com and torque; cleared by each step().
   void apply(int body, const Eigen::Vector3d& force_W, const Eigen::Vector3d& torque_W);
+  // World-frame force at module `module`'s own com (index in the body's module list) and torque;
+  // in the collapsed representation the same as apply() with the force's moment about the com.
+  void apply_to_module(int body, int module, const Eigen::Vector3d& force_W, const Eigen::Vector3d& torque_W);
   // One Bullet step of dt: gravity, applied forces, contacts.
   void step();
   BulletMassReadback readback(int body) const;

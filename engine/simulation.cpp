@@ -37,7 +37,7 @@ Simulation::Simulation(const scenario::Scenario& scenario)
     s.com_W = vec(init.position_m) + R_WB * b.model.mass_G.com_m;
     s.velocity_W = vec(init.velocity_m_s);
     s.omega_W = R_WB * vec(init.angular_velocity_rad_s);
-    b.world_index = world_.add_body(b.model, s);
+    b.world_index = world_.add_body(b.model, s, scenario_.assembly.representation);
     b.rotor_begin = rotors_.add_body(b.model.rotors, b.model.mass_G.com_m, scenario_.module.rotor);
     b.rotor_end = rotors_.size();
     const std::size_t n = b.rotor_end - b.rotor_begin;
@@ -53,6 +53,8 @@ Simulation::Simulation(const scenario::Scenario& scenario)
     bodies_.push_back(std::move(b));
   }
   states_.resize(bodies_.size());
+  events_.push_back(fmt::format(R"({{"type":"start","t":0,"bodies":{},"modules":{},"rotors":{}}})", bodies_.size(),
+                                module_count_, rotors_.size()));
   // Start with the rotors at the speeds that hold the body's weight, as a flight starts from
   // hover: the first control step then only corrects, it does not spin up from rest.
   sense();
@@ -173,22 +175,39 @@ void Simulation::apply_forces() {
     const BodyState& s = states_[bi];
     const Eigen::Matrix3d R_WB = s.q_WB.toRotationMatrix();
     const Eigen::Vector3d omega_B = R_WB.transpose() * s.omega_W;
-    const Wrench rotor = rotors_.body_wrench(b.rotor_begin, b.rotor_end, omega_B);
-    const Wrench drag = body_drag(b.model.module_centres_B, scenario_.module.drag, R_WB.transpose() * s.velocity_W, omega_B);
-    world_.apply(b.world_index, R_WB * (rotor.force_B + drag.force_B), R_WB * (rotor.torque_B + drag.torque_B));
+    const Eigen::Vector3d velocity_B = R_WB.transpose() * s.velocity_W;
+    if (!world_.has_links(b.world_index)) {
+      // All rotors of the body summed into one wrench: one Bullet call per body, not per rotor.
+      const Wrench rotor = rotors_.body_wrench(b.rotor_begin, b.rotor_end, omega_B);
+      const Wrench drag = body_drag(b.model.module_centres_B, scenario_.module.drag, velocity_B, omega_B);
+      world_.apply(b.world_index, R_WB * (rotor.force_B + drag.force_B), R_WB * (rotor.torque_B + drag.torque_B));
+      continue;
+    }
+    // Links: each module's own rotors and drag act on its own link, so that joint loads are real.
+    for (std::size_t m = 0; m < b.model.modules.size(); ++m) {
+      const std::size_t first = b.rotor_begin + 4 * m;
+      const Wrench rotor = rotors_.body_wrench(first, first + 4, omega_B);
+      const Wrench drag = body_drag(std::span(&b.model.module_centres_B[m], 1), scenario_.module.drag, velocity_B, omega_B);
+      const Eigen::Vector3d force = rotor.force_B + drag.force_B;
+      // body_wrench and body_drag give moments about the body's com; the link wants its own com.
+      const Eigen::Vector3d torque = rotor.torque_B + drag.torque_B - b.model.module_mass_B[m].com_m.cross(force);
+      world_.apply_to_module(b.world_index, static_cast<int>(m), R_WB * force, R_WB * torque);
+    }
   }
 }
 
 void Simulation::integrate() {
   world_.step();
   ++steps_;
-  if (steps_ >= total_steps_) done_ = true;
+  if (steps_ >= total_steps_) stop("ok", -1, "the planned duration was reached");
 }
 
 void Simulation::stop(const std::string& status, int body, const std::string& why) {
+  if (done_) return;
   status_ = status;
   done_ = true;
-  events_.push_back(fmt::format(R"({{"type":"status","t":{},"status":"{}","body":{},"why":"{}"}})", time_s(), status,
+  // The last event of every run: why it ended (body -1 when no body caused it).
+  events_.push_back(fmt::format(R"({{"type":"end","t":{},"status":"{}","body":{},"why":"{}"}})", time_s(), status,
                                 body, why));
 }
 

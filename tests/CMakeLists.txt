@@ -22,7 +22,7 @@ add_executable(engine_tests
   engine/physics_world_test.cpp
   engine/simulation_test.cpp
 )
-target_link_libraries(engine_tests PRIVATE ftasim_engine GTest::gtest_main)
+target_link_libraries(engine_tests PRIVATE ftasim_engine fmt::fmt GTest::gtest_main)
 gtest_discover_tests(engine_tests PROPERTIES LABELS "engine" DISCOVERY_TIMEOUT 60)
 
 add_executable(tools_tests

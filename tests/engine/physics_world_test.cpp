@@ -3,6 +3,7 @@
 
 #include <cmath>
 
+#include <fmt/core.h>
 #include <gtest/gtest.h>
 
 #include "assembly/assembly_mass.h"
@@ -40,23 +41,33 @@ TEST(PhysicsWorld, FreeFallFollowsTheIntegrator) {
 }
 
 TEST(PhysicsWorld, MassPropertiesReadBackEqualAssembly) {
-  for (int level = 0; level <= 3; ++level) {
-    PhysicsWorld world(1e-3);
-    const scenario::Scenario s = scenario_of_level(level);
-    const BodyModel body = compile_body(s, s.initial[0]);
-    BodyState start;
-    start.com_W = Eigen::Vector3d(0, 0, 50.0);
-    start.q_WB = Eigen::Quaterniond(Eigen::AngleAxisd(0.3, Eigen::Vector3d(1, 2, 3).normalized()));
-    const int b = world.add_body(body, start);
-    const BulletMassReadback r = world.readback(b);
-    const assembly::AssemblyMass am = assembly::assembly_mass(s.module, level);
-    EXPECT_NEAR(r.mass_kg, am.total.mass_kg, 1e-12 * am.total.mass_kg);
-    // Bullet's diagonal inertia in its base frame, turned into world axes, is assembly/'s tensor
-    // turned by the body's attitude.
-    const Eigen::Matrix3d R = start.q_WB.toRotationMatrix();
-    const Eigen::Matrix3d expected = R * am.total.inertia_kgm2 * R.transpose();
-    EXPECT_LT((r.inertia_W_kgm2 - expected).norm(), 1e-9 * expected.norm()) << "level " << level;
-    EXPECT_EQ(r.collider_children, 1 << (2 * level));
+  for (const auto representation : {scenario::Representation::Collapsed, scenario::Representation::Links}) {
+    for (int level = 0; level <= 3; ++level) {
+      PhysicsWorld world(1e-3);
+      scenario::Scenario s = scenario_of_level(level);
+      s.payloads = {{"box", 1.5, (1 << (2 * level)) - 1, 4}};  // on the top module's apex
+      const BodyModel body = compile_body(s, s.initial[0]);
+      BodyState start;
+      start.com_W = Eigen::Vector3d(0.3, -0.2, 50.0);
+      start.q_WB = Eigen::Quaterniond(Eigen::AngleAxisd(0.3, Eigen::Vector3d(1, 2, 3).normalized()));
+      const int b = world.add_body(body, start, representation);
+      const BulletMassReadback r = world.readback(b);
+      const assembly::VertexMass payload{assembly::ModuleId{(1 << (2 * level)) - 1}, 3, 1.5};
+      const assembly::AssemblyMass am = assembly::assembly_mass(s.module, level, std::span(&payload, 1));
+      const std::string what = fmt::format("level {} {}", level, representation == scenario::Representation::Links ? "links" : "collapsed");
+      EXPECT_NEAR(r.mass_kg, am.total.mass_kg, 1e-12 * am.total.mass_kg) << what;
+      // Bullet's inertia, turned into world axes, is assembly/'s tensor turned by the attitude.
+      const Eigen::Matrix3d R = start.q_WB.toRotationMatrix();
+      const Eigen::Matrix3d expected = R * am.total.inertia_kgm2 * R.transpose();
+      EXPECT_LT((r.inertia_W_kgm2 - expected).norm(), 1e-9 * expected.norm()) << what;
+      EXPECT_LT((r.com_W - start.com_W).norm(), 1e-12) << what;
+      EXPECT_EQ(r.collider_children, 1 << (2 * level)) << what;
+      EXPECT_EQ(r.links, representation == scenario::Representation::Links ? (1 << (2 * level)) - 1 : 0) << what;
+      // The body's state read back is the one it was given.
+      const BodyState back = world.state(b);
+      EXPECT_LT((back.com_W - start.com_W).norm(), 1e-12) << what;
+      EXPECT_LT(back.q_WB.angularDistance(start.q_WB), 1e-12) << what;
+    }
   }
 }
 

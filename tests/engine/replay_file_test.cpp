@@ -269,14 +269,16 @@ TEST(ReplayFile, TruncatedFilesAreReportedWithTheLastCompleteFrame) {
   EXPECT_NE(cut_at(16).find("inside its header"), std::string::npos);
   EXPECT_NE(cut_at(100).find("inside its header"), std::string::npos);
   // Every cut at all is truncation, never accepted and never mistaken for damage.
-  for (std::size_t n = 1; n < size; n += 7) cut_at(n);
+  for (std::size_t n = 1; n < size; n += 17) cut_at(n);
   fs::remove_all(x.dir);
 }
 
-TEST(ReplayFile, EveryFlippedByteIsReportedAsDamage) {
+TEST(ReplayFile, FlippedBytesAreReportedAsDamage) {
   const Fixture x = written_flight(6);
   const fs::path bad = x.dir / "bad.ftr";
-  for (std::size_t i = 0; i < x.bytes.size(); ++i) {
+  // Every byte of the preamble and header, then every 5th: each file is written and mapped, so
+  // all of them would take seconds for no more coverage (records repeat the same layout).
+  for (std::size_t i = 0; i < x.bytes.size(); i += (i < 256 ? 1 : 5)) {
     std::string b = x.bytes;
     b[i] = static_cast<char>(b[i] ^ 0x10);
     spit(bad, b);

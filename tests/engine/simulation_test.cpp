@@ -90,6 +90,41 @@ TEST(Simulation, SameScenarioGivesTheSameTrajectoryBitForBit) {
   for (std::size_t i = 0; i < a.rotors().size(); ++i) EXPECT_EQ(a.rotors().speed_rad_s()[i], b.rotors().speed_rad_s()[i]);
 }
 
+scenario::Scenario manoeuvre(scenario::Representation representation, double physics_rate_hz) {
+  scenario::Scenario s = hover(1, 10.0);
+  s.assembly.representation = representation;
+  s.initial[0].waypoints = {scenario::Waypoint{0.5, {1.0, 0.5, 3.5}, 20.0, {}},
+                            scenario::Waypoint{4.0, {-0.5, 1.0, 3.0}, -30.0, {}},
+                            scenario::Waypoint{7.0, {0.0, 0.0, 3.0}, 0.0, {}}};
+  s.sim.physics_rate_hz = physics_rate_hz;
+  return s;
+}
+
+// Largest distance between the two representations' trajectories over a 10 s manoeuvre.
+double representation_gap_m(double physics_rate_hz) {
+  Simulation collapsed(manoeuvre(scenario::Representation::Collapsed, physics_rate_hz));
+  Simulation links(manoeuvre(scenario::Representation::Links, physics_rate_hz));
+  double worst = 0.0;
+  while (!collapsed.finished()) {
+    collapsed.step();
+    links.step();
+    worst = std::max(worst, (collapsed.body_position_W(0) - links.body_position_W(0)).norm());
+  }
+  EXPECT_EQ(collapsed.status(), "ok");
+  EXPECT_EQ(links.status(), "ok");
+  return worst;
+}
+
+TEST(Simulation, RepresentationsAgreeWithinTheIntegrationError) {
+  // The same rigid body integrated two ways (one base; a base with fixed links loaded module by
+  // module): their difference is integration error, first order in dt like Bullet's integrator.
+  const double coarse = representation_gap_m(1000.0), fine = representation_gap_m(2000.0);
+  EXPECT_LT(coarse, 1e-3);  // over a 2 m tour
+  EXPECT_GT(coarse, 0.0);   // two genuinely different computations
+  EXPECT_LT(fine, 0.65 * coarse);
+  EXPECT_GT(fine, 0.35 * coarse);
+}
+
 TEST(Simulation, ADropFromLowHoverCrashes) {
   scenario::Scenario s = hover(0, 3.0);
   s.initial[0].position_m = {0.0, 0.0, 0.5};
@@ -100,6 +135,7 @@ TEST(Simulation, ADropFromLowHoverCrashes) {
   EXPECT_LT(sim.time_s(), 3.0);
   const auto events = sim.take_events();
   ASSERT_FALSE(events.empty());
+  EXPECT_NE(events.back().find("\"type\":\"end\""), std::string::npos);
   EXPECT_NE(events.back().find("\"crashed\""), std::string::npos);
 }
 

@@ -85,6 +85,19 @@ TEST(Cli, RunWritesTheResolvedScenarioAndModel) {
   fs::remove_all(out);
 }
 
+TEST(Cli, SameScenarioAndSeedGiveByteIdenticalOutputs) {
+  const fs::path a = scratch("same_a"), b = scratch("same_b");
+  ASSERT_EQ(ftasim("run scenarios/default.yaml --out '" + a.string() + "'").exit_code, 0);
+  ASSERT_EQ(ftasim("run scenarios/default.yaml --out '" + b.string() + "'").exit_code, 0);
+  for (const char* f : {"summary.json", "timeseries.csv", "events.jsonl", "replay.ftr", "scenario.resolved.yaml", "model.json"}) {
+    const std::string x = slurp(a / f), y = slurp(b / f);
+    EXPECT_FALSE(x.empty()) << f;
+    EXPECT_TRUE(x == y) << f << " differs between two runs";
+  }
+  fs::remove_all(a);
+  fs::remove_all(b);
+}
+
 TEST(Cli, AnalyzeInertiaJson) {
   const Result r = ftasim("analyze inertia --level 1 --json");
   ASSERT_EQ(r.exit_code, 0) << r.err;
