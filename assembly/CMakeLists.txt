@@ -10,5 +10,6 @@ add_library(ftasim_assembly STATIC
   disks.cpp
   truss.cpp
   allocation.cpp
+  linearization.cpp
 )
 target_link_libraries(ftasim_assembly PUBLIC Eigen3::Eigen PRIVATE fmt::fmt)

@@ -10,6 +10,7 @@
 #include <utility>
 #ifdef FTASIM_ALLOC_DEBUG
 #include <cstdio>
+#include <iostream>
 #endif
 
 #include <Eigen/Cholesky>
@@ -62,6 +63,8 @@ constexpr double kDescentTol = 1e-9;
 // Saturated: some row misses its target by more than this fraction of the sum of the magnitudes
 // of that row's contributions.
 constexpr double kSaturatedTol = 1e-9;
+// Long steps (flip_batch) only while this few rotors are free: each prefix checks all of them.
+constexpr Eigen::Index kBatchMaxFree = 8;
 // Predictor: residual penalties 1/eps per row (scaled rows, unit-diagonal Gram), so each
 // priority level weighs 1e4 times the next and the distance to `preferred` least.
 const Eigen::Vector4d kPredictorEps(1e-8, 1e-12, 1e-12, 1e-4);
@@ -76,6 +79,9 @@ const int kPredictorLastStage = env_int("LAST", 0);
 const double kEpsScale = env_double("EPSSCALE", 1.0);
 const double kRhoUp = env_double("RHOUP", 0.0);
 const double kRhoMin = env_double("RHOMIN", 1e-6);
+const double kTau0 = env_double("TAU0", 0.0);
+const double kTauFactor = env_double("TAUF", 10.0);
+const int kTauStages = env_int("TSTAGES", 0);
 #else
 constexpr int kPredictorStages = 5;
 constexpr double kPredictorStageFactor = 100.0;
@@ -84,6 +90,9 @@ constexpr int kPredictorLastStage = 0;
 constexpr double kEpsScale = 1.0;
 constexpr double kRhoUp = 0.0;
 constexpr double kRhoMin = 1e-6;
+constexpr double kTau0 = 0.0;
+constexpr double kTauFactor = 10.0;
+constexpr int kTauStages = 0;
 #endif
 
 }  // namespace
@@ -94,6 +103,7 @@ struct Allocator::Subproblem {
   Eigen::Vector4d lambda = Eigen::Vector4d::Zero();
   Eigen::Vector4d residual = Eigen::Vector4d::Zero();  // target - reached, scaled rows
   Eigen::Matrix4d projector = Eigen::Matrix4d::Identity();  // H: target -> reached (linear)
+  Eigen::Matrix4d gram_pinv = Eigen::Matrix4d::Zero();      // G^+ (rank-deficient case only)
   bool full_rank = true;
 };
 
@@ -140,6 +150,8 @@ Allocator::Allocator(Effectiveness b, AllocatorOptions options)
   trial_.setZero(n);
   status_.assign(static_cast<std::size_t>(n), kFree);
   trial_status_.assign(static_cast<std::size_t>(n), kFree);
+  free_list_.assign(static_cast<std::size_t>(n), 0);
+  candidates_.reserve(static_cast<std::size_t>(n));
 }
 
 void Allocator::start(Call& call) {
@@ -183,7 +195,8 @@ void Allocator::subproblem_sums(const Call& call, Eigen::Matrix4d& gram, Eigen::
   target = call.target - reached;
 }
 
-Allocator::Subproblem Allocator::solve_subproblem(const Eigen::Matrix4d& gram, const Eigen::Vector4d& target) const {
+Allocator::Subproblem Allocator::solve_subproblem(const Eigen::Matrix4d& gram, const Eigen::Vector4d& target,
+                                                  Eigen::Index free_rotors) const {
   Subproblem s;
   const double scale = gram.diagonal().maxCoeff();
   if (!(scale > 0)) {  // no free rotor moves any row
@@ -192,11 +205,16 @@ Allocator::Subproblem Allocator::solve_subproblem(const Eigen::Matrix4d& gram, c
     s.full_rank = false;
     return s;
   }
-  // Common case: the free rotors span all four rows, every row is met and H = I.
-  const Eigen::LLT<Eigen::Matrix4d> llt(gram);
-  if (llt.info() == Eigen::Success && llt.matrixLLT().diagonal().cwiseAbs2().minCoeff() > kRankTol * scale) {
-    s.lambda = llt.solve(target);
-    return s;
+  // Common case: the free rotors span all four rows, every row is met and H = I. Fewer than four
+  // free rotors cannot; otherwise the pivots of a diagonally pivoted LDL^T reveal the rank (a plain
+  // Cholesky can leave a rounding-size eigenvalue as a 1e-12 last pivot after a small one).
+  if (free_rotors >= 4) {
+    const Eigen::LDLT<Eigen::Matrix4d> ldlt(gram);
+    const Eigen::Vector4d d = ldlt.vectorD();
+    if (ldlt.info() == Eigen::Success && d.minCoeff() > kRankTol * d.maxCoeff()) {
+      s.lambda = ldlt.solve(target);
+      return s;
+    }
   }
   // Rank deficient: y ranges over range(G) only. Project the target level by level: each level
   // is met as closely as the directions left by the levels before it allow.
@@ -241,19 +259,28 @@ Allocator::Subproblem Allocator::solve_subproblem(const Eigen::Matrix4d& gram, c
     free_dirs -= k * free_dirs;  // (P E P)^+ E P = projector onto range(P E P), since P E P = (E P)^T (E P)
   }
   const Eigen::Vector4d reached = h * target;
+#ifdef FTASIM_ALLOC_DEBUG
+  {
+    Eigen::IOFormat fmt(Eigen::FullPrecision, 0, ", ", ",\n", "[", "]", "[", "]");
+    std::cerr << "G=np.array(" << gram.format(fmt) << ")\nc=np.array(" << target.transpose().format(fmt) << ")\nH=np.array(" << h.format(fmt) << ")\n";
+  }
+#endif
   s.lambda = gram_pinv * reached;
   s.residual = target - reached;
   s.projector = h;
+  s.gram_pinv = gram_pinv;
   return s;
 }
 
 // Which clamped rotor to free: one whose move off its bound (free rotors re-optimised) improves
 // the lexicographic objective at first order. Column part u = (I - H) b_j is what the free rotors
-// cannot compensate; level k changes by -2 eps sigma (E_k r).(E_k u) + eps^2 |E_k u|^2.
-Eigen::Index Allocator::release_candidate(const Call& call, const Subproblem& sub) const {
+// cannot compensate; level k changes by -2 eps sigma (E_k r).(E_k u) + eps^2 |E_k u|^2. With
+// `collect`, every candidate at an unmet level also goes to candidates_, for flip_batch().
+Eigen::Index Allocator::release_candidate(const Call& call, const Subproblem& sub, bool collect) {
   Eigen::Index best = -1;
   int best_level = 4;
   double best_rate = 0;
+  candidates_.clear();
   const Eigen::Index n = rotor_count();
   for (Eigen::Index j = 0; j < n; ++j) {
     const auto i = static_cast<std::size_t>(j);
@@ -281,6 +308,7 @@ Eigen::Index Allocator::release_candidate(const Call& call, const Subproblem& su
         }
       }
       if (blocked) continue;
+      if (collect && level_hit < 3) candidates_.push_back({level_hit, rate, j});
     }
     if (level_hit == 3) {
       const double pull = weight_(j) * (f_(j) - call.preferred[i]);
@@ -298,6 +326,70 @@ Eigen::Index Allocator::release_candidate(const Call& call, const Subproblem& su
   return best;
 }
 
+// Long step at an unmet level with few free rotors (the bang-bang regime, where the exact phase
+// would otherwise move one rotor per iteration): flip clamped candidates to their other bound in
+// order of rate, as many as keep the free rotors' re-optimised values within bounds, and keep
+// the prefix that leaves the smallest residual at that level. Each flip changes the level by
+// -Delta u exactly (H is linear and the free set unchanged), so the result is the subproblem
+// optimum of the new clamp pattern and strictly better. Returns how many it flipped.
+Eigen::Index Allocator::flip_batch(const Call& call, const Subproblem& sub) {
+  if (candidates_.size() < 2) return 0;
+  std::sort(candidates_.begin(), candidates_.end(), [](const Candidate& a, const Candidate& b) {
+    if (a.level != b.level) return a.level < b.level;
+    if (a.rate != b.rate) return a.rate > b.rate;
+    return a.rotor < b.rotor;
+  });
+  const Level& level = kLevels[static_cast<std::size_t>(candidates_.front().level)];
+  const Eigen::Matrix4d reach = sub.gram_pinv * sub.projector;  // lambda = G^+ H target
+  const Eigen::Matrix4d uncompensated = Eigen::Matrix4d::Identity() - sub.projector;
+  Eigen::Vector4d shift = Eigen::Vector4d::Zero();  // sum of b_j Delta_j over the flips so far
+  Eigen::Vector4d residual = level_part(sub.residual, level);
+  double best_objective = residual.squaredNorm();
+  std::size_t best_count = 0;
+  for (std::size_t m = 0; m < candidates_.size(); ++m) {
+    const Candidate& c = candidates_[m];
+    if (c.level != candidates_.front().level) break;
+    const auto i = static_cast<std::size_t>(c.rotor);
+    const double delta = status_[i] == kLower ? call.upper[i] - call.lower[i] : call.lower[i] - call.upper[i];
+    if (!std::isfinite(delta)) break;
+    const Eigen::Vector4d col = scaled_.col(c.rotor);
+    shift.noalias() += delta * col;
+    residual.noalias() -= delta * level_part(uncompensated * col, level);
+    bool free_ok = true;
+    const Eigen::Vector4d dlambda = reach * shift;
+    for (Eigen::Index k = 0; k < free_count_ && free_ok; ++k) {
+      const Eigen::Index q = free_list_[static_cast<std::size_t>(k)];
+      const auto qi = static_cast<std::size_t>(q);
+      const double fq = f_(q) - weight_inv_(q) * scaled_.col(q).dot(dlambda);
+      const double slack = kBoundTol * (call.upper[qi] - call.lower[qi]);
+      free_ok = fq >= call.lower[qi] - slack && fq <= call.upper[qi] + slack;
+    }
+    if (!free_ok) break;
+    const double objective = residual.squaredNorm();
+    if (objective < best_objective) {
+      best_objective = objective;
+      best_count = m + 1;
+    }
+  }
+  if (best_count < 2) return 0;  // a single flip is what the plain release does, and safer
+  shift.setZero();
+  for (std::size_t m = 0; m < best_count; ++m) {
+    const auto j = candidates_[m].rotor;
+    const auto i = static_cast<std::size_t>(j);
+    const bool to_upper = status_[i] == kLower;
+    shift.noalias() += (to_upper ? call.upper[i] - call.lower[i] : call.lower[i] - call.upper[i]) * scaled_.col(j);
+    f_(j) = to_upper ? call.upper[i] : call.lower[i];
+    status_[i] = to_upper ? kUpper : kLower;
+  }
+  const Eigen::Vector4d dlambda = reach * shift;
+  for (Eigen::Index k = 0; k < free_count_; ++k) {
+    const Eigen::Index q = free_list_[static_cast<std::size_t>(k)];
+    const auto qi = static_cast<std::size_t>(q);
+    f_(q) = std::clamp(f_(q) - weight_inv_(q) * scaled_.col(q).dot(dlambda), call.lower[qi], call.upper[qi]);
+  }
+  return static_cast<Eigen::Index>(best_count);
+}
+
 // Primal active set on the exact lexicographic objective: every iterate lies within the bounds,
 // the objective never increases, each iteration is one or two passes and a 4x4 solve.
 bool Allocator::exact_phase(Call& call) {
@@ -311,16 +403,18 @@ bool Allocator::exact_phase(Call& call) {
     Eigen::Matrix4d gram;
     Eigen::Vector4d target;
     subproblem_sums(call, gram, target);
-    const Subproblem sub = solve_subproblem(gram, target);
+    const Subproblem sub = solve_subproblem(gram, target, n - call.fixed_count - call.clamped_count);
 
     // Ratio test along the segment from f_ to the subproblem optimum.
     double alpha = 1.0;
     Eigen::Index block = -1;
     std::int8_t block_status = kFree;
     int violators = 0;
+    free_count_ = 0;
     for (Eigen::Index j = 0; j < n; ++j) {
       const auto i = static_cast<std::size_t>(j);
       if (status_[i] != kFree) continue;
+      free_list_[static_cast<std::size_t>(free_count_++)] = j;
       const double lo = call.lower[i], hi = call.upper[i];
       double t = call.preferred[i] + weight_inv_(j) * scaled_.col(j).dot(sub.lambda);
       const double slack = kBoundTol * (hi - lo);
@@ -345,7 +439,8 @@ bool Allocator::exact_phase(Call& call) {
     }
 
 #ifdef FTASIM_ALLOC_DEBUG
-    std::fprintf(stderr, "exact it %d: full_rank %d block %ld violators %d clamped %ld\n", call.iterations, sub.full_rank, (long)block, violators, (long)call.clamped_count);
+    std::fprintf(stderr, "exact it %d: full_rank %d block %ld alpha %.3g violators %d clamped %ld  r %.6g %.6g %.6g %.6g\n", call.iterations, sub.full_rank, (long)block, alpha, violators, (long)call.clamped_count,
+                 sub.residual(0), sub.residual(1), sub.residual(2), sub.residual(3));
 #endif
     if (block >= 0) {
       // Many rotors outside their bounds: let the predictor guess the whole active set at once.
@@ -368,8 +463,17 @@ bool Allocator::exact_phase(Call& call) {
 
     for (Eigen::Index j = 0; j < n; ++j)
       if (status_[static_cast<std::size_t>(j)] == kFree) f_(j) = trial_(j);
-    const Eigen::Index release = call.clamped_count > 0 ? release_candidate(call, sub) : -1;
+    if (call.clamped_count == 0) return true;
+    const Eigen::Index release = release_candidate(call, sub, !sub.full_rank && free_count_ <= kBatchMaxFree);
     if (release < 0) return true;
+    {
+      const Eigen::Index flipped = flip_batch(call, sub);
+#ifdef FTASIM_ALLOC_DEBUG
+      std::fprintf(stderr, "  release %ld candidates %zu flipped %ld free %ld level %d\n", (long)release, candidates_.size(), (long)flipped,
+                   (long)free_count_, candidates_.empty() ? -1 : candidates_.front().level);
+#endif
+      if (flipped > 0) continue;
+    }
     status_[static_cast<std::size_t>(release)] = kFree;
     --call.clamped_count;
   }
@@ -377,7 +481,7 @@ bool Allocator::exact_phase(Call& call) {
 
 // One pass of the predictor's dual: F(lambda) = clamp(p + W^-1 B^T lambda) into trial_ and
 // trial_status_, the Gram of its free rotors and the dual gradient target - B F - eps lambda.
-Allocator::DualCounts Allocator::evaluate_dual(const Call& call, const Eigen::Vector4d& eps,
+Allocator::DualCounts Allocator::evaluate_dual(const Call& call, const Eigen::Vector4d& eps, double tau_rel,
                                                const Eigen::Vector4d& lambda, bool sum_free,
                                                Eigen::Matrix4d& gram, Eigen::Vector4d& gradient) {
   const Eigen::Index n = rotor_count();
@@ -389,24 +493,40 @@ Allocator::DualCounts Allocator::evaluate_dual(const Call& call, const Eigen::Ve
     const auto col = scaled_.col(j);
     std::int8_t st;
     double f;
+    double w;  // dF/dz: 1 free, 0 clamped, in between inside a smoothing window
     if (status_[i] == kFixed) {
       st = kFixed;
       f = call.lower[i];
+      w = 0;
     } else {
       const double z = call.preferred[i] + weight_inv_(j) * col.dot(lambda);
       const double lo = call.lower[i], hi = call.upper[i];
-      st = z <= lo ? kLower : (z >= hi ? kUpper : kFree);
-      f = std::clamp(z, lo, hi);
+      const double tau = tau_rel * (hi - lo);
+      if (tau > 0 && std::isfinite(tau) && z + tau > lo && z - tau < hi) {
+        // Mean of clamp over [z - tau, z + tau]: the clamp smoothed over a window.
+        const double a = z - tau, b = z + tau;
+        const double in_lo = std::max(a, lo), in_hi = std::min(b, hi);
+        double sum = 0.5 * (in_hi * in_hi - in_lo * in_lo);
+        if (a < lo) sum += lo * (lo - a);
+        if (b > hi) sum += hi * (b - hi);
+        f = sum / (2 * tau);
+        w = (in_hi - in_lo) / (2 * tau);
+        st = kFree;  // within reach of the window: the exact phase starts it free
+      } else {
+        st = z <= lo ? kLower : (z >= hi ? kUpper : kFree);
+        f = std::clamp(z, lo, hi);
+        w = st == kFree ? 1.0 : 0.0;
+      }
     }
     counts.changed += st != status_[i];
-    counts.free += st == kFree;
+    counts.free += w > 0;
     trial_status_[i] = st;
     trial_(j) = f;
     reached.noalias() += f * col;
-    if (st == kFree) {
-      if (sum_free) gram.noalias() += weight_inv_(j) * col * col.transpose();
-    } else if (!sum_free) {
-      gram.noalias() -= weight_inv_(j) * col * col.transpose();
+    if (sum_free) {
+      if (w > 0) gram.noalias() += (w * weight_inv_(j)) * col * col.transpose();
+    } else if (w < 1) {
+      gram.noalias() -= ((1 - w) * weight_inv_(j)) * col * col.transpose();
     }
   }
   gradient = call.target - reached - eps.cwiseProduct(lambda);
@@ -428,9 +548,13 @@ void Allocator::predict(Call& call, const Eigen::Vector4d& lambda0, Eigen::Index
   Eigen::Vector4d lambda = lambda0;
   Eigen::Matrix4d gram;
   Eigen::Vector4d gradient;
-  for (int stage = kPredictorStages - 1; stage >= kPredictorLastStage; --stage) {
+  const int total_stages = kPredictorStages + kTauStages;
+  for (int stage_i = 0; stage_i < total_stages; ++stage_i) {
+    const int stage = std::max(kPredictorLastStage, kPredictorStages - 1 - stage_i);
+    const int tau_stage = stage_i - (kPredictorStages - 1);  // >= 0 once eps reached its last stage
+    const double tau_rel = (kTauStages > 0 && tau_stage < kTauStages) ? kTau0 * std::pow(kTauFactor, -std::max(0, tau_stage)) : 0.0;
     const Eigen::Vector4d eps = kEpsScale * kPredictorEps * std::pow(kPredictorStageFactor, stage);
-    sum_free = 2 * evaluate_dual(call, eps, lambda, sum_free, gram, gradient).free < n;
+    sum_free = 2 * evaluate_dual(call, eps, tau_rel, lambda, sum_free, gram, gradient).free < n;
     std::swap(f_, trial_);
     std::swap(status_, trial_status_);
     double rho = 0.0;
@@ -446,7 +570,7 @@ void Allocator::predict(Call& call, const Eigen::Vector4d& lambda0, Eigen::Index
       Eigen::Matrix4d trial_gram;
       Eigen::Vector4d trial_gradient;
       double alpha = 1.0;
-      counts = evaluate_dual(call, eps, lambda + step, sum_free, trial_gram, trial_gradient);
+      counts = evaluate_dual(call, eps, tau_rel, lambda + step, sum_free, trial_gram, trial_gradient);
       double slope_at = step.dot(trial_gradient);
       bool accepted = slope_at >= -1e-10 * slope;
       double lo = 0.0, hi = 1.0, h_lo = slope, h_hi = slope_at;
@@ -454,7 +578,7 @@ void Allocator::predict(Call& call, const Eigen::Vector4d& lambda0, Eigen::Index
       for (int k = 0; !accepted && k < kLineSearchSteps; ++k) {
         alpha = lo - h_lo * (hi - lo) / (h_hi - h_lo);
         if (!(alpha > lo && alpha < hi)) alpha = 0.5 * (lo + hi);
-        counts = evaluate_dual(call, eps, lambda + alpha * step, sum_free, trial_gram, trial_gradient);
+        counts = evaluate_dual(call, eps, tau_rel, lambda + alpha * step, sum_free, trial_gram, trial_gradient);
         slope_at = step.dot(trial_gradient);
         if (std::abs(slope_at) <= 0.1 * slope) {
           accepted = true;
@@ -470,7 +594,7 @@ void Allocator::predict(Call& call, const Eigen::Vector4d& lambda0, Eigen::Index
       }
       if (!accepted && lo > 0) {  // the last ascending point: the dual rose all the way there
         alpha = lo;
-        counts = evaluate_dual(call, eps, lambda + alpha * step, sum_free, trial_gram, trial_gradient);
+        counts = evaluate_dual(call, eps, tau_rel, lambda + alpha * step, sum_free, trial_gram, trial_gradient);
         accepted = true;
       }
 #ifdef FTASIM_ALLOC_DEBUG

@@ -72,16 +72,19 @@ class Allocator {
 
   void start(Call& call);
   void subproblem_sums(const Call& call, Eigen::Matrix4d& gram, Eigen::Vector4d& target) const;
-  Subproblem solve_subproblem(const Eigen::Matrix4d& gram, const Eigen::Vector4d& target) const;
+  Subproblem solve_subproblem(const Eigen::Matrix4d& gram, const Eigen::Vector4d& target,
+                              Eigen::Index free_rotors) const;
   bool exact_phase(Call& call);
   void predict(Call& call, const Eigen::Vector4d& lambda0, Eigen::Index expected_free);
   struct DualCounts {
     Eigen::Index changed = 0;  // rotors whose status differs from status_
     Eigen::Index free = 0;
   };
-  DualCounts evaluate_dual(const Call& call, const Eigen::Vector4d& eps, const Eigen::Vector4d& lambda,
-                           bool sum_free, Eigen::Matrix4d& gram, Eigen::Vector4d& gradient);
-  Eigen::Index release_candidate(const Call& call, const Subproblem& sub) const;
+  DualCounts evaluate_dual(const Call& call, const Eigen::Vector4d& eps, double tau_rel,
+                           const Eigen::Vector4d& lambda, bool sum_free, Eigen::Matrix4d& gram,
+                           Eigen::Vector4d& gradient);
+  Eigen::Index release_candidate(const Call& call, const Subproblem& sub, bool collect);
+  Eigen::Index flip_batch(const Call& call, const Subproblem& sub);
 
   Effectiveness b_;            // as given, physical units
   Effectiveness scaled_;       // D b: rows scaled so that B W^-1 B^T has a unit diagonal
@@ -97,6 +100,14 @@ class Allocator {
   Eigen::VectorXd trial_;    // candidate iterate
   std::vector<std::int8_t> status_;
   std::vector<std::int8_t> trial_status_;
+  std::vector<Eigen::Index> free_list_;  // free rotors of the last ratio pass, free_count_ of them
+  Eigen::Index free_count_ = 0;
+  struct Candidate {
+    int level;
+    double rate;
+    Eigen::Index rotor;
+  };
+  std::vector<Candidate> candidates_;  // capacity rotor_count(): push_back never allocates
 };
 
 // Whether some lower <= F <= upper gives exactly (weight, 0, 0, 0): PHYSICS.md section 6. Decided

@@ -7,6 +7,8 @@ add_library(ftasim_engine STATIC
   body_model.cpp
   physics_world.cpp
   pid_controller.cpp
+  lqr_controller.cpp
+  linearize.cpp
   simulation.cpp
   recorder.cpp
 )

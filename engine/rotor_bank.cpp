@@ -44,35 +44,51 @@ void RotorBank::set_failed(std::size_t i, bool failed) {
 }
 
 void RotorBank::update_motors(double dt_s) {
+  if (dt_s != keep_dt_s_) {  // the lag factor depends on dt only: one exp per rotor per run
+    keep_.resize(speed_.size());
+    // A zero time constant means an ideal motor that follows its command at once.
+    for (std::size_t i = 0; i < speed_.size(); ++i)
+      keep_[i] = time_constant_[i] > 0.0 ? std::exp(-dt_s / time_constant_[i]) : 0.0;
+    keep_dt_s_ = dt_s;
+  }
+  const double inv_dt = 1.0 / dt_s;
   double power_W = 0.0;
   for (std::size_t i = 0; i < speed_.size(); ++i) {
     const double target = std::clamp(command_[i], lower_[i], upper_[i]);
     const double before = speed_[i];
-    // A zero time constant means an ideal motor that follows its command at once.
-    const double keep = time_constant_[i] > 0.0 ? std::exp(-dt_s / time_constant_[i]) : 0.0;
-    const double after = target + (before - target) * keep;
+    const double after = target + (before - target) * keep_[i];
     speed_[i] = after;
-    accel_[i] = (after - before) / dt_s;
-    power_W += (drag_coeff_[i] * after * after + friction_coeff_[i] * after) * after;
+    accel_[i] = (after - before) * inv_dt;
+    power_W += (drag_coeff_[i] * after + friction_coeff_[i]) * after * after;
   }
   shaft_energy_J_ += power_W * dt_s;
 }
 
 Wrench RotorBank::body_wrench(std::size_t begin, std::size_t end, const Eigen::Vector3d& omega_B) const {
-  Eigen::Vector3d force = Eigen::Vector3d::Zero(), torque = Eigen::Vector3d::Zero();
+  // Scalar sums over plain arrays: the hot loop of a 4096-rotor body, kept free of temporaries.
+  double fx = 0, fy = 0, fz = 0, tx = 0, ty = 0, tz = 0;
+  const double ox = omega_B.x(), oy = omega_B.y(), oz = omega_B.z();
   for (std::size_t i = begin; i < end; ++i) {
     const double w = speed_[i];
-    const Eigen::Vector3d a(axis_x_[i], axis_y_[i], axis_z_[i]);
-    const Eigen::Vector3d r(pos_x_[i], pos_y_[i], pos_z_[i]);
-    const Eigen::Vector3d thrust = thrust_coeff_[i] * w * w * a;
-    force += thrust;
-    // Reaction and friction oppose the spin; the spinning rotor's momentum s I_r w a turns with
-    // the body (gyroscopic -omega x h) and its change is the spin-up torque -s I_r dw/dt a.
+    const double ax = axis_x_[i], ay = axis_y_[i], az = axis_z_[i];
+    const double thrust = thrust_coeff_[i] * w * w;
+    fx += thrust * ax;
+    fy += thrust * ay;
+    fz += thrust * az;
+    // Moment of the thrust about the com, r x (T a).
+    const double rx = pos_x_[i], ry = pos_y_[i], rz = pos_z_[i];
+    tx += thrust * (ry * az - rz * ay);
+    ty += thrust * (rz * ax - rx * az);
+    tz += thrust * (rx * ay - ry * ax);
+    // Reaction and friction oppose the spin; the spinning rotor's momentum h a (h = s I_r w)
+    // turns with the body (gyroscopic -omega x h a) and its change is the spin-up torque.
     const double s = spin_[i];
-    const double axial = -s * (drag_coeff_[i] * w * w + friction_coeff_[i] * w + inertia_[i] * accel_[i]);
-    torque += r.cross(thrust) + axial * a - omega_B.cross(s * inertia_[i] * w * a);
+    const double axial = -s * ((drag_coeff_[i] * w + friction_coeff_[i]) * w + inertia_[i] * accel_[i]);
+    const double h = s * inertia_[i] * w;
+    tx += axial * ax - h * (oy * az - oz * ay);
+    ty += axial * ay - h * (oz * ax - ox * az);
+    tz += axial * az - h * (ox * ay - oy * ax);
   }
-  return Wrench{force, torque};
+  return Wrench{Eigen::Vector3d(fx, fy, fz), Eigen::Vector3d(tx, ty, tz)};
 }
-
 }  // namespace ftasim::engine

@@ -59,6 +59,8 @@ class RotorBank {
   std::vector<double> spin_, thrust_coeff_, drag_coeff_, friction_coeff_, inertia_, time_constant_, w_min_, w_max_;
   // State.
   std::vector<double> speed_, command_, accel_, lower_, upper_;
+  std::vector<double> keep_;  // exp(-dt / tau) for keep_dt_s_
+  double keep_dt_s_ = -1.0;
   std::vector<std::uint8_t> failed_;
   std::vector<std::int32_t> rotor_id_;
   double shaft_energy_J_ = 0.0;

@@ -114,12 +114,11 @@ void Simulation::guide() {
       sp.yaw_rad = b.spec->rpy_deg[2] / kRadToDeg;
       sp.attitude_WB = rotation_from_rpy_deg({0.0, 0.0, b.spec->rpy_deg[2]});
     } else {
-      std::size_t i = b.waypoint;
+      std::size_t i = b.waypoint == BodyRuntime::kNoWaypoint ? 0 : b.waypoint;
       while (i + 1 < wps.size() && wps[i + 1].t_s <= t) ++i;
-      if (i != b.waypoint || (steps_ == 0 && i == 0)) {
+      if (i != b.waypoint)  // one event as each waypoint takes over, the first one included
         events_.push_back(fmt::format(R"({{"type":"waypoint","t":{},"body":{},"waypoint":{}}})", t,
                                       &b - bodies_.data(), i));
-      }
       b.waypoint = i;
       sp.position_W = vec(wps[i].position_m);
       sp.yaw_rad = wps[i].yaw_deg / kRadToDeg;

@@ -31,7 +31,8 @@ struct BodyRuntime {
   std::vector<double> lower_F, upper_F, preferred_F, out_F;  // squared speeds, rad^2/s^2
   Eigen::Vector4d wrench_cmd = Eigen::Vector4d::Zero();      // thrust [N], torques [N m], body frame
   bool saturated = false;
-  std::size_t waypoint = 0;  // index of the waypoint in force
+  static constexpr std::size_t kNoWaypoint = static_cast<std::size_t>(-1);
+  std::size_t waypoint = kNoWaypoint;  // index of the waypoint in force, none before the first
   Setpoint setpoint;
 };
 

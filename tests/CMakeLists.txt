@@ -12,6 +12,7 @@ add_executable(assembly_tests
   assembly/disks_test.cpp
   assembly/truss_test.cpp
   assembly/allocation_test.cpp
+  assembly/linearization_test.cpp
 )
 target_link_libraries(assembly_tests PRIVATE ftasim_assembly GTest::gtest_main)
 gtest_discover_tests(assembly_tests PROPERTIES LABELS "assembly" DISCOVERY_TIMEOUT 60)
@@ -21,6 +22,8 @@ add_executable(engine_tests
   engine/rotor_bank_test.cpp
   engine/physics_world_test.cpp
   engine/simulation_test.cpp
+  engine/linearize_test.cpp
+  engine/lqr_controller_test.cpp
 )
 target_link_libraries(engine_tests PRIVATE ftasim_engine fmt::fmt GTest::gtest_main)
 gtest_discover_tests(engine_tests PROPERTIES LABELS "engine" DISCOVERY_TIMEOUT 60)
@@ -40,3 +43,18 @@ target_compile_definitions(tools_tests PRIVATE
   FTASIM_BINARY="$<TARGET_FILE:ftasim>")
 add_dependencies(tools_tests ftasim)
 gtest_discover_tests(tools_tests PROPERTIES LABELS "tools" DISCOVERY_TIMEOUT 60)
+
+# The MuJoCo baseline of `ftasim bench` against assembly/ and the engine (no timings asserted).
+add_executable(bench_tests
+  tools/bench/mujoco_scene_test.cpp
+  tools/bench/hover_bench_test.cpp
+)
+target_link_libraries(bench_tests PRIVATE ftasim_tools GTest::gtest_main)
+gtest_discover_tests(bench_tests PROPERTIES LABELS "tools" DISCOVERY_TIMEOUT 60)
+
+# tools/plot.py on the outputs of `ftasim run scenarios/default.yaml` (tests/tools/plot_test.py
+# runs both and checks the four PNGs and the one-line errors).
+add_test(NAME plot_script
+  COMMAND python3 ${CMAKE_CURRENT_SOURCE_DIR}/tools/plot_test.py $<TARGET_FILE:ftasim> ${PROJECT_SOURCE_DIR}
+          ${CMAKE_BINARY_DIR}/plot_script_out)
+set_tests_properties(plot_script PROPERTIES LABELS tools TIMEOUT 300)

@@ -8,8 +8,15 @@ add_library(ftasim_tools STATIC
   cli/analyze_command.cpp
   cli/run_command.cpp
   cli/replay_command.cpp
+  bench/bench_command.cpp
+  bench/hover_bench.cpp
+  bench/mujoco_scene.cpp
 )
 target_link_libraries(ftasim_tools PUBLIC ftasim_engine ftasim_assembly yaml-cpp CLI11::CLI11 nlohmann_json::nlohmann_json fmt::fmt)
+# MuJoCo 2.2.2, the baseline of `ftasim bench`; its headers stay inside tools/bench/mujoco_scene.cpp
+# (an imported target: they are system headers, so its warnings stay out of ours).
+find_package(mujoco REQUIRED)
+target_link_libraries(ftasim_tools PRIVATE mujoco::mujoco)
 
 add_executable(ftasim main.cpp)
 target_link_libraries(ftasim PRIVATE ftasim_tools)

@@ -12,6 +12,7 @@ int main(int argc, char** argv) {
   add_run_command(app, action);
   add_analyze_commands(app, action);
   add_replay_commands(app, action);
+  add_bench_commands(app, action);
   try {
     app.parse(argc, argv);
   } catch (const CLI::CallForHelp& e) {

@@ -12,7 +12,7 @@ FOLDER (default DIR):
     rotor_speeds.png   min / mean / max rotor speed of each body, with the speed limits [rad/s]
     thrust_margin.png  thrust with every rotor at its upper bound, and commanded thrust, over weight
 
-Event times (waypoint, status, merge, fault ...) are drawn as thin vertical lines labelled by
+Event times (waypoint, end of a stopped run, merge, fault ...) are drawn as thin vertical lines labelled by
 type. Needs numpy and matplotlib only (Debian: python3-numpy python3-matplotlib). Problems are
 reported as one line on stderr, with exit status 2. See docs/outputs.md.
 """
@@ -67,12 +67,16 @@ SPEEDS = ["rotor_speed_min_rad_s", "rotor_speed_mean_rad_s", "rotor_speed_max_ra
 THRUST = ["thrust_cmd_N", "thrust_max_N", "weight_N"]
 REQUIRED = ["t_s", "body"] + POSITION + REFERENCE + ATTITUDE + SPEEDS + THRUST
 
-FIGURES = ["position.png", "attitude.png", "rotor_speeds.png", "thrust_margin.png"]
-
 # Per-body colours: tab10 up to ten bodies, a continuous map beyond.
 MAX_LEGEND_BODIES = 10
-EVENT_COLOURS = {"waypoint": "0.45", "status": "tab:red", "merge": "tab:green", "capture": "tab:olive",
+EVENT_COLOURS = {"waypoint": "0.45", "end": "tab:red", "merge": "tab:green", "capture": "tab:olive",
                  "fault": "tab:purple"}
+
+
+def drawn(e):
+    """Whether an event gets a line: not the run's start (t = 0), nor its end when it ran its course."""
+    kind = e.get("type")
+    return kind != "start" and not (kind == "end" and e.get("status") == "ok")
 MAX_EVENT_LABELS = 24
 # Smallest y range drawn for positions and angles, so that numerical noise is not magnified.
 MIN_SPAN_M = 0.02
@@ -244,8 +248,8 @@ def title(summary, what, fallback_name):
 
 def event_label(e):
     kind = str(e.get("type", "event"))
-    if kind == "status" and "status" in e:
-        return f"{e['status']}"
+    if "status" in e:
+        return f"{kind}: {e['status']}"
     if kind == "waypoint" and "waypoint" in e:
         return f"wp {e['waypoint']}" + (f" b{e['body']}" if "body" in e else "")
     return kind
@@ -253,7 +257,7 @@ def event_label(e):
 
 def draw_events(axes, events, t_end, t_start=0.0):
     """Thin vertical lines at the events' times on every axes, labelled on the top one."""
-    shown = [e for e in events if t_start - 1e-9 <= e["t"] <= t_end + 1e-9]
+    shown = [e for e in events if drawn(e) and t_start - 1e-9 <= e["t"] <= t_end + 1e-9]
     if not shown:
         return []
     # One label per time and type (several bodies reaching waypoints at once share one line).
@@ -273,7 +277,8 @@ def draw_events(axes, events, t_end, t_start=0.0):
             right = t <= t_start + 0.94 * (t_end - t_start)
             axes[0].annotate(text, xy=(t, 1.0), xycoords=("data", "axes fraction"), xytext=(2 if right else -2, -2),
                              textcoords="offset points", rotation=90, ha="left" if right else "right", va="top",
-                             fontsize=6.5, color=colour, clip_on=True)
+                             fontsize=6.5, color=colour, clip_on=True,
+                             bbox=dict(boxstyle="square,pad=0.15", facecolor="white", edgecolor="none", alpha=0.75))
     return list(handles.values())
 
 

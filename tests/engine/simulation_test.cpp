@@ -125,6 +125,32 @@ TEST(Simulation, RepresentationsAgreeWithinTheIntegrationError) {
   EXPECT_GT(fine, 0.35 * coarse);
 }
 
+TEST(Simulation, EachWaypointIsReportedOnceWhenItTakesOver) {
+  scenario::Scenario s = hover(0, 3.0);
+  s.initial[0].waypoints = {scenario::Waypoint{0.0, {0, 0, 3.0}, 0.0, {}}, scenario::Waypoint{1.0, {0.2, 0, 3.0}, 0.0, {}},
+                            scenario::Waypoint{2.0, {0.2, 0.2, 3.0}, 0.0, {}}};
+  Simulation sim(s);
+  run(sim);
+  std::vector<std::string> waypoints;
+  for (const auto& e : sim.take_events())
+    if (e.find("\"waypoint\"") != std::string::npos) waypoints.push_back(e);
+  ASSERT_EQ(waypoints.size(), 3u);
+  EXPECT_NE(waypoints[0].find("\"t\":0,"), std::string::npos) << waypoints[0];
+  EXPECT_NE(waypoints[1].find("\"t\":1,"), std::string::npos) << waypoints[1];
+  EXPECT_NE(waypoints[2].find("\"waypoint\":2"), std::string::npos) << waypoints[2];
+  // A first waypoint after the start is reported when it takes over, not at t = 0.
+  s.initial[0].waypoints.erase(s.initial[0].waypoints.begin());
+  Simulation later(s);
+  run(later);
+  std::size_t n = 0;
+  for (const auto& e : later.take_events())
+    if (e.find("\"type\":\"waypoint\"") != std::string::npos) {
+      EXPECT_EQ(n == 0, e.find("\"t\":1,") != std::string::npos) << e;
+      ++n;
+    }
+  EXPECT_EQ(n, 2u);
+}
+
 TEST(Simulation, ADropFromLowHoverCrashes) {
   scenario::Scenario s = hover(0, 3.0);
   s.initial[0].position_m = {0.0, 0.0, 0.5};

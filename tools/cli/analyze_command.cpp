@@ -1,18 +1,22 @@
-// `ftasim analyze ...`: the assembly's static figures (inertia, rotor disks, truss topology) as a table or JSON.
+// `ftasim analyze ...`: the assembly's static figures (inertia, rotor disks, truss topology, hover linearisation) as a table or JSON.
 #include <cmath>
 #include <iostream>
 #include <optional>
 #include <string>
+#include <vector>
 
 #include <fmt/core.h>
 #include <nlohmann/json.hpp>
 
 #include "assembly/assembly_mass.h"
 #include "assembly/disks.h"
+#include "assembly/linearization.h"
 #include "assembly/module_geometry.h"
 #include "assembly/truss.h"
 #include "tools/cli/commands.h"
 #include "tools/output/json_eigen.h"
+#include "engine/body_model.h"
+#include "engine/linearize.h"
 #include "engine/scenario.h"
 #include "tools/scenario/scenario_loader.h"
 
@@ -139,6 +143,54 @@ int analyze_topology(const AnalyzeOptions& o) {
   return kExitOk;
 }
 
+int analyze_linearize(const AnalyzeOptions& o) {
+  const AnalyzeInput in = resolve(o);
+  // The bare assembly as the engine compiles it (no payloads), so that the analytic model and the
+  // finite differences of the engine's dynamics describe one and the same body.
+  scenario::Scenario s;
+  s.module = in.module;
+  s.assembly.level = in.level;
+  scenario::InitialBody body;
+  body.level = in.level;
+  const engine::BodyModel model = engine::compile_body(s, body);
+  const engine::LinearizationCheck c = engine::check_hover_linearization(model, in.module);
+  const assembly::HoverLinearization& lin = c.analytic;
+  const Eigen::VectorXd& w0 = lin.hover.speed_rad_s;
+  if (o.json) {
+    json j;
+    j["level"] = in.level;
+    j["hover_rotor_speed_rad_s"] = std::vector<double>(w0.data(), w0.data() + w0.size());
+    j["A"] = output::matrix_json(lin.A);
+    j["B"] = output::matrix_json(lin.B);
+    j["max_rel_diff"] = c.max_rel_diff;
+    std::cout << j.dump(2) << '\n';
+    return kExitOk;
+  }
+  fmt::print("{}-assembly: {} rotors, {:.6f} kg; hover at the minimum-norm F = w^2 (allocator, preferred 0){}\n",
+             in.level, w0.size(), model.mass_kg(), lin.hover.feasible ? "" : " -- NOT FEASIBLE");
+  fmt::print("{:<34}{:>12.4f} {:>12.4f} {:>12.4f}  (min, mean, max)\n", "hover rotor speed [rad/s]", w0.minCoeff(),
+             w0.mean(), w0.maxCoeff());
+  fmt::print("{:<34}{:>12.3e} N, {:.3e} N m\n", "hover residual (thrust, torque)", lin.hover.residual(0),
+             lin.hover.residual.tail<3>().norm());
+  fmt::print("state [x y z phi theta psi u v w p q r]: com position (world), Z-Y-X Euler angles, body velocity, body rates\n");
+  fmt::print("A (12 x 12), nonzero entries d(row)/dt per unit column:\n");
+  const double a_scale = lin.A.cwiseAbs().maxCoeff();
+  for (int r = 0; r < assembly::kStates; ++r)
+    for (int col = 0; col < assembly::kStates; ++col)
+      if (std::abs(lin.A(r, col)) > 1e-12 * a_scale)
+        fmt::print("  d{:<6}/ d{:<6}{:>16.6e}\n", assembly::state_name(r), assembly::state_name(col), lin.A(r, col));
+  fmt::print("B (12 x {}) per rad/s of rotor speed, rows with nonzero entries (min, max over rotors):\n", lin.B.cols());
+  const double b_scale = lin.B.cwiseAbs().maxCoeff();
+  for (int r = 0; r < assembly::kStates; ++r) {
+    const auto row = lin.B.row(r);
+    const auto nonzero = (row.array().abs() > 1e-12 * b_scale).count();
+    if (nonzero == 0) continue;
+    fmt::print("  d{:<6}{:>8} nonzero {:>16.6e} {:>16.6e}\n", assembly::state_name(r), nonzero, row.minCoeff(), row.maxCoeff());
+  }
+  fmt::print("{:<40}{:.3e}\n", "max_rel_diff (engine FD vs analytic)", c.max_rel_diff);
+  return kExitOk;
+}
+
 CLI::App* add_verb(CLI::App& analyze, Action& action, const char* name, const char* help,
                    int (*run)(const AnalyzeOptions&)) {
   auto options = std::make_shared<AnalyzeOptions>();
@@ -161,6 +213,9 @@ void add_analyze_commands(CLI::App& app, Action& action) {
            analyze_disks);
   add_verb(*analyze, action, "topology", "the assembly as a truss: members, joints, static determinacy",
            analyze_topology);
+  add_verb(*analyze, action, "linearize",
+           "hover linearisation A, B (rotor-speed inputs), checked against finite differences of the engine",
+           analyze_linearize);
 }
 
 }  // namespace ftasim::cli

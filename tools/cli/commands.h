@@ -17,5 +17,6 @@ using Action = std::function<int()>;
 void add_run_command(CLI::App& app, Action& action);
 void add_analyze_commands(CLI::App& app, Action& action);
 void add_replay_commands(CLI::App& app, Action& action);
+void add_bench_commands(CLI::App& app, Action& action);
 
 }  // namespace ftasim::cli

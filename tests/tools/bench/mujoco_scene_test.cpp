@@ -1,0 +1,144 @@
+// Tests of tools/bench/mujoco_scene: MuJoCo's model equals assembly/'s, qfrc_applied frames, and MuJoCo and ftasim fly alike.
+#include "tools/bench/mujoco_scene.h"
+
+#include <gtest/gtest.h>
+
+#include "assembly/assembly_mass.h"
+#include "engine/simulation.h"
+#include "tools/bench/hover_bench.h"
+
+namespace ftasim::bench {
+namespace {
+
+constexpr double kG = 9.80665;
+
+void run(MujocoScene& s) {
+  while (!s.finished()) s.step();
+}
+void run(engine::Simulation& s) {
+  while (!s.finished()) s.step();
+}
+
+void expect_matrix_near(const Eigen::Matrix3d& a, const Eigen::Matrix3d& b, double tol, const std::string& what) {
+  EXPECT_LT((a - b).cwiseAbs().maxCoeff(), tol) << what << "\n" << a << "\nvs\n" << b;
+}
+
+TEST(MujocoScene, AssemblyMassAndInertiaEqualAssemblys) {
+  for (int level = 0; level <= 3; ++level) {
+    const scenario::Scenario scene = hover_scenario(level, scenario::Representation::Collapsed, 0.01);
+    MujocoScene mj(scene);
+    const assembly::AssemblyMass am = assembly::assembly_mass(scene.module, level);
+    const MujocoMass got = mj.mass(0);
+    const double scale = am.total.inertia_kgm2.cwiseAbs().maxCoeff();
+    EXPECT_NEAR(got.mass_kg, am.total.mass_kg, 1e-12 * am.total.mass_kg) << "level " << level;
+    EXPECT_LT(got.com_B.norm(), 1e-12) << "the body frame sits at the com, level " << level;
+    expect_matrix_near(got.inertia_B_kgm2, am.total.inertia_kgm2, 1e-9 * scale, fmt::format("level {}", level));
+    EXPECT_EQ(mj.geom_count(), 1 + static_cast<int>(assembly::modules_in_level(level)));  // ground + one per module
+    // Its com starts where the engine puts it: the geometric centre plus the com offset.
+    const engine::BodyState s = mj.body_state(0);
+    EXPECT_LT((s.com_W - (Eigen::Vector3d(0, 0, kHoverAltitude_m) + am.total.com_m)).norm(), 1e-12);
+  }
+}
+
+TEST(MujocoScene, FreeModulesCarryTheTargetAssemblysLatches) {
+  const scenario::Scenario scene = free_scenario(16, 0.01);
+  MujocoScene mj(scene);
+  ASSERT_EQ(mj.body_count(), 16);
+  assembly::ModuleSpec spec = scene.module;
+  spec.latch.mode = assembly::LatchMode::On;  // a level-2 target: every module has latches
+  const assembly::AssemblyMass am = assembly::assembly_mass(spec, 0);
+  for (int b = 0; b < 16; ++b) {
+    const MujocoMass got = mj.mass(b);
+    EXPECT_NEAR(got.mass_kg, am.total.mass_kg, 1e-12);
+    expect_matrix_near(got.inertia_B_kgm2, am.total.inertia_kgm2, 1e-9 * am.total.inertia_kgm2.norm(), "module");
+  }
+}
+
+// The wrench path of step(): force along world axes, torque about body axes, both at the com.
+TEST(MujocoScene, AppliedWrenchGivesNewtonEulerAccelerations) {
+  scenario::Scenario scene = hover_scenario(1, scenario::Representation::Collapsed, 0.01);
+  scene.initial[0].rpy_deg = {20.0, -10.0, 35.0};  // so that body and world axes differ
+  MujocoScene mj(scene);
+  const MujocoMass mass = mj.mass(0);
+  const Eigen::Matrix3d R = mj.body_state(0).q_WB.toRotationMatrix();
+  const Eigen::Matrix3d I_W = R * mass.inertia_B_kgm2 * R.transpose();
+  const Eigen::Vector3d gravity(0, 0, -kG);
+
+  const BodyAcceleration none = mj.acceleration_under(0, Eigen::Vector3d::Zero(), Eigen::Vector3d::Zero());
+  EXPECT_LT((none.linear_W - gravity).norm(), 1e-12);
+  EXPECT_LT(none.angular_W.norm(), 1e-12);
+
+  const Eigen::Vector3d force(3.0, -2.0, 40.0);
+  const BodyAcceleration pushed = mj.acceleration_under(0, force, Eigen::Vector3d::Zero());
+  EXPECT_LT((pushed.linear_W - (force / mass.mass_kg + gravity)).norm(), 1e-12);
+  EXPECT_LT(pushed.angular_W.norm(), 1e-12) << "a force at the com turns nothing";
+
+  const Eigen::Vector3d torque(0.7, -0.3, 0.2);
+  const BodyAcceleration turned = mj.acceleration_under(0, Eigen::Vector3d::Zero(), torque);
+  const Eigen::Vector3d expected = I_W.ldlt().solve(torque);
+  EXPECT_LT((turned.angular_W - expected).norm(), 1e-9 * expected.norm());
+  EXPECT_LT((turned.linear_W - gravity).norm(), 1e-12);
+}
+
+TEST(MujocoScene, SpinningBodyFeelsItsGyroscopicTorque) {
+  // At omega != 0 with no torque, Euler's equations give I alpha = -omega x I omega.
+  scenario::Scenario scene = hover_scenario(1, scenario::Representation::Collapsed, 0.01);
+  scene.initial[0].rpy_deg = {5.0, 15.0, -40.0};
+  scene.initial[0].angular_velocity_rad_s = {0.8, -1.5, 2.0};  // body frame
+  MujocoScene mj(scene);
+  const engine::BodyState s = mj.body_state(0);
+  const Eigen::Matrix3d R = s.q_WB.toRotationMatrix();
+  const Eigen::Matrix3d I_W = R * mj.mass(0).inertia_B_kgm2 * R.transpose();
+  EXPECT_LT((R.transpose() * s.omega_W - Eigen::Vector3d(0.8, -1.5, 2.0)).norm(), 1e-12);
+  const Eigen::Vector3d expected = -I_W.ldlt().solve(s.omega_W.cross(I_W * s.omega_W));
+  ASSERT_GT(expected.norm(), 1e-3);  // level 1 is not a sphere: the test has teeth
+  const BodyAcceleration a = mj.acceleration_under(0, Eigen::Vector3d::Zero(), Eigen::Vector3d::Zero());
+  EXPECT_LT((a.angular_W - expected).norm(), 1e-9 * expected.norm());
+}
+
+TEST(MujocoScene, HoverStaysPut) {
+  const scenario::Scenario scene = hover_scenario(1, scenario::Representation::Collapsed, 2.0);
+  MujocoScene mj(scene);
+  run(mj);
+  ASSERT_EQ(mj.status(), "ok");
+  EXPECT_EQ(mj.steps(), 2000);
+  EXPECT_LT(mj.position_error_m(), 1e-4);
+  EXPECT_LT(mj.body_state(0).velocity_W.norm(), 1e-4);
+}
+
+// Both simulators under the same controller, rotors and drag end a 2 s flight of the level-1
+// assembly within 1 mm: once holding a hover, once recovering from a push and a tilt.
+void expect_same_flight(const scenario::Scenario& scene) {
+  MujocoScene mj(scene);
+  engine::Simulation sim(scene);
+  run(mj);
+  run(sim);
+  ASSERT_EQ(mj.status(), "ok");
+  ASSERT_EQ(sim.status(), "ok");
+  ASSERT_EQ(mj.steps(), sim.steps());
+  const Eigen::Vector3d a = mj.body_position_W(0), b = sim.body_position_W(0);
+  EXPECT_LT((a - b).norm(), 1e-3) << "mujoco " << a.transpose() << ", ftasim " << b.transpose();
+  const Eigen::Quaterniond qa = mj.body_state(0).q_WB, qb = sim.body_state(0).q_WB;
+  EXPECT_LT(qa.angularDistance(qb), 1e-3);
+}
+
+TEST(MujocoScene, HoverEndsWithinAMillimetreOfFtasims) {
+  expect_same_flight(hover_scenario(1, scenario::Representation::Collapsed, 2.0));
+}
+
+TEST(MujocoScene, DisturbedHoverEndsWithinAMillimetreOfFtasims) {
+  scenario::Scenario scene = hover_scenario(1, scenario::Representation::Collapsed, 2.0);
+  scene.initial[0].velocity_m_s = {0.3, -0.2, 0.1};
+  scene.initial[0].rpy_deg = {4.0, -3.0, 10.0};
+  scene.initial[0].angular_velocity_rad_s = {0.2, 0.1, -0.3};
+  {
+    // The disturbance is real: the body has moved by centimetres by the end.
+    MujocoScene mj(scene);
+    run(mj);
+    EXPECT_GT((mj.body_position_W(0) - Eigen::Vector3d(0, 0, kHoverAltitude_m)).norm(), 0.02);
+  }
+  expect_same_flight(scene);
+}
+
+}  // namespace
+}  // namespace ftasim::bench

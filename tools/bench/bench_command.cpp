@@ -1,0 +1,197 @@
+// `ftasim bench hover|free`: scene-level flight timings of ftasim and of the MuJoCo baseline of the same scene.
+#include <algorithm>
+#include <iostream>
+#include <memory>
+#include <optional>
+#include <string>
+
+#include <fmt/core.h>
+#include <nlohmann/json.hpp>
+
+#include "engine/stage_profile.h"
+#include "tools/bench/hover_bench.h"
+#include "tools/bench/mujoco_scene.h"
+#include "tools/cli/commands.h"
+
+namespace ftasim::cli {
+
+namespace {
+
+using nlohmann::json;
+
+struct BenchOptions {
+  int level = 0;                           // hover
+  std::string representation = "collapsed";  // hover
+  int modules = 1;                         // free
+  double seconds = 5.0;
+  int repeat = 1;
+  bool json = false;
+  bool no_mujoco = false;
+};
+
+// Best of `repeat` runs (least stepping time): other work on the machine only ever slows a run.
+template <typename Run>
+bench::FlightTiming best_of(int repeat, Run run) {
+  std::optional<bench::FlightTiming> best;
+  for (int i = 0; i < repeat; ++i) {
+    bench::FlightTiming t = run(i);
+    if (!best || t.wall_s < best->wall_s) {
+      t.build_s = best ? std::min(best->build_s, t.build_s) : t.build_s;
+      best = t;
+    } else {
+      best->build_s = std::min(best->build_s, t.build_s);
+    }
+  }
+  return *best;
+}
+
+void put_timing(json& j, const std::string& prefix, const bench::FlightTiming& t) {
+  j[prefix + "build_s"] = t.build_s;
+  j[prefix + "wall_s"] = t.wall_s;
+  j[prefix + "steps_per_s"] = t.steps_per_s();
+  j[prefix + "rotor_steps_per_s"] = t.rotor_steps_per_s();
+  j[prefix + "real_time_factor"] = t.real_time_factor();
+  j[prefix + "status"] = t.status;
+  j[prefix + "position_error_m"] = t.position_error_m;
+}
+
+int bench(const BenchOptions& o, const scenario::Scenario& scene, json head) {
+  engine::StageProfile profile, run_profile;
+  double best_wall = 0;
+  const bench::FlightTiming ours = best_of(o.repeat, [&](int i) {
+    bench::FlightTiming t = bench::time_ftasim(scene, &run_profile);
+    if (i == 0 || t.wall_s < best_wall) {
+      best_wall = t.wall_s;
+      profile = run_profile;
+    }
+    return t;
+  });
+  std::optional<bench::FlightTiming> mj;
+  double mj_physics_s = 0, run_physics_s = 0;
+  if (!o.no_mujoco) {
+    double mj_best = 0;
+    mj = best_of(o.repeat, [&](int i) {
+      bench::FlightTiming t = bench::time_mujoco(scene, &run_physics_s);
+      if (i == 0 || t.wall_s < mj_best) {
+        mj_best = t.wall_s;
+        mj_physics_s = run_physics_s;
+      }
+      return t;
+    });
+  }
+
+  json j = std::move(head);
+  j["bodies"] = ours.bodies;
+  j["modules"] = ours.modules;
+  j["rotors"] = ours.rotors;
+  j["sim_s"] = ours.sim_s;
+  j["steps"] = ours.steps;
+  j["repeat"] = o.repeat;
+  j["threads"] = 1;
+  put_timing(j, "", ours);
+  json stages = json::object();
+  for (std::size_t i = 0; i < engine::kStageNames.size(); ++i) {
+    const auto s = static_cast<engine::Stage>(i);
+    if (profile.calls(s) == 0) continue;
+    stages[std::string(engine::kStageNames[i])] = {{"calls", profile.calls(s)},
+                                                   {"total_s", static_cast<double>(profile.total_ns(s)) * 1e-9}};
+  }
+  j["stages"] = stages;
+  if (mj) {
+    put_timing(j, "mujoco_", *mj);
+    j["mujoco_physics_s"] = mj_physics_s;
+    j["speedup_over_mujoco"] = mj->wall_s / ours.wall_s;
+  }
+  const bool ok = ours.status == "ok" && (!mj || mj->status == "ok");
+
+  if (o.json) {
+    std::cout << j.dump(2) << '\n';
+  } else {
+    fmt::print("ftasim bench {}: {} bod{}, {} modules, {} rotors, {} s simulated ({} steps at 1 kHz, control 500 Hz), "
+               "single thread, best of {}\n",
+               j["scene"].get<std::string>(), ours.bodies, ours.bodies == 1 ? "y" : "ies", ours.modules, ours.rotors,
+               ours.sim_s, ours.steps, o.repeat);
+    fmt::print("{:<22}{:>14}{:>14}\n", "", "ftasim", mj ? "mujoco" : "");
+    const auto row = [&](const char* label, double a, std::optional<double> b, const char* format) {
+      fmt::print("{:<22}{:>14}{:>14}\n", label, fmt::format(fmt::runtime(format), a),
+                 b ? fmt::format(fmt::runtime(format), *b) : "");
+    };
+    const auto of_mj = [&](double (bench::FlightTiming::*f)() const) -> std::optional<double> {
+      return mj ? std::optional<double>(((*mj).*f)()) : std::nullopt;
+    };
+    row("build_s", ours.build_s, mj ? std::optional<double>(mj->build_s) : std::nullopt, "{:.4f}");
+    row("wall_s", ours.wall_s, mj ? std::optional<double>(mj->wall_s) : std::nullopt, "{:.4f}");
+    row("steps_per_s", ours.steps_per_s(), of_mj(&bench::FlightTiming::steps_per_s), "{:.0f}");
+    row("rotor_steps_per_s", ours.rotor_steps_per_s(), of_mj(&bench::FlightTiming::rotor_steps_per_s), "{:.3e}");
+    row("real_time_factor", ours.real_time_factor(), of_mj(&bench::FlightTiming::real_time_factor), "{:.2f}");
+    row("position_error_m", ours.position_error_m, mj ? std::optional<double>(mj->position_error_m) : std::nullopt,
+        "{:.2e}");
+    fmt::print("{:<22}{:>14}{:>14}\n", "status", ours.status, mj ? mj->status : "");
+    if (mj) {
+      fmt::print("{:<22}{:>14.4f}  (time inside mj_step)\n", "mujoco_physics_s", mj_physics_s);
+      fmt::print("{:<22}{:>14.2f}  (mujoco wall_s / ftasim wall_s)\n", "speedup_over_mujoco", mj->wall_s / ours.wall_s);
+    }
+    fmt::print("ftasim stages:");
+    for (auto it = stages.begin(); it != stages.end(); ++it)
+      fmt::print(" {} {:.1f} %", it.key(), 100.0 * it.value()["total_s"].get<double>() / ours.wall_s);
+    fmt::print("\n");
+  }
+  if (!ok) {
+    std::cerr << "ftasim bench: the scene did not hold (status " << ours.status << (mj ? ", mujoco " + mj->status : "")
+              << "): its timings do not describe a hover\n";
+    return kExitFailure;
+  }
+  return kExitOk;
+}
+
+void add_shared_flags(CLI::App& verb, BenchOptions& o) {
+  verb.add_option("--seconds", o.seconds, "simulated time (default 5)")->check(CLI::PositiveNumber);
+  verb.add_option("--repeat", o.repeat, "run each simulator this many times and report the fastest (default 1)")
+      ->check(CLI::Range(1, 100));
+  verb.add_flag("--json", o.json, "print one JSON object instead of a table");
+  verb.add_flag("--no-mujoco", o.no_mujoco, "skip the MuJoCo baseline (ftasim figures only)");
+}
+
+}  // namespace
+
+void add_bench_commands(CLI::App& app, Action& action) {
+  CLI::App* bench_cmd = app.add_subcommand("bench", "scene-level flight timings, ftasim against MuJoCo 2.2.2");
+  bench_cmd->require_subcommand(1);
+
+  auto hover = std::make_shared<BenchOptions>();
+  CLI::App* h = bench_cmd->add_subcommand("hover", "one n-assembly hovering under its controller");
+  h->add_option("--level", hover->level, "assembly level n (4^n modules)")
+      ->required()
+      ->check(CLI::Range(0, scenario::kMaxLevel));
+  h->add_option("--representation", hover->representation, "links or collapsed (default collapsed)")
+      ->check(CLI::IsMember({"links", "collapsed"}));
+  add_shared_flags(*h, *hover);
+  h->callback([&action, hover] {
+    action = [hover] {
+      const auto rep = hover->representation == "links" ? scenario::Representation::Links
+                                                         : scenario::Representation::Collapsed;
+      const json head = {{"scene", "hover"}, {"level", hover->level}, {"representation", hover->representation}};
+      return bench(*hover, bench::hover_scenario(hover->level, rep, hover->seconds), head);
+    };
+  });
+
+  auto free = std::make_shared<BenchOptions>();
+  CLI::App* f = bench_cmd->add_subcommand("free", "N free Tetracopters hovering in one world, each under its own controller");
+  f->add_option("--modules", free->modules, "number of Tetracopters, a power of 4 (1, 4, 16, ... 4096)")
+      ->required()
+      ->check(CLI::Range(1, 4096));
+  add_shared_flags(*f, *free);
+  f->callback([&action, free] {
+    action = [free] {
+      scenario::Scenario scene;
+      try {
+        scene = bench::free_scenario(free->modules, free->seconds);
+      } catch (const std::invalid_argument& e) {
+        throw CLI::ValidationError("--modules", e.what());
+      }
+      return bench(*free, scene, json{{"scene", "free"}});
+    };
+  });
+}
+
+}  // namespace ftasim::cli

@@ -1,0 +1,355 @@
+// The MuJoCo baseline scene: MJCF from the engine's body models, and the engine's closed loop around mj_step.
+#include "tools/bench/mujoco_scene.h"
+
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+#include <cstring>
+#include <numbers>
+#include <optional>
+#include <stdexcept>
+
+#include <Eigen/Geometry>
+#include <fmt/core.h>
+#include <mujoco/mujoco.h>
+
+#include "assembly/allocation.h"
+#include "engine/drag.h"
+#include "engine/pid_controller.h"
+#include "engine/simulation.h"
+
+namespace ftasim::bench {
+
+namespace {
+using Clock = std::chrono::steady_clock;
+constexpr double kRadToDeg = 180.0 / std::numbers::pi;
+constexpr double kGravity = 9.80665;
+constexpr double kGroundHalfExtent_m = 500.0;  // ftasim's GroundDef default
+
+Eigen::Vector3d vec(const std::array<double, 3>& a) { return Eigen::Vector3d(a[0], a[1], a[2]); }
+
+// The pose and velocity each body starts with, as engine::Simulation sets them.
+engine::BodyState initial_state(const engine::BodyModel& model, const scenario::InitialBody& init) {
+  const Eigen::Matrix3d R_WB = engine::rotation_from_rpy_deg(init.rpy_deg);
+  engine::BodyState s;
+  s.q_WB = Eigen::Quaterniond(R_WB);
+  s.com_W = vec(init.position_m) + R_WB * model.mass_G.com_m;
+  s.velocity_W = vec(init.velocity_m_s);
+  s.omega_W = R_WB * vec(init.angular_velocity_rad_s);
+  return s;
+}
+}  // namespace
+
+std::string mujoco_xml(const scenario::Scenario& scene, const std::vector<engine::BodyModel>& bodies) {
+  const double dt = 1.0 / scene.sim.physics_rate_hz;
+  std::string x;
+  x += "<mujoco model=\"ftasim-bench\">\n";
+  // Mass and inertia come from <inertial> alone: the geoms are colliders only.
+  x += "  <compiler angle=\"radian\" inertiafromgeom=\"false\"/>\n";
+  x += fmt::format("  <option timestep=\"{}\" integrator=\"Euler\" gravity=\"0 0 {}\"/>\n", dt, -kGravity);
+  x += "  <worldbody>\n";
+  x += fmt::format("    <geom name=\"ground\" type=\"box\" size=\"{0} {0} 0.5\" pos=\"0 0 -0.5\"/>\n", kGroundHalfExtent_m);
+  for (std::size_t b = 0; b < bodies.size(); ++b) {
+    const engine::BodyModel& m = bodies[b];
+    const engine::BodyState s = initial_state(m, scene.initial[b]);
+    const Eigen::Matrix3d& I = m.mass_G.inertia_kgm2;
+    x += fmt::format("    <body name=\"body{}\" pos=\"{} {} {}\" quat=\"{} {} {} {}\">\n", b, s.com_W.x(), s.com_W.y(),
+                     s.com_W.z(), s.q_WB.w(), s.q_WB.x(), s.q_WB.y(), s.q_WB.z());
+    x += "      <freejoint/>\n";
+    x += fmt::format("      <inertial pos=\"0 0 0\" mass=\"{}\" fullinertia=\"{} {} {} {} {} {}\"/>\n", m.mass_kg(),
+                     I(0, 0), I(1, 1), I(2, 2), I(0, 1), I(0, 2), I(1, 2));
+    for (const Eigen::Vector3d& c : m.module_centres_B)
+      x += fmt::format("      <geom type=\"sphere\" size=\"{}\" pos=\"{} {} {}\"/>\n", m.module_circumradius_m, c.x(),
+                       c.y(), c.z());
+    x += "    </body>\n";
+  }
+  x += "  </worldbody>\n</mujoco>\n";
+  return x;
+}
+
+struct MujocoScene::Impl {
+  scenario::Scenario scene;
+  double dt_s = 0;
+  std::int64_t control_every = 1, total_steps = 0, steps = 0;
+  std::vector<engine::BodyRuntime> bodies;
+  std::vector<int> qpos_adr, dof_adr, mj_body;
+  engine::RotorBank rotors;
+  std::string xml;
+  mjModel* m = nullptr;
+  mjData* d = nullptr;
+  bool done = false;
+  std::string status = "ok";
+  double max_tilt_deg = 0;
+  Clock::duration physics{};
+
+  ~Impl() {
+    if (d) mj_deleteData(d);
+    if (m) mj_deleteModel(m);
+  }
+
+  engine::BodyState state(std::size_t b) const {
+    const mjtNum* q = d->qpos + qpos_adr[b];
+    const mjtNum* v = d->qvel + dof_adr[b];
+    engine::BodyState s;
+    s.com_W = Eigen::Vector3d(q[0], q[1], q[2]);  // the body frame's origin is the com
+    s.q_WB = Eigen::Quaterniond(q[3], q[4], q[5], q[6]).normalized();
+    s.velocity_W = Eigen::Vector3d(v[0], v[1], v[2]);
+    s.omega_W = s.q_WB * Eigen::Vector3d(v[3], v[4], v[5]);  // MuJoCo's free joint: angular velocity in the body frame
+    return s;
+  }
+
+  Eigen::Vector3d position_W(std::size_t b, const engine::BodyState& s) const {
+    return s.com_W - s.q_WB * bodies[b].model.mass_G.com_m;
+  }
+
+  // Free joint dofs: force along the world axes, torque about the body axes, both at the com.
+  void apply(std::size_t b, const Eigen::Vector3d& force_W, const Eigen::Vector3d& torque_B) {
+    mjtNum* f = d->qfrc_applied + dof_adr[b];
+    for (int i = 0; i < 3; ++i) {
+      f[i] = force_W[i];
+      f[3 + i] = torque_B[i];
+    }
+  }
+
+  double time_s() const { return static_cast<double>(steps) * dt_s; }
+
+  // engine::Simulation::guide without its events.
+  void guide() {
+    const double t = time_s();
+    for (auto& b : bodies) {
+      const auto& wps = b.spec->waypoints;
+      engine::Setpoint sp;
+      sp.guidance = b.spec->guidance;
+      if (wps.empty() || t < wps.front().t_s) {
+        sp.position_W = vec(b.spec->position_m);
+        sp.yaw_rad = b.spec->rpy_deg[2] / kRadToDeg;
+        sp.attitude_WB = engine::rotation_from_rpy_deg({0.0, 0.0, b.spec->rpy_deg[2]});
+      } else {
+        std::size_t i = b.waypoint;
+        while (i + 1 < wps.size() && wps[i + 1].t_s <= t) ++i;
+        b.waypoint = i;
+        sp.position_W = vec(wps[i].position_m);
+        sp.yaw_rad = wps[i].yaw_deg / kRadToDeg;
+        sp.attitude_WB = engine::rotation_from_rpy_deg(wps[i].rpy_deg);
+      }
+      b.setpoint = sp;
+    }
+  }
+
+  // engine::Simulation::control, closed loop: PID, then allocation nearest the current speeds.
+  void control() {
+    for (std::size_t bi = 0; bi < bodies.size(); ++bi) {
+      engine::BodyRuntime& b = bodies[bi];
+      const engine::BodyState s = state(bi);
+      engine::ControlState cs;
+      cs.R_WB = s.q_WB.toRotationMatrix();
+      cs.position_W = position_W(bi, s);
+      cs.velocity_W = s.velocity_W;
+      cs.omega_B = cs.R_WB.transpose() * s.omega_W;
+      b.wrench_cmd = b.pid->update(cs, b.setpoint);
+      const auto lower = rotors.lower_rad_s(), upper = rotors.upper_rad_s();
+      auto command = rotors.command_rad_s();
+      const auto speed = rotors.speed_rad_s();
+      for (std::size_t i = 0; i < b.out_F.size(); ++i) {
+        const std::size_t r = b.rotor_begin + i;
+        b.lower_F[i] = lower[r] * lower[r];
+        b.upper_F[i] = upper[r] * upper[r];
+        b.preferred_F[i] = speed[r] * speed[r];
+      }
+      const assembly::AllocationResult result =
+          b.allocator->allocate(b.wrench_cmd, b.lower_F, b.upper_F, b.preferred_F, b.out_F);
+      b.saturated = result.saturated;
+      for (std::size_t i = 0; i < b.out_F.size(); ++i) command[b.rotor_begin + i] = std::sqrt(std::max(b.out_F[i], 0.0));
+    }
+  }
+
+  // engine::Simulation::apply_forces (collapsed): every rotor and module drag summed per body.
+  void apply_forces() {
+    for (std::size_t bi = 0; bi < bodies.size(); ++bi) {
+      const engine::BodyRuntime& b = bodies[bi];
+      const engine::BodyState s = state(bi);
+      const Eigen::Matrix3d R_WB = s.q_WB.toRotationMatrix();
+      const Eigen::Vector3d omega_B = R_WB.transpose() * s.omega_W;
+      const Eigen::Vector3d velocity_B = R_WB.transpose() * s.velocity_W;
+      const engine::Wrench rotor = rotors.body_wrench(b.rotor_begin, b.rotor_end, omega_B);
+      const engine::Wrench drag = engine::body_drag(b.model.module_centres_B, scene.module.drag, velocity_B, omega_B);
+      apply(bi, R_WB * (rotor.force_B + drag.force_B), rotor.torque_B + drag.torque_B);
+    }
+  }
+
+  void stop(const std::string& why) {
+    if (done) return;  // the first reason stands, as in the engine
+    status = why;
+    done = true;
+  }
+
+  // engine::Simulation::monitor: finite state, ground contact, tilt.
+  void monitor() {
+    for (std::size_t bi = 0; bi < bodies.size() && status == "ok"; ++bi) {
+      const engine::BodyState s = state(bi);
+      if (!s.com_W.allFinite() || !s.velocity_W.allFinite() || s.com_W.norm() > 1e4) return stop("diverged");
+      const Eigen::Matrix3d R = s.q_WB.toRotationMatrix();
+      const double tilt = std::acos(std::clamp(R(2, 2), -1.0, 1.0)) * kRadToDeg;
+      max_tilt_deg = std::max(max_tilt_deg, tilt);
+      if (tilt > 90.0) return stop("lost_control");
+    }
+    for (int c = 0; c < d->ncon && status == "ok"; ++c) {
+      const mjContact& con = d->contact[c];
+      if (m->geom_bodyid[con.geom1] == 0 || m->geom_bodyid[con.geom2] == 0) stop("crashed");
+    }
+  }
+};
+
+MujocoScene::MujocoScene(const scenario::Scenario& scene) : impl_(std::make_unique<Impl>()) {
+  Impl& s = *impl_;
+  s.scene = scene;
+  if (!scene.sim.rotor_commands.empty())
+    throw std::invalid_argument("the MuJoCo baseline flies closed loop only (the scene has rotor_commands)");
+  s.dt_s = 1.0 / scene.sim.physics_rate_hz;
+  s.control_every = std::llround(scene.sim.physics_rate_hz / scene.sim.control_rate_hz);
+  s.total_steps = std::llround(scene.sim.duration_s * scene.sim.physics_rate_hz);
+  const double control_dt = s.dt_s * static_cast<double>(s.control_every);
+  std::vector<engine::BodyModel> models;
+  for (const auto& init : s.scene.initial) models.push_back(engine::compile_body(s.scene, init));
+  s.xml = mujoco_xml(s.scene, models);
+
+  // Compile from memory through MuJoCo's virtual file system (mjVFS holds 2 MB of names: heap).
+  auto vfs = std::make_unique<mjVFS>();
+  mj_defaultVFS(vfs.get());
+  const char* name = "ftasim_bench.xml";
+  if (mj_makeEmptyFileVFS(vfs.get(), name, static_cast<int>(s.xml.size())) != 0)
+    throw std::runtime_error("MuJoCo: could not make the scene file in its virtual file system");
+  std::memcpy(vfs->filedata[mj_findFileVFS(vfs.get(), name)], s.xml.data(), s.xml.size());
+  char error[1000] = "";
+  s.m = mj_loadXML(name, vfs.get(), error, sizeof error);
+  mj_deleteVFS(vfs.get());
+  if (!s.m) throw std::runtime_error(fmt::format("MuJoCo could not compile the scene: {}", error));
+  s.d = mj_makeData(s.m);
+
+  const auto& rs = s.scene.module.rotor;
+  for (std::size_t bi = 0; bi < models.size(); ++bi) {
+    const int body_id = mj_name2id(s.m, mjOBJ_BODY, fmt::format("body{}", bi).c_str());
+    const int joint = s.m->body_jntadr[body_id];
+    s.mj_body.push_back(body_id);
+    s.qpos_adr.push_back(s.m->jnt_qposadr[joint]);
+    s.dof_adr.push_back(s.m->jnt_dofadr[joint]);
+    // MJCF has no initial velocity for a free joint: set it in the data.
+    const engine::BodyState init = initial_state(models[bi], s.scene.initial[bi]);
+    mjtNum* v = s.d->qvel + s.dof_adr.back();
+    const Eigen::Vector3d omega_B = init.q_WB.inverse() * init.omega_W;
+    for (int i = 0; i < 3; ++i) {
+      v[i] = init.velocity_W[i];
+      v[3 + i] = omega_B[i];
+    }
+
+    engine::BodyRuntime b;
+    b.model = std::move(models[bi]);
+    b.spec = &s.scene.initial[bi];
+    b.world_index = static_cast<int>(bi);
+    b.rotor_begin = s.rotors.add_body(b.model.rotors, b.model.mass_G.com_m, rs);
+    b.rotor_end = s.rotors.size();
+    const std::size_t n = b.rotor_end - b.rotor_begin;
+    b.lower_F.resize(n);
+    b.upper_F.resize(n);
+    b.preferred_F.resize(n);
+    b.out_F.resize(n);
+    b.allocator.emplace(assembly::effectiveness_matrix(b.model.rotors, b.model.mass_G.com_m, rs.k_thrust_N_per_rad2s2,
+                                                       rs.k_drag_Nm_per_rad2s2));
+    b.pid.emplace(s.scene.controller.pid, b.model.mass_kg(), b.model.mass_G.inertia_kgm2, control_dt);
+    s.bodies.push_back(std::move(b));
+  }
+  // As the engine starts: rotors already at the speeds of the first control step.
+  s.guide();
+  s.control();
+  for (std::size_t i = 0; i < s.rotors.size(); ++i) s.rotors.speed_rad_s()[i] = s.rotors.command_rad_s()[i];
+}
+
+MujocoScene::~MujocoScene() = default;
+
+void MujocoScene::step() {
+  Impl& s = *impl_;
+  if (s.done) return;
+  if (s.steps % s.control_every == 0) {
+    s.guide();
+    s.control();
+  }
+  s.rotors.update_motors(s.dt_s);
+  s.apply_forces();
+  const auto start = Clock::now();
+  mj_step(s.m, s.d);
+  s.physics += Clock::now() - start;
+  ++s.steps;
+  if (s.steps >= s.total_steps) s.stop("ok");
+  s.monitor();
+}
+
+bool MujocoScene::finished() const { return impl_->done; }
+std::int64_t MujocoScene::steps() const { return impl_->steps; }
+double MujocoScene::time_s() const { return impl_->time_s(); }
+int MujocoScene::body_count() const { return static_cast<int>(impl_->bodies.size()); }
+const engine::BodyModel& MujocoScene::body_model(int b) const { return impl_->bodies[b].model; }
+engine::BodyState MujocoScene::body_state(int b) const { return impl_->state(static_cast<std::size_t>(b)); }
+Eigen::Vector3d MujocoScene::body_position_W(int b) const {
+  return impl_->position_W(static_cast<std::size_t>(b), body_state(b));
+}
+const std::string& MujocoScene::status() const { return impl_->status; }
+const engine::RotorBank& MujocoScene::rotors() const { return impl_->rotors; }
+const std::string& MujocoScene::xml() const { return impl_->xml; }
+int MujocoScene::geom_count() const { return impl_->m->ngeom; }
+double MujocoScene::physics_s() const { return std::chrono::duration<double>(impl_->physics).count(); }
+
+double MujocoScene::position_error_m() const {
+  double worst = 0.0;
+  for (int b = 0; b < body_count(); ++b)
+    worst = std::max(worst, (body_position_W(b) - impl_->bodies[b].setpoint.position_W).norm());
+  return worst;
+}
+
+MujocoMass MujocoScene::mass(int b) const {
+  const mjModel* m = impl_->m;
+  const int id = impl_->mj_body[b];
+  MujocoMass out;
+  out.mass_kg = m->body_mass[id];
+  out.com_B = Eigen::Vector3d(m->body_ipos[3 * id], m->body_ipos[3 * id + 1], m->body_ipos[3 * id + 2]);
+  const mjtNum* q = m->body_iquat + 4 * id;
+  const Eigen::Matrix3d R = Eigen::Quaterniond(q[0], q[1], q[2], q[3]).normalized().toRotationMatrix();
+  const Eigen::Vector3d moments(m->body_inertia[3 * id], m->body_inertia[3 * id + 1], m->body_inertia[3 * id + 2]);
+  out.inertia_B_kgm2 = R * moments.asDiagonal() * R.transpose();
+  return out;
+}
+
+BodyAcceleration MujocoScene::acceleration_under(int b, const Eigen::Vector3d& force_W, const Eigen::Vector3d& torque_W) {
+  Impl& s = *impl_;
+  mju_zero(s.d->qfrc_applied, s.m->nv);
+  const engine::BodyState state = s.state(static_cast<std::size_t>(b));
+  s.apply(static_cast<std::size_t>(b), force_W, state.q_WB.inverse() * torque_W);
+  mj_forward(s.m, s.d);  // computes qacc; qpos and qvel stay as they were
+  const mjtNum* a = s.d->qacc + s.dof_adr[b];
+  BodyAcceleration out;
+  out.linear_W = Eigen::Vector3d(a[0], a[1], a[2]);
+  out.angular_W = state.q_WB * Eigen::Vector3d(a[3], a[4], a[5]);
+  mju_zero(s.d->qfrc_applied, s.m->nv);
+  return out;
+}
+
+FlightTiming time_mujoco(const scenario::Scenario& scene, double* physics_s) {
+  const auto built = Clock::now();
+  MujocoScene sim(scene);
+  const auto start = Clock::now();
+  while (!sim.finished()) sim.step();
+  const auto end = Clock::now();
+  FlightTiming t;
+  t.bodies = sim.body_count();
+  for (int b = 0; b < sim.body_count(); ++b) t.modules += static_cast<int>(sim.body_model(b).modules.size());
+  t.rotors = sim.rotors().size();
+  t.steps = sim.steps();
+  t.sim_s = sim.time_s();
+  t.build_s = std::chrono::duration<double>(start - built).count();
+  t.wall_s = std::chrono::duration<double>(end - start).count();
+  t.status = sim.status();
+  t.position_error_m = sim.position_error_m();
+  if (physics_s) *physics_s = sim.physics_s();
+  return t;
+}
+
+}  // namespace ftasim::bench
