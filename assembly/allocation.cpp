@@ -5,13 +5,7 @@
 #include <array>
 #include <cassert>
 #include <cmath>
-#include <cstdlib>
-#include <limits>
 #include <utility>
-#ifdef FTASIM_ALLOC_DEBUG
-#include <cstdio>
-#include <iostream>
-#endif
 
 #include <Eigen/Cholesky>
 #include <Eigen/Eigenvalues>
@@ -63,37 +57,33 @@ constexpr double kDescentTol = 1e-9;
 // Saturated: some row misses its target by more than this fraction of the sum of the magnitudes
 // of that row's contributions.
 constexpr double kSaturatedTol = 1e-9;
-// Long steps (flip_batch) only while this few rotors are free: each prefix checks all of them.
-constexpr Eigen::Index kBatchMaxFree = 8;
 // Predictor: residual penalties 1/eps per row (scaled rows, unit-diagonal Gram), so each
 // priority level weighs 1e4 times the next and the distance to `preferred` least.
 const Eigen::Vector4d kPredictorEps(1e-8, 1e-12, 1e-12, 1e-4);
-constexpr int kLineSearchSteps = 12;
-#ifdef FTASIM_ALLOC_TUNE
-int env_int(const char* name, int def) { const char* v = std::getenv(name); return v ? std::atoi(v) : def; }
-double env_double(const char* name, double def) { const char* v = std::getenv(name); return v ? std::atof(v) : def; }
-const int kPredictorStages = env_int("STAGES", 5);
-const double kPredictorStageFactor = env_double("FACTOR", 100.0);
-const int kPredictorNewtonPerStage = env_int("NEWTON", 6);
-const int kPredictorLastStage = env_int("LAST", 0);
-const double kEpsScale = env_double("EPSSCALE", 1.0);
-const double kRhoUp = env_double("RHOUP", 0.0);
-const double kRhoMin = env_double("RHOMIN", 1e-6);
-const double kTau0 = env_double("TAU0", 0.0);
-const double kTauFactor = env_double("TAUF", 10.0);
-const int kTauStages = env_int("TSTAGES", 0);
-#else
-constexpr int kPredictorStages = 5;
+constexpr int kPredictorStages = 4;            // continuation: eps_final * 100^4 ... 100^0
 constexpr double kPredictorStageFactor = 100.0;
-constexpr int kPredictorNewtonPerStage = 6;
-constexpr int kPredictorLastStage = 0;
-constexpr double kEpsScale = 1.0;
-constexpr double kRhoUp = 0.0;
-constexpr double kRhoMin = 1e-6;
-constexpr double kTau0 = 0.0;
-constexpr double kTauFactor = 10.0;
-constexpr int kTauStages = 0;
-#endif
+constexpr int kDirectNewton = 4;               // steps at eps_final before falling back to stages
+constexpr int kStageNewton = 6;                // per intermediate stage
+constexpr int kFinalNewton = 8;
+constexpr int kLineSearchSteps = 12;
+
+// Sum of w c c^T over columns c, upper triangle only: ten multiply-adds per column, inlined
+// (Eigen's 4x4 outer product goes through a generic product call per column).
+struct SymSum {
+  double s00 = 0, s01 = 0, s02 = 0, s03 = 0, s11 = 0, s12 = 0, s13 = 0, s22 = 0, s23 = 0, s33 = 0;
+  void add(const double* c, double w) {
+    const double w0 = w * c[0], w1 = w * c[1], w2 = w * c[2], w3 = w * c[3];
+    s00 += w0 * c[0], s01 += w0 * c[1], s02 += w0 * c[2], s03 += w0 * c[3];
+    s11 += w1 * c[1], s12 += w1 * c[2], s13 += w1 * c[3];
+    s22 += w2 * c[2], s23 += w2 * c[3];
+    s33 += w3 * c[3];
+  }
+  Eigen::Matrix4d matrix() const {
+    Eigen::Matrix4d m;
+    m << s00, s01, s02, s03, s01, s11, s12, s13, s02, s12, s22, s23, s03, s13, s23, s33;
+    return m;
+  }
+};
 
 }  // namespace
 
@@ -103,7 +93,6 @@ struct Allocator::Subproblem {
   Eigen::Vector4d lambda = Eigen::Vector4d::Zero();
   Eigen::Vector4d residual = Eigen::Vector4d::Zero();  // target - reached, scaled rows
   Eigen::Matrix4d projector = Eigen::Matrix4d::Identity();  // H: target -> reached (linear)
-  Eigen::Matrix4d gram_pinv = Eigen::Matrix4d::Zero();      // G^+ (rank-deficient case only)
   bool full_rank = true;
 };
 
@@ -112,6 +101,8 @@ struct Allocator::Call {
   std::span<const double> lower, upper, preferred;
   Eigen::Index fixed_count = 0;    // lower == upper
   Eigen::Index clamped_count = 0;  // held on a bound by the active set
+  Eigen::Index last_released = -1;
+  Eigen::Index tabu_count = 0;     // entries of tabu_list_ in use
   int iterations = 0;
   bool predictor_left = true;
   bool out_of_iterations = false;
@@ -120,7 +111,8 @@ struct Allocator::Call {
 Allocator::Allocator(Effectiveness b, AllocatorOptions options)
     : b_(std::move(b)),
       max_iterations_(options.max_iterations),
-      predictor_min_violations_(options.predictor_min_violations) {
+      predictor_min_violations_(options.predictor_min_violations),
+      warm_start_(options.warm_start) {
   const Eigen::Index n = b_.cols();
   assert(options.roll_weight > 0 && options.pitch_weight > 0);
   assert(options.rotor_weights.empty() || static_cast<Eigen::Index>(options.rotor_weights.size()) == n);
@@ -143,32 +135,39 @@ Allocator::Allocator(Effectiveness b, AllocatorOptions options)
   row_scale_ = Eigen::Vector4d(inv_sqrt_or_one(norm2(0)), options.roll_weight * rp, options.pitch_weight * rp,
                                inv_sqrt_or_one(norm2(3)));
   scaled_ = row_scale_.asDiagonal() * b_;
-  gram_all_.setZero();
-  for (Eigen::Index j = 0; j < n; ++j) gram_all_.noalias() += weight_inv_(j) * scaled_.col(j) * scaled_.col(j).transpose();
+  SymSum all;
+  for (Eigen::Index j = 0; j < n; ++j) all.add(scaled_.data() + 4 * j, weight_inv_(j));
+  gram_all_ = all.matrix();
 
   f_.setZero(n);
   trial_.setZero(n);
   status_.assign(static_cast<std::size_t>(n), kFree);
   trial_status_.assign(static_cast<std::size_t>(n), kFree);
-  free_list_.assign(static_cast<std::size_t>(n), 0);
-  candidates_.reserve(static_cast<std::size_t>(n));
+  tabu_.assign(static_cast<std::size_t>(n), 0);
+  tabu_list_.assign(static_cast<std::size_t>(n), 0);
 }
 
 void Allocator::start(Call& call) {
   const Eigen::Index n = rotor_count();
+  const bool warm = warm_start_ && has_previous_;
   call.fixed_count = 0;
   call.clamped_count = 0;
   for (Eigen::Index j = 0; j < n; ++j) {
     const auto i = static_cast<std::size_t>(j);
     const double lo = call.lower[i], hi = call.upper[i];
     assert(lo <= hi);
+    const std::int8_t previous = status_[i];
     if (lo == hi) {
       f_(j) = lo;
       status_[i] = kFixed;
       ++call.fixed_count;
+    } else if (warm && (previous == kLower || previous == kUpper)) {
+      f_(j) = previous == kLower ? lo : hi;  // the last call's clamp, on this call's bound
+      ++call.clamped_count;
     } else {
-      f_(j) = std::clamp(call.preferred[i], lo, hi);
-      status_[i] = kFree;  // free even when clamp() put it on a bound: the first step decides
+      // Free even when clamp() puts it on a bound: the first step decides.
+      f_(j) = std::clamp(warm && previous == kFree ? f_(j) : call.preferred[i], lo, hi);
+      status_[i] = kFree;
     }
   }
 }
@@ -179,19 +178,18 @@ void Allocator::subproblem_sums(const Call& call, Eigen::Matrix4d& gram, Eigen::
   // Summing the smaller set is cheaper; subtracting from the all-rotor Gram loses ~1e-16 absolute,
   // far below kRankTol.
   const bool sum_free = 2 * (call.fixed_count + call.clamped_count) > n;
-  gram = sum_free ? Eigen::Matrix4d::Zero() : gram_all_;
-  Eigen::Vector4d reached = Eigen::Vector4d::Zero();
-  for (Eigen::Index j = 0; j < n; ++j) {
+  SymSum sum;
+  double r0 = 0, r1 = 0, r2 = 0, r3 = 0;  // B times (F of clamped rotors, p of free ones)
+  const double* b = scaled_.data();
+  for (Eigen::Index j = 0; j < n; ++j, b += 4) {
     const auto i = static_cast<std::size_t>(j);
-    const auto col = scaled_.col(j);
-    if (status_[i] == kFree) {
-      reached.noalias() += call.preferred[i] * col;
-      if (sum_free) gram.noalias() += weight_inv_(j) * col * col.transpose();
-    } else {
-      reached.noalias() += f_(j) * col;
-      if (!sum_free) gram.noalias() -= weight_inv_(j) * col * col.transpose();
-    }
+    const bool free = status_[i] == kFree;
+    const double f = free ? call.preferred[i] : f_(j);
+    r0 += f * b[0], r1 += f * b[1], r2 += f * b[2], r3 += f * b[3];
+    if (free == sum_free) sum.add(b, weight_inv_(j));
   }
+  gram = sum_free ? sum.matrix() : Eigen::Matrix4d(gram_all_ - sum.matrix());
+  const Eigen::Vector4d reached(r0, r1, r2, r3);
   target = call.target - reached;
 }
 
@@ -256,36 +254,42 @@ Allocator::Subproblem Allocator::solve_subproblem(const Eigen::Matrix4d& gram, c
       k.middleCols<2>(r) = m * sub_pinv;
     }
     h = (Eigen::Matrix4d::Identity() - k) * h + k;
-    free_dirs -= k * free_dirs;  // (P E P)^+ E P = projector onto range(P E P), since P E P = (E P)^T (E P)
+    // (P E P)^+ E P is the projector onto range(P E P), since P E P = (E P)^T (E P). What is left
+    // moves none of this level's rows: zero them exactly (so that later, possibly ill-conditioned
+    // levels cannot leak into this one), and snap the cancelled difference back to a projector
+    // (eigenvalues 0 or 1), or a rounding residue would pass for a free direction.
+    free_dirs -= k * free_dirs;
+    free_dirs.middleRows(level.first_row, level.rows).setZero();
+    free_dirs.middleCols(level.first_row, level.rows).setZero();
+    const Eigen::SelfAdjointEigenSolver<Eigen::Matrix4d> left(free_dirs);
+    free_dirs.setZero();
+    for (int i = 0; i < 4; ++i) {
+      if (left.eigenvalues()(i) > 0.5) {
+        const Eigen::Vector4d v = left.eigenvectors().col(i);
+        free_dirs.noalias() += v * v.transpose();
+      }
+    }
   }
   const Eigen::Vector4d reached = h * target;
-#ifdef FTASIM_ALLOC_DEBUG
-  {
-    Eigen::IOFormat fmt(Eigen::FullPrecision, 0, ", ", ",\n", "[", "]", "[", "]");
-    std::cerr << "G=np.array(" << gram.format(fmt) << ")\nc=np.array(" << target.transpose().format(fmt) << ")\nH=np.array(" << h.format(fmt) << ")\n";
-  }
-#endif
   s.lambda = gram_pinv * reached;
   s.residual = target - reached;
   s.projector = h;
-  s.gram_pinv = gram_pinv;
   return s;
 }
 
 // Which clamped rotor to free: one whose move off its bound (free rotors re-optimised) improves
 // the lexicographic objective at first order. Column part u = (I - H) b_j is what the free rotors
-// cannot compensate; level k changes by -2 eps sigma (E_k r).(E_k u) + eps^2 |E_k u|^2. With
-// `collect`, every candidate at an unmet level also goes to candidates_, for flip_batch().
-Eigen::Index Allocator::release_candidate(const Call& call, const Subproblem& sub, bool collect) {
+// cannot compensate; level k changes by -2 eps sigma (E_k r).(E_k u) + eps^2 |E_k u|^2.
+Eigen::Index Allocator::release_candidate(const Call& call, const Subproblem& sub, int& candidates) const {
+  candidates = 0;
   Eigen::Index best = -1;
   int best_level = 4;
   double best_rate = 0;
-  candidates_.clear();
   const Eigen::Index n = rotor_count();
   for (Eigen::Index j = 0; j < n; ++j) {
     const auto i = static_cast<std::size_t>(j);
     const std::int8_t st = status_[i];
-    if (st != kLower && st != kUpper) continue;
+    if ((st != kLower && st != kUpper) || tabu_[i]) continue;
     const double sigma = st == kLower ? 1.0 : -1.0;  // the inward direction
     const Eigen::Vector4d col = scaled_.col(j);
     int level_hit = 3;  // 3: only the distance to `preferred` changes
@@ -294,21 +298,25 @@ Eigen::Index Allocator::release_candidate(const Call& call, const Subproblem& su
       const Eigen::Vector4d u = col - sub.projector * col;
       const double col_norm = col.norm();
       bool blocked = false;
+      const double u_norm = u.norm();
       for (int k = 0; k < 3 && level_hit == 3 && !blocked; ++k) {
         const Eigen::Vector4d uk = level_part(u, kLevels[k]);
         const double uk_norm = uk.norm();
-        if (uk_norm <= kUncompensatedTol * col_norm) continue;
+        // Negligible against the column, or so small a part of the new direction that the
+        // subproblem (kSubspaceTol on cos^2) would not see this level in it.
+        if (uk_norm <= kUncompensatedTol * col_norm || uk_norm * uk_norm <= 100 * kSubspaceTol * u_norm * u_norm) continue;
         const Eigen::Vector4d rk = level_part(sub.residual, kLevels[k]);
         const double a = sigma * rk.dot(uk);
         if (a > kDescentTol * rk.norm() * uk_norm) {
+          // Improvement per unit (weighted) move of F_j: a rotor that helps this level only
+          // through a sliver of its column would make the free rotors move enormously for it.
           level_hit = k;
-          rate = a / uk_norm;
+          rate = a * std::sqrt(weight_inv_(j));
         } else {
           blocked = true;  // this level would get worse (at first or second order)
         }
       }
       if (blocked) continue;
-      if (collect && level_hit < 3) candidates_.push_back({level_hit, rate, j});
     }
     if (level_hit == 3) {
       const double pull = weight_(j) * (f_(j) - call.preferred[i]);
@@ -317,6 +325,7 @@ Eigen::Index Allocator::release_candidate(const Call& call, const Subproblem& su
       if (!(g < -kDescentTol * (std::abs(pull) + std::abs(push)))) continue;
       rate = -g * std::sqrt(weight_inv_(j));
     }
+    ++candidates;
     if (level_hit < best_level || (level_hit == best_level && rate > best_rate)) {
       best = j;
       best_level = level_hit;
@@ -326,72 +335,15 @@ Eigen::Index Allocator::release_candidate(const Call& call, const Subproblem& su
   return best;
 }
 
-// Long step at an unmet level with few free rotors (the bang-bang regime, where the exact phase
-// would otherwise move one rotor per iteration): flip clamped candidates to their other bound in
-// order of rate, as many as keep the free rotors' re-optimised values within bounds, and keep
-// the prefix that leaves the smallest residual at that level. Each flip changes the level by
-// -Delta u exactly (H is linear and the free set unchanged), so the result is the subproblem
-// optimum of the new clamp pattern and strictly better. Returns how many it flipped.
-Eigen::Index Allocator::flip_batch(const Call& call, const Subproblem& sub) {
-  if (candidates_.size() < 2) return 0;
-  std::sort(candidates_.begin(), candidates_.end(), [](const Candidate& a, const Candidate& b) {
-    if (a.level != b.level) return a.level < b.level;
-    if (a.rate != b.rate) return a.rate > b.rate;
-    return a.rotor < b.rotor;
-  });
-  const Level& level = kLevels[static_cast<std::size_t>(candidates_.front().level)];
-  const Eigen::Matrix4d reach = sub.gram_pinv * sub.projector;  // lambda = G^+ H target
-  const Eigen::Matrix4d uncompensated = Eigen::Matrix4d::Identity() - sub.projector;
-  Eigen::Vector4d shift = Eigen::Vector4d::Zero();  // sum of b_j Delta_j over the flips so far
-  Eigen::Vector4d residual = level_part(sub.residual, level);
-  double best_objective = residual.squaredNorm();
-  std::size_t best_count = 0;
-  for (std::size_t m = 0; m < candidates_.size(); ++m) {
-    const Candidate& c = candidates_[m];
-    if (c.level != candidates_.front().level) break;
-    const auto i = static_cast<std::size_t>(c.rotor);
-    const double delta = status_[i] == kLower ? call.upper[i] - call.lower[i] : call.lower[i] - call.upper[i];
-    if (!std::isfinite(delta)) break;
-    const Eigen::Vector4d col = scaled_.col(c.rotor);
-    shift.noalias() += delta * col;
-    residual.noalias() -= delta * level_part(uncompensated * col, level);
-    bool free_ok = true;
-    const Eigen::Vector4d dlambda = reach * shift;
-    for (Eigen::Index k = 0; k < free_count_ && free_ok; ++k) {
-      const Eigen::Index q = free_list_[static_cast<std::size_t>(k)];
-      const auto qi = static_cast<std::size_t>(q);
-      const double fq = f_(q) - weight_inv_(q) * scaled_.col(q).dot(dlambda);
-      const double slack = kBoundTol * (call.upper[qi] - call.lower[qi]);
-      free_ok = fq >= call.lower[qi] - slack && fq <= call.upper[qi] + slack;
-    }
-    if (!free_ok) break;
-    const double objective = residual.squaredNorm();
-    if (objective < best_objective) {
-      best_objective = objective;
-      best_count = m + 1;
-    }
-  }
-  if (best_count < 2) return 0;  // a single flip is what the plain release does, and safer
-  shift.setZero();
-  for (std::size_t m = 0; m < best_count; ++m) {
-    const auto j = candidates_[m].rotor;
-    const auto i = static_cast<std::size_t>(j);
-    const bool to_upper = status_[i] == kLower;
-    shift.noalias() += (to_upper ? call.upper[i] - call.lower[i] : call.lower[i] - call.upper[i]) * scaled_.col(j);
-    f_(j) = to_upper ? call.upper[i] : call.lower[i];
-    status_[i] = to_upper ? kUpper : kLower;
-  }
-  const Eigen::Vector4d dlambda = reach * shift;
-  for (Eigen::Index k = 0; k < free_count_; ++k) {
-    const Eigen::Index q = free_list_[static_cast<std::size_t>(k)];
-    const auto qi = static_cast<std::size_t>(q);
-    f_(q) = std::clamp(f_(q) - weight_inv_(q) * scaled_.col(q).dot(dlambda), call.lower[qi], call.upper[qi]);
-  }
-  return static_cast<Eigen::Index>(best_count);
+void Allocator::clear_tabu(Call& call) {
+  for (Eigen::Index k = 0; k < call.tabu_count; ++k) tabu_[static_cast<std::size_t>(tabu_list_[static_cast<std::size_t>(k)])] = 0;
+  call.tabu_count = 0;
 }
 
 // Primal active set on the exact lexicographic objective: every iterate lies within the bounds,
-// the objective never increases, each iteration is one or two passes and a 4x4 solve.
+// the objective never increases; an iteration is two or three passes over the rotors and a 4x4
+// solve. It adds or drops one clamp per iteration, so it hands over to the predictor when many
+// would change.
 bool Allocator::exact_phase(Call& call) {
   const Eigen::Index n = rotor_count();
   for (;;) {
@@ -410,11 +362,9 @@ bool Allocator::exact_phase(Call& call) {
     Eigen::Index block = -1;
     std::int8_t block_status = kFree;
     int violators = 0;
-    free_count_ = 0;
     for (Eigen::Index j = 0; j < n; ++j) {
       const auto i = static_cast<std::size_t>(j);
       if (status_[i] != kFree) continue;
-      free_list_[static_cast<std::size_t>(free_count_++)] = j;
       const double lo = call.lower[i], hi = call.upper[i];
       double t = call.preferred[i] + weight_inv_(j) * scaled_.col(j).dot(sub.lambda);
       const double slack = kBoundTol * (hi - lo);
@@ -438,10 +388,17 @@ bool Allocator::exact_phase(Call& call) {
       trial_(j) = t;
     }
 
-#ifdef FTASIM_ALLOC_DEBUG
-    std::fprintf(stderr, "exact it %d: full_rank %d block %ld alpha %.3g violators %d clamped %ld  r %.6g %.6g %.6g %.6g\n", call.iterations, sub.full_rank, (long)block, alpha, violators, (long)call.clamped_count,
-                 sub.residual(0), sub.residual(1), sub.residual(2), sub.residual(3));
-#endif
+    // A release that the very next step undoes at once (rounding in a near-degenerate subproblem)
+    // would repeat forever: bar that rotor until some other release makes progress.
+    if (call.last_released >= 0) {
+      if (block == call.last_released && alpha == 0.0) {
+        tabu_[static_cast<std::size_t>(block)] = 1;
+        tabu_list_[static_cast<std::size_t>(call.tabu_count++)] = block;
+      } else if (alpha > 0.0) {
+        clear_tabu(call);
+      }
+    }
+    call.last_released = -1;
     if (block >= 0) {
       // Many rotors outside their bounds: let the predictor guess the whole active set at once.
       if (call.predictor_left && violators >= predictor_min_violations_) {
@@ -464,71 +421,54 @@ bool Allocator::exact_phase(Call& call) {
     for (Eigen::Index j = 0; j < n; ++j)
       if (status_[static_cast<std::size_t>(j)] == kFree) f_(j) = trial_(j);
     if (call.clamped_count == 0) return true;
-    const Eigen::Index release = release_candidate(call, sub, !sub.full_rank && free_count_ <= kBatchMaxFree);
+    int candidates = 0;
+    const Eigen::Index release = release_candidate(call, sub, candidates);
     if (release < 0) return true;
-    {
-      const Eigen::Index flipped = flip_batch(call, sub);
-#ifdef FTASIM_ALLOC_DEBUG
-      std::fprintf(stderr, "  release %ld candidates %zu flipped %ld free %ld level %d\n", (long)release, candidates_.size(), (long)flipped,
-                   (long)free_count_, candidates_.empty() ? -1 : candidates_.front().level);
-#endif
-      if (flipped > 0) continue;
+    // Many rotors want off their bounds (a warm start from a stale active set): predictor again.
+    if (call.predictor_left && candidates >= predictor_min_violations_) {
+      call.predictor_left = false;
+      predict(call, sub.lambda, n - call.fixed_count - call.clamped_count);
+      continue;
     }
     status_[static_cast<std::size_t>(release)] = kFree;
     --call.clamped_count;
+    call.last_released = release;
   }
 }
 
 // One pass of the predictor's dual: F(lambda) = clamp(p + W^-1 B^T lambda) into trial_ and
 // trial_status_, the Gram of its free rotors and the dual gradient target - B F - eps lambda.
-Allocator::DualCounts Allocator::evaluate_dual(const Call& call, const Eigen::Vector4d& eps, double tau_rel,
+Allocator::DualCounts Allocator::evaluate_dual(const Call& call, const Eigen::Vector4d& eps,
                                                const Eigen::Vector4d& lambda, bool sum_free,
                                                Eigen::Matrix4d& gram, Eigen::Vector4d& gradient) {
   const Eigen::Index n = rotor_count();
-  gram = sum_free ? Eigen::Matrix4d::Zero() : gram_all_;
-  Eigen::Vector4d reached = Eigen::Vector4d::Zero();
+  SymSum sum;
+  double r0 = 0, r1 = 0, r2 = 0, r3 = 0;
   DualCounts counts;
-  for (Eigen::Index j = 0; j < n; ++j) {
+  const double l0 = lambda(0), l1 = lambda(1), l2 = lambda(2), l3 = lambda(3);
+  const double* col = scaled_.data();
+  for (Eigen::Index j = 0; j < n; ++j, col += 4) {
     const auto i = static_cast<std::size_t>(j);
-    const auto col = scaled_.col(j);
     std::int8_t st;
     double f;
-    double w;  // dF/dz: 1 free, 0 clamped, in between inside a smoothing window
     if (status_[i] == kFixed) {
       st = kFixed;
       f = call.lower[i];
-      w = 0;
     } else {
-      const double z = call.preferred[i] + weight_inv_(j) * col.dot(lambda);
+      const double z = call.preferred[i] + weight_inv_(j) * (col[0] * l0 + col[1] * l1 + col[2] * l2 + col[3] * l3);
       const double lo = call.lower[i], hi = call.upper[i];
-      const double tau = tau_rel * (hi - lo);
-      if (tau > 0 && std::isfinite(tau) && z + tau > lo && z - tau < hi) {
-        // Mean of clamp over [z - tau, z + tau]: the clamp smoothed over a window.
-        const double a = z - tau, b = z + tau;
-        const double in_lo = std::max(a, lo), in_hi = std::min(b, hi);
-        double sum = 0.5 * (in_hi * in_hi - in_lo * in_lo);
-        if (a < lo) sum += lo * (lo - a);
-        if (b > hi) sum += hi * (b - hi);
-        f = sum / (2 * tau);
-        w = (in_hi - in_lo) / (2 * tau);
-        st = kFree;  // within reach of the window: the exact phase starts it free
-      } else {
-        st = z <= lo ? kLower : (z >= hi ? kUpper : kFree);
-        f = std::clamp(z, lo, hi);
-        w = st == kFree ? 1.0 : 0.0;
-      }
+      st = z <= lo ? kLower : (z >= hi ? kUpper : kFree);
+      f = st == kLower ? lo : (st == kUpper ? hi : z);
     }
     counts.changed += st != status_[i];
-    counts.free += w > 0;
+    counts.free += st == kFree;
     trial_status_[i] = st;
     trial_(j) = f;
-    reached.noalias() += f * col;
-    if (sum_free) {
-      if (w > 0) gram.noalias() += (w * weight_inv_(j)) * col * col.transpose();
-    } else if (w < 1) {
-      gram.noalias() -= ((1 - w) * weight_inv_(j)) * col * col.transpose();
-    }
+    r0 += f * col[0], r1 += f * col[1], r2 += f * col[2], r3 += f * col[3];
+    if ((st == kFree) == sum_free) sum.add(col, weight_inv_(j));
   }
+  gram = sum_free ? sum.matrix() : Eigen::Matrix4d(gram_all_ - sum.matrix());
+  const Eigen::Vector4d reached(r0, r1, r2, r3);
   gradient = call.target - reached - eps.cwiseProduct(lambda);
   return counts;
 }
@@ -538,91 +478,86 @@ Allocator::DualCounts Allocator::evaluate_dual(const Call& call, const Eigen::Ve
 // whose levels are 1e4 apart. It changes any number of clamps per iteration, so it finds the
 // active set in a handful of passes; the exact phase then corrects the few rotors it misjudged.
 // Deep in saturation the dual is nearly piecewise linear (curvature eps only), where one Newton
-// step from a mild solution would cross thousands of kinks; so eps comes down in stages from
-// 1e8 times its final value, each stage warm-started from the last. The line search uses the
-// dual's directional derivative only (function values carry 1/eps and lose the small terms).
+// step from a mild solution would cross thousands of kinks; if a direct attempt does not settle
+// quickly, eps comes down in stages from 1e8 times its final value instead, each stage
+// warm-started from the last. The line search uses the dual's directional derivative only
+// (function values carry 1/eps and lose the small terms).
+bool Allocator::newton_stage(Call& call, const Eigen::Vector4d& eps, int max_steps, bool& sum_free,
+                             Eigen::Vector4d& lambda, Eigen::Matrix4d& gram, Eigen::Vector4d& gradient) {
+  const Eigen::Index n = rotor_count();
+  for (int newton = 0; newton < max_steps && call.iterations < max_iterations_; ++newton) {
+    ++call.iterations;
+    const Eigen::Vector4d step = (Eigen::Matrix4d(eps.asDiagonal()) + gram).llt().solve(gradient);
+    const double slope = step.dot(gradient);
+    if (!(slope > 0)) return true;  // at the optimum (to rounding)
+    // h(a) = d(lambda + a step): h' is non-increasing and piecewise linear, so regula falsi
+    // (Illinois) on h' from the bracket [0, 1] lands near the ray's maximum.
+    Eigen::Matrix4d trial_gram;
+    Eigen::Vector4d trial_gradient;
+    double alpha = 1.0;
+    DualCounts counts = evaluate_dual(call, eps, lambda + step, sum_free, trial_gram, trial_gradient);
+    double slope_at = step.dot(trial_gradient);
+    bool accepted = slope_at >= -1e-10 * slope;
+    double lo = 0.0, hi = 1.0, h_lo = slope, h_hi = slope_at;
+    int side = 0;
+    for (int k = 0; !accepted && k < kLineSearchSteps; ++k) {
+      alpha = lo - h_lo * (hi - lo) / (h_hi - h_lo);
+      if (!(alpha > lo && alpha < hi)) alpha = 0.5 * (lo + hi);
+      counts = evaluate_dual(call, eps, lambda + alpha * step, sum_free, trial_gram, trial_gradient);
+      slope_at = step.dot(trial_gradient);
+      if (std::abs(slope_at) <= 0.1 * slope) {
+        accepted = true;
+      } else if (slope_at > 0) {
+        lo = alpha, h_lo = slope_at;
+        if (side == 1) h_hi *= 0.5;
+        side = 1;
+      } else {
+        hi = alpha, h_hi = slope_at;
+        if (side == -1) h_lo *= 0.5;
+        side = -1;
+      }
+    }
+    if (!accepted && lo > 0) {  // the last ascending point: the dual rose all the way there
+      alpha = lo;
+      counts = evaluate_dual(call, eps, lambda + alpha * step, sum_free, trial_gram, trial_gradient);
+      accepted = true;
+    }
+    if (!accepted) return false;
+    lambda += alpha * step;
+    gram = trial_gram;
+    gradient = trial_gradient;
+    std::swap(f_, trial_);
+    std::swap(status_, trial_status_);
+    sum_free = 2 * counts.free < n;
+    if (alpha == 1.0 && counts.changed == 0) return true;  // same piece of the piecewise quadratic: its optimum
+  }
+  return false;
+}
+
 void Allocator::predict(Call& call, const Eigen::Vector4d& lambda0, Eigen::Index expected_free) {
   const Eigen::Index n = rotor_count();
-  // Sum the Gram over whichever set the last pass found smaller.
-  bool sum_free = 2 * expected_free < n;
+  bool sum_free = 2 * expected_free < n;  // sum the Gram over whichever set is smaller
   Eigen::Vector4d lambda = lambda0;
   Eigen::Matrix4d gram;
   Eigen::Vector4d gradient;
-  const int total_stages = kPredictorStages + kTauStages;
-  for (int stage_i = 0; stage_i < total_stages; ++stage_i) {
-    const int stage = std::max(kPredictorLastStage, kPredictorStages - 1 - stage_i);
-    const int tau_stage = stage_i - (kPredictorStages - 1);  // >= 0 once eps reached its last stage
-    const double tau_rel = (kTauStages > 0 && tau_stage < kTauStages) ? kTau0 * std::pow(kTauFactor, -std::max(0, tau_stage)) : 0.0;
-    const Eigen::Vector4d eps = kEpsScale * kPredictorEps * std::pow(kPredictorStageFactor, stage);
-    sum_free = 2 * evaluate_dual(call, eps, tau_rel, lambda, sum_free, gram, gradient).free < n;
+  const Eigen::Vector4d eps_final = kPredictorEps;
+  sum_free = 2 * evaluate_dual(call, eps_final, lambda, sum_free, gram, gradient).free < n;
+  std::swap(f_, trial_);
+  std::swap(status_, trial_status_);
+  if (!newton_stage(call, eps_final, kDirectNewton, sum_free, lambda, gram, gradient)) {
+    lambda = lambda0;
+    Eigen::Vector4d eps = eps_final * std::pow(kPredictorStageFactor, kPredictorStages);
+    sum_free = 2 * evaluate_dual(call, eps, lambda, sum_free, gram, gradient).free < n;
     std::swap(f_, trial_);
     std::swap(status_, trial_status_);
-    double rho = 0.0;
-    for (int newton = 0; newton < kPredictorNewtonPerStage && call.iterations < max_iterations_; ++newton) {
-      ++call.iterations;
-      const Eigen::Vector4d step =
-          (Eigen::Matrix4d(eps.asDiagonal()) + (1.0 - rho) * gram + rho * gram_all_).llt().solve(gradient);
-      const double slope = step.dot(gradient);
-      if (!(slope > 0)) break;
-      // h(a) = d(lambda + a step): h' is non-increasing and piecewise linear, so regula falsi
-      // (Illinois) on h' from the bracket [0, 1] lands near the ray's maximum.
-      DualCounts counts;
-      Eigen::Matrix4d trial_gram;
-      Eigen::Vector4d trial_gradient;
-      double alpha = 1.0;
-      counts = evaluate_dual(call, eps, tau_rel, lambda + step, sum_free, trial_gram, trial_gradient);
-      double slope_at = step.dot(trial_gradient);
-      bool accepted = slope_at >= -1e-10 * slope;
-      double lo = 0.0, hi = 1.0, h_lo = slope, h_hi = slope_at;
-      int side = 0;
-      for (int k = 0; !accepted && k < kLineSearchSteps; ++k) {
-        alpha = lo - h_lo * (hi - lo) / (h_hi - h_lo);
-        if (!(alpha > lo && alpha < hi)) alpha = 0.5 * (lo + hi);
-        counts = evaluate_dual(call, eps, tau_rel, lambda + alpha * step, sum_free, trial_gram, trial_gradient);
-        slope_at = step.dot(trial_gradient);
-        if (std::abs(slope_at) <= 0.1 * slope) {
-          accepted = true;
-        } else if (slope_at > 0) {
-          lo = alpha, h_lo = slope_at;
-          if (side == 1) h_hi *= 0.5;
-          side = 1;
-        } else {
-          hi = alpha, h_hi = slope_at;
-          if (side == -1) h_lo *= 0.5;
-          side = -1;
-        }
-      }
-      if (!accepted && lo > 0) {  // the last ascending point: the dual rose all the way there
-        alpha = lo;
-        counts = evaluate_dual(call, eps, tau_rel, lambda + alpha * step, sum_free, trial_gram, trial_gradient);
-        accepted = true;
-      }
-#ifdef FTASIM_ALLOC_DEBUG
-      std::fprintf(stderr, "  stage %d newton %d alpha %g changed %ld free %ld\n", stage, newton, alpha,
-                   (long)counts.changed, (long)counts.free);
-#endif
-      if (!accepted) break;
-      if (kRhoUp > 0) {
-        if (alpha < 0.25) rho = std::min(1.0, std::max(kRhoMin, rho * kRhoUp));
-        else if (alpha == 1.0 && slope_at > 0.5 * slope) rho /= kRhoUp;
-      }
-      lambda += alpha * step;
-      gram = trial_gram;
-      gradient = trial_gradient;
-      std::swap(f_, trial_);
-      std::swap(status_, trial_status_);
-      sum_free = 2 * counts.free < n;
-      if (alpha == 1.0 && counts.changed == 0) break;  // same piece of the piecewise quadratic: its optimum
+    for (int stage = kPredictorStages - 1; stage >= 0; --stage) {
+      // F(lambda) and the Gram do not depend on eps: only the gradient's eps term changes.
+      const Eigen::Vector4d next = eps_final * std::pow(kPredictorStageFactor, stage);
+      gradient += (eps - next).cwiseProduct(lambda);
+      eps = next;
+      newton_stage(call, eps, stage == 0 ? kFinalNewton : kStageNewton, sum_free, lambda, gram, gradient);
     }
   }
-#ifdef FTASIM_ALLOC_DEBUG
-  {
-    Eigen::Vector4d reached = scaled_ * f_;
-    std::fprintf(stderr, "predictor: iters %d  resid %g %g %g %g  lambda %g %g %g %g\n", call.iterations,
-                 (call.target - reached)(0), (call.target - reached)(1), (call.target - reached)(2), (call.target - reached)(3),
-                 lambda(0), lambda(1), lambda(2), lambda(3));
-  }
-#endif
   // f_ and status_ hold the last accepted point.
   call.clamped_count = 0;
   for (const std::int8_t st : status_) call.clamped_count += st == kLower || st == kUpper;
@@ -642,6 +577,8 @@ AllocationResult Allocator::allocate(const Eigen::Vector4d& wrench, std::span<co
   start(call);
   AllocationResult result;
   result.converged = exact_phase(call);
+  clear_tabu(call);
+  has_previous_ = true;
   result.iterations = call.iterations;
 
   Eigen::Vector4d achieved = Eigen::Vector4d::Zero();

@@ -28,12 +28,19 @@ struct AllocatorOptions {
   double pitch_weight = 1.0;
   // W_j in the distance to `preferred`, sum_j W_j (F_j - preferred_j)^2; empty means all 1.
   std::vector<double> rotor_weights;
-  // Cap on active-set iterations per call (predictor and exact phase each); when it runs out the
-  // result still lies within the bounds but may be suboptimal (AllocationResult::converged).
+  // Cap on iterations per call (predictor Newton steps and active-set iterations together); when
+  // it runs out the result still lies within the bounds but may be suboptimal
+  // (AllocationResult::converged). Seen at most ~150 on 16384 rotors in deep saturation.
   int max_iterations = 500;
   // When the first min-norm step leaves at least this many rotors outside their bounds, a Newton
   // predictor guesses the whole active set before the exact phase (1: always, a huge value: never).
   int predictor_min_violations = 3;
+  // Start from the previous call's active set instead of from `preferred` alone. Pays when few
+  // clamps change between calls (a controller's wrench changes little per step); when many do,
+  // the predictor runs as from a cold start. The optimum is unique, so the answer is the same to
+  // rounding, but its last bits then depend on the calls before: off by default (deterministic
+  // for a given sequence of calls either way).
+  bool warm_start = false;
 };
 
 struct AllocationResult {
@@ -49,8 +56,11 @@ struct AllocationResult {
 //   3. |Mz - desired|,
 //   4. sum_j W_j (F_j - preferred_j)^2,
 // each level minimised exactly over the minimisers of the levels before it. An achievable wrench
-// is therefore met exactly (to rounding) by the F nearest to `preferred`. Built once per rotor set;
-// allocate() does no heap allocation.
+// is therefore met exactly (to rounding) by the F nearest to `preferred`. "Exactly" up to stated
+// tolerances: rank decisions at 1e-11 of the Gram matrix's scale, and a level is not served by a
+// direction that moves it by less than about 1e-4 of that direction's whole effect (in rows scaled to
+// unit authority), so a rounding-size gain at one level never buys a large loss at the next.
+// Built once per rotor set; allocate() does no heap allocation.
 class Allocator {
  public:
   explicit Allocator(Effectiveness b, AllocatorOptions options = {});
@@ -80,11 +90,12 @@ class Allocator {
     Eigen::Index changed = 0;  // rotors whose status differs from status_
     Eigen::Index free = 0;
   };
-  DualCounts evaluate_dual(const Call& call, const Eigen::Vector4d& eps, double tau_rel,
-                           const Eigen::Vector4d& lambda, bool sum_free, Eigen::Matrix4d& gram,
-                           Eigen::Vector4d& gradient);
-  Eigen::Index release_candidate(const Call& call, const Subproblem& sub, bool collect);
-  Eigen::Index flip_batch(const Call& call, const Subproblem& sub);
+  DualCounts evaluate_dual(const Call& call, const Eigen::Vector4d& eps, const Eigen::Vector4d& lambda,
+                           bool sum_free, Eigen::Matrix4d& gram, Eigen::Vector4d& gradient);
+  bool newton_stage(Call& call, const Eigen::Vector4d& eps, int max_steps, bool& sum_free,
+                    Eigen::Vector4d& lambda, Eigen::Matrix4d& gram, Eigen::Vector4d& gradient);
+  Eigen::Index release_candidate(const Call& call, const Subproblem& sub, int& candidates) const;
+  void clear_tabu(Call& call);
 
   Effectiveness b_;            // as given, physical units
   Effectiveness scaled_;       // D b: rows scaled so that B W^-1 B^T has a unit diagonal
@@ -94,20 +105,16 @@ class Allocator {
   Eigen::Matrix4d gram_all_;   // scaled_ W^-1 scaled_^T over all rotors
   int max_iterations_;
   int predictor_min_violations_;
+  bool warm_start_;
+  bool has_previous_ = false;
 
   // Per-call workspaces, sized in the constructor.
   Eigen::VectorXd f_;        // current iterate
   Eigen::VectorXd trial_;    // candidate iterate
   std::vector<std::int8_t> status_;
   std::vector<std::int8_t> trial_status_;
-  std::vector<Eigen::Index> free_list_;  // free rotors of the last ratio pass, free_count_ of them
-  Eigen::Index free_count_ = 0;
-  struct Candidate {
-    int level;
-    double rate;
-    Eigen::Index rotor;
-  };
-  std::vector<Candidate> candidates_;  // capacity rotor_count(): push_back never allocates
+  std::vector<std::uint8_t> tabu_;        // 1: barred from release until the next step with progress
+  std::vector<Eigen::Index> tabu_list_;   // which entries of tabu_ are set
 };
 
 // Whether some lower <= F <= upper gives exactly (weight, 0, 0, 0): PHYSICS.md section 6. Decided

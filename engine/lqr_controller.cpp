@@ -104,7 +104,11 @@ MatrixXd solve_care(const MatrixXd& A, const MatrixXd& B, const MatrixXd& Q, con
       throw std::invalid_argument("solve_care: no stabilising solution (Hamiltonian eigenvalue on the imaginary axis)");
   }
   const MatrixXcd U11 = U.topLeftCorner(n, n), U21 = U.bottomLeftCorner(n, n);
-  const Eigen::PartialPivLU<MatrixXcd> lu(U11.transpose());
+  // A singular U11 means the stable subspace is not a graph over the state: (A, B) has an
+  // unstable mode that no input reaches.
+  const Eigen::FullPivLU<MatrixXcd> lu(U11.transpose());
+  if (!lu.isInvertible() || lu.rcond() < 1e-12)
+    throw std::invalid_argument("solve_care: no stabilising solution ((A, B) not stabilisable)");
   MatrixXd P = lu.solve(U21.transpose()).transpose().real();
   P = 0.5 * (P + P.transpose());
 
@@ -119,6 +123,8 @@ MatrixXd solve_care(const MatrixXd& A, const MatrixXd& B, const MatrixXd& Q, con
     P = next;
     best = residual;
   }
+  if (!P.allFinite() || (A - G * P).eigenvalues().real().maxCoeff() >= 0.0)
+    throw std::invalid_argument("solve_care: no stabilising solution");
   return P;
 }
 

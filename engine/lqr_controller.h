@@ -72,7 +72,8 @@ LqrDesign design_hover_lqr(const LqrWeights& weights, double mass_kg, const Eige
 class LqrController {
  public:
   // com_G: the centre of mass relative to the geometric centre (ControlState and Setpoint give
-  // geometric-centre positions; the model's position is the com's).
+  // geometric-centre positions; the model's position is the com's). Throws std::invalid_argument
+  // when a weight is not positive or an axis has no torque authority.
   LqrController(const LqrWeights& weights, double mass_kg, const Eigen::Matrix3d& inertia_B, const Eigen::Vector3d& com_G,
                 const Eigen::Vector3d& torque_authority_Nm);
 

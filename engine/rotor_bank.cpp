@@ -18,6 +18,10 @@ std::size_t RotorBank::add_body(std::span<const assembly::Rotor> rotors, const E
     axis_x_.push_back(r.axis.x());
     axis_y_.push_back(r.axis.y());
     axis_z_.push_back(r.axis.z());
+    const Eigen::Vector3d arm = p.cross(r.axis);  // moment of a unit thrust about the com
+    arm_x_.push_back(arm.x());
+    arm_y_.push_back(arm.y());
+    arm_z_.push_back(arm.z());
     spin_.push_back(static_cast<double>(r.spin));
     thrust_coeff_.push_back(r.efficiency * spec.k_thrust_N_per_rad2s2);
     drag_coeff_.push_back(spec.k_drag_Nm_per_rad2s2);
@@ -38,6 +42,7 @@ std::size_t RotorBank::add_body(std::span<const assembly::Rotor> rotors, const E
 }
 
 void RotorBank::set_failed(std::size_t i, bool failed) {
+  ++bounds_version_;
   failed_[i] = failed ? 1 : 0;
   lower_[i] = failed ? 0.0 : w_min_[i];
   upper_[i] = failed ? 0.0 : w_max_[i];
@@ -65,30 +70,30 @@ void RotorBank::update_motors(double dt_s) {
 }
 
 Wrench RotorBank::body_wrench(std::size_t begin, std::size_t end, const Eigen::Vector3d& omega_B) const {
-  // Scalar sums over plain arrays: the hot loop of a 4096-rotor body, kept free of temporaries.
-  double fx = 0, fy = 0, fz = 0, tx = 0, ty = 0, tz = 0;
-  const double ox = omega_B.x(), oy = omega_B.y(), oz = omega_B.z();
+  // The hot loop of a 4096-rotor body: sums of per-rotor products over plain arrays. The
+  // gyroscopic terms -omega x (h_i a_i) sum to -omega x (sum h_i a_i), one cross product per
+  // body; the thrust moments use the constant arms r_i x a_i. (An `omp simd` reduction here
+  // measured three times slower on baseline x86-64: left scalar.)
+  double fx = 0, fy = 0, fz = 0, tx = 0, ty = 0, tz = 0, hx = 0, hy = 0, hz = 0;
   for (std::size_t i = begin; i < end; ++i) {
     const double w = speed_[i];
-    const double ax = axis_x_[i], ay = axis_y_[i], az = axis_z_[i];
     const double thrust = thrust_coeff_[i] * w * w;
-    fx += thrust * ax;
-    fy += thrust * ay;
-    fz += thrust * az;
-    // Moment of the thrust about the com, r x (T a).
-    const double rx = pos_x_[i], ry = pos_y_[i], rz = pos_z_[i];
-    tx += thrust * (ry * az - rz * ay);
-    ty += thrust * (rz * ax - rx * az);
-    tz += thrust * (rx * ay - ry * ax);
-    // Reaction and friction oppose the spin; the spinning rotor's momentum h a (h = s I_r w)
-    // turns with the body (gyroscopic -omega x h a) and its change is the spin-up torque.
+    // Reaction and friction oppose the spin; the spin-up torque opposes the rotor's acceleration.
     const double s = spin_[i];
     const double axial = -s * ((drag_coeff_[i] * w + friction_coeff_[i]) * w + inertia_[i] * accel_[i]);
-    const double h = s * inertia_[i] * w;
-    tx += axial * ax - h * (oy * az - oz * ay);
-    ty += axial * ay - h * (oz * ax - ox * az);
-    tz += axial * az - h * (ox * ay - oy * ax);
+    const double h = s * inertia_[i] * w;  // the rotor's angular momentum along its axis
+    fx += thrust * axis_x_[i];
+    fy += thrust * axis_y_[i];
+    fz += thrust * axis_z_[i];
+    tx += thrust * arm_x_[i] + axial * axis_x_[i];
+    ty += thrust * arm_y_[i] + axial * axis_y_[i];
+    tz += thrust * arm_z_[i] + axial * axis_z_[i];
+    hx += h * axis_x_[i];
+    hy += h * axis_y_[i];
+    hz += h * axis_z_[i];
   }
-  return Wrench{Eigen::Vector3d(fx, fy, fz), Eigen::Vector3d(tx, ty, tz)};
+  const Eigen::Vector3d gyroscopic = -omega_B.cross(Eigen::Vector3d(hx, hy, hz));
+  return Wrench{Eigen::Vector3d(fx, fy, fz), Eigen::Vector3d(tx, ty, tz) + gyroscopic};
 }
+
 }  // namespace ftasim::engine

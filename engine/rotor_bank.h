@@ -50,11 +50,13 @@ class RotorBank {
   std::span<const std::uint8_t> failed() const { return failed_; }
   void set_failed(std::size_t i, bool failed);
   double max_speed_rad_s(std::size_t i) const { return w_max_[i]; }
+  // Changes whenever a rotor's bounds change, so that users can cache what depends on them.
+  std::uint64_t bounds_version() const { return bounds_version_; }
   double shaft_energy_J() const { return shaft_energy_J_; }
 
  private:
   // Geometry, body frame relative to the body's com.
-  std::vector<double> pos_x_, pos_y_, pos_z_, axis_x_, axis_y_, axis_z_;
+  std::vector<double> pos_x_, pos_y_, pos_z_, axis_x_, axis_y_, axis_z_, arm_x_, arm_y_, arm_z_;
   // Constants per rotor.
   std::vector<double> spin_, thrust_coeff_, drag_coeff_, friction_coeff_, inertia_, time_constant_, w_min_, w_max_;
   // State.
@@ -64,6 +66,7 @@ class RotorBank {
   std::vector<std::uint8_t> failed_;
   std::vector<std::int32_t> rotor_id_;
   double shaft_energy_J_ = 0.0;
+  std::uint64_t bounds_version_ = 0;
 };
 
 }  // namespace ftasim::engine

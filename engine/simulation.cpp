@@ -150,14 +150,20 @@ void Simulation::control() {
     cs.velocity_W = s.velocity_W;
     cs.omega_B = cs.R_WB.transpose() * s.omega_W;
     b.wrench_cmd = b.pid->update(cs, b.setpoint);
-    const auto lower = rotors_.lower_rad_s(), upper = rotors_.upper_rad_s();
     auto command = rotors_.command_rad_s();
     const auto speed = rotors_.speed_rad_s();
+    if (b.bounds_version != rotors_.bounds_version()) {  // squared bounds change only with faults
+      const auto lower = rotors_.lower_rad_s(), upper = rotors_.upper_rad_s();
+      for (std::size_t i = 0; i < b.out_F.size(); ++i) {
+        const std::size_t r = b.rotor_begin + i;
+        b.lower_F[i] = lower[r] * lower[r];
+        b.upper_F[i] = upper[r] * upper[r];
+      }
+      b.bounds_version = rotors_.bounds_version();
+    }
     for (std::size_t i = 0; i < b.out_F.size(); ++i) {
-      const std::size_t r = b.rotor_begin + i;
-      b.lower_F[i] = lower[r] * lower[r];
-      b.upper_F[i] = upper[r] * upper[r];
-      b.preferred_F[i] = speed[r] * speed[r];  // the smallest change from where the rotors are
+      const double w = speed[b.rotor_begin + i];
+      b.preferred_F[i] = w * w;  // the smallest change from where the rotors are
     }
     const assembly::AllocationResult result =
         b.allocator->allocate(b.wrench_cmd, b.lower_F, b.upper_F, b.preferred_F, b.out_F);

@@ -29,6 +29,7 @@ struct BodyRuntime {
   std::optional<assembly::Allocator> allocator;
   std::optional<CascadedPid> pid;
   std::vector<double> lower_F, upper_F, preferred_F, out_F;  // squared speeds, rad^2/s^2
+  std::uint64_t bounds_version = static_cast<std::uint64_t>(-1);  // of lower_F, upper_F
   Eigen::Vector4d wrench_cmd = Eigen::Vector4d::Zero();      // thrust [N], torques [N m], body frame
   bool saturated = false;
   static constexpr std::size_t kNoWaypoint = static_cast<std::size_t>(-1);

@@ -22,6 +22,7 @@ add_executable(engine_tests
   engine/rotor_bank_test.cpp
   engine/physics_world_test.cpp
   engine/simulation_test.cpp
+  engine/drag_test.cpp
   engine/linearize_test.cpp
   engine/lqr_controller_test.cpp
 )
@@ -48,8 +49,11 @@ gtest_discover_tests(tools_tests PROPERTIES LABELS "tools" DISCOVERY_TIMEOUT 60)
 add_executable(bench_tests
   tools/bench/mujoco_scene_test.cpp
   tools/bench/hover_bench_test.cpp
+  tools/bench/bench_command_test.cpp
 )
 target_link_libraries(bench_tests PRIVATE ftasim_tools GTest::gtest_main)
+target_compile_definitions(bench_tests PRIVATE FTASIM_BINARY="$<TARGET_FILE:ftasim>")
+add_dependencies(bench_tests ftasim)
 gtest_discover_tests(bench_tests PROPERTIES LABELS "tools" DISCOVERY_TIMEOUT 60)
 
 # tools/plot.py on the outputs of `ftasim run scenarios/default.yaml` (tests/tools/plot_test.py

@@ -15,7 +15,17 @@ add_library(ftasim_tools STATIC
 target_link_libraries(ftasim_tools PUBLIC ftasim_engine ftasim_assembly yaml-cpp CLI11::CLI11 nlohmann_json::nlohmann_json fmt::fmt)
 # MuJoCo 2.2.2, the baseline of `ftasim bench`; its headers stay inside tools/bench/mujoco_scene.cpp
 # (an imported target: they are system headers, so its warnings stay out of ours).
+# Debian's config also names /usr/include/libqhull_r/ (from libqhull-dev, which mujoco.h never
+# includes and the package does not pull in): keep only the include folders that exist.
 find_package(mujoco REQUIRED)
+get_target_property(_mujoco_includes mujoco::mujoco INTERFACE_INCLUDE_DIRECTORIES)
+set(_mujoco_existing)
+foreach(_dir IN LISTS _mujoco_includes)
+  if(EXISTS "${_dir}")
+    list(APPEND _mujoco_existing "${_dir}")
+  endif()
+endforeach()
+set_target_properties(mujoco::mujoco PROPERTIES INTERFACE_INCLUDE_DIRECTORIES "${_mujoco_existing}")
 target_link_libraries(ftasim_tools PRIVATE mujoco::mujoco)
 
 add_executable(ftasim main.cpp)

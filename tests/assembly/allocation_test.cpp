@@ -378,10 +378,92 @@ TEST(AllocSaturation, MatchesTheExhaustiveExactSolverOnSmallSets) {
       }
     }
   }
-  std::printf("saturated at levels %d %d %d, exact %d\n", saturated_at[0], saturated_at[1], saturated_at[2], exact);
   // Both regimes are exercised, and the saturated one at every level.
   for (const int count : saturated_at) EXPECT_GT(count, 30);
   EXPECT_GT(exact, 30);
+}
+
+// On assemblies too large to enumerate, the two routes to the optimum (the plain active set alone,
+// and the Newton predictor first) must agree: the optimum is unique. Random bounds, a few failed
+// rotors, wrenches from mild to deep saturation. A consistency check, not an independent one: the
+// exhaustive test above is that.
+TEST(AllocSaturation, PlainActiveSetAndPredictorAgreeOnAssemblies) {
+  const ModuleSpec spec;
+  const Assembly a = make_assembly(2, spec);
+  const Eigen::Index n = a.b.cols();
+  const double fm = f_max(spec);
+  AllocatorOptions plain_options, predictor_options;
+  plain_options.predictor_min_violations = 1 << 30;
+  plain_options.max_iterations = 100000;
+  predictor_options.predictor_min_violations = 1;
+  Allocator plain(a.b, plain_options), predictor(a.b, predictor_options);
+  std::mt19937_64 rng(77);
+  std::uniform_real_distribution<double> u(0.0, 1.0);
+  int saturated = 0;
+  for (int c = 0; c < 40; ++c) {
+    std::vector<double> lower(n), upper(n), preferred(n), f1(n), f2(n);
+    for (Eigen::Index j = 0; j < n; ++j) {
+      lower[j] = 0.2 * u(rng) * fm;
+      upper[j] = lower[j] + (0.2 + 0.6 * u(rng)) * fm;
+      preferred[j] = u(rng) * fm;
+    }
+    for (int k = 0; k < 3; ++k) {
+      const auto j = static_cast<std::size_t>(u(rng) * n);
+      lower[j] = upper[j] = 0.0;
+    }
+    Eigen::Vector4d reach = Eigen::Vector4d::Zero();
+    for (Eigen::Index j = 0; j < n; ++j) reach += a.b.col(j).cwiseAbs() * 0.5 * (upper[j] - lower[j]);
+    const Eigen::Vector4d v(2 * reach(0) * (0.3 + 0.9 * u(rng)), reach(1) * (u(rng) - 0.5), reach(2) * (u(rng) - 0.5),
+                            reach(3) * (u(rng) - 0.5));
+    const AllocationResult r1 = plain.allocate(v, lower, upper, preferred, f1);
+    const AllocationResult r2 = predictor.allocate(v, lower, upper, preferred, f2);
+    ASSERT_TRUE(r1.converged && r2.converged) << "case " << c;
+    EXPECT_EQ(r1.saturated, r2.saturated) << "case " << c;
+    EXPECT_LT((as_vector(f1) - as_vector(f2)).cwiseAbs().maxCoeff(), 1e-9 * fm) << "case " << c;
+    for (Eigen::Index j = 0; j < n; ++j) {
+      ASSERT_GE(f2[j], lower[j]);
+      ASSERT_LE(f2[j], upper[j]);
+    }
+    saturated += r1.saturated;
+  }
+  EXPECT_GT(saturated, 10);
+  EXPECT_LT(saturated, 35);
+}
+
+// A slowly turning wrench from hover into saturation and back: warm starts give the cold answer
+// with fewer iterations, and the same call sequence gives the same bits.
+TEST(AllocWarmStart, FollowsTheColdAnswerWithFewerIterations) {
+  const ModuleSpec spec;
+  const Assembly a = make_assembly(2, spec);
+  const Eigen::Index n = a.b.cols();
+  const auto lower = filled(n, f_min(spec)), upper = filled(n, f_max(spec)), preferred = filled(n, 0.4 * f_max(spec));
+  Eigen::Vector4d reach = Eigen::Vector4d::Zero();
+  for (Eigen::Index j = 0; j < n; ++j) reach += a.b.col(j).cwiseAbs() * 0.5 * (upper[j] - lower[j]);
+  AllocatorOptions warm_options;
+  warm_options.warm_start = true;
+  Allocator cold(a.b), warm(a.b, warm_options), warm_again(a.b, warm_options);
+  std::vector<double> fc(n), fw(n), fw2(n);
+  long cold_iterations = 0, warm_iterations = 0;
+  int saturated = 0;
+  for (int k = 0; k < 200; ++k) {
+    const double t = 0.03 * k;
+    const Eigen::Vector4d v(2 * reach(0) * (0.55 + 0.5 * std::sin(0.5 * t)), 0.4 * reach(1) * std::cos(t),
+                            0.4 * reach(2) * std::sin(t), 0.3 * reach(3) * std::sin(2 * t));
+    const AllocationResult rc = cold.allocate(v, lower, upper, preferred, fc);
+    const long before = g_allocations.load();
+    const AllocationResult rw = warm.allocate(v, lower, upper, preferred, fw);
+    EXPECT_EQ(g_allocations.load(), before) << "warm allocate() used the heap";
+    warm_again.allocate(v, lower, upper, preferred, fw2);
+    ASSERT_TRUE(rc.converged && rw.converged) << "step " << k;
+    EXPECT_LT((as_vector(fc) - as_vector(fw)).cwiseAbs().maxCoeff(), 1e-9 * f_max(spec)) << "step " << k;
+    EXPECT_EQ(std::memcmp(fw.data(), fw2.data(), sizeof(double) * n), 0) << "step " << k;
+    cold_iterations += rc.iterations;
+    warm_iterations += rw.iterations;
+    saturated += rc.saturated;
+  }
+  EXPECT_GT(saturated, 30);
+  EXPECT_LT(saturated, 170);
+  EXPECT_LT(warm_iterations, cold_iterations);
 }
 
 // Thrust-to-roll conflict: at full thrust every rotor is at its upper bound, so any roll torque

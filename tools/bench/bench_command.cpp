@@ -27,23 +27,26 @@ struct BenchOptions {
   int repeat = 1;
   bool json = false;
   bool no_mujoco = false;
+  std::string mujoco_ground = "plane";
 };
 
-// Best of `repeat` runs (least stepping time): other work on the machine only ever slows a run.
-template <typename Run>
-bench::FlightTiming best_of(int repeat, Run run) {
-  std::optional<bench::FlightTiming> best;
-  for (int i = 0; i < repeat; ++i) {
-    bench::FlightTiming t = run(i);
-    if (!best || t.wall_s < best->wall_s) {
-      t.build_s = best ? std::min(best->build_s, t.build_s) : t.build_s;
-      best = t;
-    } else {
-      best->build_s = std::min(best->build_s, t.build_s);
+// The fastest of several runs of one simulator, with what was measured alongside it; build_s is
+// the fastest build. Other work on the machine only ever slows a run down.
+struct Best {
+  std::optional<bench::FlightTiming> timing;
+  engine::StageProfile profile;  // ftasim
+  double physics_s = 0;          // mujoco: inside mj_step
+
+  void offer(const bench::FlightTiming& t, const engine::StageProfile& p, double physics) {
+    const double build_s = timing ? std::min(timing->build_s, t.build_s) : t.build_s;
+    if (!timing || t.wall_s < timing->wall_s) {
+      timing = t;
+      profile = p;
+      physics_s = physics;
     }
+    timing->build_s = build_s;
   }
-  return *best;
-}
+};
 
 void put_timing(json& j, const std::string& prefix, const bench::FlightTiming& t) {
   j[prefix + "build_s"] = t.build_s;
@@ -56,29 +59,22 @@ void put_timing(json& j, const std::string& prefix, const bench::FlightTiming& t
 }
 
 int bench(const BenchOptions& o, const scenario::Scenario& scene, json head) {
-  engine::StageProfile profile, run_profile;
-  double best_wall = 0;
-  const bench::FlightTiming ours = best_of(o.repeat, [&](int i) {
-    bench::FlightTiming t = bench::time_ftasim(scene, &run_profile);
-    if (i == 0 || t.wall_s < best_wall) {
-      best_wall = t.wall_s;
-      profile = run_profile;
-    }
-    return t;
-  });
-  std::optional<bench::FlightTiming> mj;
-  double mj_physics_s = 0, run_physics_s = 0;
-  if (!o.no_mujoco) {
-    double mj_best = 0;
-    mj = best_of(o.repeat, [&](int i) {
-      bench::FlightTiming t = bench::time_mujoco(scene, &run_physics_s);
-      if (i == 0 || t.wall_s < mj_best) {
-        mj_best = t.wall_s;
-        mj_physics_s = run_physics_s;
-      }
-      return t;
-    });
+  // ftasim and MuJoCo take turns, so that both see the same load on a shared machine.
+  Best ours_best, mj_best;
+  const auto ground = o.mujoco_ground == "box" ? bench::MujocoGround::Box : bench::MujocoGround::Plane;
+  for (int i = 0; i < o.repeat; ++i) {
+    engine::StageProfile profile;
+    const bench::FlightTiming t = bench::time_ftasim(scene, &profile);
+    ours_best.offer(t, profile, 0.0);
+    if (o.no_mujoco) continue;
+    double physics_s = 0;
+    const bench::FlightTiming m = bench::time_mujoco(scene, ground, &physics_s);
+    mj_best.offer(m, {}, physics_s);
   }
+  const bench::FlightTiming& ours = *ours_best.timing;
+  const engine::StageProfile& profile = ours_best.profile;
+  const std::optional<bench::FlightTiming>& mj = mj_best.timing;
+  const double mj_physics_s = mj_best.physics_s;
 
   json j = std::move(head);
   j["bodies"] = ours.bodies;
@@ -99,6 +95,7 @@ int bench(const BenchOptions& o, const scenario::Scenario& scene, json head) {
   j["stages"] = stages;
   if (mj) {
     put_timing(j, "mujoco_", *mj);
+    j["mujoco_ground"] = o.mujoco_ground;
     j["mujoco_physics_s"] = mj_physics_s;
     j["speedup_over_mujoco"] = mj->wall_s / ours.wall_s;
   }
@@ -128,7 +125,8 @@ int bench(const BenchOptions& o, const scenario::Scenario& scene, json head) {
         "{:.2e}");
     fmt::print("{:<22}{:>14}{:>14}\n", "status", ours.status, mj ? mj->status : "");
     if (mj) {
-      fmt::print("{:<22}{:>14.4f}  (time inside mj_step)\n", "mujoco_physics_s", mj_physics_s);
+      fmt::print("{:<22}{:>14.4f}  (time inside mj_step; ground: {})\n", "mujoco_physics_s", mj_physics_s,
+                 o.mujoco_ground);
       fmt::print("{:<22}{:>14.2f}  (mujoco wall_s / ftasim wall_s)\n", "speedup_over_mujoco", mj->wall_s / ours.wall_s);
     }
     fmt::print("ftasim stages:");
@@ -149,6 +147,8 @@ void add_shared_flags(CLI::App& verb, BenchOptions& o) {
   verb.add_option("--repeat", o.repeat, "run each simulator this many times and report the fastest (default 1)")
       ->check(CLI::Range(1, 100));
   verb.add_flag("--json", o.json, "print one JSON object instead of a table");
+  verb.add_option("--mujoco-ground", o.mujoco_ground, "the baseline's ground: plane (MuJoCo's own, default) or box (ftasim's)")
+      ->check(CLI::IsMember({"plane", "box"}));
   verb.add_flag("--no-mujoco", o.no_mujoco, "skip the MuJoCo baseline (ftasim figures only)");
 }
 

@@ -40,7 +40,8 @@ engine::BodyState initial_state(const engine::BodyModel& model, const scenario::
 }
 }  // namespace
 
-std::string mujoco_xml(const scenario::Scenario& scene, const std::vector<engine::BodyModel>& bodies) {
+std::string mujoco_xml(const scenario::Scenario& scene, const std::vector<engine::BodyModel>& bodies,
+                       MujocoGround ground) {
   const double dt = 1.0 / scene.sim.physics_rate_hz;
   std::string x;
   x += "<mujoco model=\"ftasim-bench\">\n";
@@ -48,7 +49,10 @@ std::string mujoco_xml(const scenario::Scenario& scene, const std::vector<engine
   x += "  <compiler angle=\"radian\" inertiafromgeom=\"false\"/>\n";
   x += fmt::format("  <option timestep=\"{}\" integrator=\"Euler\" gravity=\"0 0 {}\"/>\n", dt, -kGravity);
   x += "  <worldbody>\n";
-  x += fmt::format("    <geom name=\"ground\" type=\"box\" size=\"{0} {0} 0.5\" pos=\"0 0 -0.5\"/>\n", kGroundHalfExtent_m);
+  if (ground == MujocoGround::Plane)  // infinite for collisions; the size only draws it
+    x += fmt::format("    <geom name=\"ground\" type=\"plane\" size=\"{0} {0} 1\"/>\n", kGroundHalfExtent_m);
+  else
+    x += fmt::format("    <geom name=\"ground\" type=\"box\" size=\"{0} {0} 0.5\" pos=\"0 0 -0.5\"/>\n", kGroundHalfExtent_m);
   for (std::size_t b = 0; b < bodies.size(); ++b) {
     const engine::BodyModel& m = bodies[b];
     const engine::BodyState s = initial_state(m, scene.initial[b]);
@@ -125,7 +129,7 @@ struct MujocoScene::Impl {
         sp.yaw_rad = b.spec->rpy_deg[2] / kRadToDeg;
         sp.attitude_WB = engine::rotation_from_rpy_deg({0.0, 0.0, b.spec->rpy_deg[2]});
       } else {
-        std::size_t i = b.waypoint;
+        std::size_t i = b.waypoint == engine::BodyRuntime::kNoWaypoint ? 0 : b.waypoint;
         while (i + 1 < wps.size() && wps[i + 1].t_s <= t) ++i;
         b.waypoint = i;
         sp.position_W = vec(wps[i].position_m);
@@ -137,6 +141,8 @@ struct MujocoScene::Impl {
   }
 
   // engine::Simulation::control, closed loop: PID, then allocation nearest the current speeds.
+  // Kept line for line the engine's (its speed-ups included), so that both loops pay the same
+  // for the same controller; the agreement tests catch a drift in what it computes.
   void control() {
     for (std::size_t bi = 0; bi < bodies.size(); ++bi) {
       engine::BodyRuntime& b = bodies[bi];
@@ -147,14 +153,20 @@ struct MujocoScene::Impl {
       cs.velocity_W = s.velocity_W;
       cs.omega_B = cs.R_WB.transpose() * s.omega_W;
       b.wrench_cmd = b.pid->update(cs, b.setpoint);
-      const auto lower = rotors.lower_rad_s(), upper = rotors.upper_rad_s();
       auto command = rotors.command_rad_s();
       const auto speed = rotors.speed_rad_s();
+      if (b.bounds_version != rotors.bounds_version()) {  // squared bounds change only with faults
+        const auto lower = rotors.lower_rad_s(), upper = rotors.upper_rad_s();
+        for (std::size_t i = 0; i < b.out_F.size(); ++i) {
+          const std::size_t r = b.rotor_begin + i;
+          b.lower_F[i] = lower[r] * lower[r];
+          b.upper_F[i] = upper[r] * upper[r];
+        }
+        b.bounds_version = rotors.bounds_version();
+      }
       for (std::size_t i = 0; i < b.out_F.size(); ++i) {
-        const std::size_t r = b.rotor_begin + i;
-        b.lower_F[i] = lower[r] * lower[r];
-        b.upper_F[i] = upper[r] * upper[r];
-        b.preferred_F[i] = speed[r] * speed[r];
+        const double w = speed[b.rotor_begin + i];
+        b.preferred_F[i] = w * w;  // the smallest change from where the rotors are
       }
       const assembly::AllocationResult result =
           b.allocator->allocate(b.wrench_cmd, b.lower_F, b.upper_F, b.preferred_F, b.out_F);
@@ -200,7 +212,7 @@ struct MujocoScene::Impl {
   }
 };
 
-MujocoScene::MujocoScene(const scenario::Scenario& scene) : impl_(std::make_unique<Impl>()) {
+MujocoScene::MujocoScene(const scenario::Scenario& scene, MujocoGround ground) : impl_(std::make_unique<Impl>()) {
   Impl& s = *impl_;
   s.scene = scene;
   if (!scene.sim.rotor_commands.empty())
@@ -211,7 +223,7 @@ MujocoScene::MujocoScene(const scenario::Scenario& scene) : impl_(std::make_uniq
   const double control_dt = s.dt_s * static_cast<double>(s.control_every);
   std::vector<engine::BodyModel> models;
   for (const auto& init : s.scene.initial) models.push_back(engine::compile_body(s.scene, init));
-  s.xml = mujoco_xml(s.scene, models);
+  s.xml = mujoco_xml(s.scene, models, ground);
 
   // Compile from memory through MuJoCo's virtual file system (mjVFS holds 2 MB of names: heap).
   auto vfs = std::make_unique<mjVFS>();
@@ -332,9 +344,9 @@ BodyAcceleration MujocoScene::acceleration_under(int b, const Eigen::Vector3d& f
   return out;
 }
 
-FlightTiming time_mujoco(const scenario::Scenario& scene, double* physics_s) {
+FlightTiming time_mujoco(const scenario::Scenario& scene, MujocoGround ground, double* physics_s) {
   const auto built = Clock::now();
-  MujocoScene sim(scene);
+  MujocoScene sim(scene, ground);
   const auto start = Clock::now();
   while (!sim.finished()) sim.step();
   const auto end = Clock::now();

@@ -16,13 +16,19 @@
 
 namespace ftasim::bench {
 
+// The ground at z = 0. A plane is MuJoCo's own ground and its faster one (one sphere-plane test
+// per module); a box is ftasim's shape (1000 m square, 1 m thick), which costs MuJoCo a
+// sphere-box test per module per step (at level 5: 180 of 195 us per step, against 74 of 109).
+enum class MujocoGround { Plane, Box };
+
 // The scene as MJCF: per initial body one free body whose frame is the engine's frame B (origin
 // at the body's centre of mass, the world's axes at zero attitude), with the body's mass and full
 // inertia (`<inertial pos="0 0 0" fullinertia=...>`) and one sphere geom per module (centred on
 // the module's centroid, radius the module's circumradius: it bounds the tetrahedron that
-// ftasim collides with); a ground box like ftasim's (1000 m square, top face at z = 0).
-// Semi-implicit Euler at 1 ms, gravity 9.80665, no damping.
-std::string mujoco_xml(const scenario::Scenario& scene, const std::vector<engine::BodyModel>& bodies);
+// ftasim collides with); and the ground. Semi-implicit Euler at the scene's physics step (the
+// integrator Bullet uses too), gravity 9.80665, no damping.
+std::string mujoco_xml(const scenario::Scenario& scene, const std::vector<engine::BodyModel>& bodies,
+                       MujocoGround ground = MujocoGround::Plane);
 
 // What MuJoCo compiled for one body: mass, centre of mass and inertia about it, frame B.
 struct MujocoMass {
@@ -43,7 +49,7 @@ struct BodyAcceleration {
 // at the com: MuJoCo's fast path, PITFALLS.md) and mj_step integrates.
 class MujocoScene {
  public:
-  explicit MujocoScene(const scenario::Scenario& scene);
+  explicit MujocoScene(const scenario::Scenario& scene, MujocoGround ground = MujocoGround::Plane);
   ~MujocoScene();
   MujocoScene(const MujocoScene&) = delete;
   MujocoScene& operator=(const MujocoScene&) = delete;
@@ -81,6 +87,7 @@ class MujocoScene {
 // Flies the scene in MuJoCo for its whole duration. Wall time covers the stepping only; build_s
 // is writing the MJCF, compiling it and setting up the controllers. `physics_s`, when given,
 // gets the part of wall_s spent inside mj_step.
-FlightTiming time_mujoco(const scenario::Scenario& scene, double* physics_s = nullptr);
+FlightTiming time_mujoco(const scenario::Scenario& scene, MujocoGround ground = MujocoGround::Plane,
+                         double* physics_s = nullptr);
 
 }  // namespace ftasim::bench

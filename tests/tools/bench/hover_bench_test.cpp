@@ -1,6 +1,7 @@
 // Tests of tools/bench/hover_bench: the benchmark scenes are valid Specs of the intended shape; the timing loop counts right.
 #include "tools/bench/hover_bench.h"
 
+#include <cmath>
 #include <set>
 #include <stdexcept>
 

@@ -1,6 +1,7 @@
 // Tests of tools/bench/mujoco_scene: MuJoCo's model equals assembly/'s, qfrc_applied frames, and MuJoCo and ftasim fly alike.
 #include "tools/bench/mujoco_scene.h"
 
+#include <fmt/core.h>
 #include <gtest/gtest.h>
 
 #include "assembly/assembly_mass.h"
@@ -94,6 +95,19 @@ TEST(MujocoScene, SpinningBodyFeelsItsGyroscopicTorque) {
   ASSERT_GT(expected.norm(), 1e-3);  // level 1 is not a sphere: the test has teeth
   const BodyAcceleration a = mj.acceleration_under(0, Eigen::Vector3d::Zero(), Eigen::Vector3d::Zero());
   EXPECT_LT((a.angular_W - expected).norm(), 1e-9 * expected.norm());
+}
+
+TEST(MujocoScene, EitherGroundStopsAFallAsACrash) {
+  for (const MujocoGround ground : {MujocoGround::Plane, MujocoGround::Box}) {
+    scenario::Scenario scene = hover_scenario(0, scenario::Representation::Collapsed, 1.0);
+    scene.initial[0].position_m = {0.0, 0.0, 0.6};
+    scene.initial[0].velocity_m_s = {0.0, 0.0, -5.0};  // faster than the controller can brake
+    MujocoScene mj(scene, ground);
+    run(mj);
+    EXPECT_EQ(mj.status(), "crashed");
+    EXPECT_LT(mj.steps(), 200);
+    EXPECT_GT(mj.body_state(0).com_W.z(), 0.0) << "it stopped on the ground, not under it";
+  }
 }
 
 TEST(MujocoScene, HoverStaysPut) {

@@ -1,0 +1,103 @@
+// End-to-end tests of `ftasim bench hover|free`: the JSON keys, their consistency, and bad flags (no timings asserted).
+#include <cstdio>
+#include <filesystem>
+#include <fstream>
+#include <sstream>
+#include <string>
+
+#include <gtest/gtest.h>
+#include <nlohmann/json.hpp>
+#include <sys/wait.h>
+#include <unistd.h>
+
+namespace {
+
+namespace fs = std::filesystem;
+using nlohmann::json;
+
+struct Result {
+  int exit_code = -1;
+  std::string out, err;
+};
+
+Result ftasim(const std::string& args) {
+  const fs::path err_file = fs::temp_directory_path() / ("ftasim_bench_stderr_" + std::to_string(::getpid()));
+  const std::string cmd = "'" FTASIM_BINARY "' " + args + " 2>'" + err_file.string() + "'";
+  Result r;
+  FILE* pipe = ::popen(cmd.c_str(), "r");
+  char buf[4096];
+  std::size_t n;
+  while ((n = std::fread(buf, 1, sizeof buf, pipe)) > 0) r.out.append(buf, n);
+  const int status = ::pclose(pipe);
+  r.exit_code = WIFEXITED(status) ? WEXITSTATUS(status) : -1;
+  std::ifstream in(err_file);
+  std::stringstream s;
+  s << in.rdbuf();
+  r.err = s.str();
+  fs::remove(err_file);
+  return r;
+}
+
+const char* const kOurKeys[] = {"scene", "bodies", "modules", "rotors", "sim_s", "steps", "repeat", "threads",
+                                "build_s", "wall_s", "steps_per_s", "rotor_steps_per_s", "real_time_factor",
+                                "status", "position_error_m", "stages"};
+const char* const kMujocoKeys[] = {"mujoco_build_s", "mujoco_wall_s", "mujoco_steps_per_s",
+                                   "mujoco_rotor_steps_per_s", "mujoco_real_time_factor", "mujoco_status",
+                                   "mujoco_position_error_m", "mujoco_physics_s", "mujoco_ground",
+                                   "speedup_over_mujoco"};
+
+TEST(BenchCommand, HoverJsonHasEveryFigureAndTheyAgree) {
+  const Result r = ftasim("bench hover --level 1 --representation links --seconds 0.05 --repeat 2 --json");
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  const json j = json::parse(r.out);
+  for (const char* k : kOurKeys) EXPECT_TRUE(j.contains(k)) << k;
+  for (const char* k : kMujocoKeys) EXPECT_TRUE(j.contains(k)) << k;
+  EXPECT_EQ(j["scene"], "hover");
+  EXPECT_EQ(j["level"], 1);
+  EXPECT_EQ(j["representation"], "links");
+  EXPECT_EQ(j["rotors"], 16);
+  EXPECT_EQ(j["steps"], 50);
+  EXPECT_EQ(j["status"], "ok");
+  EXPECT_EQ(j["mujoco_status"], "ok");
+  EXPECT_EQ(j["mujoco_ground"], "plane");
+  const double wall = j["wall_s"], mj_wall = j["mujoco_wall_s"];
+  EXPECT_DOUBLE_EQ(j["steps_per_s"].get<double>(), 50 / wall);
+  EXPECT_DOUBLE_EQ(j["rotor_steps_per_s"].get<double>(), 16 * 50 / wall);
+  EXPECT_DOUBLE_EQ(j["real_time_factor"].get<double>(), 0.05 / wall);
+  EXPECT_DOUBLE_EQ(j["speedup_over_mujoco"].get<double>(), mj_wall / wall);
+  EXPECT_LE(j["mujoco_physics_s"].get<double>(), mj_wall);
+  EXPECT_EQ(j["stages"]["integrate"]["calls"], 50);
+}
+
+TEST(BenchCommand, FreeWithoutMujocoHasOnlyOurFigures) {
+  const Result r = ftasim("bench free --modules 4 --seconds 0.02 --no-mujoco --json");
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  const json j = json::parse(r.out);
+  for (const char* k : kOurKeys) EXPECT_TRUE(j.contains(k)) << k;
+  for (const char* k : kMujocoKeys) EXPECT_FALSE(j.contains(k)) << k;
+  EXPECT_EQ(j["scene"], "free");
+  EXPECT_EQ(j["bodies"], 4);
+  EXPECT_EQ(j["rotors"], 16);
+}
+
+TEST(BenchCommand, TableNamesTheSameFigures) {
+  const Result r = ftasim("bench free --modules 1 --seconds 0.02 --mujoco-ground box");
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  for (const char* k : {"build_s", "wall_s", "steps_per_s", "rotor_steps_per_s", "real_time_factor",
+                        "speedup_over_mujoco", "mujoco_physics_s", "ground: box"})
+    EXPECT_NE(r.out.find(k), std::string::npos) << k << " in\n" << r.out;
+}
+
+TEST(BenchCommand, BadFlagsAreBadInput) {
+  for (const char* args : {"bench free --modules 5", "bench free --modules 0", "bench hover", "bench hover --level 7",
+                           "bench hover --level 1 --representation bodies", "bench hover --level 1 --seconds 0",
+                           "bench hover --level 1 --mujoco-ground sand", "bench"}) {
+    const Result r = ftasim(args);
+    EXPECT_EQ(r.exit_code, 2) << args << ": " << r.err;
+    EXPECT_TRUE(r.out.empty()) << args;
+  }
+  const Result r = ftasim("bench free --modules 48");
+  EXPECT_NE(r.err.find("power of 4"), std::string::npos) << r.err;
+}
+
+}  // namespace
