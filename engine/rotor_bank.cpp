@@ -69,6 +69,17 @@ void RotorBank::update_motors(double dt_s) {
   shaft_energy_J_ += power_W * dt_s;
 }
 
+Eigen::Vector3d RotorBank::friction_torque_B(std::size_t begin, std::size_t end) const {
+  double tx = 0, ty = 0, tz = 0;
+  for (std::size_t i = begin; i < end; ++i) {
+    const double t = -spin_[i] * friction_coeff_[i] * speed_[i];
+    tx += t * axis_x_[i];
+    ty += t * axis_y_[i];
+    tz += t * axis_z_[i];
+  }
+  return Eigen::Vector3d(tx, ty, tz);
+}
+
 Wrench RotorBank::body_wrench(std::size_t begin, std::size_t end, const Eigen::Vector3d& omega_B) const {
   // The hot loop of a 4096-rotor body: sums of per-rotor products over plain arrays. The
   // gyroscopic terms -omega x (h_i a_i) sum to -omega x (sum h_i a_i), one cross product per

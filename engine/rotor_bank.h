@@ -41,6 +41,10 @@ class RotorBank {
   // torque, gyroscopic torque of the spinning rotors and their spin-up torque (PHYSICS.md 1a, 2).
   Wrench body_wrench(std::size_t begin, std::size_t end, const Eigen::Vector3d& omega_B) const;
 
+  // The bearing-friction torque sum -s k_F w a of rotors [begin, end): linear in w, so the
+  // allocation (in w^2) leaves it out and the controller adds it back as a feedforward.
+  Eigen::Vector3d friction_torque_B(std::size_t begin, std::size_t end) const;
+
   std::span<double> command_rad_s() { return command_; }
   std::span<const double> speed_rad_s() const { return speed_; }
   std::span<double> speed_rad_s() { return speed_; }

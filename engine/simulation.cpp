@@ -46,9 +46,20 @@ Simulation::Simulation(const scenario::Scenario& scenario)
     b.preferred_F.resize(n);
     b.out_F.resize(n);
     const auto& rs = scenario_.module.rotor;
-    b.allocator.emplace(assembly::effectiveness_matrix(b.model.rotors, b.model.mass_G.com_m, rs.k_thrust_N_per_rad2s2,
-                                                       rs.k_drag_Nm_per_rad2s2));
-    b.pid.emplace(scenario_.controller.pid, b.model.mass_kg(), b.model.mass_G.inertia_kgm2, control_dt);
+    assembly::Effectiveness effectiveness = assembly::effectiveness_matrix(
+        b.model.rotors, b.model.mass_G.com_m, rs.k_thrust_N_per_rad2s2, rs.k_drag_Nm_per_rad2s2);
+    if (scenario_.controller.type == scenario::ControllerType::Lqr) {
+      for (std::size_t i = 0; i < n; ++i) {
+        b.lower_F[i] = rs.speed_min_rad_s * rs.speed_min_rad_s;
+        b.upper_F[i] = rs.speed_max_rad_s * rs.speed_max_rad_s;
+      }
+      const Eigen::Vector3d authority =
+          torque_authority_Nm(effectiveness, b.model.mass_kg() * 9.80665, b.lower_F, b.upper_F);
+      b.lqr.emplace(LqrWeights{}, b.model.mass_kg(), b.model.mass_G.inertia_kgm2, b.model.mass_G.com_m, authority);
+    } else {
+      b.pid.emplace(scenario_.controller.pid, b.model.mass_kg(), b.model.mass_G.inertia_kgm2, control_dt);
+    }
+    b.allocator.emplace(std::move(effectiveness));
     module_count_ += static_cast<int>(b.model.modules.size());
     bodies_.push_back(std::move(b));
   }
@@ -149,7 +160,7 @@ void Simulation::control() {
     cs.position_W = body_position_W(static_cast<int>(bi));
     cs.velocity_W = s.velocity_W;
     cs.omega_B = cs.R_WB.transpose() * s.omega_W;
-    b.wrench_cmd = b.pid->update(cs, b.setpoint);
+    b.wrench_cmd = b.lqr ? b.lqr->update(cs, b.setpoint) : b.pid->update(cs, b.setpoint);
     auto command = rotors_.command_rad_s();
     const auto speed = rotors_.speed_rad_s();
     if (b.bounds_version != rotors_.bounds_version()) {  // squared bounds change only with faults
@@ -165,8 +176,10 @@ void Simulation::control() {
       const double w = speed[b.rotor_begin + i];
       b.preferred_F[i] = w * w;  // the smallest change from where the rotors are
     }
-    const assembly::AllocationResult result =
-        b.allocator->allocate(b.wrench_cmd, b.lower_F, b.upper_F, b.preferred_F, b.out_F);
+    // The allocator's model is in w^2 and has no bearing friction: ask it for that much more.
+    Eigen::Vector4d wrench = b.wrench_cmd;
+    wrench.tail<3>() -= rotors_.friction_torque_B(b.rotor_begin, b.rotor_end);
+    const assembly::AllocationResult result = b.allocator->allocate(wrench, b.lower_F, b.upper_F, b.preferred_F, b.out_F);
     b.saturated = result.saturated;
     for (std::size_t i = 0; i < b.out_F.size(); ++i) command[b.rotor_begin + i] = std::sqrt(std::max(b.out_F[i], 0.0));
   }

@@ -12,6 +12,7 @@
 #include "assembly/allocation.h"
 #include "engine/body_model.h"
 #include "engine/physics_world.h"
+#include "engine/lqr_controller.h"
 #include "engine/pid_controller.h"
 #include "engine/rotor_bank.h"
 #include "engine/scenario.h"
@@ -27,7 +28,8 @@ struct BodyRuntime {
   int world_index = 0;
   std::size_t rotor_begin = 0, rotor_end = 0;
   std::optional<assembly::Allocator> allocator;
-  std::optional<CascadedPid> pid;
+  std::optional<CascadedPid> pid;     // the controller: one of these two
+  std::optional<LqrController> lqr;
   std::vector<double> lower_F, upper_F, preferred_F, out_F;  // squared speeds, rad^2/s^2
   std::uint64_t bounds_version = static_cast<std::uint64_t>(-1);  // of lower_F, upper_F
   Eigen::Vector4d wrench_cmd = Eigen::Vector4d::Zero();      // thrust [N], torques [N m], body frame

@@ -1,12 +1,14 @@
 // Tests of assembly/allocation: effectiveness columns by hand, hover, priorities and an exhaustive exact solver.
 #include "assembly/allocation.h"
 
+#include <algorithm>
 #include <atomic>
 #include <cmath>
 #include <cstdlib>
 #include <cstring>
 #include <new>
 #include <random>
+#include <string>
 #include <vector>
 
 #include <Eigen/Dense>
@@ -21,6 +23,7 @@ namespace {
 std::atomic<long> g_allocations{0};
 }  // namespace
 // GCC sees malloc/free behind new/delete and warns of a mismatch that here is the whole point.
+#pragma GCC diagnostic push
 #pragma GCC diagnostic ignored "-Wmismatched-new-delete"
 void* operator new(std::size_t size) {
   g_allocations.fetch_add(1, std::memory_order_relaxed);
@@ -32,6 +35,7 @@ void operator delete(void* p) noexcept { std::free(p); }
 void operator delete[](void* p) noexcept { std::free(p); }
 void operator delete(void* p, std::size_t) noexcept { std::free(p); }
 void operator delete[](void* p, std::size_t) noexcept { std::free(p); }
+#pragma GCC diagnostic pop
 
 namespace ftasim::assembly {
 namespace {

@@ -78,6 +78,18 @@ TEST(Simulation, PositionHoldSettlesWithinOneCentimetre) {
   EXPECT_NEAR(std::atan2(R(1, 0), R(0, 0)) * 180.0 / M_PI, 30.0, 0.5);  // yaw reached
 }
 
+TEST(Simulation, LqrHoldsPositionToo) {
+  for (int level = 0; level <= 2; ++level) {
+    scenario::Scenario s = hover(level, 10.0);
+    s.controller.type = scenario::ControllerType::Lqr;
+    s.initial[0].waypoints = {scenario::Waypoint{0.0, {0.3, -0.2, 3.3}, 20.0, {}}};
+    Simulation sim(s);
+    run(sim);
+    ASSERT_EQ(sim.status(), "ok") << "level " << level;
+    EXPECT_LT(sim.position_error_m(), 0.01) << "level " << level;
+  }
+}
+
 TEST(Simulation, SameScenarioGivesTheSameTrajectoryBitForBit) {
   scenario::Scenario s = hover(1, 2.0);
   s.initial[0].waypoints = {scenario::Waypoint{0.5, {0.5, 0.2, 3.2}, 10.0, {}}};

@@ -1,4 +1,4 @@
-// Micro-benchmark of Allocator::allocate on n-assemblies of Tetracopters, unsaturated and saturated.
+// Micro-benchmark of Allocator::allocate on n-assemblies of Tetracopters: unsaturated, saturated, warm-started.
 #include <cmath>
 #include <random>
 #include <vector>
@@ -16,11 +16,12 @@ using namespace ftasim::assembly;
 struct Scene {
   Effectiveness b;
   std::vector<double> lower, upper, hover;
-  std::vector<Eigen::Vector4d> gentle;     // hover with small perturbations: no bound reached
-  std::vector<Eigen::Vector4d> saturated;  // near full thrust with large torques
+  std::vector<Eigen::Vector4d> gentle;     // hover with small random perturbations: no bound reached
+  std::vector<Eigen::Vector4d> saturated;  // random, near full thrust with large torques
+  std::vector<Eigen::Vector4d> path;       // a smooth periodic path in and out of saturation
 };
 
-// One scene per level, built once: the wrench lists cycle so that no call repeats the last one.
+// One scene per level, built once; the wrench lists cycle so that no call repeats the last one.
 Scene make_scene(int level) {
   const ModuleSpec spec;
   const AssemblyMass mass = assembly_mass(spec, level);
@@ -35,10 +36,9 @@ Scene make_scene(int level) {
   Allocator alloc(s.b);
   alloc.allocate(Eigen::Vector4d(weight_N, 0, 0, 0), s.lower, s.upper, std::vector<double>(n, 0.0), s.hover);
 
-  // Reach of each row with every rotor at whichever bound helps it.
+  // Half the reach of each row: every rotor at whichever bound helps it, about the mid-range.
   Eigen::Vector4d reach = Eigen::Vector4d::Zero();
-  for (Eigen::Index j = 0; j < s.b.cols(); ++j)
-    for (int i = 0; i < 4; ++i) reach(i) += std::abs(s.b(i, j)) * 0.5 * (s.upper[j] - s.lower[j]);
+  for (Eigen::Index j = 0; j < s.b.cols(); ++j) reach += s.b.col(j).cwiseAbs() * 0.5 * (s.upper[j] - s.lower[j]);
   std::mt19937_64 rng(42);
   std::uniform_real_distribution<double> u(-1.0, 1.0);
   for (int k = 0; k < 64; ++k) {
@@ -47,11 +47,17 @@ Scene make_scene(int level) {
     s.saturated.emplace_back(2.0 * reach(0) * (0.9 + 0.15 * u(rng)), 0.3 * reach(1) * u(rng),
                              0.3 * reach(2) * u(rng), 0.3 * reach(3) * u(rng));
   }
+  const int steps = 512;
+  for (int k = 0; k < steps; ++k) {
+    const double t = 2 * M_PI * k / steps;
+    s.path.emplace_back(2.0 * reach(0) * (0.55 + 0.45 * std::sin(t)), 0.3 * reach(1) * std::cos(4 * t),
+                        0.3 * reach(2) * std::sin(4 * t), 0.2 * reach(3) * std::sin(8 * t));
+  }
   return s;
 }
 
 const Scene& scene(int level) {
-  static std::vector<Scene> scenes = [] {
+  static const std::vector<Scene> scenes = [] {
     std::vector<Scene> v;
     for (int l = 0; l <= 6; ++l) v.push_back(make_scene(l));
     return v;
@@ -59,11 +65,15 @@ const Scene& scene(int level) {
   return scenes[static_cast<std::size_t>(level)];
 }
 
-void run(benchmark::State& state, bool saturated) {
+enum class Case { kUnsaturated, kSaturated, kPathCold, kPathWarm };
+
+void run(benchmark::State& state, Case which) {
   const Scene& s = scene(static_cast<int>(state.range(0)));
-  Allocator alloc(s.b);
+  AllocatorOptions options;
+  options.warm_start = which == Case::kPathWarm;
+  Allocator alloc(s.b, options);
   std::vector<double> out(s.hover.size());
-  const auto& wrenches = saturated ? s.saturated : s.gentle;
+  const auto& wrenches = which == Case::kUnsaturated ? s.gentle : (which == Case::kSaturated ? s.saturated : s.path);
   std::size_t k = 0;
   long iterations = 0, saturated_calls = 0;
   for (auto _ : state) {
@@ -75,20 +85,25 @@ void run(benchmark::State& state, bool saturated) {
     k = (k + 1) % wrenches.size();
   }
   const auto calls = static_cast<double>(state.iterations());
+  const auto rotors = static_cast<double>(s.hover.size());
   state.SetItemsProcessed(state.iterations() * static_cast<std::int64_t>(s.hover.size()));
-  state.counters["rotors"] = static_cast<double>(s.hover.size());
+  state.counters["rotors"] = rotors;
   state.counters["iters_per_call"] = static_cast<double>(iterations) / calls;
   state.counters["saturated_share"] = static_cast<double>(saturated_calls) / calls;
-  // Rate of (rotors x 1e-9) inverted: nanoseconds per rotor.
-  state.counters["ns_per_rotor"] = benchmark::Counter(calls * static_cast<double>(s.hover.size()) * 1e-9,
-                                                      benchmark::Counter::kIsRate | benchmark::Counter::kInvert);
+  // A rate of calls * rotors * 1e-9, inverted: nanoseconds per rotor.
+  state.counters["ns_per_rotor"] =
+      benchmark::Counter(calls * rotors * 1e-9, benchmark::Counter::kIsRate | benchmark::Counter::kInvert);
 }
 
-void BM_AllocateUnsaturated(benchmark::State& state) { run(state, false); }
-void BM_AllocateSaturated(benchmark::State& state) { run(state, true); }
+void BM_AllocateUnsaturated(benchmark::State& state) { run(state, Case::kUnsaturated); }
+void BM_AllocateSaturated(benchmark::State& state) { run(state, Case::kSaturated); }
+void BM_AllocatePathCold(benchmark::State& state) { run(state, Case::kPathCold); }
+void BM_AllocatePathWarm(benchmark::State& state) { run(state, Case::kPathWarm); }
 
 BENCHMARK(BM_AllocateUnsaturated)->DenseRange(0, 6);
 BENCHMARK(BM_AllocateSaturated)->DenseRange(0, 6);
+BENCHMARK(BM_AllocatePathCold)->DenseRange(0, 6);
+BENCHMARK(BM_AllocatePathWarm)->DenseRange(0, 6);
 
 }  // namespace
 

@@ -3,6 +3,7 @@
 #include <iostream>
 #include <memory>
 #include <optional>
+#include <stdexcept>
 #include <string>
 
 #include <fmt/core.h>
@@ -20,9 +21,9 @@ namespace {
 using nlohmann::json;
 
 struct BenchOptions {
-  int level = 0;                           // hover
+  int level = 0;                             // hover
   std::string representation = "collapsed";  // hover
-  int modules = 1;                         // free
+  int modules = 1;                           // free
   double seconds = 5.0;
   int repeat = 1;
   bool json = false;
@@ -147,7 +148,8 @@ void add_shared_flags(CLI::App& verb, BenchOptions& o) {
   verb.add_option("--repeat", o.repeat, "run each simulator this many times and report the fastest (default 1)")
       ->check(CLI::Range(1, 100));
   verb.add_flag("--json", o.json, "print one JSON object instead of a table");
-  verb.add_option("--mujoco-ground", o.mujoco_ground, "the baseline's ground: plane (MuJoCo's own, default) or box (ftasim's)")
+  verb.add_option("--mujoco-ground", o.mujoco_ground,
+                  "the baseline's ground: plane (MuJoCo's own, default) or box (ftasim's)")
       ->check(CLI::IsMember({"plane", "box"}));
   verb.add_flag("--no-mujoco", o.no_mujoco, "skip the MuJoCo baseline (ftasim figures only)");
 }
@@ -175,21 +177,22 @@ void add_bench_commands(CLI::App& app, Action& action) {
     };
   });
 
-  auto free = std::make_shared<BenchOptions>();
-  CLI::App* f = bench_cmd->add_subcommand("free", "N free Tetracopters hovering in one world, each under its own controller");
-  f->add_option("--modules", free->modules, "number of Tetracopters, a power of 4 (1, 4, 16, ... 4096)")
+  auto fleet = std::make_shared<BenchOptions>();
+  CLI::App* f =
+      bench_cmd->add_subcommand("free", "N free Tetracopters hovering in one world, each under its own controller");
+  f->add_option("--modules", fleet->modules, "number of Tetracopters, a power of 4 (1, 4, 16, ... 4096)")
       ->required()
       ->check(CLI::Range(1, 4096));
-  add_shared_flags(*f, *free);
-  f->callback([&action, free] {
-    action = [free] {
+  add_shared_flags(*f, *fleet);
+  f->callback([&action, fleet] {
+    action = [fleet] {
       scenario::Scenario scene;
       try {
-        scene = bench::free_scenario(free->modules, free->seconds);
-      } catch (const std::invalid_argument& e) {
+        scene = bench::free_scenario(fleet->modules, fleet->seconds);
+      } catch (const std::invalid_argument& e) {  // not a power of 4: bad input, exit 2
         throw CLI::ValidationError("--modules", e.what());
       }
-      return bench(*free, scene, json{{"scene", "free"}});
+      return bench(*fleet, scene, json{{"scene", "free"}});
     };
   });
 }

@@ -6,7 +6,6 @@
 #include <cmath>
 #include <cstring>
 #include <numbers>
-#include <optional>
 #include <stdexcept>
 
 #include <Eigen/Geometry>
@@ -76,6 +75,7 @@ struct MujocoScene::Impl {
   double dt_s = 0;
   std::int64_t control_every = 1, total_steps = 0, steps = 0;
   std::vector<engine::BodyRuntime> bodies;
+  std::vector<engine::BodyState> states;  // read once per step, as the engine's sense stage
   std::vector<int> qpos_adr, dof_adr, mj_body;
   engine::RotorBank rotors;
   std::string xml;
@@ -100,6 +100,10 @@ struct MujocoScene::Impl {
     s.velocity_W = Eigen::Vector3d(v[0], v[1], v[2]);
     s.omega_W = s.q_WB * Eigen::Vector3d(v[3], v[4], v[5]);  // MuJoCo's free joint: angular velocity in the body frame
     return s;
+  }
+
+  void sense() {
+    for (std::size_t b = 0; b < bodies.size(); ++b) states[b] = state(b);
   }
 
   Eigen::Vector3d position_W(std::size_t b, const engine::BodyState& s) const {
@@ -146,7 +150,7 @@ struct MujocoScene::Impl {
   void control() {
     for (std::size_t bi = 0; bi < bodies.size(); ++bi) {
       engine::BodyRuntime& b = bodies[bi];
-      const engine::BodyState s = state(bi);
+      const engine::BodyState& s = states[bi];
       engine::ControlState cs;
       cs.R_WB = s.q_WB.toRotationMatrix();
       cs.position_W = position_W(bi, s);
@@ -179,7 +183,7 @@ struct MujocoScene::Impl {
   void apply_forces() {
     for (std::size_t bi = 0; bi < bodies.size(); ++bi) {
       const engine::BodyRuntime& b = bodies[bi];
-      const engine::BodyState s = state(bi);
+      const engine::BodyState& s = states[bi];
       const Eigen::Matrix3d R_WB = s.q_WB.toRotationMatrix();
       const Eigen::Vector3d omega_B = R_WB.transpose() * s.omega_W;
       const Eigen::Vector3d velocity_B = R_WB.transpose() * s.velocity_W;
@@ -198,7 +202,7 @@ struct MujocoScene::Impl {
   // engine::Simulation::monitor: finite state, ground contact, tilt.
   void monitor() {
     for (std::size_t bi = 0; bi < bodies.size() && status == "ok"; ++bi) {
-      const engine::BodyState s = state(bi);
+      const engine::BodyState& s = states[bi];
       if (!s.com_W.allFinite() || !s.velocity_W.allFinite() || s.com_W.norm() > 1e4) return stop("diverged");
       const Eigen::Matrix3d R = s.q_WB.toRotationMatrix();
       const double tilt = std::acos(std::clamp(R(2, 2), -1.0, 1.0)) * kRadToDeg;
@@ -271,6 +275,8 @@ MujocoScene::MujocoScene(const scenario::Scenario& scene, MujocoGround ground) :
     s.bodies.push_back(std::move(b));
   }
   // As the engine starts: rotors already at the speeds of the first control step.
+  s.states.resize(s.bodies.size());
+  s.sense();
   s.guide();
   s.control();
   for (std::size_t i = 0; i < s.rotors.size(); ++i) s.rotors.speed_rad_s()[i] = s.rotors.command_rad_s()[i];
@@ -292,6 +298,7 @@ void MujocoScene::step() {
   s.physics += Clock::now() - start;
   ++s.steps;
   if (s.steps >= s.total_steps) s.stop("ok");
+  s.sense();
   s.monitor();
 }
 
@@ -300,7 +307,7 @@ std::int64_t MujocoScene::steps() const { return impl_->steps; }
 double MujocoScene::time_s() const { return impl_->time_s(); }
 int MujocoScene::body_count() const { return static_cast<int>(impl_->bodies.size()); }
 const engine::BodyModel& MujocoScene::body_model(int b) const { return impl_->bodies[b].model; }
-engine::BodyState MujocoScene::body_state(int b) const { return impl_->state(static_cast<std::size_t>(b)); }
+engine::BodyState MujocoScene::body_state(int b) const { return impl_->states[static_cast<std::size_t>(b)]; }
 Eigen::Vector3d MujocoScene::body_position_W(int b) const {
   return impl_->position_W(static_cast<std::size_t>(b), body_state(b));
 }

@@ -16,9 +16,10 @@
 
 namespace ftasim::bench {
 
-// The ground at z = 0. A plane is MuJoCo's own ground and its faster one (one sphere-plane test
-// per module); a box is ftasim's shape (1000 m square, 1 m thick), which costs MuJoCo a
-// sphere-box test per module per step (at level 5: 180 of 195 us per step, against 74 of 109).
+// The ground at z = 0. A plane is MuJoCo's own ground and its faster one (a sphere-plane test
+// per module); a box is ftasim's shape (1000 m square, 1 m thick): its bounding sphere holds
+// every geom, so MuJoCo runs a sphere-box test per module per step (at level 5 about twice
+// the collision time of the plane).
 enum class MujocoGround { Plane, Box };
 
 // The scene as MJCF: per initial body one free body whose frame is the engine's frame B (origin
