@@ -9,7 +9,8 @@
 
 #include <gtest/gtest.h>
 #include <nlohmann/json.hpp>
-#include <sys/wait.h>
+
+#include "tests/tools/cli/run_ftasim.h"
 
 #include "assembly/assembly_mass.h"
 #include "tools/scenario/scenario_loader.h"
@@ -19,41 +20,7 @@ namespace {
 namespace fs = std::filesystem;
 using nlohmann::json;
 
-struct Result {
-  int exit_code = -1;
-  std::string out;
-  std::string err;
-};
-
-fs::path scratch(const std::string& name) {
-  const fs::path d = fs::temp_directory_path() / ("ftasim_cli_" + name + "_" + std::to_string(::getpid()));
-  fs::remove_all(d);
-  fs::create_directories(d);
-  return d;
-}
-
-std::string slurp(const fs::path& p) {
-  std::ifstream in(p);
-  std::stringstream s;
-  s << in.rdbuf();
-  return s.str();
-}
-
-// Runs the built binary from the source folder (scenario paths are relative to it).
-Result ftasim(const std::string& args) {
-  const fs::path err_file = fs::temp_directory_path() / ("ftasim_cli_stderr_" + std::to_string(::getpid()));
-  const std::string cmd = "cd '" FTASIM_SOURCE_DIR "' && '" FTASIM_BINARY "' " + args + " 2>'" + err_file.string() + "'";
-  Result r;
-  FILE* pipe = ::popen(cmd.c_str(), "r");
-  char buf[4096];
-  std::size_t n;
-  while ((n = std::fread(buf, 1, sizeof buf, pipe)) > 0) r.out.append(buf, n);
-  const int status = ::pclose(pipe);
-  r.exit_code = WIFEXITED(status) ? WEXITSTATUS(status) : -1;
-  r.err = slurp(err_file);
-  fs::remove(err_file);
-  return r;
-}
+using namespace ftasim::testing;
 
 json parse_json_stdout(const Result& r) {
   // The whole of stdout must be one JSON object: json::parse rejects anything after it.
@@ -62,11 +29,9 @@ json parse_json_stdout(const Result& r) {
   return j;
 }
 
-int lines(const std::string& s) { return static_cast<int>(std::count(s.begin(), s.end(), '\n')); }
-
 TEST(Cli, RunWritesTheResolvedScenarioAndModel) {
   const fs::path out = scratch("run");
-  const Result r = ftasim("run scenarios/default.yaml --out '" + out.string() + "' --seed 42");
+  const Result r = run_ftasim("run scenarios/default.yaml --out '" + out.string() + "' --seed 42");
   ASSERT_EQ(r.exit_code, 0) << r.err;
   EXPECT_NE(r.out.find(out.string()), std::string::npos) << "tells where the outputs went";
   const auto resolved = ftasim::scenario::load_scenario((out / "scenario.resolved.yaml").string());
@@ -87,8 +52,8 @@ TEST(Cli, RunWritesTheResolvedScenarioAndModel) {
 
 TEST(Cli, SameScenarioAndSeedGiveByteIdenticalOutputs) {
   const fs::path a = scratch("same_a"), b = scratch("same_b");
-  ASSERT_EQ(ftasim("run scenarios/default.yaml --out '" + a.string() + "'").exit_code, 0);
-  ASSERT_EQ(ftasim("run scenarios/default.yaml --out '" + b.string() + "'").exit_code, 0);
+  ASSERT_EQ(run_ftasim("run scenarios/default.yaml --out '" + a.string() + "'").exit_code, 0);
+  ASSERT_EQ(run_ftasim("run scenarios/default.yaml --out '" + b.string() + "'").exit_code, 0);
   for (const char* f : {"summary.json", "timeseries.csv", "events.jsonl", "replay.ftr", "scenario.resolved.yaml", "model.json"}) {
     const std::string x = slurp(a / f), y = slurp(b / f);
     EXPECT_FALSE(x.empty()) << f;
@@ -99,7 +64,7 @@ TEST(Cli, SameScenarioAndSeedGiveByteIdenticalOutputs) {
 }
 
 TEST(Cli, AnalyzeInertiaJson) {
-  const Result r = ftasim("analyze inertia --level 1 --json");
+  const Result r = run_ftasim("analyze inertia --level 1 --json");
   ASSERT_EQ(r.exit_code, 0) << r.err;
   const json j = parse_json_stdout(r);
   EXPECT_EQ(j["level"], 1);
@@ -122,7 +87,7 @@ TEST(Cli, AnalyzeInertiaJson) {
 }
 
 TEST(Cli, AnalyzeDisksJson) {
-  const Result r = ftasim("analyze disks --level 2 --json");
+  const Result r = run_ftasim("analyze disks --level 2 --json");
   ASSERT_EQ(r.exit_code, 0) << r.err;
   const json j = parse_json_stdout(r);
   EXPECT_EQ(j["rotors"], 64);
@@ -134,7 +99,7 @@ TEST(Cli, AnalyzeDisksJson) {
 }
 
 TEST(Cli, AnalyzeTopologyJson) {
-  const Result r = ftasim("analyze topology --level 3 --json");
+  const Result r = run_ftasim("analyze topology --level 3 --json");
   ASSERT_EQ(r.exit_code, 0) << r.err;
   const json j = parse_json_stdout(r);
   EXPECT_EQ(j["level"], 3);
@@ -146,7 +111,7 @@ TEST(Cli, AnalyzeTopologyJson) {
 
 TEST(Cli, AnalyzeTablesAreReadable) {
   for (const char* verb : {"inertia", "disks", "topology"}) {
-    const Result r = ftasim(std::string("analyze ") + verb + " --level 2");
+    const Result r = run_ftasim(std::string("analyze ") + verb + " --level 2");
     EXPECT_EQ(r.exit_code, 0) << verb << ": " << r.err;
     EXPECT_NE(r.out.find("2-assembly"), std::string::npos) << verb;
     EXPECT_FALSE(json::accept(r.out)) << verb << " prints a table, not JSON, by default";
@@ -156,12 +121,12 @@ TEST(Cli, AnalyzeTablesAreReadable) {
 TEST(Cli, AnalyzeTakesModuleParametersFromAScenario) {
   const fs::path d = scratch("analyze_scenario");
   std::ofstream(d / "big.yaml") << "format: ftasim/1\nassembly:\n  level: 2\nmodule:\n  geometry:\n    submodule_edge_m: 0.5\n";
-  const Result r = ftasim("analyze inertia --json --scenario '" + (d / "big.yaml").string() + "'");
+  const Result r = run_ftasim("analyze inertia --json --scenario '" + (d / "big.yaml").string() + "'");
   ASSERT_EQ(r.exit_code, 0) << r.err;
   const json j = parse_json_stdout(r);
   EXPECT_EQ(j["level"], 2);  // the scenario's level when --level is not given
   EXPECT_NEAR(j["module_circumradius_m"].get<double>(), 0.5 * std::sqrt(1.5) * 1.0, 1e-12);
-  const Result with_level = ftasim("analyze topology --json --level 0 --scenario '" + (d / "big.yaml").string() + "'");
+  const Result with_level = run_ftasim("analyze topology --json --level 0 --scenario '" + (d / "big.yaml").string() + "'");
   EXPECT_EQ(parse_json_stdout(with_level)["joints"], 10);  // --level wins over the scenario's
   fs::remove_all(d);
 }
@@ -169,7 +134,7 @@ TEST(Cli, AnalyzeTakesModuleParametersFromAScenario) {
 TEST(Cli, BadFlagsExitTwoWithOneLine) {
   for (const char* args : {"analyze inertia --level 9", "analyze inertia --level x", "analyze disks --bogus",
                            "analyze topology", "run", "frobnicate", "run scenarios/default.yaml --seed -3"}) {
-    const Result r = ftasim(args);
+    const Result r = run_ftasim(args);
     EXPECT_EQ(r.exit_code, 2) << args;
     EXPECT_EQ(lines(r.err), 1) << args << ": " << r.err;
     EXPECT_TRUE(r.out.empty()) << args;
@@ -178,7 +143,7 @@ TEST(Cli, BadFlagsExitTwoWithOneLine) {
 
 TEST(Cli, HelpExitsZero) {
   for (const char* args : {"--help", "run --help", "analyze --help", "analyze inertia --help"}) {
-    const Result r = ftasim(args);
+    const Result r = run_ftasim(args);
     EXPECT_EQ(r.exit_code, 0) << args;
     EXPECT_NE(r.out.find("Usage"), std::string::npos) << args;
   }
@@ -188,13 +153,13 @@ TEST(Cli, BadScenarioNamesFileLineAndFieldAndWritesNothing) {
   const fs::path d = scratch("bad_scenario");
   std::ofstream(d / "bad.yaml") << "format: ftasim/1\nmodule:\n  rotor:\n    k_thrust_N_per_rad2s2: abc\n";
   const fs::path out = d / "out";
-  const Result r = ftasim("run '" + (d / "bad.yaml").string() + "' --out '" + out.string() + "'");
+  const Result r = run_ftasim("run '" + (d / "bad.yaml").string() + "' --out '" + out.string() + "'");
   EXPECT_EQ(r.exit_code, 2);
   EXPECT_EQ(lines(r.err), 1) << r.err;
   EXPECT_NE(r.err.find((d / "bad.yaml").string() + ":4:5: module.rotor.k_thrust_N_per_rad2s2:"), std::string::npos)
       << r.err;
   EXPECT_FALSE(fs::exists(out)) << "a rejected scenario writes no outputs";
-  const Result missing = ftasim("run '" + (d / "none.yaml").string() + "' --out '" + out.string() + "'");
+  const Result missing = run_ftasim("run '" + (d / "none.yaml").string() + "' --out '" + out.string() + "'");
   EXPECT_EQ(missing.exit_code, 2);
   EXPECT_NE(missing.err.find("none.yaml"), std::string::npos);
   EXPECT_FALSE(fs::exists(out));

@@ -9,6 +9,8 @@
 
 #include <gtest/gtest.h>
 #include <nlohmann/json.hpp>
+
+#include "tests/tools/cli/run_ftasim.h"
 #include <sys/wait.h>
 #include <unistd.h>
 
@@ -19,41 +21,7 @@ namespace {
 namespace fs = std::filesystem;
 using nlohmann::json;
 
-struct Result {
-  int exit_code = -1;
-  std::string out;
-  std::string err;
-};
-
-fs::path scratch(const std::string& name) {
-  const fs::path d = fs::temp_directory_path() / ("ftasim_replay_cli_" + name + "_" + std::to_string(::getpid()));
-  fs::remove_all(d);
-  fs::create_directories(d);
-  return d;
-}
-
-std::string slurp(const fs::path& p) {
-  std::ifstream in(p, std::ios::binary);
-  return {std::istreambuf_iterator<char>(in), std::istreambuf_iterator<char>()};
-}
-
-Result ftasim(const std::string& args) {
-  const fs::path err_file = fs::temp_directory_path() / ("ftasim_replay_cli_stderr_" + std::to_string(::getpid()));
-  const std::string cmd =
-      "cd '" FTASIM_SOURCE_DIR "' && '" FTASIM_BINARY "' " + args + " 2>'" + err_file.string() + "'";
-  Result r;
-  FILE* pipe = ::popen(cmd.c_str(), "r");
-  char buf[4096];
-  std::size_t n;
-  while ((n = std::fread(buf, 1, sizeof buf, pipe)) > 0) r.out.append(buf, n);
-  const int status = ::pclose(pipe);
-  r.exit_code = WIFEXITED(status) ? WEXITSTATUS(status) : -1;
-  r.err = slurp(err_file);
-  fs::remove(err_file);
-  return r;
-}
-
-int lines(const std::string& s) { return static_cast<int>(std::count(s.begin(), s.end(), '\n')); }
+using namespace ftasim::testing;
 
 // A 1-assembly hovering for 25 frames at 50 Hz, with a fault and two merges, ending "crashed".
 fs::path write_replay(const fs::path& dir) {
@@ -83,7 +51,7 @@ fs::path write_replay(const fs::path& dir) {
 TEST(ReplayCommand, InfoJsonCountsWhatTheFileHolds) {
   const fs::path d = scratch("info");
   const fs::path path = write_replay(d);
-  const Result r = ftasim("replay info '" + path.string() + "' --json");
+  const Result r = run_ftasim("replay info '" + path.string() + "' --json");
   ASSERT_EQ(r.exit_code, 0) << r.err;
   const json j = json::parse(r.out);  // the whole of stdout is one JSON object
   ASSERT_TRUE(j.is_object());
@@ -109,7 +77,7 @@ TEST(ReplayCommand, InfoJsonCountsWhatTheFileHolds) {
 TEST(ReplayCommand, InfoPrintsASummary) {
   const fs::path d = scratch("text");
   const fs::path path = write_replay(d);
-  const Result r = ftasim("replay info '" + path.string() + "'");
+  const Result r = run_ftasim("replay info '" + path.string() + "'");
   ASSERT_EQ(r.exit_code, 0) << r.err;
   for (const char* s : {"cli-replay", "rotors        16", "frames        25", "50 Hz", "merge 2", "fault 1", "crashed"})
     EXPECT_NE(r.out.find(s), std::string::npos) << "missing '" << s << "' in\n" << r.out;
@@ -120,7 +88,7 @@ TEST(ReplayCommand, BadFilesExitTwoWithOneLineNamingTheFile) {
   const fs::path d = scratch("bad");
   const std::string bytes = slurp(write_replay(d));
   const auto check = [&](const fs::path& p, const std::string& problem) {
-    const Result r = ftasim("replay info '" + p.string() + "' --json");
+    const Result r = run_ftasim("replay info '" + p.string() + "' --json");
     EXPECT_EQ(r.exit_code, 2) << r.err;
     EXPECT_TRUE(r.out.empty()) << r.out;
     EXPECT_EQ(lines(r.err), 1) << r.err;
@@ -140,8 +108,8 @@ TEST(ReplayCommand, BadFilesExitTwoWithOneLineNamingTheFile) {
 }
 
 TEST(ReplayCommand, ReplayNeedsAVerbAndAFile) {
-  EXPECT_EQ(ftasim("replay").exit_code, 2);
-  EXPECT_EQ(ftasim("replay info").exit_code, 2);
+  EXPECT_EQ(run_ftasim("replay").exit_code, 2);
+  EXPECT_EQ(run_ftasim("replay info").exit_code, 2);
 }
 
 }  // namespace

@@ -1,0 +1,56 @@
+// Test helpers shared by the command-line tests: run the built ftasim binary and read what it wrote.
+#pragma once
+
+#include <algorithm>
+#include <cstdio>
+#include <filesystem>
+#include <fstream>
+#include <iterator>
+#include <string>
+
+#include <sys/wait.h>
+#include <unistd.h>
+
+namespace ftasim::testing {
+
+struct Result {
+  int exit_code = -1;
+  std::string out;
+  std::string err;
+};
+
+// A fresh, empty folder under the system's temporary folder, unique to this process.
+inline std::filesystem::path scratch(const std::string& name) {
+  const std::filesystem::path d =
+      std::filesystem::temp_directory_path() / ("ftasim_cli_" + name + "_" + std::to_string(::getpid()));
+  std::filesystem::remove_all(d);
+  std::filesystem::create_directories(d);
+  return d;
+}
+
+inline std::string slurp(const std::filesystem::path& p) {
+  std::ifstream in(p, std::ios::binary);
+  return {std::istreambuf_iterator<char>(in), std::istreambuf_iterator<char>()};
+}
+
+// Runs the built binary from the source folder (scenario paths are relative to it), capturing
+// stdout and stderr apart.
+inline Result run_ftasim(const std::string& args) {
+  const std::filesystem::path err_file =
+      std::filesystem::temp_directory_path() / ("ftasim_cli_stderr_" + std::to_string(::getpid()));
+  const std::string cmd = "cd '" FTASIM_SOURCE_DIR "' && '" FTASIM_BINARY "' " + args + " 2>'" + err_file.string() + "'";
+  Result r;
+  FILE* pipe = ::popen(cmd.c_str(), "r");
+  char buf[4096];
+  std::size_t n;
+  while ((n = std::fread(buf, 1, sizeof buf, pipe)) > 0) r.out.append(buf, n);
+  const int status = ::pclose(pipe);
+  r.exit_code = WIFEXITED(status) ? WEXITSTATUS(status) : -1;
+  r.err = slurp(err_file);
+  std::filesystem::remove(err_file);
+  return r;
+}
+
+inline int lines(const std::string& s) { return static_cast<int>(std::count(s.begin(), s.end(), '\n')); }
+
+}  // namespace ftasim::testing
