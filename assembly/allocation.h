@@ -47,7 +47,7 @@ struct AllocationResult {
   Eigen::Vector4d achieved = Eigen::Vector4d::Zero();  // B F: (T [N], Mx, My, Mz [N m])
   bool saturated = false;   // the desired wrench is not achievable within the bounds
   bool converged = true;    // false only when max_iterations ran out
-  int iterations = 0;       // active-set iterations, predictor included
+  int iterations = 0;       // predictor Newton steps plus active-set iterations
 };
 
 // Bounded lexicographic least squares, F = argmin over lower <= F <= upper of, in this order:
