@@ -172,8 +172,11 @@ struct MujocoScene::Impl {
         const double w = speed[b.rotor_begin + i];
         b.preferred_F[i] = w * w;  // the smallest change from where the rotors are
       }
+      // The allocator's model is in w^2 and has no bearing friction: ask it for that much more.
+      Eigen::Vector4d wrench = b.wrench_cmd;
+      wrench.tail<3>() -= rotors.friction_torque_B(b.rotor_begin, b.rotor_end);
       const assembly::AllocationResult result =
-          b.allocator->allocate(b.wrench_cmd, b.lower_F, b.upper_F, b.preferred_F, b.out_F);
+          b.allocator->allocate(wrench, b.lower_F, b.upper_F, b.preferred_F, b.out_F);
       b.saturated = result.saturated;
       for (std::size_t i = 0; i < b.out_F.size(); ++i) command[b.rotor_begin + i] = std::sqrt(std::max(b.out_F[i], 0.0));
     }
@@ -221,6 +224,8 @@ MujocoScene::MujocoScene(const scenario::Scenario& scene, MujocoGround ground) :
   s.scene = scene;
   if (!scene.sim.rotor_commands.empty())
     throw std::invalid_argument("the MuJoCo baseline flies closed loop only (the scene has rotor_commands)");
+  if (scene.controller.type != scenario::ControllerType::Pid)
+    throw std::invalid_argument("the MuJoCo baseline flies the cascaded PID only (the scene asks for another controller)");
   s.dt_s = 1.0 / scene.sim.physics_rate_hz;
   s.control_every = std::llround(scene.sim.physics_rate_hz / scene.sim.control_rate_hz);
   s.total_steps = std::llround(scene.sim.duration_s * scene.sim.physics_rate_hz);

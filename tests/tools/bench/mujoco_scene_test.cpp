@@ -1,6 +1,8 @@
 // Tests of tools/bench/mujoco_scene: MuJoCo's model equals assembly/'s, qfrc_applied frames, and MuJoCo and ftasim fly alike.
 #include "tools/bench/mujoco_scene.h"
 
+#include <stdexcept>
+
 #include <fmt/core.h>
 #include <gtest/gtest.h>
 
@@ -118,6 +120,43 @@ TEST(MujocoScene, HoverStaysPut) {
   EXPECT_EQ(mj.steps(), 2000);
   EXPECT_LT(mj.position_error_m(), 1e-4);
   EXPECT_LT(mj.body_state(0).velocity_W.norm(), 1e-4);
+}
+
+// The mirrored closed loop computes what the engine's does, independently of the integrators:
+// after one step both rotor banks hold speeds computed from the same initial state (the
+// constructors' start-up control with the rotors at rest, then the first step's control with
+// them spinning, and one motor-lag update), for one disturbed assembly and several free bodies.
+TEST(MujocoScene, ControllerCommandsEqualTheEnginesOnTheSameState) {
+  // Disturbances small enough that no rotor sits on a bound: every part of the loop (PID,
+  // friction feed-forward, allocation nearest the current speeds) shows in every command.
+  scenario::Scenario assembly = hover_scenario(2, scenario::Representation::Collapsed, 0.01);
+  assembly.initial[0].velocity_m_s = {0.05, -0.03, 0.02};
+  assembly.initial[0].rpy_deg = {0.2, -0.1, 0.0};
+  scenario::Scenario fleet = free_scenario(4, 0.01);
+  fleet.initial[1].rpy_deg = {0.3, 0.0, 0.0};
+  fleet.initial[2].velocity_m_s = {0.0, 0.05, -0.04};
+  const auto& p3 = fleet.initial[3].position_m;  // a setpoint 2 cm away
+  fleet.initial[3].waypoints = {scenario::Waypoint{0.0, {p3[0] + 0.02, p3[1] + 0.01, p3[2]}, 0.0, {}}};
+  for (const scenario::Scenario& scene : {assembly, fleet}) {
+    MujocoScene mj(scene);
+    engine::Simulation sim(scene);
+    mj.step();
+    sim.step();
+    ASSERT_EQ(mj.rotors().size(), sim.rotors().size());
+    const auto& r = scene.module.rotor;
+    for (std::size_t i = 0; i < sim.rotors().size(); ++i) {
+      const double ours = sim.rotors().speed_rad_s()[i];
+      ASSERT_GT(ours, r.speed_min_rad_s) << scene.name << " rotor " << i;
+      ASSERT_LT(ours, r.speed_max_rad_s) << scene.name << " rotor " << i;
+      EXPECT_NEAR(mj.rotors().speed_rad_s()[i], ours, 1e-9 * ours) << scene.name << " rotor " << i;
+    }
+  }
+}
+
+TEST(MujocoScene, RefusesWhatItDoesNotMirror) {
+  scenario::Scenario lqr = hover_scenario(0, scenario::Representation::Collapsed, 0.01);
+  lqr.controller.type = scenario::ControllerType::Lqr;
+  EXPECT_THROW(MujocoScene{lqr}, std::invalid_argument);
 }
 
 // Both simulators under the same controller, rotors and drag end a 2 s flight of the level-1
