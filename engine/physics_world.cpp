@@ -248,9 +248,13 @@ void PhysicsWorld::apply(int body, const Eigen::Vector3d& force_W, const Eigen::
   const Impl::Body& b = impl_->bodies[body];
   btMultiBody& mb = *b.multibody;
   // At the body's com: for a base away from the com, the force's moment about the base moves too.
+  mb.addBaseForce(bt(force_W));
+  if (b.base_offset_B.isZero()) {  // collapsed: the base is at the com
+    mb.addBaseTorque(bt(torque_W));
+    return;
+  }
   const Eigen::Vector3d arm = -(eig(mb.getWorldToBaseRot()).inverse().toRotationMatrix() * b.base_axes_B.transpose()) *
                               b.base_offset_B;  // base -> com, world
-  mb.addBaseForce(bt(force_W));
   mb.addBaseTorque(bt(Eigen::Vector3d(torque_W + arm.cross(force_W))));
 }
 
