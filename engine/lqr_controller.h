@@ -8,6 +8,7 @@
 #include "assembly/allocation.h"
 #include "assembly/linearization.h"
 #include "engine/pid_controller.h"
+#include "engine/scenario.h"
 
 namespace ftasim::engine {
 
@@ -21,16 +22,8 @@ namespace ftasim::engine {
 Eigen::MatrixXd solve_care(const Eigen::MatrixXd& A, const Eigen::MatrixXd& B, const Eigen::MatrixXd& Q,
                            const Eigen::MatrixXd& R);
 
-// Bryson's rule: each state and input weight is 1 / (its acceptable size)^2.
-struct LqrWeights {
-  double position_m = 0.1;
-  double velocity_m_s = 0.1;
-  double tilt_deg = 5.0;     // roll and pitch
-  double yaw_deg = 5.0;
-  double rate_deg_s = 20.0;  // p, q, r
-  double thrust_fraction = 0.5;  // acceptable thrust change over the hover thrust m g
-  double torque_fraction = 0.5;  // acceptable torque over the axis' torque authority
-};
+// The weights live in the scenario Spec (`controller.lqr`).
+using LqrWeights = scenario::LqrSpec;
 
 // The design: the wrench-input hover model, its weights, the Riccati solution and the gain.
 struct LqrDesign {

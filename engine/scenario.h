@@ -80,11 +80,25 @@ struct PidSpec {
   bool operator==(const PidSpec&) const = default;
 };
 
+// The LQR's weights by Bryson's rule: each state and input weight is 1 / (its acceptable size)^2.
+struct LqrSpec {
+  double position_m = 0.1;
+  double velocity_m_s = 0.1;
+  double tilt_deg = 5.0;     // roll and pitch
+  double yaw_deg = 5.0;
+  double rate_deg_s = 20.0;  // p, q, r
+  double thrust_fraction = 0.5;  // acceptable thrust change over the hover thrust m g
+  double torque_fraction = 0.5;  // acceptable torque over the axis' torque authority
+
+  bool operator==(const LqrSpec&) const = default;
+};
+
 enum class ControllerType { Pid, Lqr };
 
 struct ControllerSpec {
   ControllerType type = ControllerType::Pid;
   PidSpec pid;
+  LqrSpec lqr;
 
   bool operator==(const ControllerSpec&) const = default;
 };

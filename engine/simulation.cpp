@@ -55,7 +55,7 @@ Simulation::Simulation(const scenario::Scenario& scenario)
       }
       const Eigen::Vector3d authority =
           torque_authority_Nm(effectiveness, b.model.mass_kg() * 9.80665, b.lower_F, b.upper_F);
-      b.lqr.emplace(LqrWeights{}, b.model.mass_kg(), b.model.mass_G.inertia_kgm2, b.model.mass_G.com_m, authority);
+      b.lqr.emplace(scenario_.controller.lqr, b.model.mass_kg(), b.model.mass_G.inertia_kgm2, b.model.mass_G.com_m, authority);
     } else {
       b.pid.emplace(scenario_.controller.pid, b.model.mass_kg(), b.model.mass_G.inertia_kgm2, control_dt);
     }
