@@ -11,6 +11,9 @@ if(NOT CMAKE_BUILD_TYPE)
 endif()
 
 add_compile_options(-Wall -Wextra -Wpedantic)
+# Nothing reads errno after a maths call: without this, every std::sqrt carries an errno branch
+# that keeps the per-rotor loops from vectorising. Results are unchanged (sqrt is exact either way).
+add_compile_options(-fno-math-errno)
 
 # Third-party packages, all from Debian bookworm (tools/deps.sh installs them).
 find_package(Eigen3 3.4 REQUIRED NO_MODULE)

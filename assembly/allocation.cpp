@@ -179,17 +179,25 @@ void Allocator::subproblem_sums(const Call& call, Eigen::Matrix4d& gram, Eigen::
   // far below kRankTol.
   const bool sum_free = 2 * (call.fixed_count + call.clamped_count) > n;
   SymSum sum;
-  double r0 = 0, r1 = 0, r2 = 0, r3 = 0;  // B times (F of clamped rotors, p of free ones)
+  // B times (F of clamped rotors, p of free ones), even and odd rotors in separate sums: one
+  // running sum is bound by the add latency (see PartialSums in engine/partial_sums.h).
+  Eigen::Vector4d reached_even = Eigen::Vector4d::Zero(), reached_odd = Eigen::Vector4d::Zero();
   const double* b = scaled_.data();
-  for (Eigen::Index j = 0; j < n; ++j, b += 4) {
+  const auto term = [&](Eigen::Index j, Eigen::Vector4d& reached) {
     const auto i = static_cast<std::size_t>(j);
     const bool free = status_[i] == kFree;
     const double f = free ? call.preferred[i] : f_(j);
-    r0 += f * b[0], r1 += f * b[1], r2 += f * b[2], r3 += f * b[3];
-    if (free == sum_free) sum.add(b, weight_inv_(j));
+    reached.noalias() += f * Eigen::Map<const Eigen::Vector4d>(b + 4 * j);
+    if (free == sum_free) sum.add(b + 4 * j, weight_inv_(j));
+  };
+  Eigen::Index j = 0;
+  for (; j + 1 < n; j += 2) {
+    term(j, reached_even);
+    term(j + 1, reached_odd);
   }
+  if (j < n) term(j, reached_even);
+  const Eigen::Vector4d reached = reached_even + reached_odd;
   gram = sum_free ? sum.matrix() : Eigen::Matrix4d(gram_all_ - sum.matrix());
-  const Eigen::Vector4d reached(r0, r1, r2, r3);
   target = call.target - reached;
 }
 
@@ -364,7 +372,10 @@ bool Allocator::exact_phase(Call& call) {
     int violators = 0;
     for (Eigen::Index j = 0; j < n; ++j) {
       const auto i = static_cast<std::size_t>(j);
-      if (status_[i] != kFree) continue;
+      if (status_[i] != kFree) {
+        trial_(j) = f_(j);  // so that accepting the step below is a swap, not a copy
+        continue;
+      }
       const double lo = call.lower[i], hi = call.upper[i];
       double t = call.preferred[i] + weight_inv_(j) * scaled_.col(j).dot(sub.lambda);
       const double slack = kBoundTol * (hi - lo);
@@ -418,8 +429,7 @@ bool Allocator::exact_phase(Call& call) {
       continue;
     }
 
-    for (Eigen::Index j = 0; j < n; ++j)
-      if (status_[static_cast<std::size_t>(j)] == kFree) f_(j) = trial_(j);
+    f_.swap(trial_);  // free rotors take their trial values, the others keep theirs
     if (call.clamped_count == 0) return true;
     int candidates = 0;
     const Eigen::Index release = release_candidate(call, sub, candidates);
@@ -581,14 +591,23 @@ AllocationResult Allocator::allocate(const Eigen::Vector4d& wrench, std::span<co
   has_previous_ = true;
   result.iterations = call.iterations;
 
-  Eigen::Vector4d achieved = Eigen::Vector4d::Zero();
-  Eigen::Vector4d magnitude = Eigen::Vector4d::Zero();
-  for (Eigen::Index j = 0; j < n; ++j) {
+  // Even and odd rotors summed apart (add latency, as in subproblem_sums).
+  Eigen::Vector4d achieved_even = Eigen::Vector4d::Zero(), achieved_odd = Eigen::Vector4d::Zero();
+  Eigen::Vector4d magnitude_even = Eigen::Vector4d::Zero(), magnitude_odd = Eigen::Vector4d::Zero();
+  const auto term = [&](Eigen::Index j, Eigen::Vector4d& achieved, Eigen::Vector4d& magnitude) {
     const double f = f_(j);
     achieved.noalias() += f * b_.col(j);
     magnitude.noalias() += std::abs(f) * b_.col(j).cwiseAbs();
     out[static_cast<std::size_t>(j)] = f;
+  };
+  Eigen::Index j = 0;
+  for (; j + 1 < n; j += 2) {
+    term(j, achieved_even, magnitude_even);
+    term(j + 1, achieved_odd, magnitude_odd);
   }
+  if (j < n) term(j, achieved_even, magnitude_even);
+  const Eigen::Vector4d achieved = achieved_even + achieved_odd;
+  const Eigen::Vector4d magnitude = magnitude_even + magnitude_odd;
   result.achieved = achieved;
   result.saturated = ((wrench - achieved).cwiseAbs().array() > kSaturatedTol * (magnitude + wrench.cwiseAbs()).array()).any();
   return result;

@@ -9,6 +9,7 @@ add_library(ftasim_engine STATIC
   pid_controller.cpp
   lqr_controller.cpp
   linearize.cpp
+  body_runtime.cpp
   simulation.cpp
   recorder.cpp
 )

@@ -26,8 +26,8 @@ BodyDynamics::BodyDynamics(const BodyModel& body, const assembly::ModuleSpec& mo
 }
 
 StateVector BodyDynamics::derivative(const StateVector& x, const Eigen::VectorXd& w_rad_s) {
-  // A fresh bank never ran update_motors, so its dw/dt is zero: steady rotors, no spin-up torque.
-  std::copy(w_rad_s.data(), w_rad_s.data() + w_rad_s.size(), bank_.speed_rad_s().begin());
+  // set_speed records no dw/dt: steady rotors, no spin-up torque.
+  for (Eigen::Index j = 0; j < w_rad_s.size(); ++j) bank_.set_speed(static_cast<std::size_t>(j), w_rad_s(j));
   const double phi = x(assembly::kRoll), theta = x(assembly::kPitch), psi = x(assembly::kYaw);
   const Eigen::Vector3d v_B = x.segment<3>(assembly::kVelU);
   const Eigen::Vector3d omega_B = x.segment<3>(assembly::kRateP);

@@ -5,6 +5,8 @@
 #include <algorithm>
 #include <cmath>
 
+#include "engine/partial_sums.h"
+
 namespace ftasim::engine {
 
 std::size_t RotorBank::add_body(std::span<const assembly::Rotor> rotors, const Eigen::Vector3d& com_m,
@@ -23,6 +25,9 @@ std::size_t RotorBank::add_body(std::span<const assembly::Rotor> rotors, const E
     arm_y_.push_back(arm.y());
     arm_z_.push_back(arm.z());
     spin_.push_back(static_cast<double>(r.spin));
+    spin_drag_.push_back(static_cast<double>(r.spin) * spec.k_drag_Nm_per_rad2s2);
+    spin_friction_.push_back(static_cast<double>(r.spin) * spec.k_friction_Nm_s_per_rad);
+    spin_inertia_.push_back(static_cast<double>(r.spin) * spec.inertia_kgm2);
     thrust_coeff_.push_back(r.efficiency * spec.k_thrust_N_per_rad2s2);
     drag_coeff_.push_back(spec.k_drag_Nm_per_rad2s2);
     friction_coeff_.push_back(spec.k_friction_Nm_s_per_rad);
@@ -33,6 +38,7 @@ std::size_t RotorBank::add_body(std::span<const assembly::Rotor> rotors, const E
     lower_.push_back(spec.speed_min_rad_s);
     upper_.push_back(spec.speed_max_rad_s);
     speed_.push_back(0.0);
+    speed_sq_.push_back(0.0);
     command_.push_back(0.0);
     accel_.push_back(0.0);
     failed_.push_back(0);
@@ -41,70 +47,179 @@ std::size_t RotorBank::add_body(std::span<const assembly::Rotor> rotors, const E
   return first;
 }
 
+void RotorBank::set_speed(std::size_t i, double w_rad_s) {
+  speed_[i] = w_rad_s;
+  speed_sq_[i] = w_rad_s * w_rad_s;
+  accel_[i] = 0.0;
+}
+
+void RotorBank::hold_commands() {
+  for (std::size_t i = 0; i < size(); ++i) set_speed(i, command_[i]);
+}
+
 void RotorBank::set_failed(std::size_t i, bool failed) {
   ++bounds_version_;
   failed_[i] = failed ? 1 : 0;
   lower_[i] = failed ? 0.0 : w_min_[i];
   upper_[i] = failed ? 0.0 : w_max_[i];
+  set_command(i, command_[i]);  // the command stays within the new bounds
 }
+
+void RotorBank::prepare_lag(double dt_s) {
+  if (dt_s == keep_dt_s_) return;  // the lag factor depends on dt only: one exp per rotor per run
+  keep_.resize(speed_.size());
+  // A zero time constant means an ideal motor that follows its command at once.
+  for (std::size_t i = 0; i < speed_.size(); ++i)
+    keep_[i] = time_constant_[i] > 0.0 ? std::exp(-dt_s / time_constant_[i]) : 0.0;
+  keep_dt_s_ = dt_s;
+}
+
+namespace {
+
+// Element access that is the same for one double and for four lanes.
+inline double load_as(double, const std::vector<double>& a, std::size_t i) { return a[i]; }
+inline Lanes load_as(Lanes, const std::vector<double>& a, std::size_t i) { return load_lanes(a.data() + i); }
+inline void store_to(std::vector<double>& a, std::size_t i, double v) { a[i] = v; }
+inline void store_to(std::vector<double>& a, std::size_t i, Lanes v) { store_lanes(a.data() + i, v); }
+
+// A rotor range's wrench sums, lane by lane (partial_sums.h).
+struct WrenchSums {
+  Lanes fx{}, fy{}, fz{}, tx{}, ty{}, tz{}, hx{}, hy{}, hz{};
+
+  Wrench total(const Eigen::Vector3d& omega_B) const {
+    // The gyroscopic terms -omega x (h_i a_i) sum to -omega x (sum h_i a_i): one cross product.
+    const Eigen::Vector3d h(lanes_total(hx), lanes_total(hy), lanes_total(hz));
+    return Wrench{Eigen::Vector3d(lanes_total(fx), lanes_total(fy), lanes_total(fz)),
+                  Eigen::Vector3d(lanes_total(tx), lanes_total(ty), lanes_total(tz)) - omega_B.cross(h)};
+  }
+};
+
+}  // namespace
+
+// The per-rotor arithmetic, written once for a single rotor (V = double, added into lane l) and
+// for four rotors at once (V = Lanes, i the first of them).
+struct RotorBank::Kernel {
+  // The motor lag over one step; returns the new speed, sets w^2 and dw/dt.
+  template <class V>
+  static V lag(RotorBank& r, std::size_t i, double inv_dt, V& w2, V& a) {
+    const V target = load_as(V{}, r.command_, i);  // within the bounds: set_command clamps
+    const V before = load_as(V{}, r.speed_, i);
+    const V w = target + (before - target) * load_as(V{}, r.keep_, i);
+    w2 = w * w;
+    a = (w - before) * inv_dt;
+    store_to(r.speed_, i, w);
+    store_to(r.speed_sq_, i, w2);
+    store_to(r.accel_, i, a);
+    return w;
+  }
+
+  // s (k_D w^2 + k_F w): reaction and bearing friction, signed by the spin.
+  template <class V>
+  static V reaction(const RotorBank& r, std::size_t i, V w, V w2) {
+    return load_as(V{}, r.spin_drag_, i) * w2 + load_as(V{}, r.spin_friction_, i) * w;
+  }
+
+  // Thrust along the axis with the constant arm r_i x a_i; reaction, friction and spin-up torque
+  // (I_r dw/dt) along the axis against the spin; h = s I_r w, the rotor's angular momentum.
+  template <class V, class Add>
+  static void wrench(const RotorBank& r, std::size_t i, V w, V w2, V a, V react, Add&& add) {
+    const V thrust = load_as(V{}, r.thrust_coeff_, i) * w2;
+    const V spin_inertia = load_as(V{}, r.spin_inertia_, i);
+    const V axial = -(react + spin_inertia * a);
+    const V h = spin_inertia * w;
+    const V ax = load_as(V{}, r.axis_x_, i), ay = load_as(V{}, r.axis_y_, i), az = load_as(V{}, r.axis_z_, i);
+    add(&WrenchSums::fx, thrust * ax);
+    add(&WrenchSums::fy, thrust * ay);
+    add(&WrenchSums::fz, thrust * az);
+    add(&WrenchSums::tx, thrust * load_as(V{}, r.arm_x_, i) + axial * ax);
+    add(&WrenchSums::ty, thrust * load_as(V{}, r.arm_y_, i) + axial * ay);
+    add(&WrenchSums::tz, thrust * load_as(V{}, r.arm_z_, i) + axial * az);
+    add(&WrenchSums::hx, h * ax);
+    add(&WrenchSums::hy, h * ay);
+    add(&WrenchSums::hz, h * az);
+  }
+};
 
 void RotorBank::update_motors(double dt_s) {
-  if (dt_s != keep_dt_s_) {  // the lag factor depends on dt only: one exp per rotor per run
-    keep_.resize(speed_.size());
-    // A zero time constant means an ideal motor that follows its command at once.
-    for (std::size_t i = 0; i < speed_.size(); ++i)
-      keep_[i] = time_constant_[i] > 0.0 ? std::exp(-dt_s / time_constant_[i]) : 0.0;
-    keep_dt_s_ = dt_s;
-  }
+  prepare_lag(dt_s);
   const double inv_dt = 1.0 / dt_s;
-  double power_W = 0.0;
-  for (std::size_t i = 0; i < speed_.size(); ++i) {
-    const double target = std::clamp(command_[i], lower_[i], upper_[i]);
-    const double before = speed_[i];
-    const double after = target + (before - target) * keep_[i];
-    speed_[i] = after;
-    accel_[i] = (after - before) * inv_dt;
-    power_W += (drag_coeff_[i] * after + friction_coeff_[i]) * after * after;
-  }
-  shaft_energy_J_ += power_W * dt_s;
+  // s * s (k_D w^2 + k_F w) w: the aerodynamic and friction shaft power (s = +-1, w >= 0).
+  Lanes power_W{};
+  for_each_block(
+      0, size(),
+      [&](std::size_t i) {
+        Lanes w2, a;
+        const Lanes w = Kernel::lag(*this, i, inv_dt, w2, a);
+        power_W += load_lanes(spin_.data() + i) * Kernel::reaction(*this, i, w, w2) * w;
+      },
+      [&](std::size_t i, std::size_t l) {
+        double w2, a;
+        const double w = Kernel::lag(*this, i, inv_dt, w2, a);
+        power_W[l] += spin_[i] * Kernel::reaction(*this, i, w, w2) * w;
+      });
+  shaft_energy_J_ += lanes_total(power_W) * dt_s;
 }
 
-Eigen::Vector3d RotorBank::friction_torque_B(std::size_t begin, std::size_t end) const {
-  double tx = 0, ty = 0, tz = 0;
-  for (std::size_t i = begin; i < end; ++i) {
-    const double t = -spin_[i] * friction_coeff_[i] * speed_[i];
-    tx += t * axis_x_[i];
-    ty += t * axis_y_[i];
-    tz += t * axis_z_[i];
-  }
-  return Eigen::Vector3d(tx, ty, tz);
+Wrench RotorBank::advance(std::size_t begin, std::size_t end, double dt_s, const Eigen::Vector3d& omega_B) {
+  // update_motors and body_wrench fused: the same arithmetic as the two in turn, one pass.
+  prepare_lag(dt_s);
+  const double inv_dt = 1.0 / dt_s;
+  WrenchSums sums;
+  Lanes power_W{};
+  for_each_block(
+      begin, end,
+      [&](std::size_t i) {
+        Lanes w2, a;
+        const Lanes w = Kernel::lag(*this, i, inv_dt, w2, a);
+        const Lanes react = Kernel::reaction(*this, i, w, w2);
+        power_W += load_lanes(spin_.data() + i) * react * w;
+        Kernel::wrench(*this, i, w, w2, a, react, [&](Lanes WrenchSums::*sum, Lanes v) { sums.*sum += v; });
+      },
+      [&](std::size_t i, std::size_t l) {
+        double w2, a;
+        const double w = Kernel::lag(*this, i, inv_dt, w2, a);
+        const double react = Kernel::reaction(*this, i, w, w2);
+        power_W[l] += spin_[i] * react * w;
+        Kernel::wrench(*this, i, w, w2, a, react, [&](Lanes WrenchSums::*sum, double v) { (sums.*sum)[l] += v; });
+      });
+  shaft_energy_J_ += lanes_total(power_W) * dt_s;
+  return sums.total(omega_B);
 }
 
 Wrench RotorBank::body_wrench(std::size_t begin, std::size_t end, const Eigen::Vector3d& omega_B) const {
-  // The hot loop of a 4096-rotor body: sums of per-rotor products over plain arrays. The
-  // gyroscopic terms -omega x (h_i a_i) sum to -omega x (sum h_i a_i), one cross product per
-  // body; the thrust moments use the constant arms r_i x a_i. (An `omp simd` reduction here
-  // measured three times slower on baseline x86-64: left scalar.)
-  double fx = 0, fy = 0, fz = 0, tx = 0, ty = 0, tz = 0, hx = 0, hy = 0, hz = 0;
-  for (std::size_t i = begin; i < end; ++i) {
-    const double w = speed_[i];
-    const double thrust = thrust_coeff_[i] * w * w;
-    // Reaction and friction oppose the spin; the spin-up torque opposes the rotor's acceleration.
-    const double s = spin_[i];
-    const double axial = -s * ((drag_coeff_[i] * w + friction_coeff_[i]) * w + inertia_[i] * accel_[i]);
-    const double h = s * inertia_[i] * w;  // the rotor's angular momentum along its axis
-    fx += thrust * axis_x_[i];
-    fy += thrust * axis_y_[i];
-    fz += thrust * axis_z_[i];
-    tx += thrust * arm_x_[i] + axial * axis_x_[i];
-    ty += thrust * arm_y_[i] + axial * axis_y_[i];
-    tz += thrust * arm_z_[i] + axial * axis_z_[i];
-    hx += h * axis_x_[i];
-    hy += h * axis_y_[i];
-    hz += h * axis_z_[i];
-  }
-  const Eigen::Vector3d gyroscopic = -omega_B.cross(Eigen::Vector3d(hx, hy, hz));
-  return Wrench{Eigen::Vector3d(fx, fy, fz), Eigen::Vector3d(tx, ty, tz) + gyroscopic};
+  WrenchSums sums;
+  for_each_block(
+      begin, end,
+      [&](std::size_t i) {
+        const Lanes w = load_lanes(speed_.data() + i), w2 = load_lanes(speed_sq_.data() + i);
+        Kernel::wrench(*this, i, w, w2, load_lanes(accel_.data() + i), Kernel::reaction(*this, i, w, w2),
+                       [&](Lanes WrenchSums::*sum, Lanes v) { sums.*sum += v; });
+      },
+      [&](std::size_t i, std::size_t l) {
+        const double w = speed_[i], w2 = speed_sq_[i];
+        Kernel::wrench(*this, i, w, w2, accel_[i], Kernel::reaction(*this, i, w, w2),
+                       [&](Lanes WrenchSums::*sum, double v) { (sums.*sum)[l] += v; });
+      });
+  return sums.total(omega_B);
+}
+
+Eigen::Vector3d RotorBank::friction_torque_B(std::size_t begin, std::size_t end) const {
+  Lanes tx{}, ty{}, tz{};
+  for_each_block(
+      begin, end,
+      [&](std::size_t i) {
+        const Lanes t = -load_lanes(spin_friction_.data() + i) * load_lanes(speed_.data() + i);
+        tx += t * load_lanes(axis_x_.data() + i);
+        ty += t * load_lanes(axis_y_.data() + i);
+        tz += t * load_lanes(axis_z_.data() + i);
+      },
+      [&](std::size_t i, std::size_t l) {
+        const double t = -spin_friction_[i] * speed_[i];
+        tx[l] += t * axis_x_[i];
+        ty[l] += t * axis_y_[i];
+        tz[l] += t * axis_z_[i];
+      });
+  return Eigen::Vector3d(lanes_total(tx), lanes_total(ty), lanes_total(tz));
 }
 
 }  // namespace ftasim::engine

@@ -1,6 +1,7 @@
 // RotorBank: every rotor of a simulation as structure-of-arrays, with the motor lag and the per-body rotor wrench.
 #pragma once
 
+#include <algorithm>
 #include <cstdint>
 #include <span>
 #include <vector>
@@ -32,8 +33,9 @@ class RotorBank {
 
   std::size_t size() const { return speed_.size(); }
 
-  // Commands are clamped to [w_min, w_max] ([0, 0] when failed) and reached through a first-order
-  // lag, integrated exactly over dt: w <- c + (w - c) exp(-dt / tau). Records dw/dt for the spin-up
+  // Commands, clamped to the rotor's bounds [w_min, w_max] ([0, 0] when failed) as they are set
+  // (and again when the bounds change), are reached through a first-order lag, integrated exactly
+  // over dt: w <- c + (w - c) exp(-dt / tau). Records dw/dt for the spin-up
   // torque and adds the step's shaft energy (aerodynamic and friction) to `shaft_energy_J`.
   void update_motors(double dt_s);
 
@@ -41,13 +43,24 @@ class RotorBank {
   // torque, gyroscopic torque of the spinning rotors and their spin-up torque (PHYSICS.md 1a, 2).
   Wrench body_wrench(std::size_t begin, std::size_t end, const Eigen::Vector3d& omega_B) const;
 
+  // update_motors for rotors [begin, end) only, then their body_wrench at the new speeds, in one
+  // pass over the arrays (the step's hot loop: each rotor's data is read once). Call it once per
+  // step for every range of a partition of the bank, instead of update_motors.
+  Wrench advance(std::size_t begin, std::size_t end, double dt_s, const Eigen::Vector3d& omega_B);
+
   // The bearing-friction torque sum -s k_F w a of rotors [begin, end): linear in w, so the
   // allocation (in w^2) leaves it out and the controller adds it back as a feedforward.
   Eigen::Vector3d friction_torque_B(std::size_t begin, std::size_t end) const;
 
-  std::span<double> command_rad_s() { return command_; }
+  void set_command(std::size_t i, double w_rad_s) { command_[i] = std::clamp(w_rad_s, lower_[i], upper_[i]); }
+  std::span<const double> command_rad_s() const { return command_; }
   std::span<const double> speed_rad_s() const { return speed_; }
-  std::span<double> speed_rad_s() { return speed_; }
+  // w^2 of every rotor, kept with the speeds (the allocator's preferred point).
+  std::span<const double> speed_squared_rad2_s2() const { return speed_sq_; }
+  // Sets a rotor's speed directly (initial conditions; no acceleration is recorded).
+  void set_speed(std::size_t i, double w_rad_s);
+  // Every rotor at its command at once, as a flight that starts from hover (no spin-up torque).
+  void hold_commands();
   std::span<const std::int32_t> rotor_id() const { return rotor_id_; }
   std::span<const double> lower_rad_s() const { return lower_; }
   std::span<const double> upper_rad_s() const { return upper_; }
@@ -59,14 +72,18 @@ class RotorBank {
   double shaft_energy_J() const { return shaft_energy_J_; }
 
  private:
+  struct Kernel;  // the per-rotor wrench terms shared by advance() and body_wrench()
   // Geometry, body frame relative to the body's com.
   std::vector<double> pos_x_, pos_y_, pos_z_, axis_x_, axis_y_, axis_z_, arm_x_, arm_y_, arm_z_;
   // Constants per rotor.
   std::vector<double> spin_, thrust_coeff_, drag_coeff_, friction_coeff_, inertia_, time_constant_, w_min_, w_max_;
+  // The same constants with the spin sign folded in (s k_D, s k_F, s I_r): fewer arrays in the hot loop.
+  std::vector<double> spin_drag_, spin_friction_, spin_inertia_;
   // State.
-  std::vector<double> speed_, command_, accel_, lower_, upper_;
+  std::vector<double> speed_, speed_sq_, command_, accel_, lower_, upper_;
   std::vector<double> keep_;  // exp(-dt / tau) for keep_dt_s_
   double keep_dt_s_ = -1.0;
+  void prepare_lag(double dt_s);
   std::vector<std::uint8_t> failed_;
   std::vector<std::int32_t> rotor_id_;
   double shaft_energy_J_ = 0.0;

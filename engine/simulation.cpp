@@ -3,21 +3,12 @@
 
 #include <algorithm>
 #include <cmath>
-#include <numbers>
 
 #include <fmt/core.h>
 
 #include "engine/drag.h"
 
 namespace ftasim::engine {
-
-namespace {
-constexpr double kRadToDeg = 180.0 / std::numbers::pi;
-
-Eigen::Vector3d vec(const std::array<double, 3>& a) { return Eigen::Vector3d(a[0], a[1], a[2]); }
-
-double tilt_deg(const Eigen::Matrix3d& R_WB) { return std::acos(std::clamp(R_WB(2, 2), -1.0, 1.0)) * kRadToDeg; }
-}  // namespace
 
 Simulation::Simulation(const scenario::Scenario& scenario)
     : scenario_(scenario),
@@ -28,40 +19,10 @@ Simulation::Simulation(const scenario::Scenario& scenario)
       world_(1.0 / scenario.sim.physics_rate_hz) {
   const double control_dt = dt_s_ * static_cast<double>(control_every_);
   for (const auto& init : scenario_.initial) {
-    BodyRuntime b;
-    b.model = compile_body(scenario_, init);
-    b.spec = &init;
-    const Eigen::Matrix3d R_WB = rotation_from_rpy_deg(init.rpy_deg);
-    BodyState s;
-    s.q_WB = Eigen::Quaterniond(R_WB);
-    s.com_W = vec(init.position_m) + R_WB * b.model.mass_G.com_m;
-    s.velocity_W = vec(init.velocity_m_s);
-    s.omega_W = R_WB * vec(init.angular_velocity_rad_s);
-    b.world_index = world_.add_body(b.model, s, scenario_.assembly.representation);
-    b.rotor_begin = rotors_.add_body(b.model.rotors, b.model.mass_G.com_m, scenario_.module.rotor);
-    b.rotor_end = rotors_.size();
-    const std::size_t n = b.rotor_end - b.rotor_begin;
-    b.lower_F.resize(n);
-    b.upper_F.resize(n);
-    b.preferred_F.resize(n);
-    b.out_F.resize(n);
-    const auto& rs = scenario_.module.rotor;
-    assembly::Effectiveness effectiveness = assembly::effectiveness_matrix(
-        b.model.rotors, b.model.mass_G.com_m, rs.k_thrust_N_per_rad2s2, rs.k_drag_Nm_per_rad2s2);
-    if (scenario_.controller.type == scenario::ControllerType::Lqr) {
-      for (std::size_t i = 0; i < n; ++i) {
-        b.lower_F[i] = rs.speed_min_rad_s * rs.speed_min_rad_s;
-        b.upper_F[i] = rs.speed_max_rad_s * rs.speed_max_rad_s;
-      }
-      const Eigen::Vector3d authority =
-          torque_authority_Nm(effectiveness, b.model.mass_kg() * 9.80665, b.lower_F, b.upper_F);
-      b.lqr.emplace(scenario_.controller.lqr, b.model.mass_kg(), b.model.mass_G.inertia_kgm2, b.model.mass_G.com_m, authority);
-    } else {
-      b.pid.emplace(scenario_.controller.pid, b.model.mass_kg(), b.model.mass_G.inertia_kgm2, control_dt);
-    }
-    b.allocator.emplace(std::move(effectiveness));
-    module_count_ += static_cast<int>(b.model.modules.size());
-    bodies_.push_back(std::move(b));
+    BodyModel model = compile_body(scenario_, init);
+    const int world_index = world_.add_body(model, initial_state(model, init), scenario_.assembly.representation);
+    bodies_.push_back(make_body_runtime(scenario_, init, std::move(model), world_index, rotors_, control_dt));
+    module_count_ += static_cast<int>(bodies_.back().model.modules.size());
   }
   states_.resize(bodies_.size());
   events_.push_back(fmt::format(R"({{"type":"start","t":0,"bodies":{},"modules":{},"rotors":{}}})", bodies_.size(),
@@ -71,13 +32,10 @@ Simulation::Simulation(const scenario::Scenario& scenario)
   sense();
   guide();
   control();
-  for (std::size_t i = 0; i < rotors_.size(); ++i) rotors_.speed_rad_s()[i] = rotors_.command_rad_s()[i];
+  rotors_.hold_commands();
 }
 
-Eigen::Vector3d Simulation::body_position_W(int b) const {
-  const BodyState& s = states_[b];
-  return s.com_W - s.q_WB * bodies_[b].model.mass_G.com_m;
-}
+Eigen::Vector3d Simulation::body_position_W(int b) const { return engine::body_position_W(bodies_[b], states_[b]); }
 
 void Simulation::step() {
   if (done_) return;
@@ -91,12 +49,8 @@ void Simulation::step() {
     control();
   }
   {
-    StageTimer t(profile_, Stage::Actuate);
-    actuate();
-  }
-  {
-    StageTimer t(profile_, Stage::Forces);
-    apply_forces();
+    StageTimer t(profile_, Stage::Rotors);
+    apply_loads();
   }
   {
     StageTimer t(profile_, Stage::Integrate);
@@ -116,27 +70,10 @@ void Simulation::sense() {
 
 void Simulation::guide() {
   const double t = time_s();
-  for (auto& b : bodies_) {
-    const auto& wps = b.spec->waypoints;
-    Setpoint sp;
-    sp.guidance = b.spec->guidance;
-    if (wps.empty() || t < wps.front().t_s) {
-      sp.position_W = vec(b.spec->position_m);
-      sp.yaw_rad = b.spec->rpy_deg[2] / kRadToDeg;
-      sp.attitude_WB = rotation_from_rpy_deg({0.0, 0.0, b.spec->rpy_deg[2]});
-    } else {
-      std::size_t i = b.waypoint == BodyRuntime::kNoWaypoint ? 0 : b.waypoint;
-      while (i + 1 < wps.size() && wps[i + 1].t_s <= t) ++i;
-      if (i != b.waypoint)  // one event as each waypoint takes over, the first one included
-        events_.push_back(fmt::format(R"({{"type":"waypoint","t":{},"body":{},"waypoint":{}}})", t,
-                                      &b - bodies_.data(), i));
-      b.waypoint = i;
-      sp.position_W = vec(wps[i].position_m);
-      sp.yaw_rad = wps[i].yaw_deg / kRadToDeg;
-      sp.attitude_WB = rotation_from_rpy_deg(wps[i].rpy_deg);
-    }
-    b.setpoint = sp;
-  }
+  for (std::size_t bi = 0; bi < bodies_.size(); ++bi)
+    if (guide_body(bodies_[bi], t))  // one event as each waypoint takes over, the first one included
+      events_.push_back(fmt::format(R"({{"type":"waypoint","t":{},"body":{},"waypoint":{}}})", t, bi,
+                                    bodies_[bi].waypoint));
 }
 
 void Simulation::control() {
@@ -147,67 +84,33 @@ void Simulation::control() {
     const auto row_it = std::upper_bound(table.t_s.begin(), table.t_s.end(), t + 1e-12);
     if (row_it == table.t_s.begin()) return;  // before the first row: keep the start speeds
     const std::size_t row = static_cast<std::size_t>(row_it - table.t_s.begin()) - 1;
-    auto command = rotors_.command_rad_s();
     for (std::size_t i = 0; i < rotors_.size(); ++i)
-      command[i] = table.speed_rad_s[row * table.rotors + static_cast<std::size_t>(rotors_.rotor_id()[i])];
+      rotors_.set_command(i, table.speed_rad_s[row * table.rotors + static_cast<std::size_t>(rotors_.rotor_id()[i])]);
     return;
   }
-  for (std::size_t bi = 0; bi < bodies_.size(); ++bi) {
-    BodyRuntime& b = bodies_[bi];
-    const BodyState& s = states_[bi];
-    ControlState cs;
-    cs.R_WB = s.q_WB.toRotationMatrix();
-    cs.position_W = body_position_W(static_cast<int>(bi));
-    cs.velocity_W = s.velocity_W;
-    cs.omega_B = cs.R_WB.transpose() * s.omega_W;
-    b.wrench_cmd = b.lqr ? b.lqr->update(cs, b.setpoint) : b.pid->update(cs, b.setpoint);
-    auto command = rotors_.command_rad_s();
-    const auto speed = rotors_.speed_rad_s();
-    if (b.bounds_version != rotors_.bounds_version()) {  // squared bounds change only with faults
-      const auto lower = rotors_.lower_rad_s(), upper = rotors_.upper_rad_s();
-      for (std::size_t i = 0; i < b.out_F.size(); ++i) {
-        const std::size_t r = b.rotor_begin + i;
-        b.lower_F[i] = lower[r] * lower[r];
-        b.upper_F[i] = upper[r] * upper[r];
-      }
-      b.bounds_version = rotors_.bounds_version();
-    }
-    for (std::size_t i = 0; i < b.out_F.size(); ++i) {
-      const double w = speed[b.rotor_begin + i];
-      b.preferred_F[i] = w * w;  // the smallest change from where the rotors are
-    }
-    // The allocator's model is in w^2 and has no bearing friction: ask it for that much more.
-    Eigen::Vector4d wrench = b.wrench_cmd;
-    wrench.tail<3>() -= rotors_.friction_torque_B(b.rotor_begin, b.rotor_end);
-    const assembly::AllocationResult result = b.allocator->allocate(wrench, b.lower_F, b.upper_F, b.preferred_F, b.out_F);
-    b.saturated = result.saturated;
-    for (std::size_t i = 0; i < b.out_F.size(); ++i) command[b.rotor_begin + i] = std::sqrt(std::max(b.out_F[i], 0.0));
-  }
+  for (std::size_t bi = 0; bi < bodies_.size(); ++bi) control_body(bodies_[bi], states_[bi], rotors_);
 }
 
-void Simulation::actuate() { rotors_.update_motors(dt_s_); }
-
-void Simulation::apply_forces() {
+void Simulation::apply_loads() {
   for (std::size_t bi = 0; bi < bodies_.size(); ++bi) {
     const BodyRuntime& b = bodies_[bi];
     const BodyState& s = states_[bi];
-    const Eigen::Matrix3d R_WB = s.q_WB.toRotationMatrix();
-    const Eigen::Vector3d omega_B = R_WB.transpose() * s.omega_W;
-    const Eigen::Vector3d velocity_B = R_WB.transpose() * s.velocity_W;
     if (!world_.has_links(b.world_index)) {
       // All rotors of the body summed into one wrench: one Bullet call per body, not per rotor.
-      const Wrench rotor = rotors_.body_wrench(b.rotor_begin, b.rotor_end, omega_B);
-      const Wrench drag = body_drag(b.model.module_centres_B, scenario_.module.drag, velocity_B, omega_B);
-      world_.apply(b.world_index, R_WB * (rotor.force_B + drag.force_B), R_WB * (rotor.torque_B + drag.torque_B));
+      const Wrench w = body_loads_B(b, s, scenario_.module.drag, rotors_, dt_s_);
+      world_.apply(b.world_index, s.q_WB * w.force_B, s.q_WB * w.torque_B);
       continue;
     }
     // Links: each module's own rotors and drag act on its own link, so that joint loads are real.
+    const Eigen::Matrix3d R_WB = s.q_WB.toRotationMatrix();
+    const Eigen::Vector3d omega_B = R_WB.transpose() * s.omega_W;
+    const Eigen::Vector3d velocity_B = R_WB.transpose() * s.velocity_W;
     for (std::size_t m = 0; m < b.model.modules.size(); ++m) {
       const std::size_t first = b.rotor_begin + 4 * m;
-      const Wrench rotor = rotors_.body_wrench(first, first + 4, omega_B);
+      const Wrench rotor = rotors_.advance(first, first + 4, dt_s_, omega_B);
       const Wrench drag = body_drag(std::span(&b.model.module_centres_B[m], 1), scenario_.module.drag, velocity_B, omega_B);
       const Eigen::Vector3d force = rotor.force_B + drag.force_B;
-      // body_wrench and body_drag give moments about the body's com; the link wants its own com.
+      // advance and body_drag give moments about the body's com; the link wants its own com.
       const Eigen::Vector3d torque = rotor.torque_B + drag.torque_B - b.model.module_mass_B[m].com_m.cross(force);
       world_.apply_to_module(b.world_index, static_cast<int>(m), R_WB * force, R_WB * torque);
     }
@@ -237,7 +140,7 @@ void Simulation::monitor() {
       stop("diverged", b, "the state left the finite range");
       return;
     }
-    const double tilt = tilt_deg(s.q_WB.toRotationMatrix());
+    const double tilt = tilt_deg(s.q_WB);
     max_tilt_deg_ = std::max(max_tilt_deg_, tilt);
     if (world_.touches_ground(bodies_[bi].world_index)) {
       stop("crashed", b, fmt::format("ground contact at {:.2f} m/s", s.velocity_W.norm()));
@@ -252,8 +155,12 @@ void Simulation::monitor() {
 
 double Simulation::position_error_m() const {
   double worst = 0.0;
-  for (int b = 0; b < body_count(); ++b)
-    worst = std::max(worst, (body_position_W(b) - bodies_[b].setpoint.position_W).norm());
+  for (int b = 0; b < body_count(); ++b) {
+    const Eigen::Vector3d error = body_position_W(b) - bodies_[b].setpoint.position_W;
+    // Attitude guidance holds the altitude only: x and y drift by design.
+    const bool altitude_only = bodies_[b].setpoint.guidance == scenario::Guidance::Attitude;
+    worst = std::max(worst, altitude_only ? std::abs(error.z()) : error.norm());
+  }
   return worst;
 }
 

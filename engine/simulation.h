@@ -11,6 +11,7 @@
 
 #include "assembly/allocation.h"
 #include "engine/body_model.h"
+#include "engine/body_runtime.h"
 #include "engine/physics_world.h"
 #include "engine/lqr_controller.h"
 #include "engine/pid_controller.h"
@@ -19,25 +20,6 @@
 #include "engine/stage_profile.h"
 
 namespace ftasim::engine {
-
-// One body while it flies: its model, where its rotors sit in the bank, its controller and the
-// allocation workspaces (sized once, so the step allocates nothing).
-struct BodyRuntime {
-  BodyModel model;
-  const scenario::InitialBody* spec = nullptr;
-  int world_index = 0;
-  std::size_t rotor_begin = 0, rotor_end = 0;
-  std::optional<assembly::Allocator> allocator;
-  std::optional<CascadedPid> pid;     // the controller: one of these two
-  std::optional<LqrController> lqr;
-  std::vector<double> lower_F, upper_F, preferred_F, out_F;  // squared speeds, rad^2/s^2
-  std::uint64_t bounds_version = static_cast<std::uint64_t>(-1);  // of lower_F, upper_F
-  Eigen::Vector4d wrench_cmd = Eigen::Vector4d::Zero();      // thrust [N], torques [N m], body frame
-  bool saturated = false;
-  static constexpr std::size_t kNoWaypoint = static_cast<std::size_t>(-1);
-  std::size_t waypoint = kNoWaypoint;  // index of the waypoint in force, none before the first
-  Setpoint setpoint;
-};
 
 class Simulation {
  public:
@@ -66,7 +48,8 @@ class Simulation {
   // "ok" or why the run stopped early: "crashed", "diverged", "lost_control".
   const std::string& status() const { return status_; }
   double max_tilt_deg() const { return max_tilt_deg_; }
-  // Distance of each body's geometric centre from its setpoint, largest over bodies.
+  // Distance of each body's geometric centre from its setpoint (the altitude difference only in
+  // attitude guidance, which does not hold x and y), largest over bodies.
   double position_error_m() const;
   // Events since the last call, one JSON object each (time order).
   std::vector<std::string> take_events();
@@ -76,8 +59,7 @@ class Simulation {
   void sense();
   void guide();
   void control();
-  void actuate();
-  void apply_forces();
+  void apply_loads();  // motor lag, rotor and drag loads into Bullet
   void integrate();
   void monitor();
   void stop(const std::string& status, int body, const std::string& why);

@@ -8,10 +8,11 @@
 
 namespace ftasim::engine {
 
-enum class Stage { Sense, Guide, Control, Actuate, Forces, Integrate, Monitor, Record, Count };
+// Rotors: the motor lag and the rotor and drag loads, in one pass over each body's rotors.
+enum class Stage { Sense, Guide, Control, Rotors, Integrate, Monitor, Record, Count };
 
 constexpr std::array<std::string_view, static_cast<std::size_t>(Stage::Count)> kStageNames = {
-    "sense", "guide", "control", "actuate", "forces", "integrate", "monitor", "record"};
+    "sense", "guide", "control", "rotors", "integrate", "monitor", "record"};
 
 class StageProfile {
  public:

@@ -5,7 +5,7 @@
 # from its t_s until the next one: a step of the reference, not an interpolation, so each leg
 # is flown as a step response. Before the first waypoint the body holds its start position.
 format: ftasim/1
-description: A Tetracopter visiting the corners of a 2 m square at 1.5 m with a yaw change at each, 20 s.
+description: A Tetracopter visiting the corners of a 2 m square at 1.5 m with a yaw change at each, 23 s.
 
 assembly:
   level: 0
@@ -23,4 +23,4 @@ initial:
       - {t_s: 17, position_m: [0, 0, 1.5],   yaw_deg: 360}   # back to the centre, facing +x again
 
 sim:
-  duration_s: 20
+  duration_s: 23                  # 6 s at the centre: the last leg settles

@@ -22,9 +22,11 @@ add_executable(engine_tests
   engine/rotor_bank_test.cpp
   engine/physics_world_test.cpp
   engine/simulation_test.cpp
+  engine/simulation_lqr_spec_test.cpp
   engine/drag_test.cpp
   engine/linearize_test.cpp
   engine/lqr_controller_test.cpp
+  engine/attitude_step_response_test.cpp
 )
 target_link_libraries(engine_tests PRIVATE ftasim_engine fmt::fmt GTest::gtest_main)
 gtest_discover_tests(engine_tests PROPERTIES LABELS "engine" DISCOVERY_TIMEOUT 60)
@@ -62,3 +64,14 @@ add_test(NAME plot_script
   COMMAND python3 ${CMAKE_CURRENT_SOURCE_DIR}/tools/plot_test.py $<TARGET_FILE:ftasim> ${PROJECT_SOURCE_DIR}
           ${CMAKE_BINARY_DIR}/plot_script_out)
 set_tests_properties(plot_script PROPERTIES LABELS tools TIMEOUT 300)
+
+# One test per file of scenarios/ (globbed, so a new file is covered): `ftasim run` must exit 0
+# with "status": "ok" and final_position_error_m below 0.05 m (tests/tools/scenario_runs_test.py).
+file(GLOB _scenario_files CONFIGURE_DEPENDS ${PROJECT_SOURCE_DIR}/scenarios/*.yaml)
+foreach(_scenario IN LISTS _scenario_files)
+  get_filename_component(_name ${_scenario} NAME_WE)
+  add_test(NAME scenario_run.${_name}
+    COMMAND python3 ${CMAKE_CURRENT_SOURCE_DIR}/tools/scenario_runs_test.py $<TARGET_FILE:ftasim> ${_scenario}
+            ${CMAKE_BINARY_DIR}/scenario_runs/${_name})
+  set_tests_properties(scenario_run.${_name} PROPERTIES LABELS scenarios TIMEOUT 300)
+endforeach()

@@ -70,6 +70,39 @@ TEST(LqrDesign, HoverRiccatiSolvedAtEveryLevel) {
   }
 }
 
+// Weights within a factor of ten of the defaults either way (every corner of that box), at the
+// smallest and the largest level, design a stabilising gain. (Much wider spreads fail for want
+// of precision, and the scenario loader reports them: tools/scenario.)
+TEST(LqrDesign, EveryCornerOfATenfoldBoxAroundTheDefaultsDesigns) {
+  const assembly::ModuleSpec module;
+  for (int level : {0, 5}) {
+    const assembly::Rotorcraft craft = assembly::assembly_rotorcraft(module, level);
+    const auto& rs = module.rotor;
+    const assembly::Effectiveness E =
+        assembly::effectiveness_matrix(craft.rotors, craft.mass.com_m, rs.k_thrust_N_per_rad2s2, rs.k_drag_Nm_per_rad2s2);
+    const std::vector<double> lower(craft.rotors.size(), rs.speed_min_rad_s * rs.speed_min_rad_s);
+    const std::vector<double> upper(craft.rotors.size(), rs.speed_max_rad_s * rs.speed_max_rad_s);
+    const Eigen::Vector3d authority = torque_authority_Nm(E, craft.mass.mass_kg * kG, lower, upper);
+    for (int corner = 0; corner < 128; ++corner) {
+      const LqrWeights d0;
+      const auto size = [&](int bit, double nominal) { return (corner >> bit & 1) ? 10.0 * nominal : 0.1 * nominal; };
+      LqrWeights w;
+      w.position_m = size(0, d0.position_m);
+      w.velocity_m_s = size(1, d0.velocity_m_s);
+      w.tilt_deg = size(2, d0.tilt_deg);
+      w.yaw_deg = size(3, d0.yaw_deg);
+      w.rate_deg_s = size(4, d0.rate_deg_s);
+      w.thrust_fraction = size(5, d0.thrust_fraction);
+      w.torque_fraction = size(6, d0.torque_fraction);
+      LqrDesign d;
+      ASSERT_NO_THROW(d = design_hover_lqr(w, craft.mass.mass_kg, craft.mass.inertia_kgm2, authority))
+          << "level " << level << " corner " << corner;
+      const Eigen::VectorXcd poles = (d.A - d.B * d.K).eigenvalues();
+      EXPECT_LT(poles.real().maxCoeff(), 0.0) << "level " << level << " corner " << corner;
+    }
+  }
+}
+
 TEST(LqrDesign, WrenchInputLqrIsTheRotorInputLqrWhenTheAllocationIsExact) {
   // The claim in lqr_controller.h, checked on the 16-rotor 1-assembly: the rotor-input LQR with
   // weights R_r has the same P as the wrench-input one with R_w = (E R_r^-1 E^T)^-1, and its gain
@@ -196,7 +229,8 @@ Flight fly(int level, int failed_rotor, const Eigen::Vector3d& offset_m, double 
   sp.yaw_rad = yaw_deg * kDeg;
 
   allocator.allocate(Eigen::Vector4d(weight, 0, 0, 0), lower, upper, preferred, f);
-  for (std::size_t j = 0; j < n; ++j) bank.speed_rad_s()[j] = bank.command_rad_s()[j] = std::sqrt(std::max(f[j], 0.0));
+  for (std::size_t j = 0; j < n; ++j) bank.set_command(j, std::sqrt(std::max(f[j], 0.0)));
+  bank.hold_commands();
   Flight out;
   const auto steps = static_cast<long>(std::llround(seconds / dt));
   for (long i = 0; i < steps; ++i) {
@@ -213,7 +247,7 @@ Flight fly(int level, int failed_rotor, const Eigen::Vector3d& offset_m, double 
       for (std::size_t j = 0; j < n; ++j) u(3) += body.rotors[j].spin * rs.k_friction_Nm_s_per_rad * bank.speed_rad_s()[j];
       for (std::size_t j = 0; j < n; ++j) preferred[j] = bank.speed_rad_s()[j] * bank.speed_rad_s()[j];
       out.saturated = allocator.allocate(u, lower, upper, preferred, f).saturated;
-      for (std::size_t j = 0; j < n; ++j) bank.command_rad_s()[j] = std::sqrt(std::max(f[j], 0.0));
+      for (std::size_t j = 0; j < n; ++j) bank.set_command(j, std::sqrt(std::max(f[j], 0.0)));
     }
     bank.update_motors(dt);
     const Wrench rotor = bank.body_wrench(0, n, omega_B);

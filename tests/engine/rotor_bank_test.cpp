@@ -18,7 +18,7 @@ TEST(RotorBank, MotorLagFollowsTheExponential) {
   RotorBank bank;
   const std::vector<assembly::Rotor> one{rotor_at({0, 0, 0}, 1)};
   bank.add_body(one, Eigen::Vector3d::Zero(), spec);
-  bank.command_rad_s()[0] = 2000.0;
+  bank.set_command(0, 2000.0);
   const double dt = 1e-3;
   for (int i = 1; i <= 90; ++i) {
     bank.update_motors(dt);
@@ -33,8 +33,8 @@ TEST(RotorBank, CommandsAreClampedAndFailedRotorsStop) {
   RotorBank bank;
   const std::vector<assembly::Rotor> two{rotor_at({0, 0, 0}, 1), rotor_at({1, 0, 0}, -1)};
   bank.add_body(two, Eigen::Vector3d::Zero(), spec);
-  bank.command_rad_s()[0] = 5000.0;
-  bank.command_rad_s()[1] = 10.0;
+  bank.set_command(0, 5000.0);
+  bank.set_command(1, 10.0);
   bank.update_motors(1e-3);
   EXPECT_DOUBLE_EQ(bank.speed_rad_s()[0], spec.speed_max_rad_s);
   EXPECT_DOUBLE_EQ(bank.speed_rad_s()[1], spec.speed_min_rad_s);
@@ -51,7 +51,7 @@ TEST(RotorBank, WrenchOfASteadyRotor) {
   // A CCW rotor at (0.2, 0.1, 0) with efficiency 0.5, body com at the origin.
   const std::vector<assembly::Rotor> one{rotor_at({0.2, 0.1, 0.0}, +1, 0.5)};
   bank.add_body(one, Eigen::Vector3d::Zero(), spec);
-  bank.command_rad_s()[0] = 1500.0;
+  bank.set_command(0, 1500.0);
   bank.update_motors(1e-3);  // reaches 1500 at once
   bank.update_motors(1e-3);  // and stays: no spin-up torque now
   const double w = 1500.0, T = 0.5 * spec.k_thrust_N_per_rad2s2 * w * w;
@@ -72,7 +72,7 @@ TEST(RotorBank, GyroscopicAndSpinUpTorques) {
   RotorBank bank;
   const std::vector<assembly::Rotor> one{rotor_at({0, 0, 0}, -1)};
   bank.add_body(one, Eigen::Vector3d::Zero(), spec);
-  bank.command_rad_s()[0] = 1000.0;
+  bank.set_command(0, 1000.0);
   bank.update_motors(1e-3);
   const double w = bank.speed_rad_s()[0], dw = w / 1e-3;  // from rest in one step
   const Eigen::Vector3d omega(0.5, 0.0, 0.0);
@@ -90,7 +90,7 @@ TEST(RotorBank, ShaftEnergyOfASteadyRotor) {
   RotorBank bank;
   const std::vector<assembly::Rotor> one{rotor_at({0, 0, 0}, 1)};
   bank.add_body(one, Eigen::Vector3d::Zero(), spec);
-  bank.command_rad_s()[0] = 2000.0;
+  bank.set_command(0, 2000.0);
   for (int i = 0; i < 1000; ++i) bank.update_motors(1e-3);
   const double w = 2000.0;
   // 1 s at shaft power (k_D w^2 + k_F w) w.

@@ -5,7 +5,6 @@
 #include <chrono>
 #include <cmath>
 #include <cstring>
-#include <numbers>
 #include <stdexcept>
 
 #include <Eigen/Geometry>
@@ -13,30 +12,15 @@
 #include <mujoco/mujoco.h>
 
 #include "assembly/allocation.h"
-#include "engine/drag.h"
-#include "engine/pid_controller.h"
-#include "engine/simulation.h"
+#include "engine/body_runtime.h"
 
 namespace ftasim::bench {
 
 namespace {
 using Clock = std::chrono::steady_clock;
-constexpr double kRadToDeg = 180.0 / std::numbers::pi;
 constexpr double kGravity = 9.80665;
 constexpr double kGroundHalfExtent_m = 500.0;  // ftasim's GroundDef default
 
-Eigen::Vector3d vec(const std::array<double, 3>& a) { return Eigen::Vector3d(a[0], a[1], a[2]); }
-
-// The pose and velocity each body starts with, as engine::Simulation sets them.
-engine::BodyState initial_state(const engine::BodyModel& model, const scenario::InitialBody& init) {
-  const Eigen::Matrix3d R_WB = engine::rotation_from_rpy_deg(init.rpy_deg);
-  engine::BodyState s;
-  s.q_WB = Eigen::Quaterniond(R_WB);
-  s.com_W = vec(init.position_m) + R_WB * model.mass_G.com_m;
-  s.velocity_W = vec(init.velocity_m_s);
-  s.omega_W = R_WB * vec(init.angular_velocity_rad_s);
-  return s;
-}
 }  // namespace
 
 std::string mujoco_xml(const scenario::Scenario& scene, const std::vector<engine::BodyModel>& bodies,
@@ -54,7 +38,7 @@ std::string mujoco_xml(const scenario::Scenario& scene, const std::vector<engine
     x += fmt::format("    <geom name=\"ground\" type=\"box\" size=\"{0} {0} 0.5\" pos=\"0 0 -0.5\"/>\n", kGroundHalfExtent_m);
   for (std::size_t b = 0; b < bodies.size(); ++b) {
     const engine::BodyModel& m = bodies[b];
-    const engine::BodyState s = initial_state(m, scene.initial[b]);
+    const engine::BodyState s = engine::initial_state(m, scene.initial[b]);
     const Eigen::Matrix3d& I = m.mass_G.inertia_kgm2;
     x += fmt::format("    <body name=\"body{}\" pos=\"{} {} {}\" quat=\"{} {} {} {}\">\n", b, s.com_W.x(), s.com_W.y(),
                      s.com_W.z(), s.q_WB.w(), s.q_WB.x(), s.q_WB.y(), s.q_WB.z());
@@ -107,7 +91,7 @@ struct MujocoScene::Impl {
   }
 
   Eigen::Vector3d position_W(std::size_t b, const engine::BodyState& s) const {
-    return s.com_W - s.q_WB * bodies[b].model.mass_G.com_m;
+    return engine::body_position_W(bodies[b], s);
   }
 
   // Free joint dofs: force along the world axes, torque about the body axes, both at the com.
@@ -121,78 +105,22 @@ struct MujocoScene::Impl {
 
   double time_s() const { return static_cast<double>(steps) * dt_s; }
 
-  // engine::Simulation::guide without its events.
+  // The engine's own per-body steps (engine/body_runtime.h), so that both loops pay the same for
+  // the same guidance, controller and rotor model; only the physics step differs.
   void guide() {
-    const double t = time_s();
-    for (auto& b : bodies) {
-      const auto& wps = b.spec->waypoints;
-      engine::Setpoint sp;
-      sp.guidance = b.spec->guidance;
-      if (wps.empty() || t < wps.front().t_s) {
-        sp.position_W = vec(b.spec->position_m);
-        sp.yaw_rad = b.spec->rpy_deg[2] / kRadToDeg;
-        sp.attitude_WB = engine::rotation_from_rpy_deg({0.0, 0.0, b.spec->rpy_deg[2]});
-      } else {
-        std::size_t i = b.waypoint == engine::BodyRuntime::kNoWaypoint ? 0 : b.waypoint;
-        while (i + 1 < wps.size() && wps[i + 1].t_s <= t) ++i;
-        b.waypoint = i;
-        sp.position_W = vec(wps[i].position_m);
-        sp.yaw_rad = wps[i].yaw_deg / kRadToDeg;
-        sp.attitude_WB = engine::rotation_from_rpy_deg(wps[i].rpy_deg);
-      }
-      b.setpoint = sp;
-    }
+    for (auto& b : bodies) engine::guide_body(b, time_s());
   }
 
-  // engine::Simulation::control, closed loop: PID, then allocation nearest the current speeds.
-  // Kept line for line the engine's (its speed-ups included), so that both loops pay the same
-  // for the same controller; the agreement tests catch a drift in what it computes.
   void control() {
-    for (std::size_t bi = 0; bi < bodies.size(); ++bi) {
-      engine::BodyRuntime& b = bodies[bi];
-      const engine::BodyState& s = states[bi];
-      engine::ControlState cs;
-      cs.R_WB = s.q_WB.toRotationMatrix();
-      cs.position_W = position_W(bi, s);
-      cs.velocity_W = s.velocity_W;
-      cs.omega_B = cs.R_WB.transpose() * s.omega_W;
-      b.wrench_cmd = b.pid->update(cs, b.setpoint);
-      auto command = rotors.command_rad_s();
-      const auto speed = rotors.speed_rad_s();
-      if (b.bounds_version != rotors.bounds_version()) {  // squared bounds change only with faults
-        const auto lower = rotors.lower_rad_s(), upper = rotors.upper_rad_s();
-        for (std::size_t i = 0; i < b.out_F.size(); ++i) {
-          const std::size_t r = b.rotor_begin + i;
-          b.lower_F[i] = lower[r] * lower[r];
-          b.upper_F[i] = upper[r] * upper[r];
-        }
-        b.bounds_version = rotors.bounds_version();
-      }
-      for (std::size_t i = 0; i < b.out_F.size(); ++i) {
-        const double w = speed[b.rotor_begin + i];
-        b.preferred_F[i] = w * w;  // the smallest change from where the rotors are
-      }
-      // The allocator's model is in w^2 and has no bearing friction: ask it for that much more.
-      Eigen::Vector4d wrench = b.wrench_cmd;
-      wrench.tail<3>() -= rotors.friction_torque_B(b.rotor_begin, b.rotor_end);
-      const assembly::AllocationResult result =
-          b.allocator->allocate(wrench, b.lower_F, b.upper_F, b.preferred_F, b.out_F);
-      b.saturated = result.saturated;
-      for (std::size_t i = 0; i < b.out_F.size(); ++i) command[b.rotor_begin + i] = std::sqrt(std::max(b.out_F[i], 0.0));
-    }
+    for (std::size_t bi = 0; bi < bodies.size(); ++bi) engine::control_body(bodies[bi], states[bi], rotors);
   }
 
-  // engine::Simulation::apply_forces (collapsed): every rotor and module drag summed per body.
-  void apply_forces() {
+  // As engine::Simulation::apply_loads for a collapsed body: every rotor and module drag summed.
+  void apply_loads() {
     for (std::size_t bi = 0; bi < bodies.size(); ++bi) {
-      const engine::BodyRuntime& b = bodies[bi];
       const engine::BodyState& s = states[bi];
-      const Eigen::Matrix3d R_WB = s.q_WB.toRotationMatrix();
-      const Eigen::Vector3d omega_B = R_WB.transpose() * s.omega_W;
-      const Eigen::Vector3d velocity_B = R_WB.transpose() * s.velocity_W;
-      const engine::Wrench rotor = rotors.body_wrench(b.rotor_begin, b.rotor_end, omega_B);
-      const engine::Wrench drag = engine::body_drag(b.model.module_centres_B, scene.module.drag, velocity_B, omega_B);
-      apply(bi, R_WB * (rotor.force_B + drag.force_B), rotor.torque_B + drag.torque_B);
+      const engine::Wrench w = engine::body_loads_B(bodies[bi], s, scene.module.drag, rotors, dt_s);
+      apply(bi, s.q_WB * w.force_B, w.torque_B);
     }
   }
 
@@ -207,8 +135,7 @@ struct MujocoScene::Impl {
     for (std::size_t bi = 0; bi < bodies.size() && status == "ok"; ++bi) {
       const engine::BodyState& s = states[bi];
       if (!s.com_W.allFinite() || !s.velocity_W.allFinite() || s.com_W.norm() > 1e4) return stop("diverged");
-      const Eigen::Matrix3d R = s.q_WB.toRotationMatrix();
-      const double tilt = std::acos(std::clamp(R(2, 2), -1.0, 1.0)) * kRadToDeg;
+      const double tilt = engine::tilt_deg(s.q_WB);
       max_tilt_deg = std::max(max_tilt_deg, tilt);
       if (tilt > 90.0) return stop("lost_control");
     }
@@ -224,8 +151,6 @@ MujocoScene::MujocoScene(const scenario::Scenario& scene, MujocoGround ground) :
   s.scene = scene;
   if (!scene.sim.rotor_commands.empty())
     throw std::invalid_argument("the MuJoCo baseline flies closed loop only (the scene has rotor_commands)");
-  if (scene.controller.type != scenario::ControllerType::Pid)
-    throw std::invalid_argument("the MuJoCo baseline flies the cascaded PID only (the scene asks for another controller)");
   s.dt_s = 1.0 / scene.sim.physics_rate_hz;
   s.control_every = std::llround(scene.sim.physics_rate_hz / scene.sim.control_rate_hz);
   s.total_steps = std::llround(scene.sim.duration_s * scene.sim.physics_rate_hz);
@@ -247,7 +172,6 @@ MujocoScene::MujocoScene(const scenario::Scenario& scene, MujocoGround ground) :
   if (!s.m) throw std::runtime_error(fmt::format("MuJoCo could not compile the scene: {}", error));
   s.d = mj_makeData(s.m);
 
-  const auto& rs = s.scene.module.rotor;
   for (std::size_t bi = 0; bi < models.size(); ++bi) {
     const int body_id = mj_name2id(s.m, mjOBJ_BODY, fmt::format("body{}", bi).c_str());
     const int joint = s.m->body_jntadr[body_id];
@@ -255,7 +179,7 @@ MujocoScene::MujocoScene(const scenario::Scenario& scene, MujocoGround ground) :
     s.qpos_adr.push_back(s.m->jnt_qposadr[joint]);
     s.dof_adr.push_back(s.m->jnt_dofadr[joint]);
     // MJCF has no initial velocity for a free joint: set it in the data.
-    const engine::BodyState init = initial_state(models[bi], s.scene.initial[bi]);
+    const engine::BodyState init = engine::initial_state(models[bi], s.scene.initial[bi]);
     mjtNum* v = s.d->qvel + s.dof_adr.back();
     const Eigen::Vector3d omega_B = init.q_WB.inverse() * init.omega_W;
     for (int i = 0; i < 3; ++i) {
@@ -263,28 +187,15 @@ MujocoScene::MujocoScene(const scenario::Scenario& scene, MujocoGround ground) :
       v[3 + i] = omega_B[i];
     }
 
-    engine::BodyRuntime b;
-    b.model = std::move(models[bi]);
-    b.spec = &s.scene.initial[bi];
-    b.world_index = static_cast<int>(bi);
-    b.rotor_begin = s.rotors.add_body(b.model.rotors, b.model.mass_G.com_m, rs);
-    b.rotor_end = s.rotors.size();
-    const std::size_t n = b.rotor_end - b.rotor_begin;
-    b.lower_F.resize(n);
-    b.upper_F.resize(n);
-    b.preferred_F.resize(n);
-    b.out_F.resize(n);
-    b.allocator.emplace(assembly::effectiveness_matrix(b.model.rotors, b.model.mass_G.com_m, rs.k_thrust_N_per_rad2s2,
-                                                       rs.k_drag_Nm_per_rad2s2));
-    b.pid.emplace(s.scene.controller.pid, b.model.mass_kg(), b.model.mass_G.inertia_kgm2, control_dt);
-    s.bodies.push_back(std::move(b));
+    s.bodies.push_back(engine::make_body_runtime(s.scene, s.scene.initial[bi], std::move(models[bi]),
+                                                 static_cast<int>(bi), s.rotors, control_dt));
   }
   // As the engine starts: rotors already at the speeds of the first control step.
   s.states.resize(s.bodies.size());
   s.sense();
   s.guide();
   s.control();
-  for (std::size_t i = 0; i < s.rotors.size(); ++i) s.rotors.speed_rad_s()[i] = s.rotors.command_rad_s()[i];
+  s.rotors.hold_commands();
 }
 
 MujocoScene::~MujocoScene() = default;
@@ -296,8 +207,7 @@ void MujocoScene::step() {
     s.guide();
     s.control();
   }
-  s.rotors.update_motors(s.dt_s);
-  s.apply_forces();
+  s.apply_loads();
   const auto start = Clock::now();
   mj_step(s.m, s.d);
   s.physics += Clock::now() - start;

@@ -44,10 +44,9 @@ struct BodyAcceleration {
   Eigen::Vector3d angular_W = Eigen::Vector3d::Zero();
 };
 
-// One scene in MuJoCo under the engine's closed loop (the cascaded PID; no open-loop tables),
-// stage for stage as engine::Simulation does it (guide and control at the control rate, motor
-// lag, rotor and drag wrench), except that the
-// wrench goes into the free joint's qfrc_applied (translation world frame, rotation body frame,
+// One scene in MuJoCo under the engine's closed loop (the scenario's controller; no open-loop
+// tables), with the engine's own per-body steps (engine/body_runtime.h: guide and control at the
+// control rate, motor lag, rotor and drag wrench), except that the wrench goes into the free joint's qfrc_applied (translation world frame, rotation body frame,
 // at the com: MuJoCo's fast path, PITFALLS.md) and mj_step integrates.
 class MujocoScene {
  public:

@@ -90,8 +90,9 @@ int run(const RunOptions& o) {
   recorder.events(sim);
   while (!sim.finished()) {
     sim.step();
-    if (sim.record_due() || sim.finished()) recorder.record(sim);
+    // Events first: they are stamped at the step's start (or its end), the frame at its end.
     recorder.events(sim);
+    if (sim.record_due() || sim.finished()) recorder.record(sim);
   }
   const double wall_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
   output::write_files_atomically({{resolved_path.string(), resolved}, {model_path.string(), model}});

@@ -9,6 +9,7 @@
 #include <filesystem>
 #include <tuple>
 
+#include "engine/body_runtime.h"
 #include "tools/scenario/rotor_commands_csv.h"
 #include "tools/scenario/yaml_reader.h"
 
@@ -252,9 +253,21 @@ void read_pid(MapReader& m, PidSpec& p) {
   m.read("rate_ki_per_s2", p.rate_ki_per_s2, NumberRule::NonNegative);
 }
 
+// Bryson's-rule sizes: each weight is 1 / size^2, so a size must be positive (and finite).
+void read_lqr(MapReader& m, LqrSpec& q) {
+  m.read("position_m", q.position_m, NumberRule::Positive);
+  m.read("velocity_m_s", q.velocity_m_s, NumberRule::Positive);
+  m.read("tilt_deg", q.tilt_deg, NumberRule::Positive);
+  m.read("yaw_deg", q.yaw_deg, NumberRule::Positive);
+  m.read("rate_deg_s", q.rate_deg_s, NumberRule::Positive);
+  m.read("thrust_fraction", q.thrust_fraction, NumberRule::Positive);
+  m.read("torque_fraction", q.torque_fraction, NumberRule::Positive);
+}
+
 void read_controller(MapReader& m, ControllerSpec& c) {
   m.read("type", c.type, {{"pid", ControllerType::Pid}, {"lqr", ControllerType::Lqr}});
   m.section("pid", [&](MapReader& r) { read_pid(r, c.pid); });
+  m.section("lqr", [&](MapReader& r) { read_lqr(r, c.lqr); });
 }
 
 // The rotor-commands CSV named under `key`, relative to the scenario file's folder unless absolute.
@@ -318,6 +331,19 @@ Scenario read_root(const YAML::Node& root_node, const std::string& file) {
   root.section("sim", [&](MapReader& m) { read_sim(m, s.sim, file, s.assembly.level); });
   root.section("outputs", [&](MapReader& m) { read_outputs(m, s.outputs); });
   root.finish();
+  // Whether an LQR exists depends on the weights and on each body together (a spread of about
+  // 1e4 between the Bryson sizes already puts slow modes too near the imaginary axis to
+  // separate): design it here, so that a hopeless set of weights is an error at its key.
+  if (s.controller.type == ControllerType::Lqr)
+    for (std::size_t b = 0; b < s.initial.size(); ++b) {
+      try {
+        engine::design_body_lqr(s, engine::compile_body(s, s.initial[b]));
+      } catch (const std::invalid_argument& e) {
+        root.fail("controller", fmt::format("the LQR weights give no stabilising gain for initial[{}] ({}); bring the "
+                                            "controller.lqr sizes closer together",
+                                            b, e.what()));
+      }
+    }
   return s;
 }
 

@@ -88,6 +88,14 @@ void write_controller(Out& o, const ControllerSpec& c) {
   o.number(2, "max_rate_rad_s", c.pid.max_rate_rad_s);
   o.number(2, "rate_kp_per_s", c.pid.rate_kp_per_s);
   o.number(2, "rate_ki_per_s2", c.pid.rate_ki_per_s2);
+  o.line(1, "lqr:");
+  o.number(2, "position_m", c.lqr.position_m);
+  o.number(2, "velocity_m_s", c.lqr.velocity_m_s);
+  o.number(2, "tilt_deg", c.lqr.tilt_deg);
+  o.number(2, "yaw_deg", c.lqr.yaw_deg);
+  o.number(2, "rate_deg_s", c.lqr.rate_deg_s);
+  o.number(2, "thrust_fraction", c.lqr.thrust_fraction);
+  o.number(2, "torque_fraction", c.lqr.torque_fraction);
 }
 
 void write_module(Out& o, const assembly::ModuleSpec& m) {

@@ -154,9 +154,12 @@ TEST(MujocoScene, ControllerCommandsEqualTheEnginesOnTheSameState) {
 }
 
 TEST(MujocoScene, RefusesWhatItDoesNotMirror) {
-  scenario::Scenario lqr = hover_scenario(0, scenario::Representation::Collapsed, 0.01);
-  lqr.controller.type = scenario::ControllerType::Lqr;
-  EXPECT_THROW(MujocoScene{lqr}, std::invalid_argument);
+  scenario::Scenario open_loop = hover_scenario(0, scenario::Representation::Collapsed, 0.01);
+  open_loop.sim.rotor_commands.file = "commands.csv";
+  open_loop.sim.rotor_commands.t_s = {0.0};
+  open_loop.sim.rotor_commands.rotors = 4;
+  open_loop.sim.rotor_commands.speed_rad_s = {1500.0, 1500.0, 1500.0, 1500.0};
+  EXPECT_THROW(MujocoScene{open_loop}, std::invalid_argument);
 }
 
 // Both simulators under the same controller, rotors and drag end a 2 s flight of the level-1
@@ -190,6 +193,15 @@ TEST(MujocoScene, DisturbedHoverEndsWithinAMillimetreOfFtasims) {
     run(mj);
     EXPECT_GT((mj.body_position_W(0) - Eigen::Vector3d(0, 0, kHoverAltitude_m)).norm(), 0.02);
   }
+  expect_same_flight(scene);
+}
+
+// The LQR flies MuJoCo's body too (the loop is the engine's own per-body steps).
+TEST(MujocoScene, DisturbedLqrHoverEndsWithinAMillimetreOfFtasims) {
+  scenario::Scenario scene = hover_scenario(1, scenario::Representation::Collapsed, 2.0);
+  scene.controller.type = scenario::ControllerType::Lqr;
+  scene.initial[0].velocity_m_s = {0.3, -0.2, 0.1};
+  scene.initial[0].rpy_deg = {4.0, -3.0, 10.0};
   expect_same_flight(scene);
 }
 

@@ -63,6 +63,23 @@ TEST(Cli, SameScenarioAndSeedGiveByteIdenticalOutputs) {
   fs::remove_all(b);
 }
 
+// Recording every physics step: a waypoint event (stamped at the start of a step) goes into the
+// replay before that step's frame, so the replay's time order holds and `replay info` reads it.
+TEST(Cli, RecordingAtThePhysicsRateKeepsEventsInTimeOrder) {
+  const fs::path d = scratch("record_every_step");
+  std::ofstream(d / "every.yaml") << "format: ftasim/1\ninitial:\n  - level: 0\n    first_module: 0\n"
+                                     "    position_m: [0, 0, 1]\n    waypoints:\n"
+                                     "      - {t_s: 0.1, position_m: [0.1, 0, 1]}\n"
+                                     "sim:\n  duration_s: 0.3\n  record_rate_hz: 1000\n";
+  const Result r = run_ftasim("run '" + (d / "every.yaml").string() + "' --out '" + (d / "out").string() + "'");
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  const Result info = run_ftasim("replay info '" + (d / "out" / "replay.ftr").string() + "' --json");
+  ASSERT_EQ(info.exit_code, 0) << info.err;
+  const json j = parse_json_stdout(info);
+  EXPECT_EQ(j["frames"], 301);
+  fs::remove_all(d);
+}
+
 TEST(Cli, AnalyzeInertiaJson) {
   const Result r = run_ftasim("analyze inertia --level 1 --json");
   ASSERT_EQ(r.exit_code, 0) << r.err;

@@ -10,6 +10,8 @@
 
 #include <unistd.h>
 
+#include "engine/simulation.h"
+
 #ifndef FTASIM_SOURCE_DIR
 #error "FTASIM_SOURCE_DIR must be defined as the repository root (a string literal)"
 #endif
@@ -155,6 +157,18 @@ TEST(ScenarioLoader, Level2PayloadScenarioFile) {
   ASSERT_EQ(s.payloads.size(), 1u);
   EXPECT_EQ(s.payloads[0].mass_kg, 2.0);
   EXPECT_EQ(s.payloads[0].module, 15);  // base-4 digits 3 3: the top module
+  EXPECT_EQ(s.payloads[0].vertex, 4);
+}
+
+TEST(ScenarioLoader, Level1PayloadScenarioFile) {
+  const Scenario s = load_scenario((scenarios_dir() / "hover_level1_payload.yaml").string());
+  EXPECT_EQ(s.assembly.level, 1);
+  EXPECT_EQ(s.assembly.representation, Representation::Collapsed);
+  ASSERT_EQ(s.initial.size(), 1u);
+  EXPECT_EQ(s.initial[0].level, 1);
+  ASSERT_EQ(s.payloads.size(), 1u);
+  EXPECT_EQ(s.payloads[0].mass_kg, 1.0);
+  EXPECT_EQ(s.payloads[0].module, 3);  // base-4 digit 3: the top module
   EXPECT_EQ(s.payloads[0].vertex, 4);
 }
 
@@ -644,10 +658,100 @@ TEST(ScenarioLoader, ControllerGainRanges) {
 TEST(ScenarioLoader, ControllerUnknownKeysAndShapes) {
   EXPECT_EQ(error_of(kHead + "controller:\n  pid:\n    max_tilt: 20\n"),
             "x.yaml:4:5: controller.pid: unknown key \"max_tilt\"; did you mean \"max_tilt_deg\"?");
-  EXPECT_EQ(error_of(kHead + "controller:\n  lqr: {q: 1}\n"), "x.yaml:3:3: controller: unknown key \"lqr\"");
   EXPECT_EQ(error_of(kHead + "controller: pid\n"), "x.yaml:2:1: controller: expected a map, got \"pid\"");
   EXPECT_EQ(error_of(kHead + "controller:\n  pid: [1]\n"), "x.yaml:3:3: controller.pid: expected a map, got a list");
   EXPECT_EQ(error_of(kHead + "controler: {type: pid}\n"), "x.yaml:2:1: unknown key \"controler\"; did you mean \"controller\"?");
+}
+
+TEST(ScenarioLoader, LqrWeightsLoadIntoTheirFields) {
+  EXPECT_EQ(parse_scenario(kHead + "controller: {lqr: {}}\n", "x.yaml").controller, ControllerSpec{});
+  const Scenario s = parse_scenario(kHead + R"(controller:
+  type: lqr
+  lqr:
+    position_m: 0.05
+    velocity_m_s: 0.2
+    tilt_deg: 2.5
+    yaw_deg: 10
+    rate_deg_s: 40
+    thrust_fraction: 0.25
+    torque_fraction: 1e-1
+)",
+                                    "x.yaml");
+  EXPECT_EQ(s.controller.type, ControllerType::Lqr);
+  EXPECT_EQ(s.controller.lqr, (LqrSpec{0.05, 0.2, 2.5, 10.0, 40.0, 0.25, 0.1}));
+  EXPECT_EQ(s.controller.pid, PidSpec{});
+  // One key changes one field; the others keep their defaults, whatever the controller type.
+  const Scenario partial = parse_scenario(kHead + "controller: {lqr: {tilt_deg: 3}}\n", "x.yaml");
+  LqrSpec expected;
+  expected.tilt_deg = 3.0;
+  EXPECT_EQ(partial.controller.lqr, expected);
+  EXPECT_EQ(partial.controller.type, ControllerType::Pid);
+}
+
+TEST(ScenarioLoader, LqrWeightsArePositiveNumbers) {
+  for (const char* key : {"position_m", "velocity_m_s", "tilt_deg", "yaw_deg", "rate_deg_s", "thrust_fraction",
+                          "torque_fraction"}) {
+    SCOPED_TRACE(key);
+    const std::string at = std::string("x.yaml:4:5: controller.lqr.") + key;
+    EXPECT_EQ(error_of(kHead + "controller:\n  lqr:\n    " + key + ": 0\n"), at + ": expected a positive number, got 0");
+    EXPECT_EQ(error_of(kHead + "controller:\n  lqr:\n    " + key + ": -0.5\n"),
+              at + ": expected a positive number, got -0.5");
+    EXPECT_EQ(error_of(kHead + "controller:\n  lqr:\n    " + key + ": small\n"),
+              at + ": expected a positive number, got \"small\"");
+    EXPECT_EQ(error_of(kHead + "controller:\n  lqr:\n    " + key + ": \"0.1\"\n"),
+              at + ": expected a positive number, got \"0.1\" (a quoted string: write the number without quotes)");
+  }
+  EXPECT_EQ(error_of(kHead + "controller:\n  lqr: {yaw_deg: [5]}\n"),
+            "x.yaml:3:9: controller.lqr.yaw_deg: expected a positive number, got a list");
+  EXPECT_EQ(error_of(kHead + "controller:\n  type: lqr\n  lqr:\n    rate_deg_s: .inf\n"),
+            "x.yaml:5:5: controller.lqr.rate_deg_s: expected a positive number, got .inf (numbers must be finite)");
+}
+
+// Weights that leave no stabilising LQR for a body (sizes 1e6 apart) fail at load, at the
+// controller section, naming the body; the same weights under the PID are not looked at.
+TEST(ScenarioLoader, LqrWeightsWithoutAStabilisingGainAreAnErrorAtTheController) {
+  const std::string lqr = "controller:\n  type: lqr\n  lqr: {position_m: 1000, velocity_m_s: 0.001}\n";
+  const std::string error = error_of(kHead + lqr);
+  EXPECT_EQ(error.rfind("x.yaml:2:1: controller: the LQR weights give no stabilising gain for initial[0] (solve_care: ", 0), 0u)
+      << error;
+  EXPECT_NE(error.find("bring the controller.lqr sizes closer together"), std::string::npos) << error;
+  EXPECT_NO_THROW(parse_scenario(kHead + "controller:\n  lqr: {position_m: 1000, velocity_m_s: 0.001}\n", "x.yaml"));
+  EXPECT_NO_THROW(parse_scenario(kHead + "controller:\n  type: lqr\n  lqr: {position_m: 1, velocity_m_s: 0.01}\n", "x.yaml"));
+}
+
+TEST(ScenarioLoader, LqrUnknownKeysAndShapes) {
+  EXPECT_EQ(error_of(kHead + "controller:\n  lqr:\n    tilt: 5\n"),
+            "x.yaml:4:5: controller.lqr: unknown key \"tilt\"; did you mean \"tilt_deg\"?");
+  EXPECT_EQ(error_of(kHead + "controller:\n  lqr:\n    position: 0.1\n"),
+            "x.yaml:4:5: controller.lqr: unknown key \"position\"; did you mean \"position_m\"?");
+  EXPECT_EQ(error_of(kHead + "controller:\n  lqr:\n    torque_fractoin: 0.5\n"),
+            "x.yaml:4:5: controller.lqr: unknown key \"torque_fractoin\"; did you mean \"torque_fraction\"?");
+  EXPECT_EQ(error_of(kHead + "controller:\n  lqr: {q: 1}\n"), "x.yaml:3:9: controller.lqr: unknown key \"q\"");
+  // A pid gain under lqr (or the other way round) is unknown there.
+  EXPECT_EQ(error_of(kHead + "controller:\n  lqr:\n    max_tilt_deg: 20\n"),
+            "x.yaml:4:5: controller.lqr: unknown key \"max_tilt_deg\"");
+  EXPECT_EQ(error_of(kHead + "controller:\n  lqr: [1]\n"), "x.yaml:3:3: controller.lqr: expected a map, got a list");
+  EXPECT_EQ(error_of(kHead + "controller:\n  lqr: 0.1\n"), "x.yaml:3:3: controller.lqr: expected a map, got 0.1");
+  EXPECT_EQ(error_of(kHead + "controller:\n  lqe: {}\n"),
+            "x.yaml:3:3: controller: unknown key \"lqe\"; did you mean \"lqr\"?");
+  EXPECT_EQ(error_of(kHead + "controller:\n  lqr: {tilt_deg: 5, tilt_deg: 6}\n"),
+            "x.yaml:3:22: controller.lqr.tilt_deg: duplicate key \"tilt_deg\" (first at line 3)");
+}
+
+TEST(ScenarioLoader, LqrKeysReachTheSimulationsController) {
+  // From the file to the gain: the Q and R that the body's LQR was designed with.
+  const std::string file = kHead + "assembly: {level: 1}\ninitial: [{level: 1, position_m: [0, 0, 2]}]\n"
+                                   "sim: {duration_s: 0.01}\ncontroller:\n  type: lqr\n";
+  const engine::Simulation plain(parse_scenario(file, "x.yaml"));
+  const engine::Simulation tuned(parse_scenario(file + "  lqr: {position_m: 0.05, torque_fraction: 0.25}\n", "x.yaml"));
+  ASSERT_TRUE(plain.body(0).lqr && tuned.body(0).lqr);
+  const engine::LqrDesign& a = plain.body(0).lqr->design();
+  const engine::LqrDesign& b = tuned.body(0).lqr->design();
+  EXPECT_DOUBLE_EQ(a.Q(0, 0), 1.0 / (0.1 * 0.1));
+  EXPECT_DOUBLE_EQ(b.Q(0, 0), 1.0 / (0.05 * 0.05));
+  EXPECT_DOUBLE_EQ(b.R(1, 1) / a.R(1, 1), 4.0);  // (0.5 / 0.25)^2
+  EXPECT_EQ(b.Q(6, 6), a.Q(6, 6));                 // velocity: the default in both
+  EXPECT_NE(b.K, a.K);
 }
 
 // ---- sim.rotor_commands ----

@@ -61,6 +61,8 @@ TEST(ScenarioWriter, WritesEveryDefault) {
                            "payloads: []\n", "  seed: 1\n", "  dir: \"out\"\n", "    guidance: position\n",
                            "    waypoints: []\n", "controller:\n  type: pid\n  pid:\n    position_kp_per_s2: 2\n",
                            "    max_tilt_deg: 30\n", "    rate_ki_per_s2: 5\n",
+                           "    rate_ki_per_s2: 5\n  lqr:\n    position_m: 0.1\n    velocity_m_s: 0.1\n    tilt_deg: 5\n"
+                           "    yaw_deg: 5\n    rate_deg_s: 20\n    thrust_fraction: 0.5\n    torque_fraction: 0.5\nsim:\n",
                            "  # rotor_commands: none (the controller flies)\n"})
     EXPECT_NE(text.find(line), std::string::npos) << line << "\nin\n" << text;
 }
@@ -87,6 +89,8 @@ TEST(ScenarioWriter, AwkwardValuesRoundTripExactly) {
   s.controller.pid.position_ki_per_s3 = 0.0;
   s.controller.pid.max_tilt_deg = 89.99999999999999;
   s.controller.pid.rate_kp_per_s = 0.1 + 0.7;
+  s.controller.lqr = {0.1 + 0.2, 1.0 / 3.0, 5e-324, 1.7976931348623157e308, 2.0 / 3.0 * 1e-10, 0.49999999999999994,
+                      7.0};
   s.sim.seed = std::numeric_limits<std::uint64_t>::max();
   s.sim.control_rate_hz = 1000.0 / 3.0;
   s.outputs.dir = "C:\\runs\\\"odd\"";
@@ -94,6 +98,7 @@ TEST(ScenarioWriter, AwkwardValuesRoundTripExactly) {
   const Scenario again = parse_scenario(text, s.source);
   EXPECT_EQ(again, s) << text;
   EXPECT_EQ(again.module.rotor.k_thrust_N_per_rad2s2, 0.1 + 0.2);
+  EXPECT_EQ(again.controller.lqr, s.controller.lqr);
   EXPECT_EQ(again.name, s.name);
 }
 
@@ -121,6 +126,7 @@ initial:
 controller:
   type: lqr
   pid: {max_tilt_deg: 20, rate_ki_per_s2: 0}
+  lqr: {position_m: 0.05, rate_deg_s: 45.5, torque_fraction: 0.3}
 sim:
   rotor_commands: "../runs/./spin up.csv"
 )";
@@ -129,6 +135,7 @@ sim:
   fs::current_path(dir);
   const Scenario loaded = load_scenario("runs/../runs/case.yaml");
   ASSERT_EQ(loaded.initial[0].waypoints.size(), 3u);
+  EXPECT_EQ(loaded.controller.lqr, (LqrSpec{0.05, 0.1, 5.0, 5.0, 45.5, 0.5, 0.3}));
   EXPECT_EQ(loaded.initial[0].waypoints[0], (Waypoint{0.0, {0.5, 0.0, 1.5}, 30.0, {0.0, 0.0, 30.0}}));
   EXPECT_EQ(loaded.sim.rotor_commands.t_s, (std::vector<double>{0.0, 0.1, 2.5}));
   EXPECT_EQ(loaded.sim.rotor_commands.speed_rad_s.back(), 416.125);
@@ -139,7 +146,9 @@ sim:
   EXPECT_NE(text.find("  rotor_commands: \"" + absolute + "\"\n"), std::string::npos) << text;
   for (const char* line : {"    guidance: attitude\n", "      - t_s: 2\n        position_m: [0.5, 0, 1.5]\n"
                                                          "        yaw_deg: 30\n        rpy_deg: [10, 0, 30]\n",
-                           "controller:\n  type: lqr\n", "    max_tilt_deg: 20\n", "    rate_ki_per_s2: 0\n"})
+                           "controller:\n  type: lqr\n", "    max_tilt_deg: 20\n", "    rate_ki_per_s2: 0\n",
+                           "  lqr:\n    position_m: 0.05\n    velocity_m_s: 0.1\n", "    rate_deg_s: 45.5\n",
+                           "    torque_fraction: 0.3\n"})
     EXPECT_NE(text.find(line), std::string::npos) << line << "\nin\n" << text;
 
   Scenario again = parse_scenario(text, loaded.source);

@@ -1,0 +1,137 @@
+// The per-body steps of the flight loop: guidance, control with allocation, rotor and drag loads.
+#include "engine/body_runtime.h"
+
+#include <algorithm>
+#include <cmath>
+#include <numbers>
+
+#include "engine/drag.h"
+
+namespace ftasim::engine {
+
+namespace {
+constexpr double kRadToDeg = 180.0 / std::numbers::pi;
+constexpr double kGravity = 9.80665;
+
+Eigen::Vector3d vec(const std::array<double, 3>& a) { return Eigen::Vector3d(a[0], a[1], a[2]); }
+}  // namespace
+
+BodyState initial_state(const BodyModel& model, const scenario::InitialBody& init) {
+  const Eigen::Matrix3d R_WB = rotation_from_rpy_deg(init.rpy_deg);
+  BodyState s;
+  s.q_WB = Eigen::Quaterniond(R_WB);
+  s.com_W = vec(init.position_m) + R_WB * model.mass_G.com_m;
+  s.velocity_W = vec(init.velocity_m_s);
+  s.omega_W = R_WB * vec(init.angular_velocity_rad_s);
+  return s;
+}
+
+BodyRuntime make_body_runtime(const scenario::Scenario& scenario, const scenario::InitialBody& init, BodyModel model,
+                              int world_index, RotorBank& rotors, double control_dt_s) {
+  BodyRuntime b;
+  b.model = std::move(model);
+  b.spec = &init;
+  b.world_index = world_index;
+  const auto& rs = scenario.module.rotor;
+  b.rotor_begin = rotors.add_body(b.model.rotors, b.model.mass_G.com_m, rs);
+  b.rotor_end = rotors.size();
+  const std::size_t n = b.rotor_count();
+  b.lower_F.resize(n);
+  b.upper_F.resize(n);
+  b.out_F.resize(n);
+  assembly::Effectiveness effectiveness =
+      assembly::effectiveness_matrix(b.model.rotors, b.model.mass_G.com_m, rs.k_thrust_N_per_rad2s2, rs.k_drag_Nm_per_rad2s2);
+  if (scenario.controller.type == scenario::ControllerType::Lqr)
+    b.lqr.emplace(design_body_lqr(scenario, b.model));
+  else
+    b.pid.emplace(scenario.controller.pid, b.model.mass_kg(), b.model.mass_G.inertia_kgm2, control_dt_s);
+  b.allocator.emplace(std::move(effectiveness));
+  return b;
+}
+
+LqrController design_body_lqr(const scenario::Scenario& scenario, const BodyModel& model) {
+  const auto& rs = scenario.module.rotor;
+  const std::vector<double> lower(model.rotors.size(), rs.speed_min_rad_s * rs.speed_min_rad_s);
+  const std::vector<double> upper(model.rotors.size(), rs.speed_max_rad_s * rs.speed_max_rad_s);
+  const Eigen::Vector3d authority = torque_authority_Nm(
+      assembly::effectiveness_matrix(model.rotors, model.mass_G.com_m, rs.k_thrust_N_per_rad2s2, rs.k_drag_Nm_per_rad2s2),
+      model.mass_kg() * kGravity, lower, upper);
+  return LqrController(scenario.controller.lqr, model.mass_kg(), model.mass_G.inertia_kgm2, model.mass_G.com_m, authority);
+}
+
+Eigen::Vector3d body_position_W(const BodyRuntime& b, const BodyState& s) {
+  return s.com_W - s.q_WB * b.model.mass_G.com_m;
+}
+
+bool guide_body(BodyRuntime& b, double t_s) {
+  const auto& wps = b.spec->waypoints;
+  if (wps.empty() || t_s < wps.front().t_s) {
+    if (b.setpoint_set && b.waypoint == BodyRuntime::kNoWaypoint) return false;
+    Setpoint sp;
+    sp.guidance = b.spec->guidance;
+    sp.position_W = vec(b.spec->position_m);
+    sp.yaw_rad = b.spec->rpy_deg[2] / kRadToDeg;
+    sp.attitude_WB = rotation_from_rpy_deg({0.0, 0.0, b.spec->rpy_deg[2]});
+    b.setpoint = sp;
+    b.waypoint = BodyRuntime::kNoWaypoint;
+    b.setpoint_set = true;
+    return false;
+  }
+  std::size_t i = b.waypoint == BodyRuntime::kNoWaypoint ? 0 : b.waypoint;
+  while (i + 1 < wps.size() && wps[i + 1].t_s <= t_s) ++i;
+  if (i == b.waypoint && b.setpoint_set) return false;
+  Setpoint sp;
+  sp.guidance = b.spec->guidance;
+  sp.position_W = vec(wps[i].position_m);
+  sp.yaw_rad = wps[i].yaw_deg / kRadToDeg;
+  sp.attitude_WB = rotation_from_rpy_deg(wps[i].rpy_deg);
+  b.setpoint = sp;
+  b.waypoint = i;
+  b.setpoint_set = true;
+  return true;
+}
+
+void control_body(BodyRuntime& b, const BodyState& s, RotorBank& rotors) {
+  ControlState cs;
+  cs.R_WB = s.q_WB.toRotationMatrix();
+  cs.position_W = body_position_W(b, s);
+  cs.velocity_W = s.velocity_W;
+  cs.omega_B = cs.R_WB.transpose() * s.omega_W;
+  b.wrench_cmd = b.lqr ? b.lqr->update(cs, b.setpoint) : b.pid->update(cs, b.setpoint);
+  const std::size_t n = b.rotor_count();
+  if (b.bounds_version != rotors.bounds_version()) {  // squared bounds change only with faults
+    const auto lower = rotors.lower_rad_s(), upper = rotors.upper_rad_s();
+    for (std::size_t i = 0; i < n; ++i) {
+      const std::size_t r = b.rotor_begin + i;
+      b.lower_F[i] = lower[r] * lower[r];
+      b.upper_F[i] = upper[r] * upper[r];
+    }
+    b.bounds_version = rotors.bounds_version();
+  }
+  // The allocator's model is in w^2 and has no bearing friction: ask it for that much more.
+  Eigen::Vector4d wrench = b.wrench_cmd;
+  wrench.tail<3>() -= rotors.friction_torque_B(b.rotor_begin, b.rotor_end);
+  // Preferred: the squared speeds the rotors have now (the smallest change from where they are).
+  const auto preferred = rotors.speed_squared_rad2_s2().subspan(b.rotor_begin, n);
+  const assembly::AllocationResult result = b.allocator->allocate(wrench, b.lower_F, b.upper_F, preferred, b.out_F);
+  b.saturated = result.saturated;
+  for (std::size_t i = 0; i < n; ++i) rotors.set_command(b.rotor_begin + i, std::sqrt(std::max(b.out_F[i], 0.0)));
+}
+
+Wrench body_loads_B(const BodyRuntime& b, const BodyState& s, const assembly::DragSpec& drag, RotorBank& rotors,
+                    double dt_s) {
+  const Eigen::Matrix3d R_BW = s.q_WB.conjugate().toRotationMatrix();
+  const Eigen::Vector3d omega_B = R_BW * s.omega_W;
+  const Eigen::Vector3d velocity_B = R_BW * s.velocity_W;
+  const Wrench rotor = rotors.advance(b.rotor_begin, b.rotor_end, dt_s, omega_B);
+  const Wrench air = body_drag(b.model.module_centres_B, drag, velocity_B, omega_B);
+  return Wrench{rotor.force_B + air.force_B, rotor.torque_B + air.torque_B};
+}
+
+double tilt_deg(const Eigen::Quaterniond& q_WB) {
+  // R(2, 2) of the rotation: 1 - 2 (x^2 + y^2) of the unit quaternion.
+  const double c = 1.0 - 2.0 * (q_WB.x() * q_WB.x() + q_WB.y() * q_WB.y());
+  return std::acos(std::clamp(c, -1.0, 1.0)) * kRadToDeg;
+}
+
+}  // namespace ftasim::engine

@@ -1,0 +1,76 @@
+// BodyRuntime: one flying body's controller state, and the guide / control / load steps that the engine and the MuJoCo baseline share.
+#pragma once
+
+#include <cstdint>
+#include <optional>
+#include <vector>
+
+#include <Eigen/Core>
+
+#include "assembly/allocation.h"
+#include "engine/body_model.h"
+#include "engine/lqr_controller.h"
+#include "engine/physics_world.h"
+#include "engine/pid_controller.h"
+#include "engine/rotor_bank.h"
+#include "engine/scenario.h"
+
+namespace ftasim::engine {
+
+// One body while it flies: its model, where its rotors sit in the bank, its controller and the
+// allocation workspaces (sized once, so the step allocates nothing).
+struct BodyRuntime {
+  BodyModel model;
+  const scenario::InitialBody* spec = nullptr;
+  int world_index = 0;
+  std::size_t rotor_begin = 0, rotor_end = 0;
+  std::optional<assembly::Allocator> allocator;
+  std::optional<CascadedPid> pid;     // the controller: one of these two
+  std::optional<LqrController> lqr;
+  std::vector<double> lower_F, upper_F, out_F;  // squared speeds, rad^2/s^2
+  std::uint64_t bounds_version = static_cast<std::uint64_t>(-1);  // of lower_F, upper_F
+  Eigen::Vector4d wrench_cmd = Eigen::Vector4d::Zero();      // thrust [N], torques [N m], body frame
+  bool saturated = false;
+  static constexpr std::size_t kNoWaypoint = static_cast<std::size_t>(-1);
+  std::size_t waypoint = kNoWaypoint;  // index of the waypoint in force, none before the first
+  bool setpoint_set = false;           // `setpoint` holds the target of `waypoint`
+  Setpoint setpoint;
+
+  std::size_t rotor_count() const { return rotor_end - rotor_begin; }
+};
+
+// The pose and velocity a body starts with: its geometric centre at position_m, attitude rpy_deg,
+// velocities as given (angular velocity in body axes).
+BodyState initial_state(const BodyModel& model, const scenario::InitialBody& init);
+
+// A body's runtime: appends its rotors to `rotors` and builds its allocator and the scenario's
+// controller (PID or LQR) for a control period of control_dt_s.
+BodyRuntime make_body_runtime(const scenario::Scenario& scenario, const scenario::InitialBody& init, BodyModel model,
+                              int world_index, RotorBank& rotors, double control_dt_s);
+
+// The scenario's LQR for this body (weights controller.lqr, torque authority of its rotors
+// between their speed bounds). Throws std::invalid_argument when the weights give no
+// stabilising gain.
+LqrController design_body_lqr(const scenario::Scenario& scenario, const BodyModel& model);
+
+// The geometric centre of the body in state s.
+Eigen::Vector3d body_position_W(const BodyRuntime& b, const BodyState& s);
+
+// Guidance at time t: the start pose until the first waypoint, then the waypoint in force (each
+// holds until the next one's t_s). The setpoint is rebuilt only when the waypoint changes.
+// Returns true when a waypoint (the first included) takes over at this call.
+bool guide_body(BodyRuntime& b, double t_s);
+
+// Closed-loop control: the controller's wrench, then the allocation nearest the rotors' current
+// speeds (plus the bearing-friction feedforward the w^2 model lacks) into the rotors' commands.
+void control_body(BodyRuntime& b, const BodyState& s, RotorBank& rotors);
+
+// The collapsed body's loads for this step, about its com in frame B: advances its rotors' motors
+// by dt (RotorBank::advance) and adds the drag of its modules.
+Wrench body_loads_B(const BodyRuntime& b, const BodyState& s, const assembly::DragSpec& drag, RotorBank& rotors,
+                    double dt_s);
+
+// The angle between the body's z axis and the world's, degrees.
+double tilt_deg(const Eigen::Quaterniond& q_WB);
+
+}  // namespace ftasim::engine
