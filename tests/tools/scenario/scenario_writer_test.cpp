@@ -85,7 +85,9 @@ TEST(ScenarioWriter, AwkwardValuesRoundTripExactly) {
   s.initial[1].guidance = Guidance::Attitude;
   s.initial[1].waypoints = {Waypoint{0.0, {0.1, -0.0, 1e-300}, -720.0, {89.99999999999999, -1.0 / 3.0, 1e300}},
                             Waypoint{5e-324, {0, 0, 0}, 0.0, {0, 0, 0}}, Waypoint{1e300, {1, 2, 3}, 4.0, {5, 6, 7}}};
-  s.controller.type = ControllerType::Lqr;
+  // The pid controller, so that the loader does not design an LQR from the impossible weights below
+  // (it still reads and checks every controller.lqr key).
+  s.controller.type = ControllerType::Pid;
   s.controller.pid.position_ki_per_s3 = 0.0;
   s.controller.pid.max_tilt_deg = 89.99999999999999;
   s.controller.pid.rate_kp_per_s = 0.1 + 0.7;
