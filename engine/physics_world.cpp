@@ -72,6 +72,7 @@ struct PhysicsWorld::Impl {
     // Bullet's base frame relative to frame B: rotation R_B,base and the base's com relative to
     // the body's com. For the collapsed body the base is P at the com.
     Eigen::Matrix3d base_axes_B;
+    Eigen::Quaterniond q_base_B;  // the same rotation from B to the base, as a quaternion (R_base,B)
     Eigen::Vector3d base_offset_B = Eigen::Vector3d::Zero();
     bool links = false;
     std::vector<int> link_of_module;  // -1: the base
@@ -161,6 +162,7 @@ int PhysicsWorld::add_body(const BodyModel& body, const BodyState& initial, scen
     b.base_axes_B = body.principal_axes_B;
     b.multibody = std::make_unique<btMultiBody>(0, body.mass_kg(), bt(body.principal_moments_kgm2), false, false);
   }
+  b.q_base_B = Eigen::Quaterniond(Eigen::Matrix3d(b.base_axes_B.transpose())).normalized();
   btMultiBody& mb = *b.multibody;
   set_up_for_flight(mb);
   mb.finalizeMultiDof();  // sizes the velocity buffers: before any velocity is set
@@ -232,13 +234,13 @@ bool PhysicsWorld::has_links(int body) const { return impl_->bodies[body].links;
 BodyState PhysicsWorld::state(int body) const {
   const Impl::Body& b = impl_->bodies[body];
   const btMultiBody& mb = *b.multibody;
-  // The base is rigidly fixed to the body: frame B and the com follow from it.
-  const Eigen::Matrix3d R_W_base = eig(mb.getWorldToBaseRot()).inverse().toRotationMatrix();
-  const Eigen::Matrix3d R_WB = R_W_base * b.base_axes_B.transpose();
+  // The base is rigidly fixed to the body: frame B and the com follow from it. Quaternions
+  // throughout (Bullet stores the world-to-base rotation): this runs for every body every step.
+  const Eigen::Quaterniond q_WB = (eig(mb.getWorldToBaseRot()).conjugate() * b.q_base_B).normalized();
   const Eigen::Vector3d base_pos = eig(mb.getBasePos());
   BodyState s;
-  s.q_WB = Eigen::Quaterniond(R_WB).normalized();
-  s.com_W = base_pos - R_WB * b.base_offset_B;
+  s.q_WB = q_WB;
+  s.com_W = b.base_offset_B.isZero() ? base_pos : Eigen::Vector3d(base_pos - q_WB * b.base_offset_B);
   s.omega_W = eig(mb.getBaseOmega());
   s.velocity_W = eig(mb.getBaseVel()) + s.omega_W.cross(s.com_W - base_pos);
   return s;
