@@ -5,7 +5,9 @@ add_library(ftasim_engine STATIC
   rotor_bank.cpp
   drag.cpp
   body_model.cpp
+  docking.cpp
   physics_world.cpp
+  merge.cpp
   pid_controller.cpp
   lqr_controller.cpp
   linearize.cpp

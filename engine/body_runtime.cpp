@@ -63,32 +63,73 @@ Eigen::Vector3d body_position_W(const BodyRuntime& b, const BodyState& s) {
   return s.com_W - s.q_WB * b.model.mass_G.com_m;
 }
 
-bool guide_body(BodyRuntime& b, double t_s) {
-  const auto& wps = b.spec->waypoints;
-  if (wps.empty() || t_s < wps.front().t_s) {
-    if (b.setpoint_set && b.waypoint == BodyRuntime::kNoWaypoint) return false;
-    Setpoint sp;
-    sp.guidance = b.spec->guidance;
-    sp.position_W = vec(b.spec->position_m);
-    sp.yaw_rad = b.spec->rpy_deg[2] / kRadToDeg;
-    sp.attitude_WB = rotation_from_rpy_deg({0.0, 0.0, b.spec->rpy_deg[2]});
-    b.setpoint = sp;
-    b.waypoint = BodyRuntime::kNoWaypoint;
-    b.setpoint_set = true;
-    return false;
-  }
-  std::size_t i = b.waypoint == BodyRuntime::kNoWaypoint ? 0 : b.waypoint;
-  while (i + 1 < wps.size() && wps[i + 1].t_s <= t_s) ++i;
-  if (i == b.waypoint && b.setpoint_set) return false;
+namespace {
+
+// The body's start pose as a waypoint at t = 0: level, at its start yaw (what it holds before
+// its first waypoint, and where a linear path's first segment starts).
+scenario::Waypoint start_waypoint(const scenario::InitialBody& spec) {
+  scenario::Waypoint w;
+  w.t_s = 0.0;
+  w.position_m = spec.position_m;
+  w.yaw_deg = spec.rpy_deg[2];
+  w.rpy_deg = {0.0, 0.0, spec.rpy_deg[2]};
+  return w;
+}
+
+// The setpoint that holds waypoint w (zero reference velocity).
+Setpoint hold_setpoint(const scenario::InitialBody& spec, const scenario::Waypoint& w) {
   Setpoint sp;
-  sp.guidance = b.spec->guidance;
-  sp.position_W = vec(wps[i].position_m);
-  sp.yaw_rad = wps[i].yaw_deg / kRadToDeg;
-  sp.attitude_WB = rotation_from_rpy_deg(wps[i].rpy_deg);
-  b.setpoint = sp;
-  b.waypoint = i;
-  b.setpoint_set = true;
-  return true;
+  sp.guidance = spec.guidance;
+  sp.position_W = vec(w.position_m);
+  sp.yaw_rad = w.yaw_deg / kRadToDeg;
+  sp.attitude_WB = rotation_from_rpy_deg(w.rpy_deg);
+  return sp;
+}
+
+}  // namespace
+
+bool guide_body(BodyRuntime& b, double t_s) {
+  const scenario::InitialBody& spec = *b.spec;
+  const auto& wps = spec.waypoints;
+  // The waypoint in force: the last one whose t_s has come (none before the first).
+  std::size_t i = BodyRuntime::kNoWaypoint;
+  if (!wps.empty() && t_s >= wps.front().t_s) {
+    i = b.waypoint == BodyRuntime::kNoWaypoint ? 0 : b.waypoint;
+    while (i + 1 < wps.size() && wps[i + 1].t_s <= t_s) ++i;
+  }
+  const bool changed = i != b.waypoint || !b.setpoint_set;
+  const bool first = i == BodyRuntime::kNoWaypoint;
+  // A linear path moves between the waypoint in force (the start pose before the first) and the
+  // next; after the last there is none, and the last waypoint holds as with steps.
+  const bool moving = spec.path == scenario::Path::Linear && (first ? !wps.empty() : i + 1 < wps.size());
+  if (!changed && !moving) return false;  // steps, or holding: nothing to recompute
+  scenario::Waypoint start;
+  if (first) start = start_waypoint(spec);
+  const scenario::Waypoint& from = first ? start : wps[i];
+  if (changed) {
+    b.setpoint = hold_setpoint(spec, from);
+    if (moving) {
+      const scenario::Waypoint& to = wps[first ? 0 : i + 1];
+      b.setpoint.velocity_W = (vec(to.position_m) - vec(from.position_m)) / (to.t_s - from.t_s);
+    }
+    b.waypoint = i;
+    b.setpoint_set = true;
+  }
+  if (moving) {
+    // Only the interpolated pose changes along a segment; the attitude (a rotation from three
+    // angles) only in attitude guidance, and only when the segment turns it.
+    const scenario::Waypoint& to = wps[first ? 0 : i + 1];
+    const double f = std::max((t_s - from.t_s) / (to.t_s - from.t_s), 0.0);
+    Setpoint& sp = b.setpoint;
+    for (int k = 0; k < 3; ++k) sp.position_W[k] = from.position_m[k] + (to.position_m[k] - from.position_m[k]) * f;
+    sp.yaw_rad = (from.yaw_deg + (to.yaw_deg - from.yaw_deg) * f) / kRadToDeg;
+    if (spec.guidance == scenario::Guidance::Attitude && from.rpy_deg != to.rpy_deg) {
+      std::array<double, 3> rpy;
+      for (int k = 0; k < 3; ++k) rpy[k] = from.rpy_deg[k] + (to.rpy_deg[k] - from.rpy_deg[k]) * f;
+      sp.attitude_WB = rotation_from_rpy_deg(rpy);
+    }
+  }
+  return changed && !first;
 }
 
 void control_body(BodyRuntime& b, const BodyState& s, RotorBank& rotors) {

@@ -56,9 +56,14 @@ LqrController design_body_lqr(const scenario::Scenario& scenario, const BodyMode
 // The geometric centre of the body in state s.
 Eigen::Vector3d body_position_W(const BodyRuntime& b, const BodyState& s);
 
-// Guidance at time t: the start pose until the first waypoint, then the waypoint in force (each
-// holds until the next one's t_s). The setpoint is rebuilt only when the waypoint changes.
-// Returns true when a waypoint (the first included) takes over at this call.
+// Guidance at time t, by the body's path (scenario::Path). Steps: the start pose until the first
+// waypoint, then the waypoint in force (each holds until the next one's t_s); the setpoint is
+// rebuilt only when the waypoint changes. Linear: the reference moves at the segment's constant
+// velocity (setpoint.velocity_W) from the start pose at t = 0 to waypoint 0 at its t_s, then from
+// each waypoint to the next, and holds the last one (velocity zero); each call recomputes only
+// the interpolated position and yaw, and in attitude guidance the attitude while the segment
+// turns it. Returns true when a waypoint (the first included) takes over at this call (for
+// linear: when the reference reaches it).
 bool guide_body(BodyRuntime& b, double t_s);
 
 // Closed-loop control: the controller's wrench, then the allocation nearest the rotors' current

@@ -180,7 +180,9 @@ assembly::StateVector LqrController::error_state(const ControlState& s, const Se
   assembly::StateVector x;
   x.segment<3>(assembly::kPosX) = R_h.transpose() * (com_W - com_sp_W);
   x.segment<3>(assembly::kRoll) = euler_zyx(R_h.transpose() * s.R_WB);
-  x.segment<3>(assembly::kVelU) = s.R_WB.transpose() * s.velocity_W;
+  // The velocity error against the reference velocity, in body axes (the com's reference
+  // velocity taken as the geometric centre's: a turning heading's R_sp com_G is left out).
+  x.segment<3>(assembly::kVelU) = s.R_WB.transpose() * (s.velocity_W - sp.velocity_W);
   x.segment<3>(assembly::kRateP) = s.omega_B;
   if (attitude) {
     const Eigen::Vector3d ref = euler_zyx(R_h.transpose() * sp.attitude_WB);

@@ -60,8 +60,9 @@ LqrDesign design_hover_lqr(const LqrWeights& weights, double mass_kg, const Eige
 // allocator's business, so the gain needs no redesign when a rotor fails.
 //
 // Error state: the com and attitude relative to the setpoint's, expressed in the setpoint's
-// heading frame Rz(psi_sp). The hover model is the same at every heading (gravity is along z),
-// so one gain tracks any yaw, and the yaw error wraps through the relative rotation.
+// heading frame Rz(psi_sp), and the velocity relative to the setpoint's velocity_W, in body
+// axes. The hover model is the same at every heading (gravity is along z), so one gain tracks
+// any yaw, and the yaw error wraps through the relative rotation.
 class LqrController {
  public:
   // com_G: the centre of mass relative to the geometric centre (ControlState and Setpoint give

@@ -1,12 +1,17 @@
 // PhysicsWorld: Bullet's btMultiBodyDynamicsWorld set up for flight (no damping, no sleeping, finite ground).
 #include "engine/physics_world.h"
 
+#include <cassert>
+#include <cstdint>
+#include <unordered_set>
+#include <utility>
 #include <vector>
 
 #include <Eigen/Eigenvalues>
 
 #include <btBulletDynamicsCommon.h>
 #include <BulletDynamics/Featherstone/btMultiBody.h>
+#include <BulletDynamics/Featherstone/btMultiBodyConstraint.h>
 #include <BulletDynamics/Featherstone/btMultiBodyConstraintSolver.h>
 #include <BulletDynamics/Featherstone/btMultiBodyDynamicsWorld.h>
 #include <BulletDynamics/Featherstone/btMultiBodyLinkCollider.h>
@@ -39,15 +44,53 @@ void set_up_for_flight(btMultiBody& mb) {
   mb.setHasSelfCollision(false);
 }
 
+// Every body collider carries its body's index as Bullet's user index; the ground has -1.
+int body_of(const btCollisionObject* o) { return o->getUserIndex(); }
+int body_of(const btBroadphaseProxy* p) { return body_of(static_cast<const btCollisionObject*>(p->m_clientObject)); }
+
+std::uint64_t pair_key(int a, int b) {
+  if (a > b) std::swap(a, b);
+  return (std::uint64_t(std::uint32_t(a)) << 32) | std::uint32_t(b);
+}
+
 // Links of one multibody never collide with each other: filtered before the broadphase pairs
-// them (PITFALLS.md: at 1024 links the pairs alone cost more than the dynamics).
-struct SameBodyFilter : btOverlapFilterCallback {
+// them (PITFALLS.md: at 1024 links the pairs alone cost more than the dynamics). Pairs of
+// bodies whose collisions are switched off (docking partners) are filtered here too: Bullet's
+// per-object ignore list has no effect between two multibodies' link colliders (PITFALLS.md).
+struct BodyPairFilter : btOverlapFilterCallback {
+  std::unordered_set<std::uint64_t> disabled;  // pair_key of body indices
   bool needBroadphaseCollision(btBroadphaseProxy* a, btBroadphaseProxy* b) const override {
     if (!(a->m_collisionFilterGroup & b->m_collisionFilterMask) || !(b->m_collisionFilterGroup & a->m_collisionFilterMask))
       return false;
-    const auto* ca = btMultiBodyLinkCollider::upcast(static_cast<btCollisionObject*>(a->m_clientObject));
-    const auto* cb = btMultiBodyLinkCollider::upcast(static_cast<btCollisionObject*>(b->m_clientObject));
-    return !(ca && cb && ca->m_multiBody == cb->m_multiBody);
+    const auto* oa = static_cast<btCollisionObject*>(a->m_clientObject);
+    const auto* ob = static_cast<btCollisionObject*>(b->m_clientObject);
+    const auto* ca = btMultiBodyLinkCollider::upcast(oa);
+    const auto* cb = btMultiBodyLinkCollider::upcast(ob);
+    if (ca && cb && ca->m_multiBody == cb->m_multiBody) return false;
+    if (disabled.empty()) return true;
+    const int ia = body_of(oa), ib = body_of(ob);
+    return ia < 0 || ib < 0 || !disabled.contains(pair_key(ia, ib));
+  }
+};
+
+// Drops the broadphase pairs (and with them the contact manifolds) between two bodies.
+struct DropPairs : btOverlapCallback {
+  int a, b;
+  DropPairs(int a_, int b_) : a(a_), b(b_) {}
+  bool processOverlap(btBroadphasePair& pair) override {
+    const int i0 = body_of(pair.m_pProxy0), i1 = body_of(pair.m_pProxy1);
+    return (i0 == a && i1 == b) || (i0 == b && i1 == a);
+  }
+};
+
+// Collects the proxies of one body that a broadphase query meets.
+struct ProxiesOfBody : btBroadphaseAabbCallback {
+  int body;
+  std::vector<btBroadphaseProxy*> found;
+  explicit ProxiesOfBody(int b) : body(b) {}
+  bool process(const btBroadphaseProxy* proxy) override {
+    if (body_of(proxy) == body) found.push_back(const_cast<btBroadphaseProxy*>(proxy));
+    return true;
   }
 };
 }  // namespace
@@ -78,17 +121,45 @@ struct PhysicsWorld::Impl {
     std::vector<int> link_of_module;  // -1: the base
     std::vector<Eigen::Vector3d> module_com_B;  // each module's com relative to the body com
   };
-  std::vector<Body> bodies;
-  SameBodyFilter filter;
+  std::vector<Body> bodies;  // by index; a removed body keeps its slot with no multibody
+  BodyPairFilter filter;
 
   explicit Impl(double dt) : dt_s(dt) {}
   ~Impl() {
-    for (auto& b : bodies) {
-      world.removeCollisionObject(b.collider.get());
-      for (auto& c : b.link_colliders) world.removeCollisionObject(c.get());
-      world.removeMultiBody(b.multibody.get());
-    }
+    for (std::size_t i = 0; i < bodies.size(); ++i)
+      if (bodies[i].multibody) remove(static_cast<int>(i));
     if (ground) world.removeRigidBody(ground.get());
+  }
+  Body& live(int body) {
+    assert(body >= 0 && body < static_cast<int>(bodies.size()) && bodies[body].multibody && "a removed or unknown body");
+    return bodies[static_cast<std::size_t>(body)];
+  }
+  const Body& live(int body) const { return const_cast<Impl*>(this)->live(body); }
+  // Every collider of a body: the base's and the links'.
+  std::vector<btMultiBodyLinkCollider*> colliders(int body) const {
+    const Body& b = live(body);
+    std::vector<btMultiBodyLinkCollider*> out;
+    if (b.collider) out.push_back(b.collider.get());
+    for (const auto& c : b.link_colliders) out.push_back(c.get());
+    return out;
+  }
+  void remove(int body) {
+    Body& b = live(body);
+    btMultiBody* mb = b.multibody.get();
+    for (int i = world.getNumMultiBodyConstraints() - 1; i >= 0; --i) {
+      btMultiBodyConstraint* c = world.getMultiBodyConstraint(i);
+      if (c->getMultiBodyA() == mb || c->getMultiBodyB() == mb) world.removeMultiBodyConstraint(c);
+    }
+    // removeCollisionObject also drops the collider's broadphase pairs and contact manifolds.
+    for (btMultiBodyLinkCollider* c : colliders(body)) world.removeCollisionObject(c);
+    world.removeMultiBody(mb);
+    // Colliders before the multibody and the shapes they point at.
+    b.collider.reset();
+    b.link_colliders.clear();
+    b.multibody.reset();
+    b.link_shapes.clear();
+    b.compound.reset();
+    b.module_shape.reset();
   }
 };
 
@@ -106,6 +177,7 @@ PhysicsWorld::PhysicsWorld(double dt_s, const GroundDef& ground) : impl_(std::ma
   btRigidBody::btRigidBodyConstructionInfo info(0.0, impl_->ground_motion.get(), impl_->ground_shape.get());
   info.m_friction = ground.friction;
   impl_->ground = std::make_unique<btRigidBody>(info);
+  impl_->ground->setUserIndex(-1);  // not a body (BodyPairFilter, touches)
   w.addRigidBody(impl_->ground.get(), kGroundGroup, kBodyGroup);
 }
 
@@ -175,8 +247,10 @@ int PhysicsWorld::add_body(const BodyModel& body, const BodyState& initial, scen
   mb.setBaseOmega(bt(initial.omega_W));
 
   // Colliders: one tetrahedron per module, shared.
+  const int index = static_cast<int>(impl_->bodies.size());
   const auto add_collider = [&](int link, const btTransform& pose, btCollisionShape* shape) {
     auto c = std::make_unique<btMultiBodyLinkCollider>(&mb, link);
+    c->setUserIndex(index);  // the filter and the contact queries map colliders to bodies by it
     c->setCollisionShape(shape);
     c->setWorldTransform(pose);
     c->setFriction(0.8);
@@ -226,13 +300,76 @@ int PhysicsWorld::add_body(const BodyModel& body, const BodyState& initial, scen
   }
   impl_->world.addMultiBody(&mb);
   impl_->bodies.push_back(std::move(b));
-  return static_cast<int>(impl_->bodies.size()) - 1;
+  return index;
 }
 
-bool PhysicsWorld::has_links(int body) const { return impl_->bodies[body].links; }
+bool PhysicsWorld::has_links(int body) const { return impl_->live(body).links; }
+
+void PhysicsWorld::remove_body(int body) {
+  impl_->remove(body);
+  // Indices are not reused: a switch for a pair with this body can never matter again.
+  std::erase_if(impl_->filter.disabled, [body](std::uint64_t key) {
+    return static_cast<int>(key >> 32) == body || static_cast<int>(key & 0xffffffffu) == body;
+  });
+}
+
+bool PhysicsWorld::removed(int body) const { return !impl_->bodies.at(static_cast<std::size_t>(body)).multibody; }
+
+int PhysicsWorld::bodies_added() const { return static_cast<int>(impl_->bodies.size()); }
+
+void PhysicsWorld::set_pair_collision(int body_a, int body_b, bool collide) {
+  impl_->live(body_a);
+  impl_->live(body_b);
+  if (body_a == body_b) return;  // a body's own colliders never pair
+  auto& world = impl_->world;
+  btOverlappingPairCache* cache = world.getPairCache();
+  const std::uint64_t key = pair_key(body_a, body_b);
+  if (!collide) {
+    if (!impl_->filter.disabled.insert(key).second) return;
+    // The filter only sees new pairs: the ones the broadphase holds already go now.
+    DropPairs drop(body_a, body_b);
+    cache->processAllOverlappingPairs(&drop, world.getDispatcher());
+    return;
+  }
+  if (impl_->filter.disabled.erase(key) == 0) return;
+  // The broadphase looks for new pairs only where a proxy's (fattened) box moves, so pairs that
+  // overlap already would be missed until then: query every leaf box of one body against the
+  // tree, as the broadphase itself would, and add the pairs with the other.
+  const std::vector<btMultiBodyLinkCollider*> mine = impl_->colliders(body_a);
+  for (btMultiBodyLinkCollider* c : mine) {
+    btBroadphaseProxy* proxy = c->getBroadphaseHandle();
+    const btDbvtVolume& box = static_cast<btDbvtProxy*>(proxy)->leaf->volume;
+    ProxiesOfBody query(body_b);
+    impl_->broadphase.aabbTest(box.Mins(), box.Maxs(), query);
+    for (btBroadphaseProxy* other : query.found) cache->addOverlappingPair(proxy, other);
+  }
+}
+
+bool PhysicsWorld::touches(int body_a, int body_b) const {
+  impl_->live(body_a);
+  impl_->live(body_b);
+  btDispatcher* d = impl_->world.getDispatcher();
+  for (int i = 0; i < d->getNumManifolds(); ++i) {
+    const btPersistentManifold* m = d->getManifoldByIndexInternal(i);
+    const int i0 = body_of(m->getBody0()), i1 = body_of(m->getBody1());
+    if (!((i0 == body_a && i1 == body_b) || (i0 == body_b && i1 == body_a))) continue;
+    for (int c = 0; c < m->getNumContacts(); ++c)
+      if (m->getContactPoint(c).getDistance() <= 0.001) return true;
+  }
+  return false;
+}
+
+WorldCounts PhysicsWorld::counts() const {
+  WorldCounts c;
+  for (const auto& b : impl_->bodies) c.bodies_live += b.multibody ? 1 : 0;
+  c.collision_objects = impl_->world.getNumCollisionObjects();
+  c.overlapping_pairs = impl_->world.getPairCache()->getNumOverlappingPairs();
+  c.multibody_constraints = impl_->world.getNumMultiBodyConstraints();
+  return c;
+}
 
 BodyState PhysicsWorld::state(int body) const {
-  const Impl::Body& b = impl_->bodies[body];
+  const Impl::Body& b = impl_->live(body);
   const btMultiBody& mb = *b.multibody;
   // The base is rigidly fixed to the body: frame B and the com follow from it. Quaternions
   // throughout (Bullet stores the world-to-base rotation): this runs for every body every step.
@@ -247,7 +384,7 @@ BodyState PhysicsWorld::state(int body) const {
 }
 
 void PhysicsWorld::apply(int body, const Eigen::Vector3d& force_W, const Eigen::Vector3d& torque_W) {
-  const Impl::Body& b = impl_->bodies[body];
+  const Impl::Body& b = impl_->live(body);
   btMultiBody& mb = *b.multibody;
   // At the body's com: for a base away from the com, the force's moment about the base moves too.
   mb.addBaseForce(bt(force_W));
@@ -261,7 +398,7 @@ void PhysicsWorld::apply(int body, const Eigen::Vector3d& force_W, const Eigen::
 }
 
 void PhysicsWorld::apply_to_module(int body, int module, const Eigen::Vector3d& force_W, const Eigen::Vector3d& torque_W) {
-  const Impl::Body& b = impl_->bodies[body];
+  const Impl::Body& b = impl_->live(body);
   btMultiBody& mb = *b.multibody;
   if (!b.links) {
     const Eigen::Matrix3d R_WB = eig(mb.getWorldToBaseRot()).inverse().toRotationMatrix() * b.base_axes_B.transpose();
@@ -286,7 +423,7 @@ void PhysicsWorld::step() {
 }
 
 BulletMassReadback PhysicsWorld::readback(int body) const {
-  const Impl::Body& b = impl_->bodies[body];
+  const Impl::Body& b = impl_->live(body);
   const btMultiBody& mb = *b.multibody;
   // Composite of what Bullet holds: base and links, each its mass, diagonal inertia and world pose.
   struct Piece {
@@ -323,7 +460,7 @@ BulletMassReadback PhysicsWorld::readback(int body) const {
 }
 
 bool PhysicsWorld::touches_ground(int body) const {
-  const btCollisionObject* collider = impl_->bodies[body].collider.get();
+  const btCollisionObject* collider = impl_->live(body).collider.get();
   const btCollisionObject* ground = impl_->ground.get();
   btDispatcher* d = impl_->world.getDispatcher();
   for (int i = 0; i < d->getNumManifolds(); ++i) {

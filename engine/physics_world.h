@@ -29,6 +29,14 @@ struct BulletMassReadback {
   int collider_children = 0;  // module tetrahedra
 };
 
+// What the Bullet world holds right now (for checks that a removal left nothing behind).
+struct WorldCounts {
+  int bodies_live = 0;         // added and not removed
+  int collision_objects = 0;   // the ground and every live body's colliders
+  int overlapping_pairs = 0;   // broadphase pairs
+  int multibody_constraints = 0;
+};
+
 struct GroundDef {
   double half_extent_m = 500.0;  // a large finite box: an infinite plane pairs with every collider (PITFALLS.md)
   double friction = 0.8;
@@ -49,6 +57,23 @@ class PhysicsWorld {
                scenario::Representation representation = scenario::Representation::Collapsed);
   // Links: module tree index 0 is the base, the others are links 0.. in tree order.
   bool has_links(int body) const;
+
+  // Takes the body out of the world: its multibody, its colliders (and their broadphase pairs
+  // and contacts) and every multibody constraint that involves it. Indices are never reused:
+  // the other bodies keep theirs. Using a removed body other than through removed() is a bug
+  // (asserted).
+  void remove_body(int body);
+  bool removed(int body) const;
+  int bodies_added() const;  // indices handed out so far, removed bodies included
+
+  // Whether the colliders of two different bodies may touch (both representations; links of one
+  // body never pair). Disabling drops their current broadphase pairs and contacts; restoring
+  // finds the pairs that overlap now at once, without waiting for the bodies to move.
+  void set_pair_collision(int body_a, int body_b, bool collide);
+  // Whether any collider of body_a is in contact with any collider of body_b (penetration or a
+  // gap under 1 mm, as touches_ground).
+  bool touches(int body_a, int body_b) const;
+  WorldCounts counts() const;
 
   BodyState state(int body) const;
   // World-frame force at the com and torque; cleared by each step().

@@ -32,7 +32,10 @@ Eigen::Vector4d CascadedPid::update(const ControlState& s, const Setpoint& sp) {
   for (int i = 0; i < 3; ++i)
     if (std::abs(error[i]) < kIntegralBand_m)
       position_integral_[i] = std::clamp(position_integral_[i] + error[i] * dt_s_, -integral_limit, integral_limit);
-  Eigen::Vector3d accel = g_.position_kp_per_s2 * error - g_.position_kd_per_s * s.velocity_W +
+  // The damping acts on the velocity error (v_ref - v), so that a moving reference is tracked
+  // without the kd v / kp lag. Written as -(v - v_ref): with v_ref = 0 that is bit for bit the
+  // -v of a held waypoint (v - 0 is v exactly, signed zeros included).
+  Eigen::Vector3d accel = g_.position_kp_per_s2 * error - g_.position_kd_per_s * (s.velocity_W - sp.velocity_W) +
                           g_.position_ki_per_s3 * position_integral_;
   Eigen::Vector3d thrust_W = mass_kg_ * (accel + Eigen::Vector3d(0, 0, kGravity));
   thrust_W.z() = std::max(thrust_W.z(), 0.1 * mass_kg_ * kGravity);  // never command a dive thrust-down

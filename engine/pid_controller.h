@@ -12,6 +12,9 @@ namespace ftasim::engine {
 struct Setpoint {
   scenario::Guidance guidance = scenario::Guidance::Position;
   Eigen::Vector3d position_W = Eigen::Vector3d::Zero();  // of the body's geometric centre
+  // The reference velocity of the geometric centre (a linear path's segment velocity; zero while
+  // a waypoint holds). The controllers feed back the velocity error against it.
+  Eigen::Vector3d velocity_W = Eigen::Vector3d::Zero();
   double yaw_rad = 0.0;
   Eigen::Matrix3d attitude_WB = Eigen::Matrix3d::Identity();  // attitude guidance only
 };

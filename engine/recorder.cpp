@@ -138,6 +138,15 @@ nlohmann::json run_summary(const Simulation& sim) {
   j["bodies"] = sim.body_count();
   j["modules"] = sim.module_count();
   j["rotors"] = sim.rotors().size();
+  // Docking: whether the target assembly exists with every module latched in its slot, and how
+  // close the modules are to their slots of the target placed on the body holding module 0.
+  const Simulation::SlotErrors slots = sim.slot_errors();
+  j["assembled"] = sim.assembled();
+  j["modules_in_slot"] = slots.modules_in_slot;
+  j["max_slot_error_m"] = slots.max_error_m;
+  j["max_slot_attitude_error_deg"] = slots.max_attitude_error_deg;
+  j["merges"] = sim.merges();
+  j["captures_failed"] = sim.captures_failed();
   return j;
 }
 

@@ -57,6 +57,25 @@ void RotorBank::hold_commands() {
   for (std::size_t i = 0; i < size(); ++i) set_speed(i, command_[i]);
 }
 
+void RotorBank::take_state(const RotorBank& old) {
+  std::int32_t max_id = -1;
+  for (const std::int32_t id : old.rotor_id_) max_id = std::max(max_id, id);
+  std::vector<std::int64_t> old_index(static_cast<std::size_t>(max_id + 1), -1);
+  for (std::size_t i = 0; i < old.size(); ++i) old_index[static_cast<std::size_t>(old.rotor_id_[i])] = static_cast<std::int64_t>(i);
+  for (std::size_t i = 0; i < size(); ++i) {
+    const std::int32_t id = rotor_id_[i];
+    if (id > max_id || old_index[static_cast<std::size_t>(id)] < 0) continue;
+    const auto j = static_cast<std::size_t>(old_index[static_cast<std::size_t>(id)]);
+    if (old.failed_[j]) set_failed(i, true);
+    speed_[i] = old.speed_[j];
+    speed_sq_[i] = old.speed_sq_[j];
+    accel_[i] = old.accel_[j];
+    command_[i] = old.command_[j];
+  }
+  shaft_energy_J_ = old.shaft_energy_J_;
+  ++bounds_version_;  // the bodies' cached squared bounds must be rebuilt
+}
+
 void RotorBank::set_failed(std::size_t i, bool failed) {
   ++bounds_version_;
   failed_[i] = failed ? 1 : 0;

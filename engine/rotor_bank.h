@@ -66,6 +66,10 @@ class RotorBank {
   std::span<const double> upper_rad_s() const { return upper_; }
   std::span<const std::uint8_t> failed() const { return failed_; }
   void set_failed(std::size_t i, bool failed);
+  // After a merge rebuilt the bank (bodies in a new order): every rotor takes over the speed,
+  // command, acceleration and failure of the rotor with the same flat id in `old`, and the
+  // shaft energy so far carries over. Rotors not in `old` keep what they have.
+  void take_state(const RotorBank& old);
   double max_speed_rad_s(std::size_t i) const { return w_max_[i]; }
   // Changes whenever a rotor's bounds change, so that users can cache what depends on them.
   std::uint64_t bounds_version() const { return bounds_version_; }

@@ -23,7 +23,8 @@ struct AssemblySpec {
   bool operator==(const AssemblySpec&) const = default;
 };
 
-// Where a body is told to go: one entry of its scripted reference, held from t_s until the next.
+// Where a body is told to go: one entry of its scripted reference, reached at t_s (see Path for
+// what the reference does between waypoints).
 struct Waypoint {
   double t_s = 0.0;
   std::array<double, 3> position_m = {0.0, 0.0, 0.0};  // geometric centre (position guidance; its z also in attitude guidance)
@@ -37,6 +38,13 @@ struct Waypoint {
 // holding the waypoint's altitude (for attitude-step responses).
 enum class Guidance { Position, Attitude };
 
+// How the reference moves between waypoints. Steps: each waypoint holds from its t_s until the
+// next one's (the reference jumps). Linear: the reference moves at constant velocity from each
+// waypoint (the body's start pose at t = 0 for the first) to the next, arriving at its t_s, and
+// holds the last one; positions, yaw_deg and (attitude guidance) rpy_deg are interpolated as
+// written (0 -> 360 deg of yaw is a full turn).
+enum class Path { Steps, Linear };
+
 // One body at the start: an assembled `level`-assembly made of modules
 // first_module .. first_module + 4^level - 1 (first_module a multiple of 4^level),
 // or a free module when level is 0.
@@ -48,6 +56,7 @@ struct InitialBody {
   std::array<double, 3> velocity_m_s = {0.0, 0.0, 0.0};         // world frame
   std::array<double, 3> angular_velocity_rad_s = {0.0, 0.0, 0.0};  // body frame
   Guidance guidance = Guidance::Position;
+  Path path = Path::Steps;
   // Empty once loaded only if the file gave none: then the body holds its starting position and yaw.
   std::vector<Waypoint> waypoints;
 
@@ -103,6 +112,39 @@ struct ControllerSpec {
   bool operator==(const ControllerSpec&) const = default;
 };
 
+// In-flight docking: the latch at every port of the target assembly (engine/docking.h). A body
+// arriving into its slot is captured inside the capture envelope, drawn in by a soft, bounded
+// pull, and latched once inside the latch gate for latch_hold_s; a capture that does not close
+// is released, and the body backs off to its stand-off point before it may try again.
+// Gaps are along the slot axis p_i, misalignment across it (see docs/scenarios.md, `docking`).
+struct DockingSpec {
+  // Capture envelope: all at once.
+  double capture_gap_m = 0.03;              // |axial gap| to the slot
+  double capture_lateral_m = 0.03;          // misalignment across the slot axis
+  double capture_attitude_deg = 5.0;        // relative attitude to the slot's
+  double capture_closing_speed_m_s = 0.15;  // |axial relative speed|
+  double capture_rate_deg_s = 10.0;         // relative angular rate
+  // The soft pull while captured: a spring-damper on the pose error with natural frequency
+  // pull_frequency_rad_s and damping ratio pull_damping_ratio on the pair's reduced mass and
+  // inertia (so the same numbers dock every level), its force and torque clamped to these.
+  double pull_force_N = 2.0;
+  double pull_torque_Nm = 0.1;
+  double pull_frequency_rad_s = 4.0;
+  double pull_damping_ratio = 1.0;
+  // Latch gate, held for latch_hold_s without a break.
+  double latch_gap_m = 0.005;               // |axial gap| and lateral misalignment, each
+  double latch_attitude_deg = 0.5;
+  double latch_speed_m_s = 0.05;            // relative speed at the slot point
+  double latch_hold_s = 0.1;
+  // Release: no latch within capture_timeout_s of the capture, or |axial gap| beyond release_gap_m.
+  double capture_timeout_s = 3.0;
+  double release_gap_m = 0.05;
+  double standoff_m = 0.5;  // after a release, back off to this axial gap before trying again
+  double approach_speed_m_s = 0.1;  // and fly back in from there at this speed
+
+  bool operator==(const DockingSpec&) const = default;
+};
+
 // Commanded rotor speeds against time, for open-loop runs (no controller): row i holds from
 // t_s[i] until t_s[i + 1]; speed_rad_s is row-major, one column per flat rotor index.
 struct RotorCommandTable {
@@ -142,6 +184,7 @@ struct Scenario {
   std::vector<InitialBody> initial;
   std::vector<Payload> payloads;
   ControllerSpec controller;
+  DockingSpec docking;
   SimSpec sim;
   OutputsSpec outputs;
 

@@ -4,9 +4,17 @@
 #include <algorithm>
 #include <cmath>
 
+#include <Eigen/Geometry>
 #include <fmt/core.h>
 
+#include <numbers>
+#include <set>
+#include <utility>
+
+#include "assembly/fractal.h"
+#include "assembly/module_geometry.h"
 #include "engine/drag.h"
+#include "engine/merge.h"
 
 namespace ftasim::engine {
 
@@ -25,6 +33,7 @@ Simulation::Simulation(const scenario::Scenario& scenario)
     module_count_ += static_cast<int>(bodies_.back().model.modules.size());
   }
   states_.resize(bodies_.size());
+  find_docking_candidates();
   events_.push_back(fmt::format(R"({{"type":"start","t":0,"bodies":{},"modules":{},"rotors":{}}})", bodies_.size(),
                                 module_count_, rotors_.size()));
   // Start with the rotors at the speeds that hold the body's weight, as a flight starts from
@@ -60,8 +69,13 @@ void Simulation::step() {
     StageTimer t(profile_, Stage::Sense);
     sense();
   }
-  StageTimer t(profile_, Stage::Monitor);
-  monitor();
+  {
+    StageTimer t(profile_, Stage::Monitor);
+    monitor();
+  }
+  if (done_ || docking_.empty()) return;
+  StageTimer t(profile_, Stage::Dock);
+  dock();
 }
 
 void Simulation::sense() {
@@ -74,6 +88,37 @@ void Simulation::guide() {
     if (guide_body(bodies_[bi], t))  // one event as each waypoint takes over, the first one included
       events_.push_back(fmt::format(R"({{"type":"waypoint","t":{},"body":{},"waypoint":{}}})", t, bi,
                                     bodies_[bi].waypoint));
+  // A body backing off after a failed capture heads for its stand-off point, straight out from
+  // its slot along the slot axis, moving with the receiving body (aiming one capture gap beyond
+  // it, so that it gets there in finite time). Once there it flies back in along a straight line
+  // to its script's target at the approach speed, and may be captured again.
+  const auto& spec = scenario_.docking;
+  for (Docking& d : docking_) {
+    const int arriving = d.pair.arriving == 0 ? d.body_a : d.body_b;
+    const int receiving = d.pair.arriving == 0 ? d.body_b : d.body_a;
+    BodyRuntime& b = bodies_[arriving];
+    if (d.latch.backing_off()) {
+      const BodyState& r = states_[receiving];
+      b.setpoint.position_W = body_position_W(receiving) +
+                              r.q_WB * (d.pair.slot_offset_m + (spec.standoff_m + spec.capture_gap_m) * d.pair.axis);
+      b.setpoint.velocity_W.setZero();
+      continue;
+    }
+    if (std::isnan(d.retry_since_s)) continue;
+    // The first guide after the back-off rebuilt the script's setpoint: that is the target.
+    if (!d.retry_target_W) d.retry_target_W = b.setpoint.position_W;
+    const Eigen::Vector3d to_target = *d.retry_target_W - d.retry_from_W;
+    const double travelled_m = (t - d.retry_since_s) * spec.approach_speed_m_s;
+    if (travelled_m >= to_target.norm()) {
+      d.retry_since_s = std::numeric_limits<double>::quiet_NaN();  // arrived: the script alone again
+      b.setpoint.position_W = *d.retry_target_W;
+      b.setpoint.velocity_W.setZero();
+      continue;
+    }
+    const Eigen::Vector3d direction = to_target.normalized();
+    b.setpoint.position_W = d.retry_from_W + travelled_m * direction;
+    b.setpoint.velocity_W = spec.approach_speed_m_s * direction;
+  }
 }
 
 void Simulation::control() {
@@ -114,6 +159,14 @@ void Simulation::apply_loads() {
       const Eigen::Vector3d torque = rotor.torque_B + drag.torque_B - b.model.module_mass_B[m].com_m.cross(force);
       world_.apply_to_module(b.world_index, static_cast<int>(m), R_WB * force, R_WB * torque);
     }
+  }
+  // The soft pull of every capture, equal and opposite on the pair (docking.h).
+  for (const Docking& d : docking_) {
+    if (d.latch.state() != LatchState::Captured) continue;
+    const CouplingWrench w = coupling_wrench(d.pair, bodies_[d.body_a].model, states_[d.body_a], bodies_[d.body_b].model,
+                                             states_[d.body_b], scenario_.docking);
+    world_.apply(bodies_[d.body_a].world_index, w.force_W[0], w.torque_W[0]);
+    world_.apply(bodies_[d.body_b].world_index, w.force_W[1], w.torque_W[1]);
   }
 }
 
@@ -187,6 +240,232 @@ void Simulation::module_poses(std::span<double> pose7, std::span<std::uint16_t> 
 std::vector<std::string> Simulation::take_events() {
   std::vector<std::string> out;
   out.swap(events_);
+  return out;
+}
+
+namespace {
+std::string vec_json(const Eigen::Vector3d& v) { return fmt::format("[{},{},{}]", v.x(), v.y(), v.z()); }
+}  // namespace
+
+void Simulation::find_docking_candidates() {
+  // Candidates come from the target assembly's ports (one pass over them, not over all pairs
+  // of bodies): two bodies are watched when a port joins them and docking_pair accepts them.
+  // Pairs already watched keep their latch state.
+  std::vector<Docking> previous;
+  previous.swap(docking_);
+  const int target = scenario_.assembly.level;
+  std::vector<int> body_of_module(static_cast<std::size_t>(assembly::modules_in_level(target)), -1);
+  for (std::size_t bi = 0; bi < bodies_.size(); ++bi)
+    for (const assembly::ModuleId m : bodies_[bi].model.modules) body_of_module[static_cast<std::size_t>(m.value)] = static_cast<int>(bi);
+  std::set<std::pair<int, int>> pairs;
+  for (const assembly::Port& port : assembly::assembly_ports(target)) {
+    const int a = body_of_module[static_cast<std::size_t>(port.module_a.value)];
+    const int b = body_of_module[static_cast<std::size_t>(port.module_b.value)];
+    if (a >= 0 && b >= 0 && a != b) pairs.insert({std::min(a, b), std::max(a, b)});
+  }
+  for (const auto& [a, b] : pairs) {
+    const std::optional<DockingPair> pair = docking_pair(bodies_[a].model, bodies_[b].model, target);
+    if (!pair) continue;
+    Docking d;
+    d.body_a = a;
+    d.body_b = b;
+    d.pair = *pair;
+    for (const Docking& old : previous)
+      if (old.body_a == a && old.body_b == b) {
+        d.latch = old.latch;
+        d.colliding = old.colliding;
+      }
+    docking_.push_back(std::move(d));
+  }
+}
+
+std::string Simulation::body_list_json(std::initializer_list<int> bodies) const {
+  std::string out = "[";
+  for (const int b : bodies) out += (out.size() > 1 ? "," : "") + std::to_string(b);
+  return out + "]";
+}
+
+void Simulation::dock() {
+  const double t = time_s();
+  const auto& spec = scenario_.docking;
+  // A free pair farther from its slot than the capture envelope reaches cannot capture: skip
+  // the full measure (many free bodies watch many pairs).
+  const double reach_m = std::hypot(spec.capture_gap_m, spec.capture_lateral_m);
+  for (std::size_t k = 0; k < docking_.size(); ++k) {
+    Docking& d = docking_[k];
+    const BodyRuntime& a = bodies_[d.body_a];
+    const BodyRuntime& b = bodies_[d.body_b];
+    const BodyState& sa = states_[d.body_a];
+    const BodyState& sb = states_[d.body_b];
+    if (d.latch.state() == LatchState::Free && !d.latch.backing_off()) {
+      const bool a_arrives = d.pair.arriving == 0;
+      const BodyState& arr = a_arrives ? sa : sb;
+      const BodyState& rec = a_arrives ? sb : sa;
+      const BodyRuntime& arr_b = a_arrives ? a : b;
+      const BodyRuntime& rec_b = a_arrives ? b : a;
+      const Eigen::Vector3d slot = engine::body_position_W(rec_b, rec) + rec.q_WB * d.pair.slot_offset_m;
+      if ((engine::body_position_W(arr_b, arr) - slot).squaredNorm() > reach_m * reach_m) continue;
+    }
+    const DockingMeasure m = measure(d.pair, a.model, sa, b.model, sb);
+    const LatchStep step = d.latch.update(m, t, spec);
+    const int arriving = d.pair.arriving == 0 ? d.body_a : d.body_b;
+    const int receiving = d.pair.arriving == 0 ? d.body_b : d.body_a;
+    switch (step.event) {
+      case LatchEvent::None:
+        break;
+      case LatchEvent::Captured:
+        d.retry_since_s = std::numeric_limits<double>::quiet_NaN();
+        world_.set_pair_collision(a.world_index, b.world_index, false);
+        d.colliding = false;
+        events_.push_back(fmt::format(
+            R"({{"type":"capture","t":{},"bodies":{},"gap_m":{},"lateral_m":{},"attitude_deg":{},"closing_speed_m_s":{}}})", t,
+            body_list_json({receiving, arriving}), m.axial_gap_m, m.lateral_m, m.attitude_deg, m.closing_speed_m_s));
+        break;
+      case LatchEvent::Released:
+        world_.set_pair_collision(a.world_index, b.world_index, true);
+        d.colliding = true;
+        ++captures_failed_;
+        events_.push_back(fmt::format(R"({{"type":"release","t":{},"bodies":{},"why":"{}","gap_m":{}}})", t,
+                                      body_list_json({receiving, arriving}), step.reason, m.axial_gap_m));
+        break;
+      case LatchEvent::BackedOff:
+        bodies_[arriving].setpoint_set = false;  // its script takes over again at the next guide ...
+        d.retry_since_s = t;                     // ... approached from here at the approach speed
+        d.retry_from_W = body_position_W(arriving);
+        d.retry_target_W.reset();
+        events_.push_back(fmt::format(R"({{"type":"backed_off","t":{},"bodies":{},"gap_m":{}}})", t,
+                                      body_list_json({receiving, arriving}), m.axial_gap_m));
+        break;
+      case LatchEvent::Latched:
+        events_.push_back(fmt::format(R"({{"type":"latch","t":{},"bodies":{},"gap_m":{},"lateral_m":{},"attitude_deg":{}}})",
+                                      t, body_list_json({receiving, arriving}), m.axial_gap_m, m.lateral_m, m.attitude_deg));
+        merge(k);
+        return;  // the body list changed: the other pairs are watched again from the next step
+    }
+  }
+}
+
+void Simulation::merge(std::size_t docking_index) {
+  const Docking d = docking_[docking_index];
+  const int receiving = d.pair.arriving == 0 ? d.body_b : d.body_a;
+  const int arriving = d.pair.arriving == 0 ? d.body_a : d.body_b;
+  const BodyRuntime& a = bodies_[receiving];
+  const BodyRuntime& b = bodies_[arriving];
+  // Bullet's own states at this instant, just before the merge.
+  const BodyState sa = world_.state(a.world_index), sb = world_.state(b.world_index);
+  const MergeResult r = merge_bodies(scenario_, a.model, sa, b.model, sb);
+  world_.remove_body(a.world_index);
+  world_.remove_body(b.world_index);
+  const int world_index = world_.add_body(r.model, r.state, scenario_.assembly.representation);
+
+  // The merged body follows the receiving body's script, its waypoints moved from the receiving
+  // body's frame G to the merged group's (a fixed offset in body axes, turned by each yaw).
+  const assembly::ModuleGeometry geometry = assembly::module_geometry(scenario_.module);
+  const Eigen::Vector3d offset_B =
+      group_offset_lattice(a.model.level, a.model.first_module, r.model.level, r.model.first_module)
+          .position(geometry.submodule_circumradius_m);
+  scenario::InitialBody spec = *a.spec;
+  spec.level = r.model.level;
+  spec.first_module = r.model.first_module;
+  const auto shift = [&](std::array<double, 3>& p, double yaw_deg) {
+    const Eigen::Vector3d q = Eigen::Vector3d(p[0], p[1], p[2]) +
+                              Eigen::AngleAxisd(yaw_deg * std::numbers::pi / 180.0, Eigen::Vector3d::UnitZ()) * offset_B;
+    p = {q.x(), q.y(), q.z()};
+  };
+  shift(spec.position_m, spec.rpy_deg[2]);
+  for (auto& w : spec.waypoints) shift(w.position_m, spec.guidance == scenario::Guidance::Attitude ? w.rpy_deg[2] : w.yaw_deg);
+  merged_specs_.push_back(std::move(spec));
+
+  // The new body list: the merged body takes the lower of the two indices, the other goes; the
+  // rotor bank is rebuilt in the new order and every rotor keeps its state.
+  const int keep = std::min(receiving, arriving), drop = std::max(receiving, arriving);
+  const std::size_t waypoint = a.waypoint;
+  std::vector<BodyRuntime> bodies;
+  RotorBank bank;
+  const double control_dt = dt_s_ * static_cast<double>(control_every_);
+  for (int i = 0; i < body_count(); ++i) {
+    if (i == drop) continue;
+    if (i == keep) {
+      BodyRuntime m = make_body_runtime(scenario_, merged_specs_.back(), r.model, world_index, bank, control_dt);
+      m.waypoint = waypoint;
+      m.setpoint_set = false;
+      bodies.push_back(std::move(m));
+      continue;
+    }
+    BodyRuntime& o = bodies_[static_cast<std::size_t>(i)];
+    o.rotor_begin = bank.add_body(o.model.rotors, o.model.mass_G.com_m, scenario_.module.rotor);
+    o.rotor_end = bank.size();
+    o.bounds_version = static_cast<std::uint64_t>(-1);
+    bodies.push_back(std::move(o));
+  }
+  bank.take_state(rotors_);
+  rotors_ = std::move(bank);
+  bodies_ = std::move(bodies);
+  states_.erase(states_.begin() + drop);
+  // Bullet's own state of the new body, just after: what the momentum check reads.
+  states_[static_cast<std::size_t>(keep)] = world_.state(world_index);
+  const BodyState& after = states_[static_cast<std::size_t>(keep)];
+  guide_body(bodies_[static_cast<std::size_t>(keep)], time_s());
+
+  // Watch the pairs again: indices above `drop` moved down by one; pairs of the two merged
+  // bodies are gone, those of the merged body are new.
+  std::vector<Docking> kept;
+  for (Docking e : docking_) {
+    if (e.body_a == receiving || e.body_a == arriving || e.body_b == receiving || e.body_b == arriving) continue;
+    if (e.body_a > drop) --e.body_a;
+    if (e.body_b > drop) --e.body_b;
+    kept.push_back(std::move(e));
+  }
+  docking_ = std::move(kept);
+  find_docking_candidates();
+  ++merges_;
+
+  std::string ports = "[", modules = "[";
+  for (const assembly::Port& p : r.closed_ports)
+    ports += fmt::format(R"({}{{"level":{},"modules":[{},{}],"vertices":[{},{}]}})", ports.size() > 1 ? "," : "", p.level,
+                         p.module_a.value, p.module_b.value, p.vertex_a + 1, p.vertex_b + 1);
+  for (const assembly::ModuleId m : r.model.modules) modules += (modules.size() > 1 ? "," : "") + std::to_string(m.value);
+  const double mass = r.model.mass_kg();
+  events_.push_back(fmt::format(
+      R"({{"type":"merge","t":{},"bodies":{},"body":{},"level":{},"ports":{}],"modules":{}],"correction_m":{},"correction_deg":{},"linear_momentum_before":{},"linear_momentum_after":{},"angular_momentum_before":{},"angular_momentum_after":{}}})",
+      time_s(), body_list_json({receiving, arriving}), keep, r.model.level, ports, modules, r.correction_m, r.correction_deg,
+      vec_json(r.linear_momentum_before_kgm_s), vec_json(linear_momentum_kgm_s(mass, after)),
+      vec_json(r.angular_momentum_before_kgm2_s),
+      vec_json(angular_momentum_kgm2_s(mass, r.model.mass_G.inertia_kgm2, after))));
+}
+
+bool Simulation::assembled() const {
+  return bodies_.size() == 1 &&
+         static_cast<std::int64_t>(bodies_[0].model.modules.size()) == assembly::modules_in_level(scenario_.assembly.level);
+}
+
+Simulation::SlotErrors Simulation::slot_errors() const {
+  // The target assembly placed on the body that holds module 0.
+  SlotErrors out;
+  const int target = scenario_.assembly.level;
+  int ref = 0;
+  for (int bi = 0; bi < body_count(); ++bi)
+    for (const assembly::ModuleId m : bodies_[bi].model.modules)
+      if (m.value == 0) ref = bi;
+  const BodyRuntime& r = bodies_[ref];
+  const BodyState& rs = states_[ref];
+  const double unit_m = assembly::module_geometry(scenario_.module).submodule_circumradius_m;
+  const assembly::LatticePoint ref_centre = group_centre_lattice(r.model.level, r.model.first_module, target);
+  const Eigen::Vector3d ref_G = body_position_W(ref);
+  for (int bi = 0; bi < body_count(); ++bi) {
+    const BodyRuntime& b = bodies_[bi];
+    const BodyState& s = states_[bi];
+    const double attitude_deg = rs.q_WB.angularDistance(s.q_WB) * 180.0 / std::numbers::pi;
+    for (std::size_t i = 0; i < b.model.modules.size(); ++i) {
+      const assembly::LatticePoint slot = assembly::module_centre_lattice(b.model.modules[i], target);
+      const Eigen::Vector3d slot_W = ref_G + rs.q_WB * (slot.position(unit_m) - ref_centre.position(unit_m));
+      const Eigen::Vector3d at_W = s.com_W + s.q_WB * b.model.module_centres_B[i];
+      const double error_m = (at_W - slot_W).norm();
+      out.max_error_m = std::max(out.max_error_m, error_m);
+      out.max_attitude_error_deg = std::max(out.max_attitude_error_deg, attitude_deg);
+      if (error_m <= 0.01 && attitude_deg <= 1.0) ++out.modules_in_slot;
+    }
+  }
   return out;
 }
 

@@ -1,6 +1,8 @@
 // Simulation: a compiled scenario stepping in Bullet under closed-loop (or open-loop) rotor control.
 #pragma once
 
+#include <deque>
+#include <limits>
 #include <memory>
 #include <optional>
 #include <span>
@@ -12,6 +14,7 @@
 #include "assembly/allocation.h"
 #include "engine/body_model.h"
 #include "engine/body_runtime.h"
+#include "engine/docking.h"
 #include "engine/physics_world.h"
 #include "engine/lqr_controller.h"
 #include "engine/pid_controller.h"
@@ -53,13 +56,44 @@ class Simulation {
   double position_error_m() const;
   // Events since the last call, one JSON object each (time order).
   std::vector<std::string> take_events();
+
+  // Docking so far: merges done, captures released without a latch.
+  int merges() const { return merges_; }
+  int captures_failed() const { return captures_failed_; }
+  // Whether one body holds every module of the target assembly (each then exactly in its slot).
+  bool assembled() const;
+  // Slot errors of every module against the target assembly placed on the body that holds
+  // module 0: the number within 1 cm and 1 deg of its slot, and the largest errors.
+  struct SlotErrors {
+    int modules_in_slot = 0;
+    double max_error_m = 0;
+    double max_attitude_error_deg = 0;
+  };
+  SlotErrors slot_errors() const;
+  // Latch pairs being watched (candidates for docking between the current bodies).
+  struct Docking {
+    int body_a = 0, body_b = 0;  // indices into the current bodies
+    DockingPair pair;
+    LatchPair latch;
+    bool colliding = true;       // false while captured
+    // After backing off, the arriving body flies back in from its stand-off point towards its
+    // script's target at docking.approach_speed_m_s, from retry_since_s (NaN: not retrying).
+    double retry_since_s = std::numeric_limits<double>::quiet_NaN();
+    Eigen::Vector3d retry_from_W = Eigen::Vector3d::Zero();
+    std::optional<Eigen::Vector3d> retry_target_W;  // the script's target, taken when the retry starts
+  };
+  const std::vector<Docking>& docking() const { return docking_; }
   const StageProfile& profile() const { return profile_; }
 
  private:
   void sense();
   void guide();
   void control();
-  void apply_loads();  // motor lag, rotor and drag loads into Bullet
+  void apply_loads();  // motor lag, rotor and drag loads into Bullet, and the captures' pull
+  void dock();         // the latch pairs: capture, release, back-off, latch and merge
+  void merge(std::size_t docking_index);
+  void find_docking_candidates();
+  std::string body_list_json(std::initializer_list<int> bodies) const;
   void integrate();
   void monitor();
   void stop(const std::string& status, int body, const std::string& why);
@@ -78,6 +112,9 @@ class Simulation {
   double max_tilt_deg_ = 0.0;
   std::vector<std::string> events_;
   StageProfile profile_;
+  std::vector<Docking> docking_;
+  std::deque<scenario::InitialBody> merged_specs_;  // the scripts of merged bodies (stable addresses)
+  int merges_ = 0, captures_failed_ = 0;
 };
 
 }  // namespace ftasim::engine

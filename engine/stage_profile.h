@@ -9,10 +9,11 @@
 namespace ftasim::engine {
 
 // Rotors: the motor lag and the rotor and drag loads, in one pass over each body's rotors.
-enum class Stage { Sense, Guide, Control, Rotors, Integrate, Monitor, Record, Count };
+// Dock: the latch pairs (capture, release, latch) and the merges, between two steps.
+enum class Stage { Sense, Guide, Control, Rotors, Integrate, Monitor, Dock, Record, Count };
 
 constexpr std::array<std::string_view, static_cast<std::size_t>(Stage::Count)> kStageNames = {
-    "sense", "guide", "control", "rotors", "integrate", "monitor", "record"};
+    "sense", "guide", "control", "rotors", "integrate", "monitor", "dock", "record"};
 
 class StageProfile {
  public:

@@ -21,12 +21,17 @@ add_executable(engine_tests
   engine/replay_file_test.cpp
   engine/rotor_bank_test.cpp
   engine/physics_world_test.cpp
+  engine/body_model_test.cpp
+  engine/merge_test.cpp
   engine/simulation_test.cpp
+  engine/simulation_docking_test.cpp
   engine/simulation_lqr_spec_test.cpp
+  engine/body_runtime_test.cpp
   engine/drag_test.cpp
   engine/linearize_test.cpp
   engine/lqr_controller_test.cpp
   engine/attitude_step_response_test.cpp
+  engine/docking_test.cpp
 )
 target_link_libraries(engine_tests PRIVATE ftasim_engine fmt::fmt GTest::gtest_main)
 gtest_discover_tests(engine_tests PROPERTIES LABELS "engine" DISCOVERY_TIMEOUT 60)

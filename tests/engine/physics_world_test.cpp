@@ -1,4 +1,4 @@
-// Tests of engine/physics_world: free fall, torque-free rotation and Bullet's mass properties against assembly/.
+// Tests of engine/physics_world: free fall, torque-free rotation, Bullet's mass properties against assembly/, removal and pair filtering.
 #include "engine/physics_world.h"
 
 #include <cmath>
@@ -7,6 +7,8 @@
 #include <gtest/gtest.h>
 
 #include "assembly/assembly_mass.h"
+#include "assembly/fractal.h"
+#include "assembly/module_geometry.h"
 
 namespace ftasim::engine {
 namespace {
@@ -110,6 +112,138 @@ TEST(PhysicsWorld, TorqueFreeSpinKeepsMomentumAndEnergy) {
   // Halving the step halves the drift (first order), within a margin.
   EXPECT_LT(fine.momentum_rel, 0.7 * coarse.momentum_rel);
   EXPECT_LT(fine.energy_rel, 0.7 * coarse.energy_rel);
+}
+
+// The first two `level`-groups of a (level+1)-assembly (two free modules at level 0, modules
+// 0..3 and 4..7 at level 1) pushed 10 % closer than their slots: their tetrahedra overlap by
+// centimetres.
+struct OverlappingPair {
+  scenario::Scenario s;
+  BodyModel a, b;
+  BodyState start_a, start_b;
+  explicit OverlappingPair(int level) : s(scenario_of_level(level + 1)) {
+    scenario::InitialBody ia, ib;
+    ia.level = ib.level = level;
+    ib.first_module = 1 << (2 * level);
+    a = compile_body(s, ia);
+    b = compile_body(s, ib);
+    const double unit_m = assembly::module_geometry(s.module).submodule_circumradius_m;
+    // Group d of a (level+1)-assembly is translated by 2^level r p_d, r = 2 r_a.
+    const Eigen::Vector3d slot =
+        (2 << level) * unit_m * (assembly::vertex_directions()[1] - assembly::vertex_directions()[0]);
+    start_a.com_W = Eigen::Vector3d(0, 0, 20.0) + a.mass_G.com_m;
+    start_b.com_W = Eigen::Vector3d(0, 0, 20.0) + 0.9 * slot + b.mass_G.com_m;
+  }
+};
+
+TEST(PhysicsWorld, PairCollisionCanBeSwitchedOffAndOn) {
+  for (const auto& [level, representation] : {std::pair{0, scenario::Representation::Collapsed},
+                                              std::pair{1, scenario::Representation::Collapsed},
+                                              std::pair{1, scenario::Representation::Links}}) {
+    const std::string what =
+        fmt::format("level {} {}", level, representation == scenario::Representation::Links ? "links" : "collapsed");
+    const OverlappingPair p(level);
+    {  // Allowed: they touch and push each other apart.
+      PhysicsWorld world(1e-3);
+      const int a = world.add_body(p.a, p.start_a, representation);
+      const int b = world.add_body(p.b, p.start_b, representation);
+      world.step();
+      EXPECT_TRUE(world.touches(a, b)) << what;
+      EXPECT_TRUE(world.touches(b, a)) << what;
+      EXPECT_GT(world.state(b).velocity_W.head<2>().norm(), 1e-3) << what;
+    }
+    PhysicsWorld world(1e-3);
+    const int a = world.add_body(p.a, p.start_a, representation);
+    const int b = world.add_body(p.b, p.start_b, representation);
+    world.set_pair_collision(a, b, false);
+    for (int i = 0; i < 20; ++i) world.step();
+    // Off: both fall freely, exactly as alone.
+    EXPECT_FALSE(world.touches(a, b)) << what;
+    for (const int body : {a, b}) {  // links: the base is off the com, rounding only
+      EXPECT_LT(world.state(body).velocity_W.head<2>().norm(), 1e-15) << what;
+      EXPECT_LT(world.state(body).omega_W.norm(), 1e-15) << what;
+    }
+    // On again while they overlap: found at the next step, although neither moved far.
+    world.set_pair_collision(b, a, true);
+    world.step();
+    EXPECT_TRUE(world.touches(a, b)) << what;
+    EXPECT_GT(world.state(b).velocity_W.head<2>().norm(), 1e-3) << what;
+    // Off in contact: the contacts go at once.
+    world.set_pair_collision(a, b, false);
+    EXPECT_FALSE(world.touches(a, b)) << what;
+    const Eigen::Vector3d v = world.state(b).velocity_W;
+    world.step();
+    EXPECT_FALSE(world.touches(a, b)) << what;
+    // No push any more: the horizontal com velocity stays (exactly for one base at the com; a
+    // spinning links body's com velocity, read through its base, carries Bullet's first-order
+    // integration error, about 1e-4 m/s here, against the 2 m/s pushes above).
+    EXPECT_LT((world.state(b).velocity_W - v).head<2>().norm(),
+              representation == scenario::Representation::Links ? 1e-3 : 1e-15) << what;
+  }
+}
+
+// Three bodies, one removed part-way, against a world where it never was.
+TEST(PhysicsWorld, RemovedBodyLeavesTheOthersAsIfItNeverExisted) {
+  const scenario::Scenario s2 = scenario_of_level(1);
+  const scenario::Scenario s0 = scenario_of_level(0);
+  const BodyModel group = compile_body(s2, s2.initial[0]);
+  const BodyModel module = compile_body(s0, s0.initial[0]);
+  BodyState high, landing, resting;
+  high.com_W = Eigen::Vector3d(0, 0, 50.0);
+  high.omega_W = Eigen::Vector3d(0.3, -0.2, 1.0);
+  landing.com_W = Eigen::Vector3d(-20, 0, 0.4);
+  resting.com_W = Eigen::Vector3d(20, 0, 0.35);  // the level-1 group near the ground: it has ground pairs
+  resting.omega_W = Eigen::Vector3d(0, 0, 0.5);
+
+  for (const auto representation : {scenario::Representation::Collapsed, scenario::Representation::Links}) {
+    const std::string what = representation == scenario::Representation::Links ? "links" : "collapsed";
+    PhysicsWorld with(1e-3), without(1e-3);
+    const int a = with.add_body(module, high, representation);
+    const int gone = with.add_body(group, resting, representation);
+    const int c = with.add_body(group, landing, representation);
+    const int a2 = without.add_body(module, high, representation);
+    const int c2 = without.add_body(group, landing, representation);
+    const WorldCounts full = with.counts();
+    EXPECT_EQ(full.bodies_live, 3) << what;
+    EXPECT_EQ(full.collision_objects, 1 + 1 + 2 * (representation == scenario::Representation::Links ? 4 : 1)) << what;
+    for (int i = 0; i < 300; ++i) {
+      with.step();
+      without.step();
+    }
+    EXPECT_TRUE(with.touches_ground(gone)) << what;
+    EXPECT_GT(with.counts().overlapping_pairs, without.counts().overlapping_pairs) << what;
+    with.remove_body(gone);
+    EXPECT_TRUE(with.removed(gone)) << what;
+    EXPECT_FALSE(with.removed(c)) << what;
+    EXPECT_EQ(with.bodies_added(), 3) << what;
+    // Nothing of it is left in the broadphase: the same objects and pairs as the world without it.
+    const WorldCounts after = with.counts(), ref = without.counts();
+    EXPECT_EQ(after.bodies_live, 2) << what;
+    EXPECT_EQ(after.collision_objects, ref.collision_objects) << what;
+    EXPECT_EQ(after.overlapping_pairs, ref.overlapping_pairs) << what;
+    EXPECT_EQ(after.multibody_constraints, 0) << what;
+    for (int i = 0; i < 700; ++i) {
+      with.step();
+      without.step();
+    }
+    EXPECT_TRUE(with.touches_ground(c)) << what;  // landed: contacts solved with the removed body's gone
+    for (const auto& [x, y] : {std::pair{a, a2}, std::pair{c, c2}}) {
+      // Bit for bit, except for a links body in contact: Bullet removes manifolds by swapping
+      // the last one into the hole, so the removal reorders the other bodies' contacts, and
+      // PGS (10 iterations) is order dependent at the solver's tolerance. One compound collider
+      // has one manifold with the ground, which no reordering touches.
+      const double tol = x == c && representation == scenario::Representation::Links ? 1e-5 : 1e-12;
+      const BodyState sx = with.state(x), sy = without.state(y);
+      EXPECT_LT((sx.com_W - sy.com_W).norm(), tol) << what << " body " << x;
+      EXPECT_LT(sx.q_WB.angularDistance(sy.q_WB), tol) << what << " body " << x;
+      EXPECT_LT((sx.velocity_W - sy.velocity_W).norm(), tol) << what << " body " << x;
+      EXPECT_LT((sx.omega_W - sy.omega_W).norm(), tol) << what << " body " << x;
+    }
+    // A body added later gets a new index; the old ones keep theirs.
+    const int d = with.add_body(module, high, representation);
+    EXPECT_EQ(d, 3) << what;
+    EXPECT_EQ(with.counts().bodies_live, 3) << what;
+  }
 }
 
 }  // namespace

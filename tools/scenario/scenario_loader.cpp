@@ -176,6 +176,7 @@ std::vector<InitialBody> read_initial(MapReader& root, int assembly_level) {
     m.read("velocity_m_s", body.velocity_m_s);
     m.read("angular_velocity_rad_s", body.angular_velocity_rad_s);
     m.read("guidance", body.guidance, {{"position", Guidance::Position}, {"attitude", Guidance::Attitude}});
+    m.read("path", body.path, {{"steps", Path::Steps}, {"linear", Path::Linear}});
     const std::optional<Value> waypoints = m.get("waypoints");  // read below, once the body's keys are known good
     m.finish();  // before the block checks: a misspelt "level" would make them misleading
     const int size = modules_in(body.level);
@@ -270,6 +271,53 @@ void read_controller(MapReader& m, ControllerSpec& c) {
   m.section("lqr", [&](MapReader& r) { read_lqr(r, c.lqr); });
 }
 
+// Every docking threshold is a positive number; the cross-field rules keep the envelopes nested
+// (the latch gate inside the capture envelope, the capture envelope inside the release gap, the
+// stand-off beyond it). A rule that fails points at the key the file wrote; when it wrote both,
+// at the one that should be the smaller.
+void read_docking(MapReader& m, DockingSpec& d) {
+  const bool has_capture_gap = m.read("capture_gap_m", d.capture_gap_m, NumberRule::Positive);
+  m.read("capture_lateral_m", d.capture_lateral_m, NumberRule::Positive);
+  const bool has_capture_attitude = m.read("capture_attitude_deg", d.capture_attitude_deg, NumberRule::Positive);
+  m.read("capture_closing_speed_m_s", d.capture_closing_speed_m_s, NumberRule::Positive);
+  m.read("capture_rate_deg_s", d.capture_rate_deg_s, NumberRule::Positive);
+  m.read("pull_force_N", d.pull_force_N, NumberRule::Positive);
+  m.read("pull_torque_Nm", d.pull_torque_Nm, NumberRule::Positive);
+  m.read("pull_frequency_rad_s", d.pull_frequency_rad_s, NumberRule::Positive);
+  m.read("pull_damping_ratio", d.pull_damping_ratio, NumberRule::Positive);
+  const bool has_latch_gap = m.read("latch_gap_m", d.latch_gap_m, NumberRule::Positive);
+  const bool has_latch_attitude = m.read("latch_attitude_deg", d.latch_attitude_deg, NumberRule::Positive);
+  m.read("latch_speed_m_s", d.latch_speed_m_s, NumberRule::Positive);
+  m.read("latch_hold_s", d.latch_hold_s, NumberRule::Positive);
+  m.read("capture_timeout_s", d.capture_timeout_s, NumberRule::Positive);
+  const bool has_release_gap = m.read("release_gap_m", d.release_gap_m, NumberRule::Positive);
+  const bool has_standoff = m.read("standoff_m", d.standoff_m, NumberRule::Positive);
+  m.read("approach_speed_m_s", d.approach_speed_m_s, NumberRule::Positive);
+  m.finish();  // a misspelt key first: it would make the rules below misleading
+  struct Rule {
+    const char* small_key;
+    double small;
+    bool has_small;
+    const char* large_key;
+    double large;
+    bool has_large;
+  };
+  for (const Rule& r : {Rule{"latch_gap_m", d.latch_gap_m, has_latch_gap, "capture_gap_m", d.capture_gap_m,
+                             has_capture_gap},
+                        Rule{"latch_attitude_deg", d.latch_attitude_deg, has_latch_attitude, "capture_attitude_deg",
+                             d.capture_attitude_deg, has_capture_attitude},
+                        Rule{"capture_gap_m", d.capture_gap_m, has_capture_gap, "release_gap_m", d.release_gap_m,
+                             has_release_gap},
+                        Rule{"release_gap_m", d.release_gap_m, has_release_gap, "standoff_m", d.standoff_m,
+                             has_standoff}}) {
+    if (r.small < r.large) continue;
+    if (r.has_small)
+      m.expected(r.small_key, fmt::format("a number less than {} ({})", r.large_key, number_text(r.large)));
+    if (r.has_large)
+      m.expected(r.large_key, fmt::format("a number greater than {} ({})", r.small_key, number_text(r.small)));
+  }
+}
+
 // The rotor-commands CSV named under `key`, relative to the scenario file's folder unless absolute.
 RotorCommandTable read_rotor_commands_key(const Value& key, const std::string& scenario_file, int assembly_level) {
   const std::string written = key.text(true);
@@ -316,8 +364,8 @@ Scenario read_root(const YAML::Node& root_node, const std::string& file) {
   // Then unknown sections, before reading any: a misspelt "asembly" would otherwise show up as
   // a wrong level in `initial`, and "fromat" as a missing format. Every section listed here is
   // read below (the loader test reads a file that has them all).
-  for (const char* key : {"name", "description", "module", "assembly", "initial", "payloads", "controller", "sim",
-                          "outputs"})
+  for (const char* key : {"name", "description", "module", "assembly", "initial", "payloads", "controller", "docking",
+                          "sim", "outputs"})
     root.has(key);
   root.finish();
   root.require("format");
@@ -328,6 +376,7 @@ Scenario read_root(const YAML::Node& root_node, const std::string& file) {
   s.initial = read_initial(root, s.assembly.level);
   s.payloads = read_payloads(root, s.assembly.level);
   root.section("controller", [&](MapReader& m) { read_controller(m, s.controller); });
+  root.section("docking", [&](MapReader& m) { read_docking(m, s.docking); });
   root.section("sim", [&](MapReader& m) { read_sim(m, s.sim, file, s.assembly.level); });
   root.section("outputs", [&](MapReader& m) { read_outputs(m, s.outputs); });
   root.finish();

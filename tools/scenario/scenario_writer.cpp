@@ -58,6 +58,8 @@ const char* representation_word(Representation r) { return r == Representation::
 
 const char* guidance_word(Guidance g) { return g == Guidance::Attitude ? "attitude" : "position"; }
 
+const char* path_word(Path p) { return p == Path::Linear ? "linear" : "steps"; }
+
 const char* controller_word(ControllerType c) { return c == ControllerType::Lqr ? "lqr" : "pid"; }
 
 // The rotor-commands file as an absolute path, so that the resolved file (written elsewhere, in
@@ -96,6 +98,27 @@ void write_controller(Out& o, const ControllerSpec& c) {
   o.number(2, "rate_deg_s", c.lqr.rate_deg_s);
   o.number(2, "thrust_fraction", c.lqr.thrust_fraction);
   o.number(2, "torque_fraction", c.lqr.torque_fraction);
+}
+
+void write_docking(Out& o, const DockingSpec& d) {
+  o.line(0, "docking:");
+  o.number(1, "capture_gap_m", d.capture_gap_m);
+  o.number(1, "capture_lateral_m", d.capture_lateral_m);
+  o.number(1, "capture_attitude_deg", d.capture_attitude_deg);
+  o.number(1, "capture_closing_speed_m_s", d.capture_closing_speed_m_s);
+  o.number(1, "capture_rate_deg_s", d.capture_rate_deg_s);
+  o.number(1, "pull_force_N", d.pull_force_N);
+  o.number(1, "pull_torque_Nm", d.pull_torque_Nm);
+  o.number(1, "pull_frequency_rad_s", d.pull_frequency_rad_s);
+  o.number(1, "pull_damping_ratio", d.pull_damping_ratio);
+  o.number(1, "latch_gap_m", d.latch_gap_m);
+  o.number(1, "latch_attitude_deg", d.latch_attitude_deg);
+  o.number(1, "latch_speed_m_s", d.latch_speed_m_s);
+  o.number(1, "latch_hold_s", d.latch_hold_s);
+  o.number(1, "capture_timeout_s", d.capture_timeout_s);
+  o.number(1, "release_gap_m", d.release_gap_m);
+  o.number(1, "standoff_m", d.standoff_m);
+  o.number(1, "approach_speed_m_s", d.approach_speed_m_s);
 }
 
 void write_module(Out& o, const assembly::ModuleSpec& m) {
@@ -161,6 +184,7 @@ std::string resolved_yaml(const Scenario& s) {
     o.list(2, "velocity_m_s", b.velocity_m_s);
     o.list(2, "angular_velocity_rad_s", b.angular_velocity_rad_s);
     o.word(2, "guidance", guidance_word(b.guidance));
+    o.word(2, "path", path_word(b.path));
     o.line(2, b.waypoints.empty() ? "waypoints: []" : "waypoints:");
     for (const Waypoint& w : b.waypoints) {
       o.number(3, "- t_s", w.t_s);
@@ -177,6 +201,7 @@ std::string resolved_yaml(const Scenario& s) {
     o.word(2, "vertex", fmt::format("p{}", p.vertex).c_str());
   }
   write_controller(o, s.controller);
+  write_docking(o, s.docking);
   o.line(0, "sim:");
   o.number(1, "duration_s", s.sim.duration_s);
   o.number(1, "physics_rate_hz", s.sim.physics_rate_hz);

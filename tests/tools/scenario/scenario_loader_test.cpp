@@ -84,6 +84,7 @@ initial:
 payloads:
   - {name: box, mass_kg: 1.25, module: 2, vertex: p1}
   - {name: "two", mass_kg: 0.5, module: 3}
+docking: {capture_gap_m: 0.02, standoff_m: 0.75}
 sim: {duration_s: 2.5, physics_rate_hz: 2000, control_rate_hz: 400, record_rate_hz: 100, seed: 18446744073709551615}
 outputs: {dir: results/run1}
 )";
@@ -121,6 +122,9 @@ outputs: {dir: results/run1}
   EXPECT_EQ(s.sim.control_rate_hz, 400.0);
   EXPECT_EQ(s.sim.seed, 18446744073709551615u);
   EXPECT_EQ(s.outputs.dir, "results/run1");
+  EXPECT_EQ(s.docking.capture_gap_m, 0.02);
+  EXPECT_EQ(s.docking.standoff_m, 0.75);
+  EXPECT_EQ(s.docking.latch_gap_m, 0.005);  // not given: default
 }
 
 TEST(ScenarioLoader, RatesWithinOnePartInABillionAreMultiples) {
@@ -591,6 +595,31 @@ TEST(ScenarioLoader, GuidanceIsPositionOrAttitude) {
             "x.yaml:3:5: initial[0].guidance: expected one of position, attitude, got 1");
 }
 
+TEST(ScenarioLoader, PathIsStepsOrLinear) {
+  const Scenario s = parse_scenario(kHead + R"(assembly: {level: 1}
+initial:
+  - {first_module: 0, path: linear, waypoints: [{t_s: 5, position_m: [0.5, 0, 1]}]}
+  - {first_module: 1, path: steps}
+  - {first_module: 2, guidance: attitude, path: linear}
+  - {first_module: 3}
+)",
+                                    "x.yaml");
+  EXPECT_EQ(s.initial[0].path, Path::Linear);
+  EXPECT_EQ(s.initial[1].path, Path::Steps);
+  EXPECT_EQ(s.initial[2].path, Path::Linear);
+  EXPECT_EQ(s.initial[2].guidance, Guidance::Attitude);
+  EXPECT_EQ(s.initial[3].path, Path::Steps);  // the default
+  EXPECT_EQ(parse_scenario(kHead, "x.yaml").initial[0].path, Path::Steps);
+  EXPECT_EQ(error_of(kHead + "initial:\n  - path: smooth\n"),
+            "x.yaml:3:5: initial[0].path: expected one of steps, linear, got \"smooth\"");
+  EXPECT_EQ(error_of(kHead + "initial:\n  - path: Linear\n"),
+            "x.yaml:3:5: initial[0].path: expected one of steps, linear, got \"Linear\"");
+  EXPECT_EQ(error_of(kHead + "initial:\n  - {position_m: [0, 0, 1], path: [linear]}\n"),
+            "x.yaml:3:29: initial[0].path: expected one of steps, linear, got a list");
+  EXPECT_EQ(error_of(kHead + "initial:\n  - pth: linear\n"),
+            "x.yaml:3:5: initial[0]: unknown key \"pth\"; did you mean \"path\"?");
+}
+
 // ---- controller ----
 
 TEST(ScenarioLoader, ControllerDefaultsAreTheStructs) {
@@ -752,6 +781,128 @@ TEST(ScenarioLoader, LqrKeysReachTheSimulationsController) {
   EXPECT_DOUBLE_EQ(b.R(1, 1) / a.R(1, 1), 4.0);  // (0.5 / 0.25)^2
   EXPECT_EQ(b.Q(6, 6), a.Q(6, 6));                 // velocity: the default in both
   EXPECT_NE(b.K, a.K);
+}
+
+// ---- docking ----
+
+const char* const kDockingKeys[] = {"capture_gap_m",      "capture_lateral_m",     "capture_attitude_deg",
+                                    "capture_closing_speed_m_s", "capture_rate_deg_s", "pull_force_N",
+                                    "pull_torque_Nm",     "pull_frequency_rad_s",  "pull_damping_ratio",
+                                    "latch_gap_m",        "latch_attitude_deg",    "latch_speed_m_s",
+                                    "latch_hold_s",       "capture_timeout_s",     "release_gap_m",
+                                    "standoff_m", "approach_speed_m_s"};
+
+TEST(ScenarioLoader, DockingDefaultsAreTheStruct) {
+  const Scenario s = parse_scenario(kHead, "x.yaml");
+  EXPECT_EQ(s.docking, DockingSpec{});
+  EXPECT_EQ(parse_scenario(kHead + "docking: {}\n", "x.yaml").docking, DockingSpec{});
+  // The issue's thresholds.
+  EXPECT_EQ(s.docking.capture_gap_m, 0.03);
+  EXPECT_EQ(s.docking.capture_lateral_m, 0.03);
+  EXPECT_EQ(s.docking.capture_attitude_deg, 5.0);
+  EXPECT_EQ(s.docking.capture_closing_speed_m_s, 0.15);
+  EXPECT_EQ(s.docking.capture_rate_deg_s, 10.0);
+  EXPECT_EQ(s.docking.pull_force_N, 2.0);
+  EXPECT_EQ(s.docking.pull_torque_Nm, 0.1);
+  EXPECT_EQ(s.docking.pull_frequency_rad_s, 4.0);
+  EXPECT_EQ(s.docking.pull_damping_ratio, 1.0);
+  EXPECT_EQ(s.docking.latch_gap_m, 0.005);
+  EXPECT_EQ(s.docking.latch_attitude_deg, 0.5);
+  EXPECT_EQ(s.docking.latch_speed_m_s, 0.05);
+  EXPECT_EQ(s.docking.latch_hold_s, 0.1);
+  EXPECT_EQ(s.docking.capture_timeout_s, 3.0);
+  EXPECT_EQ(s.docking.release_gap_m, 0.05);
+  EXPECT_EQ(s.docking.standoff_m, 0.5);
+}
+
+TEST(ScenarioLoader, DockingValuesLoadIntoTheirFields) {
+  const Scenario s = parse_scenario(kHead + R"(docking:
+  capture_gap_m: 0.04
+  capture_lateral_m: 0.025
+  capture_attitude_deg: 6
+  capture_closing_speed_m_s: 0.2
+  capture_rate_deg_s: 12.5
+  pull_force_N: 3
+  pull_torque_Nm: 0.2
+  pull_frequency_rad_s: 2.5
+  pull_damping_ratio: 1.2
+  latch_gap_m: 0.004
+  latch_attitude_deg: 0.25
+  latch_speed_m_s: 0.03
+  latch_hold_s: 0.2
+  capture_timeout_s: 5
+  release_gap_m: 0.08
+  standoff_m: 1e0
+)",
+                                    "x.yaml");
+  EXPECT_EQ(s.docking, (DockingSpec{0.04, 0.025, 6.0, 0.2, 12.5, 3.0, 0.2, 2.5, 1.2, 0.004, 0.25, 0.03, 0.2, 5.0,
+                                    0.08, 1.0}));
+  // One key changes one field.
+  const Scenario partial = parse_scenario(kHead + "docking: {latch_hold_s: 0.25}\n", "x.yaml");
+  DockingSpec expected;
+  expected.latch_hold_s = 0.25;
+  EXPECT_EQ(partial.docking, expected);
+}
+
+TEST(ScenarioLoader, DockingThresholdsArePositiveNumbers) {
+  for (const char* key : kDockingKeys) {
+    SCOPED_TRACE(key);
+    const std::string at = std::string("x.yaml:3:3: docking.") + key;
+    EXPECT_EQ(error_of(kHead + "docking:\n  " + key + ": 0\n"), at + ": expected a positive number, got 0");
+    EXPECT_EQ(error_of(kHead + "docking:\n  " + key + ": -1\n"), at + ": expected a positive number, got -1");
+    EXPECT_EQ(error_of(kHead + "docking:\n  " + key + ": near\n"), at + ": expected a positive number, got \"near\"");
+    EXPECT_EQ(error_of(kHead + "docking:\n  " + key + ": \"0.1\"\n"),
+              at + ": expected a positive number, got \"0.1\" (a quoted string: write the number without quotes)");
+    EXPECT_EQ(error_of(kHead + "docking:\n  " + key + ": .nan\n"),
+              at + ": expected a positive number, got .nan (numbers must be finite)");
+  }
+  EXPECT_EQ(error_of(kHead + "docking: {pull_force_N: [2]}\n"),
+            "x.yaml:2:11: docking.pull_force_N: expected a positive number, got a list");
+}
+
+TEST(ScenarioLoader, DockingEnvelopesAreNested) {
+  // The latch gate inside the capture envelope.
+  EXPECT_EQ(error_of(kHead + "docking:\n  latch_gap_m: 0.03\n"),
+            "x.yaml:3:3: docking.latch_gap_m: expected a number less than capture_gap_m (0.03), got 0.03");
+  EXPECT_EQ(error_of(kHead + "docking:\n  capture_gap_m: 0.004\n"),
+            "x.yaml:3:3: docking.capture_gap_m: expected a number greater than latch_gap_m (0.005), got 0.004");
+  EXPECT_EQ(error_of(kHead + "docking:\n  latch_attitude_deg: 6\n"),
+            "x.yaml:3:3: docking.latch_attitude_deg: expected a number less than capture_attitude_deg (5), got 6");
+  EXPECT_EQ(error_of(kHead + "docking:\n  capture_attitude_deg: 0.5\n"),
+            "x.yaml:3:3: docking.capture_attitude_deg: expected a number greater than latch_attitude_deg (0.5), got 0.5");
+  // The capture envelope inside the release gap, and the stand-off beyond it.
+  EXPECT_EQ(error_of(kHead + "docking:\n  capture_gap_m: 0.06\n"),
+            "x.yaml:3:3: docking.capture_gap_m: expected a number less than release_gap_m (0.05), got 0.06");
+  EXPECT_EQ(error_of(kHead + "docking:\n  release_gap_m: 0.02\n"),
+            "x.yaml:3:3: docking.release_gap_m: expected a number greater than capture_gap_m (0.03), got 0.02");
+  EXPECT_EQ(error_of(kHead + "docking:\n  release_gap_m: 0.6\n"),
+            "x.yaml:3:3: docking.release_gap_m: expected a number less than standoff_m (0.5), got 0.6");
+  EXPECT_EQ(error_of(kHead + "docking:\n  standoff_m: 0.05\n"),
+            "x.yaml:3:3: docking.standoff_m: expected a number greater than release_gap_m (0.05), got 0.05");
+  // Both written: the rule points at the one that should be the smaller.
+  EXPECT_EQ(error_of(kHead + "docking:\n  capture_gap_m: 0.01\n  latch_gap_m: 0.02\n"),
+            "x.yaml:4:3: docking.latch_gap_m: expected a number less than capture_gap_m (0.01), got 0.02");
+  EXPECT_EQ(error_of(kHead + "docking: {release_gap_m: 0.1, capture_gap_m: 0.2}\n"),
+            "x.yaml:2:31: docking.capture_gap_m: expected a number less than release_gap_m (0.1), got 0.2");
+  // Moved together, they are fine.
+  const Scenario s = parse_scenario(
+      kHead + "docking: {latch_gap_m: 0.06, capture_gap_m: 0.1, release_gap_m: 0.2, standoff_m: 0.3}\n", "x.yaml");
+  EXPECT_EQ(s.docking.capture_gap_m, 0.1);
+}
+
+TEST(ScenarioLoader, DockingUnknownKeysAndShapes) {
+  EXPECT_EQ(error_of(kHead + "docking:\n  capture_gap: 0.02\n"),
+            "x.yaml:3:3: docking: unknown key \"capture_gap\"; did you mean \"capture_gap_m\"?");
+  EXPECT_EQ(error_of(kHead + "docking:\n  pull_force: 1\n"),
+            "x.yaml:3:3: docking: unknown key \"pull_force\"; did you mean \"pull_force_N\"?");
+  // A misspelt key comes before a rule it would have changed.
+  EXPECT_EQ(error_of(kHead + "docking:\n  latch_gap_m: 0.04\n  captur_gap_m: 0.05\n"),
+            "x.yaml:4:3: docking: unknown key \"captur_gap_m\"; did you mean \"capture_gap_m\"?");
+  EXPECT_EQ(error_of(kHead + "docking: 1\n"), "x.yaml:2:1: docking: expected a map, got 1");
+  EXPECT_EQ(error_of(kHead + "docking:\n  - capture_gap_m: 0.02\n"), "x.yaml:2:1: docking: expected a map, got a list");
+  EXPECT_EQ(error_of(kHead + "dockng: {}\n"), "x.yaml:2:1: unknown key \"dockng\"; did you mean \"docking\"?");
+  EXPECT_EQ(error_of(kHead + "docking: {latch_hold_s: 0.1, latch_hold_s: 0.2}\n"),
+            "x.yaml:2:30: docking.latch_hold_s: duplicate key \"latch_hold_s\" (first at line 2)");
 }
 
 // ---- sim.rotor_commands ----

@@ -62,7 +62,12 @@ TEST(ScenarioWriter, WritesEveryDefault) {
                            "    waypoints: []\n", "controller:\n  type: pid\n  pid:\n    position_kp_per_s2: 2\n",
                            "    max_tilt_deg: 30\n", "    rate_ki_per_s2: 5\n",
                            "    rate_ki_per_s2: 5\n  lqr:\n    position_m: 0.1\n    velocity_m_s: 0.1\n    tilt_deg: 5\n"
-                           "    yaw_deg: 5\n    rate_deg_s: 20\n    thrust_fraction: 0.5\n    torque_fraction: 0.5\nsim:\n",
+                           "    yaw_deg: 5\n    rate_deg_s: 20\n    thrust_fraction: 0.5\n    torque_fraction: 0.5\ndocking:\n",
+                           "docking:\n  capture_gap_m: 0.03\n  capture_lateral_m: 0.03\n  capture_attitude_deg: 5\n"
+                           "  capture_closing_speed_m_s: 0.15\n  capture_rate_deg_s: 10\n  pull_force_N: 2\n"
+                           "  pull_torque_Nm: 0.1\n  pull_frequency_rad_s: 4\n  pull_damping_ratio: 1\n"
+                           "  latch_gap_m: 0.005\n  latch_attitude_deg: 0.5\n  latch_speed_m_s: 0.05\n  latch_hold_s: 0.1\n"
+                           "  capture_timeout_s: 3\n  release_gap_m: 0.05\n  standoff_m: 0.5\n  approach_speed_m_s: 0.1\nsim:\n",
                            "  # rotor_commands: none (the controller flies)\n"})
     EXPECT_NE(text.find(line), std::string::npos) << line << "\nin\n" << text;
 }
@@ -93,6 +98,10 @@ TEST(ScenarioWriter, AwkwardValuesRoundTripExactly) {
   s.controller.pid.rate_kp_per_s = 0.1 + 0.7;
   s.controller.lqr = {0.1 + 0.2, 1.0 / 3.0, 5e-324, 1.7976931348623157e308, 2.0 / 3.0 * 1e-10, 0.49999999999999994,
                       7.0};
+  // Docking thresholds that keep the cross-field rules (latch < capture < release < stand-off).
+  s.docking = {0.1 + 0.2, 1e-300, 89.99999999999999, 5e-324, 1.7976931348623157e308, 1.0 / 3.0, 2.0 / 3.0 * 1e-10,
+               0.49999999999999994, 7.0, 0.3, 1.0 / 7.0, 1e21, 123456789.125,
+               1e-9, 0.7000000000000001, 1e300};
   s.sim.seed = std::numeric_limits<std::uint64_t>::max();
   s.sim.control_rate_hz = 1000.0 / 3.0;
   s.outputs.dir = "C:\\runs\\\"odd\"";
@@ -101,6 +110,7 @@ TEST(ScenarioWriter, AwkwardValuesRoundTripExactly) {
   EXPECT_EQ(again, s) << text;
   EXPECT_EQ(again.module.rotor.k_thrust_N_per_rad2s2, 0.1 + 0.2);
   EXPECT_EQ(again.controller.lqr, s.controller.lqr);
+  EXPECT_EQ(again.docking, s.docking);
   EXPECT_EQ(again.name, s.name);
 }
 
@@ -164,6 +174,44 @@ sim:
   again.sim.rotor_commands.file = loaded.sim.rotor_commands.file;
   EXPECT_EQ(again, loaded);
   fs::remove_all(dir);
+}
+
+TEST(ScenarioWriter, DockingKeysRoundTrip) {
+  const Scenario loaded = parse_scenario(
+      "format: ftasim/1\ndocking: {capture_gap_m: 0.025, pull_frequency_rad_s: 3.5, pull_damping_ratio: 1.1, "
+      "latch_hold_s: 0.15, standoff_m: 0.75}\n",
+      "d.yaml");
+  const std::string text = resolved_yaml(loaded);
+  for (const char* line : {"docking:\n  capture_gap_m: 0.025\n", "  pull_frequency_rad_s: 3.5\n  pull_damping_ratio: 1.1\n",
+                           "  latch_hold_s: 0.15\n", "  standoff_m: 0.75\n  approach_speed_m_s: 0.1\nsim:\n"})
+    EXPECT_NE(text.find(line), std::string::npos) << line << "\nin\n" << text;
+  const Scenario again = parse_scenario(text, loaded.source);
+  EXPECT_EQ(again.docking, loaded.docking);
+  EXPECT_EQ(again, loaded);
+  EXPECT_EQ(resolved_yaml(again), text);
+}
+
+TEST(ScenarioWriter, PathRoundTrips) {
+  const Scenario loaded = parse_scenario(
+      "format: ftasim/1\nassembly: {level: 1}\ninitial:\n  - {first_module: 0, path: linear, waypoints: [{t_s: 5}]}\n"
+      "  - {first_module: 1, guidance: attitude, path: linear}\n  - {first_module: 2, path: steps}\n"
+      "  - {first_module: 3}\n",
+      "p.yaml");
+  const std::string text = resolved_yaml(loaded);
+  for (const char* line : {"    guidance: position\n    path: linear\n    waypoints:\n",
+                           "    guidance: attitude\n    path: linear\n    waypoints: []\n",
+                           "    guidance: position\n    path: steps\n    waypoints: []\n"})
+    EXPECT_NE(text.find(line), std::string::npos) << line << "\nin\n" << text;
+  const Scenario again = parse_scenario(text, loaded.source);
+  EXPECT_EQ(again.initial[0].path, Path::Linear);
+  EXPECT_EQ(again.initial[1].path, Path::Linear);
+  EXPECT_EQ(again.initial[2].path, Path::Steps);
+  EXPECT_EQ(again.initial[3].path, Path::Steps);
+  EXPECT_EQ(again, loaded);
+  EXPECT_EQ(resolved_yaml(again), text);
+  // The default is written too (the resolved file shows every key).
+  EXPECT_NE(resolved_yaml(parse_scenario("format: ftasim/1\n", "m.yaml")).find("    guidance: position\n    path: steps\n"),
+            std::string::npos);
 }
 
 TEST(ScenarioWriter, ASourceWithANewlineStaysInTheComment) {

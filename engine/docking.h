@@ -1,0 +1,143 @@
+// Docking: which bodies may latch, how far the arriving one is from its slot, the latch states, the pull of a capture.
+#pragma once
+
+#include <array>
+#include <optional>
+#include <string_view>
+#include <vector>
+
+#include <Eigen/Core>
+
+#include "assembly/fractal.h"
+#include "engine/body_model.h"
+#include "engine/physics_world.h"
+#include "engine/scenario.h"
+
+namespace ftasim::engine {
+
+// Two bodies that are neighbours in the target assembly and may latch now: both lie in one
+// level-k group (the smallest holding them both), each is a union of complete (k-1)-sub-
+// assemblies of it, and every port between them is one of that group's. The arriving body moves
+// into its slot along -axis (towards the group's centre); the receiving body holds still.
+struct DockingPair {
+  int arriving = 0;   // 0: the first body given to docking_pair, 1: the second
+  int receiving = 1;
+  int group_level = 0;         // k
+  int group_first_module = 0;  // the group's modules are group_first_module .. + 4^k - 1
+  // The (k-1)-sub-assemblies of the group that each body holds (bit i: sub-assembly i, in
+  // direction p_{i+1} from the group's centre), indexed like `arriving`.
+  std::array<unsigned, 2> subs = {0, 0};
+  // The arriving body's sub-assembly 0..3 (its slot direction is p_{arriving_sub+1}), or -1
+  // when it holds two (two halves of a group docking at four ports at once).
+  int arriving_sub = -1;
+  // Unit slot axis in the receiving body's frame, from the group's centre towards the arriving
+  // body's part of it: p_{arriving_sub+1}, or the normalised sum of its sub-assemblies' p_i.
+  Eigen::Vector3d axis = Eigen::Vector3d::Zero();
+  std::vector<assembly::Port> ports;  // every port between the two bodies: all close at the latch
+  // The arriving body's exact slot pose relative to the receiving body: the offset from the
+  // receiving body's G to the arriving body's G in the receiving body's frame (the relative
+  // attitude is the identity: every module of the assembly has the same attitude). In lattice
+  // units of the submodule circumradius r_a, and in metres.
+  assembly::LatticePoint slot_lattice;
+  Eigen::Vector3d slot_offset_m = Eigen::Vector3d::Zero();
+};
+
+// Whether bodies a and b (their `modules`, ids in the level-`target_level` assembly) may dock,
+// and how. nullopt when no port joins them, when they are not each a union of complete
+// sub-assemblies of the smallest group holding both, or when they share a module. The arriving
+// body is the one with fewer modules; of two the same size, the one holding the higher
+// sub-assembly. Frame G of each body is the centre of its group (`level`, `first_module`).
+std::optional<DockingPair> docking_pair(const BodyModel& a, const BodyModel& b, int target_level);
+
+// The centre of the level-`level` group that holds module `first_module`, relative to the centre
+// of the level-`target_level` assembly, in lattice units of r_a (module_centre_lattice at level 0).
+assembly::LatticePoint group_centre_lattice(int level, int first_module, int target_level);
+
+// How far the arriving body is from its slot pose. Every quantity is relative: the receiving
+// body may move and turn.
+struct DockingMeasure {
+  Eigen::Vector3d error_R = Eigen::Vector3d::Zero();  // arriving G minus its slot point, receiving frame
+  double axial_gap_m = 0;        // error along the slot axis; > 0 while farther out than the slot
+  double lateral_m = 0;          // norm of the error across the axis
+  double attitude_deg = 0;       // angle of the arriving body's attitude relative to its slot attitude
+  double closing_speed_m_s = 0;  // rate at which the axial gap shrinks (> 0 approaching)
+  // Norm of the arriving G's velocity relative to the receiving body's velocity field at that point.
+  double relative_speed_m_s = 0;
+  double relative_rate_deg_s = 0;  // norm of the difference of the angular velocities
+};
+
+// a, b and their states in the order given to docking_pair. A body's G is at
+// com_W - q_WB * model.mass_G.com_m.
+DockingMeasure measure(const DockingPair& pair, const BodyModel& a, const BodyState& state_a, const BodyModel& b,
+                       const BodyState& state_b);
+
+// The envelopes of DockingSpec (scenario.h) on one measure: the capture envelope (all five at
+// once; the gap and the closing speed either way), and the latch gate (|axial gap| and the
+// lateral misalignment each within latch_gap_m, attitude and relative speed within theirs).
+bool in_capture_envelope(const DockingMeasure& m, const scenario::DockingSpec& spec);
+bool in_latch_gate(const DockingMeasure& m, const scenario::DockingSpec& spec);
+
+enum class LatchState { Free, Captured, Latched };
+
+enum class LatchEvent {
+  None,
+  Captured,   // the soft pull starts; the pair stops colliding
+  Latched,    // the latch gate held for latch_hold_s: the bodies merge
+  Released,   // a capture that did not close; `reason` says why; the body backs off
+  BackedOff,  // after a release, the body reached its stand-off: it may try again
+};
+
+struct LatchStep {
+  LatchEvent event = LatchEvent::None;
+  std::string_view reason;  // "timeout" or "gap_opened" for Released, else empty
+};
+
+// One latch pair: free -> captured -> latched, and captured -> free on a failed capture (then
+// backing off until the axial gap reaches standoff_m, and free to capture again). Latched is
+// final. Times compare within 1e-9 s, so that a hold of 0.1 s at a 1 kHz step latches on the
+// 100th step inside the gate however the step times were summed.
+class LatchPair {
+ public:
+  // One step at time t_s: what happened.
+  LatchStep update(const DockingMeasure& m, double t_s, const scenario::DockingSpec& spec);
+
+  LatchState state() const { return state_; }
+  // After a release, until the body has backed off to its stand-off (axial gap >= standoff_m).
+  bool backing_off() const { return backing_off_; }
+  std::optional<double> capture_time_s() const { return capture_time_s_; }  // of the current or last capture
+  std::optional<double> hold_start_s() const { return hold_start_s_; }      // of the current hold in the latch gate
+  std::optional<double> latch_time_s() const { return latch_time_s_; }
+  int captures() const { return captures_; }
+  int failed_captures() const { return failed_captures_; }
+  std::string_view last_release_reason() const { return last_release_reason_; }
+
+ private:
+  LatchStep release(std::string_view reason);
+
+  LatchState state_ = LatchState::Free;
+  bool backing_off_ = false;
+  std::optional<double> capture_time_s_, hold_start_s_, latch_time_s_;
+  int captures_ = 0;
+  int failed_captures_ = 0;
+  std::string_view last_release_reason_;
+};
+
+// The soft six-degree-of-freedom pull of a capture, for each body at its com (world frame;
+// index 0: the first body given to docking_pair). A spring-damper on the arriving body's pose
+// error relative to its slot: F = -mu (w^2 e + 2 z w v), T = -J (w^2 theta + 2 z w omega), with
+// mu and J the pair's reduced mass and inertia (world axes), w = pull_frequency_rad_s,
+// z = pull_damping_ratio, e and v the position error and the relative velocity of the arriving
+// G, theta the rotation vector from the slot attitude to the arriving body's and omega the
+// difference of the angular velocities; |F| and |T| are clamped to pull_force_N and
+// pull_torque_Nm. The receiving body gets -F at its com, and -T plus the moment of the pair
+// (c_arriving - c_receiving) x (-F), so that the force acts along one line through the arriving
+// body's com and the pair conserves linear and angular momentum.
+struct CouplingWrench {
+  std::array<Eigen::Vector3d, 2> force_W = {Eigen::Vector3d::Zero(), Eigen::Vector3d::Zero()};
+  std::array<Eigen::Vector3d, 2> torque_W = {Eigen::Vector3d::Zero(), Eigen::Vector3d::Zero()};
+};
+
+CouplingWrench coupling_wrench(const DockingPair& pair, const BodyModel& a, const BodyState& state_a,
+                               const BodyModel& b, const BodyState& state_b, const scenario::DockingSpec& spec);
+
+}  // namespace ftasim::engine
