@@ -99,33 +99,37 @@ bool guide_body(BodyRuntime& b, double t_s) {
   }
   const bool changed = i != b.waypoint || !b.setpoint_set;
   const bool first = i == BodyRuntime::kNoWaypoint;
+  if (spec.path == scenario::Path::Steps) {
+    if (!changed) return false;  // the setpoint holds
+    b.setpoint = hold_setpoint(spec, first ? start_waypoint(spec) : wps[i]);
+    b.waypoint = i;
+    b.setpoint_set = true;
+    return !first;
+  }
   // A linear path moves between the waypoint in force (the start pose before the first) and the
   // next; after the last there is none, and the last waypoint holds as with steps.
-  const bool moving = spec.path == scenario::Path::Linear && (first ? !wps.empty() : i + 1 < wps.size());
-  if (!changed && !moving) return false;  // steps, or holding: nothing to recompute
+  const bool moving = first ? !wps.empty() : i + 1 < wps.size();
+  if (!changed && !moving) return false;  // holding: nothing to recompute
   scenario::Waypoint start;
   if (first) start = start_waypoint(spec);
   const scenario::Waypoint& from = first ? start : wps[i];
+  const scenario::Waypoint* to = moving ? &wps[first ? 0 : i + 1] : nullptr;
   if (changed) {
     b.setpoint = hold_setpoint(spec, from);
-    if (moving) {
-      const scenario::Waypoint& to = wps[first ? 0 : i + 1];
-      b.setpoint.velocity_W = (vec(to.position_m) - vec(from.position_m)) / (to.t_s - from.t_s);
-    }
+    if (to) b.setpoint.velocity_W = (vec(to->position_m) - vec(from.position_m)) / (to->t_s - from.t_s);
     b.waypoint = i;
     b.setpoint_set = true;
   }
-  if (moving) {
+  if (to) {
     // Only the interpolated pose changes along a segment; the attitude (a rotation from three
     // angles) only in attitude guidance, and only when the segment turns it.
-    const scenario::Waypoint& to = wps[first ? 0 : i + 1];
-    const double f = std::max((t_s - from.t_s) / (to.t_s - from.t_s), 0.0);
+    const double f = std::max((t_s - from.t_s) / (to->t_s - from.t_s), 0.0);
     Setpoint& sp = b.setpoint;
-    for (int k = 0; k < 3; ++k) sp.position_W[k] = from.position_m[k] + (to.position_m[k] - from.position_m[k]) * f;
-    sp.yaw_rad = (from.yaw_deg + (to.yaw_deg - from.yaw_deg) * f) / kRadToDeg;
-    if (spec.guidance == scenario::Guidance::Attitude && from.rpy_deg != to.rpy_deg) {
+    for (int k = 0; k < 3; ++k) sp.position_W[k] = from.position_m[k] + (to->position_m[k] - from.position_m[k]) * f;
+    sp.yaw_rad = (from.yaw_deg + (to->yaw_deg - from.yaw_deg) * f) / kRadToDeg;
+    if (spec.guidance == scenario::Guidance::Attitude && from.rpy_deg != to->rpy_deg) {
       std::array<double, 3> rpy;
-      for (int k = 0; k < 3; ++k) rpy[k] = from.rpy_deg[k] + (to.rpy_deg[k] - from.rpy_deg[k]) * f;
+      for (int k = 0; k < 3; ++k) rpy[k] = from.rpy_deg[k] + (to->rpy_deg[k] - from.rpy_deg[k]) * f;
       sp.attitude_WB = rotation_from_rpy_deg(rpy);
     }
   }

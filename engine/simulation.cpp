@@ -2,6 +2,7 @@
 #include "engine/simulation.h"
 
 #include <algorithm>
+#include <chrono>
 #include <cmath>
 
 #include <Eigen/Geometry>
@@ -306,10 +307,20 @@ void Simulation::dock() {
       const Eigen::Vector3d slot = engine::body_position_W(rec_b, rec) + rec.q_WB * d.pair.slot_offset_m;
       if ((engine::body_position_W(arr_b, arr) - slot).squaredNorm() > reach_m * reach_m) continue;
     }
-    const DockingMeasure m = measure(d.pair, a.model, sa, b.model, sb);
-    const LatchStep step = d.latch.update(m, t, spec);
     const int arriving = d.pair.arriving == 0 ? d.body_a : d.body_b;
     const int receiving = d.pair.arriving == 0 ? d.body_b : d.body_a;
+    // An arriving body is drawn into one slot at a time: while another pair holds it captured,
+    // its other pairs wait (two pulls towards two slots would fight).
+    if (d.latch.state() == LatchState::Free && !d.latch.backing_off()) {
+      bool held = false;
+      for (const Docking& o : docking_)
+        if (&o != &d && o.latch.state() == LatchState::Captured &&
+            (o.pair.arriving == 0 ? o.body_a : o.body_b) == arriving)
+          held = true;
+      if (held) continue;
+    }
+    const DockingMeasure m = measure(d.pair, a.model, sa, b.model, sb);
+    const LatchStep step = d.latch.update(m, t, spec);
     switch (step.event) {
       case LatchEvent::None:
         break;
@@ -346,6 +357,7 @@ void Simulation::dock() {
 }
 
 void Simulation::merge(std::size_t docking_index) {
+  const auto started = std::chrono::steady_clock::now();
   const Docking d = docking_[docking_index];
   const int receiving = d.pair.arriving == 0 ? d.body_b : d.body_a;
   const int arriving = d.pair.arriving == 0 ? d.body_a : d.body_b;
@@ -409,16 +421,31 @@ void Simulation::merge(std::size_t docking_index) {
 
   // Watch the pairs again: indices above `drop` moved down by one; pairs of the two merged
   // bodies are gone, those of the merged body are new.
-  std::vector<Docking> kept;
+  // A third body that one of the two had captured stays captured by the merged body: the same
+  // slot, the same latch clock, still not colliding.
+  const auto renumber = [&](int i) { return i == receiving || i == arriving ? keep : (i > drop ? i - 1 : i); };
+  std::vector<Docking> kept, inherited;
   for (Docking e : docking_) {
-    if (e.body_a == receiving || e.body_a == arriving || e.body_b == receiving || e.body_b == arriving) continue;
-    if (e.body_a > drop) --e.body_a;
-    if (e.body_b > drop) --e.body_b;
-    kept.push_back(std::move(e));
+    const bool involved = e.body_a == receiving || e.body_a == arriving || e.body_b == receiving || e.body_b == arriving;
+    if (involved && (e.body_a == d.body_a && e.body_b == d.body_b)) continue;  // the pair that latched
+    e.body_a = renumber(e.body_a);
+    e.body_b = renumber(e.body_b);
+    if (e.body_a > e.body_b) std::swap(e.body_a, e.body_b);
+    (involved ? inherited : kept).push_back(std::move(e));
   }
   docking_ = std::move(kept);
   find_docking_candidates();
+  for (Docking& e : docking_) {
+    if (e.body_a != keep && e.body_b != keep) continue;
+    for (const Docking& old : inherited)
+      if (old.body_a == e.body_a && old.body_b == e.body_b && old.latch.state() != LatchState::Free) {
+        e.latch = old.latch;
+        e.colliding = old.colliding;
+        world_.set_pair_collision(bodies_[e.body_a].world_index, bodies_[e.body_b].world_index, e.colliding);
+      }
+  }
   ++merges_;
+  merge_wall_s_.push_back(std::chrono::duration<double>(std::chrono::steady_clock::now() - started).count());
 
   std::string ports = "[", modules = "[";
   for (const assembly::Port& p : r.closed_ports)

@@ -60,6 +60,8 @@ class Simulation {
   // Docking so far: merges done, captures released without a latch.
   int merges() const { return merges_; }
   int captures_failed() const { return captures_failed_; }
+  // Wall time of each merge so far, s (for profiles and benchmarks; never written to outputs).
+  const std::vector<double>& merge_wall_s() const { return merge_wall_s_; }
   // Whether one body holds every module of the target assembly (each then exactly in its slot).
   bool assembled() const;
   // Slot errors of every module against the target assembly placed on the body that holds
@@ -115,6 +117,7 @@ class Simulation {
   std::vector<Docking> docking_;
   std::deque<scenario::InitialBody> merged_specs_;  // the scripts of merged bodies (stable addresses)
   int merges_ = 0, captures_failed_ = 0;
+  std::vector<double> merge_wall_s_;
 };
 
 }  // namespace ftasim::engine

@@ -41,6 +41,7 @@ add_executable(tools_tests
   tools/scenario/scenario_loader_test.cpp
   tools/scenario/scenario_writer_test.cpp
   tools/scenario/rotor_commands_csv_test.cpp
+  tools/scenario/docking_scenarios_test.cpp
   tools/output/atomic_file_test.cpp
   tools/cli/cli_test.cpp
   tools/cli/replay_command_test.cpp

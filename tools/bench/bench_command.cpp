@@ -1,4 +1,4 @@
-// `ftasim bench hover|free`: scene-level flight timings of ftasim and of the MuJoCo baseline of the same scene.
+// `ftasim bench hover|free|merge`: scene-level flight timings of ftasim and of the MuJoCo baseline of the same scene, and merge timings.
 #include <algorithm>
 #include <iostream>
 #include <memory>
@@ -9,6 +9,8 @@
 #include <fmt/core.h>
 #include <nlohmann/json.hpp>
 
+#include "assembly/ids.h"
+#include "engine/simulation.h"
 #include "engine/stage_profile.h"
 #include "tools/bench/hover_bench.h"
 #include "tools/bench/mujoco_scene.h"
@@ -143,6 +145,43 @@ int bench(const BenchOptions& o, const scenario::Scenario& scene, json head) {
   return kExitOk;
 }
 
+// The merge benchmark: no MuJoCo baseline (MuJoCo recompiles a model to change it, PITFALLS.md).
+int bench_merge(const BenchOptions& o) {
+  const auto rep = o.representation == "links" ? scenario::Representation::Links : scenario::Representation::Collapsed;
+  const scenario::Scenario scene = bench::merge_scenario(o.level, rep, 16.0);
+  std::vector<double> best;
+  std::string status = "ok";
+  int bodies_left = 0;
+  for (int k = 0; k < o.repeat; ++k) {
+    engine::Simulation sim(scene);
+    while (!sim.finished() && sim.merges() < 3) sim.step();
+    status = sim.status();
+    bodies_left = sim.body_count();
+    const auto& walls = sim.merge_wall_s();
+    if (best.empty()) best = walls;
+    for (std::size_t i = 0; i < std::min(best.size(), walls.size()); ++i) best[i] = std::min(best[i], walls[i]);
+  }
+  const int modules = static_cast<int>(assembly::modules_in_level(o.level));
+  json j = {{"scene", "merge"},   {"level", o.level},     {"representation", o.representation},
+            {"modules", modules}, {"repeat", o.repeat},   {"merges", best.size()},
+            {"merge_wall_s", best}, {"status", status}, {"bodies_left", bodies_left}};
+  j["largest_merge_wall_s"] = best.empty() ? 0.0 : best.back();
+  if (o.json) {
+    std::cout << j.dump(2) << '\n';
+  } else {
+    fmt::print("ftasim bench merge: four {}-module sub-assemblies of a level-{} assembly latching in turn ({}), best of {}\n",
+               modules / 4, o.level, o.representation, o.repeat);
+    for (std::size_t i = 0; i < best.size(); ++i)
+      fmt::print("  merge {} ({} + {} modules): {:.3f} ms\n", i + 1, (i + 1) * modules / 4, modules / 4, 1e3 * best[i]);
+  }
+  if (best.size() != 3 || bodies_left != 1 || status != "ok") {
+    std::cerr << "ftasim bench merge: the sub-assemblies did not all merge (" << best.size() << " merges, status " << status
+              << ")\n";
+    return kExitFailure;
+  }
+  return kExitOk;
+}
+
 void add_shared_flags(CLI::App& verb, BenchOptions& o) {
   verb.add_option("--seconds", o.seconds, "simulated time (default 5)")->check(CLI::PositiveNumber);
   verb.add_option("--repeat", o.repeat, "run each simulator this many times and report the fastest (default 1)")
@@ -175,6 +214,21 @@ void add_bench_commands(CLI::App& app, Action& action) {
       const json head = {{"scene", "hover"}, {"level", hover->level}, {"representation", hover->representation}};
       return bench(*hover, bench::hover_scenario(hover->level, rep, hover->seconds), head);
     };
+  });
+
+  auto merging = std::make_shared<BenchOptions>();
+  CLI::App* mg = bench_cmd->add_subcommand(
+      "merge", "the four sub-assemblies of an n-assembly latching in turn: the wall time of each merge");
+  mg->add_option("--level", merging->level, "the assembly the merges build, n >= 1 (4^n modules)")
+      ->required()
+      ->check(CLI::Range(1, scenario::kMaxLevel));
+  mg->add_option("--representation", merging->representation, "links or collapsed (default collapsed)")
+      ->check(CLI::IsMember({"links", "collapsed"}));
+  mg->add_option("--repeat", merging->repeat, "run it this many times and report the fastest of each merge (default 1)")
+      ->check(CLI::Range(1, 100));
+  mg->add_flag("--json", merging->json, "print one JSON object instead of a table");
+  mg->callback([&action, merging] {
+    action = [merging] { return bench_merge(*merging); };
   });
 
   auto fleet = std::make_shared<BenchOptions>();

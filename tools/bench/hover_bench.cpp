@@ -8,6 +8,8 @@
 #include <fmt/core.h>
 
 #include "assembly/ids.h"
+#include "assembly/module_geometry.h"
+#include "engine/docking.h"
 #include "engine/simulation.h"
 
 namespace ftasim::bench {
@@ -56,6 +58,43 @@ scenario::Scenario free_scenario(int modules, double seconds) {
     body.level = 0;
     body.first_module = i;
     body.position_m = {kFreeSpacing_m * (i % side) - half, kFreeSpacing_m * (i / side) - half, kHoverAltitude_m};
+    s.initial.push_back(body);
+  }
+  return s;
+}
+
+scenario::Scenario merge_scenario(int level, scenario::Representation representation, double seconds) {
+  if (level < 1 || level > scenario::kMaxLevel)
+    throw std::invalid_argument(fmt::format("a merge needs a level from 1 to {} (got {})", scenario::kMaxLevel, level));
+  scenario::Scenario s = base_scene(seconds);
+  s.name = fmt::format("bench-merge-{}", level);
+  s.assembly.level = level;
+  s.assembly.representation = representation;
+  const double unit_m = assembly::module_geometry(s.module).submodule_circumradius_m;
+  const std::int64_t quarter = assembly::modules_in_level(level - 1);
+  for (int g = 0; g < 4; ++g) {
+    scenario::InitialBody body;
+    body.level = level - 1;
+    body.first_module = static_cast<int>(g * quarter);
+    // Sub-assembly 1 starts 2.5 cm out along its slot direction (inside the capture envelope,
+    // outside contact: touching vertices would make Bullet push the bodies apart); 2 and 3 wait
+    // 0.5 m out and fly in at 0.1 m/s in turn, so that each merge is one arrival.
+    const Eigen::Vector3d slot = engine::group_centre_lattice(level - 1, body.first_module, level).position(unit_m) +
+                                 Eigen::Vector3d(0, 0, kHoverAltitude_m);
+    const Eigen::Vector3d axis = (slot - Eigen::Vector3d(0, 0, kHoverAltitude_m)).normalized();
+    const auto arr = [](const Eigen::Vector3d& v) { return std::array<double, 3>{v.x(), v.y(), v.z()}; };
+    body.position_m = arr(g == 0 ? slot : slot + (g == 1 ? 0.025 : 0.5) * axis);
+    // Each script aims at the slot (a body's own controller would otherwise hold it against the
+    // capture's bounded pull: 2 N is little for a 200 kg 4-assembly).
+    if (g == 1) {
+      body.path = scenario::Path::Linear;
+      body.waypoints = {scenario::Waypoint{0.5, arr(slot), 0.0, {}}};
+    } else if (g >= 2) {
+      const double start_s = 1.0 + 6.0 * (g - 2);
+      body.path = scenario::Path::Linear;
+      body.waypoints = {scenario::Waypoint{start_s, body.position_m, 0.0, {}},
+                        scenario::Waypoint{start_s + 5.0, arr(slot), 0.0, {}}};
+    }
     s.initial.push_back(body);
   }
   return s;

@@ -23,6 +23,12 @@ scenario::Scenario hover_scenario(int level, scenario::Representation representa
 // 4^level modules, all of them in some initial body). Throws std::invalid_argument otherwise.
 scenario::Scenario free_scenario(int modules, double seconds);
 
+// The four (level-1)-sub-assemblies of a level-`level` target (level >= 1), each one body at the
+// hover altitude, sub-assembly 0 in its slot, 1 captured at once from 2.5 cm out, 2 and 3 flying
+// in from 0.5 m at 0.1 m/s in turn: they latch and merge one after another (the last merge builds the whole
+// level-`level` assembly from three quarters and one quarter of it). For timing merges.
+scenario::Scenario merge_scenario(int level, scenario::Representation representation, double seconds);
+
 // One timed run. Wall time covers the stepping only; building the model is build_s.
 struct FlightTiming {
   int bodies = 0;

@@ -1,4 +1,5 @@
 // `ftasim run SCENARIO`: loads and validates a scenario, flies it and writes the run's outputs.
+#include <algorithm>
 #include <chrono>
 #include <filesystem>
 #include <iostream>
@@ -43,6 +44,10 @@ void print_profile(const engine::Simulation& sim, double wall_s) {
                p.total_ns(s) * 1e-6, p.total_ns(s) * 1e-3 / static_cast<double>(p.calls(s)),
                100.0 * static_cast<double>(p.total_ns(s)) / static_cast<double>(total));
   }
+  const auto& merges = sim.merge_wall_s();
+  if (!merges.empty())
+    fmt::print("  merges: {}, the largest {:.3f} ms (inside dock)\n", merges.size(),
+               1e3 * *std::max_element(merges.begin(), merges.end()));
 }
 
 // What the scenario compiles to: the target assembly with its payloads, as the engine will fly it.

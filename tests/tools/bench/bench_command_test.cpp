@@ -88,6 +88,24 @@ TEST(BenchCommand, TableNamesTheSameFigures) {
     EXPECT_NE(r.out.find(k), std::string::npos) << k << " in\n" << r.out;
 }
 
+TEST(BenchCommand, MergeTimesThreeMergesIntoOneAssembly) {
+  const Result r = ftasim("bench merge --level 2 --json");
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  const json j = json::parse(r.out);
+  EXPECT_EQ(j["scene"], "merge");
+  EXPECT_EQ(j["modules"], 16);
+  EXPECT_EQ(j["merges"], 3);
+  EXPECT_EQ(j["bodies_left"], 1);
+  EXPECT_EQ(j["status"], "ok");
+  ASSERT_EQ(j["merge_wall_s"].size(), 3u);
+  for (const auto& w : j["merge_wall_s"]) EXPECT_GT(w.get<double>(), 0.0);
+  EXPECT_EQ(j["largest_merge_wall_s"], j["merge_wall_s"][2]);
+  for (const char* args : {"bench merge --level 0", "bench merge", "bench merge --level 2 --representation rods"}) {
+    const Result bad = ftasim(args);
+    EXPECT_EQ(bad.exit_code, 2) << args << ": " << bad.err;
+  }
+}
+
 TEST(BenchCommand, BadFlagsAreBadInput) {
   for (const char* args : {"bench free --modules 5", "bench free --modules 0", "bench hover", "bench hover --level 7",
                            "bench hover --level 1 --representation bodies", "bench hover --level 1 --seconds 0",
