@@ -133,6 +133,29 @@ TEST(SimulationDocking, FourTetracoptersBecomeAHoveringOneAssembly) {
   EXPECT_EQ(sim.body(0).rotor_count(), 16u);
 }
 
+TEST(SimulationDocking, TheMergedControllerTakesOverWithoutAStepInThrust) {
+  // The commanded thrust of all bodies together, just before each merge and after the merged
+  // body's first control step: the new controller starts from the state, not from scratch, so
+  // the total stays within 2 % of the weight (the rotors' lag then smooths what is left).
+  Simulation sim(level1_docking(3));
+  const auto total_cmd_N = [&] {
+    double t = 0;
+    for (int b = 0; b < sim.body_count(); ++b) t += sim.body(b).wrench_cmd[0];
+    return t;
+  };
+  const double weight_N = assembly::assembly_mass(sim.scenario().module, 1).total.mass_kg * 9.80665;
+  int merges_seen = 0;
+  while (!sim.finished()) {
+    const double before = total_cmd_N();
+    sim.step();
+    if (sim.merges() == merges_seen) continue;
+    merges_seen = sim.merges();
+    for (int k = 0; k < 2; ++k) sim.step();  // the next control step (500 Hz of 1 kHz)
+    EXPECT_LT(std::abs(total_cmd_N() - before), 0.02 * weight_N) << "merge " << merges_seen;
+  }
+  EXPECT_EQ(merges_seen, 3);
+}
+
 TEST(SimulationDocking, SameScenarioGivesIdenticalEventLogs) {
   const auto log = [] {
     Simulation sim(level1_docking(1));
