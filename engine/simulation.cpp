@@ -282,8 +282,12 @@ void Simulation::find_docking_candidates() {
 
 std::string Simulation::body_list_json(std::initializer_list<int> bodies) const {
   std::string out = "[";
-  for (const int b : bodies) out += (out.size() > 1 ? "," : "") + std::to_string(b);
-  return out + "]";
+  for (const int b : bodies) {
+    if (out.size() > 1) out += ',';
+    out += std::to_string(b);
+  }
+  out += ']';
+  return out;
 }
 
 void Simulation::dock() {
@@ -325,6 +329,7 @@ void Simulation::dock() {
       case LatchEvent::None:
         break;
       case LatchEvent::Captured:
+        if (!std::isnan(d.retry_since_s)) bodies_[arriving].setpoint_set = false;  // the script again
         d.retry_since_s = std::numeric_limits<double>::quiet_NaN();
         world_.set_pair_collision(a.world_index, b.world_index, false);
         d.colliding = false;
@@ -333,13 +338,15 @@ void Simulation::dock() {
             body_list_json({receiving, arriving}), m.axial_gap_m, m.lateral_m, m.attitude_deg, m.closing_speed_m_s));
         break;
       case LatchEvent::Released:
-        world_.set_pair_collision(a.world_index, b.world_index, true);
-        d.colliding = true;
+        // The pair stays without collisions until the body has backed off: released where the
+        // pull let the two overlap, Bullet would push them apart at once.
         ++captures_failed_;
         events_.push_back(fmt::format(R"({{"type":"release","t":{},"bodies":{},"why":"{}","gap_m":{}}})", t,
                                       body_list_json({receiving, arriving}), step.reason, m.axial_gap_m));
         break;
       case LatchEvent::BackedOff:
+        world_.set_pair_collision(a.world_index, b.world_index, true);
+        d.colliding = true;
         bodies_[arriving].setpoint_set = false;  // its script takes over again at the next guide ...
         d.retry_since_s = t;                     // ... approached from here at the approach speed
         d.retry_from_W = body_position_W(arriving);
@@ -451,7 +458,10 @@ void Simulation::merge(std::size_t docking_index) {
   for (const assembly::Port& p : r.closed_ports)
     ports += fmt::format(R"({}{{"level":{},"modules":[{},{}],"vertices":[{},{}]}})", ports.size() > 1 ? "," : "", p.level,
                          p.module_a.value, p.module_b.value, p.vertex_a + 1, p.vertex_b + 1);
-  for (const assembly::ModuleId m : r.model.modules) modules += (modules.size() > 1 ? "," : "") + std::to_string(m.value);
+  for (const assembly::ModuleId m : r.model.modules) {
+    if (modules.size() > 1) modules += ',';
+    modules += std::to_string(m.value);
+  }
   const double mass = r.model.mass_kg();
   events_.push_back(fmt::format(
       R"({{"type":"merge","t":{},"bodies":{},"body":{},"level":{},"ports":{}],"modules":{}],"correction_m":{},"correction_deg":{},"linear_momentum_before":{},"linear_momentum_after":{},"angular_momentum_before":{},"angular_momentum_after":{}}})",

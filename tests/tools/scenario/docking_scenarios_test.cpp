@@ -41,9 +41,12 @@ Flown fly(engine::Simulation& sim) {
   return f;
 }
 
-void expect_assembled_and_hovering(const std::string& file, int level) {
+void expect_assembled_and_hovering(const std::string& file, int level,
+                                   Representation representation = Representation::Collapsed) {
   SCOPED_TRACE(file);
-  engine::Simulation sim(load_scenario((fs::path(FTASIM_SOURCE_DIR) / "scenarios" / file).string()));
+  Scenario scenario = load_scenario((fs::path(FTASIM_SOURCE_DIR) / "scenarios" / file).string());
+  scenario.assembly.representation = representation;
+  engine::Simulation sim(scenario);
   const Flown f = fly(sim);
   ASSERT_EQ(sim.status(), "ok");
   const int modules = 1 << (2 * level);
@@ -71,6 +74,10 @@ void expect_assembled_and_hovering(const std::string& file, int level) {
 TEST(DockingScenarios, DockLevel1EndsAsAHoveringOneAssembly) { expect_assembled_and_hovering("dock_level1.yaml", 1); }
 
 TEST(DockingScenarios, DockLevel2EndsAsAHoveringTwoAssembly) { expect_assembled_and_hovering("dock_level2.yaml", 2); }
+
+// The same flights with every body a multibody of fixed links (merges build multibodies).
+TEST(DockingScenarios, DockLevel1AsLinks) { expect_assembled_and_hovering("dock_level1.yaml", 1, Representation::Links); }
+TEST(DockingScenarios, DockLevel2AsLinks) { expect_assembled_and_hovering("dock_level2.yaml", 2, Representation::Links); }
 
 TEST(DockingScenarios, DockPairLatchesOnePort) {
   engine::Simulation sim(load_scenario((fs::path(FTASIM_SOURCE_DIR) / "scenarios" / "dock_pair.yaml").string()));
