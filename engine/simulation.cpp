@@ -294,8 +294,11 @@ void Simulation::dock() {
   const double t = time_s();
   const auto& spec = scenario_.docking;
   // A free pair farther from its slot than the capture envelope reaches cannot capture: skip
-  // the full measure (many free bodies watch many pairs).
+  // the full measure (many free bodies watch many pairs). Free pairs are looked at on control
+  // steps only (at 0.15 m/s a body moves 0.3 mm in a 500 Hz period); captures every step.
   const double reach_m = std::hypot(spec.capture_gap_m, spec.capture_lateral_m);
+  const bool control_step = steps_ % control_every_ == 0;
+  if (!control_step && active_pairs_ == 0) return;
   for (std::size_t k = 0; k < docking_.size(); ++k) {
     Docking& d = docking_[k];
     const BodyRuntime& a = bodies_[d.body_a];
@@ -303,6 +306,7 @@ void Simulation::dock() {
     const BodyState& sa = states_[d.body_a];
     const BodyState& sb = states_[d.body_b];
     if (d.latch.state() == LatchState::Free && !d.latch.backing_off()) {
+      if (!control_step) continue;
       const bool a_arrives = d.pair.arriving == 0;
       const BodyState& arr = a_arrives ? sa : sb;
       const BodyState& rec = a_arrives ? sb : sa;
@@ -329,6 +333,7 @@ void Simulation::dock() {
       case LatchEvent::None:
         break;
       case LatchEvent::Captured:
+        ++active_pairs_;
         if (!std::isnan(d.retry_since_s)) bodies_[arriving].setpoint_set = false;  // the script again
         d.retry_since_s = std::numeric_limits<double>::quiet_NaN();
         world_.set_pair_collision(a.world_index, b.world_index, false);
@@ -345,6 +350,7 @@ void Simulation::dock() {
                                       body_list_json({receiving, arriving}), step.reason, m.axial_gap_m));
         break;
       case LatchEvent::BackedOff:
+        --active_pairs_;
         world_.set_pair_collision(a.world_index, b.world_index, true);
         d.colliding = true;
         bodies_[arriving].setpoint_set = false;  // its script takes over again at the next guide ...
@@ -442,14 +448,19 @@ void Simulation::merge(std::size_t docking_index) {
   }
   docking_ = std::move(kept);
   find_docking_candidates();
+  active_pairs_ = 0;
   for (Docking& e : docking_) {
-    if (e.body_a != keep && e.body_b != keep) continue;
+    if (e.body_a != keep && e.body_b != keep) {
+      if (e.latch.state() != LatchState::Free || e.latch.backing_off()) ++active_pairs_;
+      continue;
+    }
     for (const Docking& old : inherited)
       if (old.body_a == e.body_a && old.body_b == e.body_b && old.latch.state() != LatchState::Free) {
         e.latch = old.latch;
         e.colliding = old.colliding;
         world_.set_pair_collision(bodies_[e.body_a].world_index, bodies_[e.body_b].world_index, e.colliding);
       }
+    if (e.latch.state() != LatchState::Free || e.latch.backing_off()) ++active_pairs_;
   }
   ++merges_;
   merge_wall_s_.push_back(std::chrono::duration<double>(std::chrono::steady_clock::now() - started).count());

@@ -117,6 +117,7 @@ class Simulation {
   std::vector<Docking> docking_;
   std::deque<scenario::InitialBody> merged_specs_;  // the scripts of merged bodies (stable addresses)
   int merges_ = 0, captures_failed_ = 0;
+  int active_pairs_ = 0;  // pairs captured or backing off (the others are looked at on control steps)
   std::vector<double> merge_wall_s_;
 };
 

@@ -230,8 +230,11 @@ TEST(SimulationDocking, ACaptureThatCannotCloseIsReleasedAndRetriedFromTheStandO
   ASSERT_GE(seq.size(), 4u);
   EXPECT_EQ((std::vector<std::string>(seq.begin(), seq.begin() + 4)),
             (std::vector<std::string>{"capture", "release", "backed_off", "capture"}));
-  for (const auto& e : all)
-    if (e["type"] == "release") EXPECT_EQ(e["why"], "timeout");
+  for (const auto& e : all) {
+    if (e["type"] == "release") {
+      EXPECT_EQ(e["why"], "timeout");
+    }
+  }
   EXPECT_EQ(sim.merges(), 0);
   EXPECT_GE(sim.captures_failed(), 1);
 }
