@@ -94,7 +94,7 @@ void RunRecorder::record(const Simulation& sim) {
     const Setpoint& sp = body.setpoint;
     row_.clear();
     fmt::format_to(std::back_inserter(row_), "{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{}\n",
-                   t, b, p.x(), p.y(), p.z(), rpy.x(), rpy.y(), rpy.z(), s.velocity_W.x(), s.velocity_W.y(),
+                   t, body.id, p.x(), p.y(), p.z(), rpy.x(), rpy.y(), rpy.z(), s.velocity_W.x(), s.velocity_W.y(),
                    s.velocity_W.z(), omega_B.x(), omega_B.y(), omega_B.z(), sp.position_W.x(), sp.position_W.y(),
                    sp.position_W.z(), sp.yaw_rad * kRadToDeg, body.wrench_cmd[0], thrust_max,
                    body.model.mass_kg() * kGravity, w_min, w_sum / static_cast<double>(n), w_max,

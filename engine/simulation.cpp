@@ -31,6 +31,7 @@ Simulation::Simulation(const scenario::Scenario& scenario)
     BodyModel model = compile_body(scenario_, init);
     const int world_index = world_.add_body(model, initial_state(model, init), scenario_.assembly.representation);
     bodies_.push_back(make_body_runtime(scenario_, init, std::move(model), world_index, rotors_, control_dt));
+    bodies_.back().id = next_body_id_++;
     module_count_ += static_cast<int>(bodies_.back().model.modules.size());
   }
   states_.resize(bodies_.size());
@@ -87,7 +88,7 @@ void Simulation::guide() {
   const double t = time_s();
   for (std::size_t bi = 0; bi < bodies_.size(); ++bi)
     if (guide_body(bodies_[bi], t))  // one event as each waypoint takes over, the first one included
-      events_.push_back(fmt::format(R"({{"type":"waypoint","t":{},"body":{},"waypoint":{}}})", t, bi,
+      events_.push_back(fmt::format(R"({{"type":"waypoint","t":{},"body":{},"waypoint":{}}})", t, bodies_[bi].id,
                                     bodies_[bi].waypoint));
   // A body backing off after a failed capture heads for its stand-off point, straight out from
   // its slot along the slot axis, moving with the receiving body (aiming one capture gap beyond
@@ -183,7 +184,7 @@ void Simulation::stop(const std::string& status, int body, const std::string& wh
   done_ = true;
   // The last event of every run: why it ended (body -1 when no body caused it).
   events_.push_back(fmt::format(R"({{"type":"end","t":{},"status":"{}","body":{},"why":"{}"}})", time_s(), status,
-                                body, why));
+                                body < 0 ? -1 : bodies_[static_cast<std::size_t>(body)].id, why));
 }
 
 void Simulation::monitor() {
@@ -233,7 +234,7 @@ void Simulation::module_poses(std::span<double> pose7, std::span<std::uint16_t> 
       out[4] = s.q_WB.x();
       out[5] = s.q_WB.y();
       out[6] = s.q_WB.z();
-      body_of_module[id] = static_cast<std::uint16_t>(bi);
+      body_of_module[id] = static_cast<std::uint16_t>(b.id);
     }
   }
 }
@@ -284,7 +285,7 @@ std::string Simulation::body_list_json(std::initializer_list<int> bodies) const 
   std::string out = "[";
   for (const int b : bodies) {
     if (out.size() > 1) out += ',';
-    out += std::to_string(b);
+    out += std::to_string(bodies_[static_cast<std::size_t>(b)].id);
   }
   out += ']';
   return out;
@@ -376,6 +377,7 @@ void Simulation::merge(std::size_t docking_index) {
   const int arriving = d.pair.arriving == 0 ? d.body_a : d.body_b;
   const BodyRuntime& a = bodies_[receiving];
   const BodyRuntime& b = bodies_[arriving];
+  const std::string ids_before = body_list_json({receiving, arriving});  // before the list changes
   // Bullet's own states at this instant, just before the merge.
   const BodyState sa = world_.state(a.world_index), sb = world_.state(b.world_index);
   const MergeResult r = merge_bodies(scenario_, a.model, sa, b.model, sb);
@@ -412,6 +414,7 @@ void Simulation::merge(std::size_t docking_index) {
     if (i == drop) continue;
     if (i == keep) {
       BodyRuntime m = make_body_runtime(scenario_, merged_specs_.back(), r.model, world_index, bank, control_dt);
+      m.id = next_body_id_++;
       m.waypoint = waypoint;
       m.setpoint_set = false;
       bodies.push_back(std::move(m));
@@ -476,7 +479,7 @@ void Simulation::merge(std::size_t docking_index) {
   const double mass = r.model.mass_kg();
   events_.push_back(fmt::format(
       R"({{"type":"merge","t":{},"bodies":{},"body":{},"level":{},"ports":{}],"modules":{}],"correction_m":{},"correction_deg":{},"linear_momentum_before":{},"linear_momentum_after":{},"angular_momentum_before":{},"angular_momentum_after":{}}})",
-      time_s(), body_list_json({receiving, arriving}), keep, r.model.level, ports, modules, r.correction_m, r.correction_deg,
+      time_s(), ids_before, bodies_[static_cast<std::size_t>(keep)].id, r.model.level, ports, modules, r.correction_m, r.correction_deg,
       vec_json(r.linear_momentum_before_kgm_s), vec_json(linear_momentum_kgm_s(mass, after)),
       vec_json(r.angular_momentum_before_kgm2_s),
       vec_json(angular_momentum_kgm2_s(mass, r.model.mass_G.inertia_kgm2, after))));

@@ -35,6 +35,8 @@ class Simulation {
   double dt_s() const { return dt_s_; }
 
   int body_count() const { return static_cast<int>(bodies_.size()); }
+  // Body b (an index among the bodies flying now) and its stable id (BodyRuntime::id).
+  int body_id(int b) const { return bodies_[b].id; }
   const BodyRuntime& body(int b) const { return bodies_[b]; }
   BodyState body_state(int b) const { return world_.state(bodies_[b].world_index); }
   // The body's geometric centre (what positions in scenario files and waypoints refer to).
@@ -45,7 +47,8 @@ class Simulation {
   int module_count() const { return module_count_; }
   bool record_due() const { return steps_ % record_every_ == 0; }
 
-  // Every module's world pose (centroid x y z, quaternion w x y z), module order; body of each.
+  // Every module's world pose (centroid x y z, quaternion w x y z), module order; the id of the
+  // body each belongs to.
   void module_poses(std::span<double> pose7, std::span<std::uint16_t> body_of_module) const;
 
   // "ok" or why the run stopped early: "crashed", "diverged", "lost_control".
@@ -117,7 +120,8 @@ class Simulation {
   std::vector<Docking> docking_;
   std::deque<scenario::InitialBody> merged_specs_;  // the scripts of merged bodies (stable addresses)
   int merges_ = 0, captures_failed_ = 0;
-  int active_pairs_ = 0;  // pairs captured or backing off (the others are looked at on control steps)
+  int active_pairs_ = 0;
+  int next_body_id_ = 0;  // pairs captured or backing off (the others are looked at on control steps)
   std::vector<double> merge_wall_s_;
 };
 
