@@ -123,8 +123,18 @@ bool guide_body(BodyRuntime& b, double t_s) {
   if (to) {
     // Only the interpolated pose changes along a segment; the attitude (a rotation from three
     // angles) only in attitude guidance, and only when the segment turns it.
-    const double f = std::max((t_s - from.t_s) / (to->t_s - from.t_s), 0.0);
+    const double duration_s = to->t_s - from.t_s;
+    const double u = std::clamp((t_s - from.t_s) / duration_s, 0.0, 1.0);
+    double f = u;
     Setpoint& sp = b.setpoint;
+    if (spec.path == scenario::Path::Smooth) {  // minimum jerk: s(u) and its rate s'(u) / T
+      f = u * u * u * (10.0 + u * (-15.0 + 6.0 * u));
+      const double rate = 30.0 * u * u * (1.0 - u) * (1.0 - u) / duration_s;
+      const double curvature = 60.0 * u * (1.0 - u) * (1.0 - 2.0 * u) / (duration_s * duration_s);  // s''(u) / T^2
+      const Eigen::Vector3d delta = vec(to->position_m) - vec(from.position_m);
+      sp.velocity_W = delta * rate;
+      sp.acceleration_W = delta * curvature;
+    }
     for (int k = 0; k < 3; ++k) sp.position_W[k] = from.position_m[k] + (to->position_m[k] - from.position_m[k]) * f;
     sp.yaw_rad = (from.yaw_deg + (to->yaw_deg - from.yaw_deg) * f) / kRadToDeg;
     if (spec.guidance == scenario::Guidance::Attitude && from.rpy_deg != to->rpy_deg) {

@@ -37,6 +37,7 @@ Eigen::Vector4d CascadedPid::update(const ControlState& s, const Setpoint& sp) {
   // -v of a held waypoint (v - 0 is v exactly, signed zeros included).
   Eigen::Vector3d accel = g_.position_kp_per_s2 * error - g_.position_kd_per_s * (s.velocity_W - sp.velocity_W) +
                           g_.position_ki_per_s3 * position_integral_;
+  if (!sp.acceleration_W.isZero()) accel += sp.acceleration_W;  // not `+ 0`: it would turn -0 into +0
   Eigen::Vector3d thrust_W = mass_kg_ * (accel + Eigen::Vector3d(0, 0, kGravity));
   thrust_W.z() = std::max(thrust_W.z(), 0.1 * mass_kg_ * kGravity);  // never command a dive thrust-down
   // Tilt limit: shorten the horizontal part so that the thrust direction stays in the cone.

@@ -15,6 +15,10 @@ struct Setpoint {
   // The reference velocity of the geometric centre (a linear path's segment velocity; zero while
   // a waypoint holds). The controllers feed back the velocity error against it.
   Eigen::Vector3d velocity_W = Eigen::Vector3d::Zero();
+  // The reference acceleration (a smooth path's; zero otherwise): the PID adds it to its
+  // commanded acceleration, so the path is tracked without the a / kp lag. (The LQR does not:
+  // its hover model would need the tilt that gives it.)
+  Eigen::Vector3d acceleration_W = Eigen::Vector3d::Zero();
   double yaw_rad = 0.0;
   Eigen::Matrix3d attitude_WB = Eigen::Matrix3d::Identity();  // attitude guidance only
 };

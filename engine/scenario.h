@@ -43,7 +43,11 @@ enum class Guidance { Position, Attitude };
 // waypoint (the body's start pose at t = 0 for the first) to the next, arriving at its t_s, and
 // holds the last one; positions, yaw_deg and (attitude guidance) rpy_deg are interpolated as
 // written (0 -> 360 deg of yaw is a full turn).
-enum class Path { Steps, Linear };
+// Smooth: like Linear, the reference moves from each waypoint to the next, but along the
+// minimum-jerk profile s = 10 u^3 - 15 u^4 + 6 u^5 of the segment's time fraction u: it starts
+// and stops with zero velocity and acceleration (1.875 times the mean speed at mid-segment),
+// so a body arrives without the overshoot a linear path's velocity step causes.
+enum class Path { Steps, Linear, Smooth };
 
 // One body at the start: an assembled `level`-assembly made of modules
 // first_module .. first_module + 4^level - 1 (first_module a multiple of 4^level),

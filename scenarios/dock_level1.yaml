@@ -3,7 +3,8 @@
 #
 # Slots (the 1-assembly's centre C = module 0's centre - r p_1, r = 0.29951 m): module i sits at
 # C + r p_{i+1}. Each arriving module starts at its stand-off point, 0.5 m out along its slot
-# direction p_{i+1}, and flies straight in at 0.1 m/s (a linear path over 5 s). Module 1 joins
+# direction p_{i+1}, and flies straight in, 0.5 m in 5 s (a smooth path: 0.1 m/s on average, at rest
+# at both ends). Module 1 joins
 # module 0 (one port), module 2 then joins the pair (two ports at once), module 3 comes down from
 # above into the last slot (three ports at once). Each latch merges the bodies into one, which
 # holds module 0's point under one controller with the rotors of all its modules.
@@ -20,21 +21,21 @@ initial:
   - level: 0
     first_module: 1
     position_m: [-0.659275, 0.652798, 1.333333]    # stand-off: slot + 0.5 m along p_2
-    path: linear
+    path: smooth
     waypoints:
       - {t_s: 1, position_m: [-0.659275, 0.652798, 1.333333]}
       - {t_s: 6, position_m: [-0.423573, 0.244550, 1.5]}       # slot
   - level: 0
     first_module: 2
     position_m: [-0.659275, -0.652798, 1.333333]   # stand-off along p_3
-    path: linear
+    path: smooth
     waypoints:
       - {t_s: 8, position_m: [-0.659275, -0.652798, 1.333333]}
       - {t_s: 13, position_m: [-0.423573, -0.244550, 1.5]}     # slot
   - level: 0
     first_module: 3
     position_m: [-0.282382, 0, 2.399348]           # stand-off along p_4, above
-    path: linear
+    path: smooth
     waypoints:
       - {t_s: 15, position_m: [-0.282382, 0, 2.399348]}
       - {t_s: 20, position_m: [-0.282382, 0, 1.899348]}         # slot

@@ -14,7 +14,7 @@ initial:
   - level: 0
     first_module: 1
     position_m: [-0.659275, 0.652798, 1.333333]   # the slot + 0.5 m along p_2
-    path: linear
+    path: smooth
     waypoints:
       - {t_s: 1, position_m: [-0.615974, 0.677798, 1.333333]}   # the stand-off, 5 cm aside
       - {t_s: 6, position_m: [-0.380272, 0.269550, 1.5]}        # the slot, 5 cm aside

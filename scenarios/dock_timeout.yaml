@@ -16,7 +16,7 @@ initial:
   - level: 0
     first_module: 1
     position_m: [-0.659275, 0.652798, 1.333333]   # the slot + 0.5 m along p_2
-    path: linear
+    path: smooth
     waypoints:
       - {t_s: 1, position_m: [-0.659275, 0.652798, 1.333333]}
       - {t_s: 6, position_m: [-0.433001, 0.260880, 1.493333]}   # 2 cm short of the slot

@@ -15,7 +15,7 @@ initial:
   - level: 0
     first_module: 1
     position_m: [-0.659275, 0.652798, 1.333333]   # the slot + 0.5 m along p_2
-    path: linear
+    path: smooth
     waypoints:
       - {t_s: 1, position_m: [-0.659275, 0.652798, 1.333333]}
       - {t_s: 2, position_m: [-0.329292, 0.081251, 1.566667]}   # 20 cm past the slot

@@ -77,6 +77,33 @@ TEST(GuideBody, LinearPathInterpolatesFromTheStartAndHoldsTheLast) {
   }
 }
 
+TEST(GuideBody, SmoothPathFollowsTheMinimumJerkProfile) {
+  const scenario::InitialBody spec = two_segments(Path::Smooth);
+  BodyRuntime b = runtime(spec);
+  // Segment 1, (0.5, 0, 0) m in 2 s, starts at rest ...
+  guide_body(b, 0.0);
+  EXPECT_EQ(b.setpoint.position_W, Eigen::Vector3d(0.0, 0.0, 1.0));
+  EXPECT_EQ(b.setpoint.velocity_W, Eigen::Vector3d::Zero());
+  // ... is half-way at mid-time (s(1/2) = 1/2) at 1.875 times the mean speed (s'(1/2) = 15/8) ...
+  guide_body(b, 1.0);
+  EXPECT_NEAR((b.setpoint.position_W - Eigen::Vector3d(0.25, 0.0, 1.0)).norm(), 0.0, 1e-15);
+  EXPECT_NEAR((b.setpoint.velocity_W - Eigen::Vector3d(1.875 * 0.25, 0.0, 0.0)).norm(), 0.0, 1e-15);
+  EXPECT_NEAR(b.setpoint.yaw_rad, 45.0 * kDeg, 1e-15);
+  // ... at u = 1/4: s = 10/64 - 15/256 + 6/1024 = 0.103515625 of the way, s' = 30/16 * 9/16.
+  guide_body(b, 0.5);
+  EXPECT_NEAR(b.setpoint.position_W.x(), 0.5 * 0.103515625, 1e-15);
+  EXPECT_NEAR(b.setpoint.velocity_W.x(), 0.25 * 30.0 / 16.0 * 9.0 / 16.0, 1e-15);
+  // ... and each segment starts and ends at rest.
+  EXPECT_TRUE(guide_body(b, 2.0));
+  EXPECT_NEAR(b.setpoint.velocity_W.norm(), 0.0, 1e-15);
+  guide_body(b, 3.0);
+  EXPECT_NEAR((b.setpoint.position_W - Eigen::Vector3d(0.5, 0.5, 1.5)).norm(), 0.0, 1e-15);
+  EXPECT_NEAR((b.setpoint.velocity_W - 1.875 * Eigen::Vector3d(0.0, 0.5, 0.5)).norm(), 0.0, 1e-15);
+  guide_body(b, 4.0);
+  EXPECT_EQ(b.setpoint.position_W, Eigen::Vector3d(0.5, 1.0, 2.0));
+  EXPECT_EQ(b.setpoint.velocity_W, Eigen::Vector3d::Zero());
+}
+
 TEST(GuideBody, LinearPathAdvancesOverSkippedWaypoints) {
   // A guidance call may come after several waypoints' times: it lands on the right segment.
   const scenario::InitialBody spec = two_segments(Path::Linear);
@@ -211,6 +238,7 @@ struct Approach {
   double max_settled_error_m = 0.0;  // the same from 1.5 s into the ramp to its end
   double max_late_lag_m = 0.0;     // the same over the ramp's last 2 s
   double final_error_m = 0.0;
+  double overshoot_m = 0.0;        // the farthest past the last waypoint (x beyond 0.5 m)
 };
 
 // One Tetracopter at (0, 0, 3) holds until 1 s, then goes 0.5 m along x to arrive at 6 s
@@ -237,6 +265,7 @@ Approach fly_approach(Path path) {
       if (t >= 4.0) a.max_late_lag_m = std::max(a.max_late_lag_m, error);
     }
     a.final_error_m = (p - Eigen::Vector3d(0.5, 0.0, 3.0)).norm();
+    a.overshoot_m = std::max(a.overshoot_m, p.x() - 0.5);
   }
   EXPECT_EQ(sim.status(), "ok");
   return a;
@@ -255,6 +284,16 @@ TEST(GuideBody, LinearApproachStaysSlowWhereTheSameStepRushes) {
   EXPECT_LT(linear.final_error_m, 0.005);
   EXPECT_GT(steps.max_speed_m_s, 0.25);
   EXPECT_GT(steps.max_speed_m_s, 2.0 * linear.max_speed_m_s);
+}
+
+TEST(GuideBody, SmoothApproachArrivesWithoutTheLinearOvershoot) {
+  // The same 0.5 m in 5 s: the linear path's velocity step at the last waypoint carries the body
+  // about 3 cm past it; the minimum-jerk path stops at rest and arrives within millimetres.
+  const Approach smooth = fly_approach(Path::Smooth), linear = fly_approach(Path::Linear);
+  EXPECT_GT(linear.overshoot_m, 0.02);
+  EXPECT_LT(smooth.overshoot_m, 0.005);
+  EXPECT_LT(smooth.final_error_m, 0.005);
+  EXPECT_LT(smooth.max_speed_m_s, 0.2);  // 1.875 x 0.1 m/s at mid-way, tracked
 }
 
 }  // namespace

@@ -176,7 +176,7 @@ std::vector<InitialBody> read_initial(MapReader& root, int assembly_level) {
     m.read("velocity_m_s", body.velocity_m_s);
     m.read("angular_velocity_rad_s", body.angular_velocity_rad_s);
     m.read("guidance", body.guidance, {{"position", Guidance::Position}, {"attitude", Guidance::Attitude}});
-    m.read("path", body.path, {{"steps", Path::Steps}, {"linear", Path::Linear}});
+    m.read("path", body.path, {{"steps", Path::Steps}, {"linear", Path::Linear}, {"smooth", Path::Smooth}});
     const std::optional<Value> waypoints = m.get("waypoints");  // read below, once the body's keys are known good
     m.finish();  // before the block checks: a misspelt "level" would make them misleading
     const int size = modules_in(body.level);

@@ -595,27 +595,27 @@ TEST(ScenarioLoader, GuidanceIsPositionOrAttitude) {
             "x.yaml:3:5: initial[0].guidance: expected one of position, attitude, got 1");
 }
 
-TEST(ScenarioLoader, PathIsStepsOrLinear) {
+TEST(ScenarioLoader, PathIsStepsLinearOrSmooth) {
   const Scenario s = parse_scenario(kHead + R"(assembly: {level: 1}
 initial:
   - {first_module: 0, path: linear, waypoints: [{t_s: 5, position_m: [0.5, 0, 1]}]}
   - {first_module: 1, path: steps}
   - {first_module: 2, guidance: attitude, path: linear}
-  - {first_module: 3}
+  - {first_module: 3, path: smooth}
 )",
                                     "x.yaml");
   EXPECT_EQ(s.initial[0].path, Path::Linear);
   EXPECT_EQ(s.initial[1].path, Path::Steps);
   EXPECT_EQ(s.initial[2].path, Path::Linear);
   EXPECT_EQ(s.initial[2].guidance, Guidance::Attitude);
-  EXPECT_EQ(s.initial[3].path, Path::Steps);  // the default
-  EXPECT_EQ(parse_scenario(kHead, "x.yaml").initial[0].path, Path::Steps);
-  EXPECT_EQ(error_of(kHead + "initial:\n  - path: smooth\n"),
-            "x.yaml:3:5: initial[0].path: expected one of steps, linear, got \"smooth\"");
+  EXPECT_EQ(s.initial[3].path, Path::Smooth);
+  EXPECT_EQ(parse_scenario(kHead, "x.yaml").initial[0].path, Path::Steps);  // the default
+  EXPECT_EQ(error_of(kHead + "initial:\n  - path: spline\n"),
+            "x.yaml:3:5: initial[0].path: expected one of steps, linear, smooth, got \"spline\"");
   EXPECT_EQ(error_of(kHead + "initial:\n  - path: Linear\n"),
-            "x.yaml:3:5: initial[0].path: expected one of steps, linear, got \"Linear\"");
+            "x.yaml:3:5: initial[0].path: expected one of steps, linear, smooth, got \"Linear\"");
   EXPECT_EQ(error_of(kHead + "initial:\n  - {position_m: [0, 0, 1], path: [linear]}\n"),
-            "x.yaml:3:29: initial[0].path: expected one of steps, linear, got a list");
+            "x.yaml:3:29: initial[0].path: expected one of steps, linear, smooth, got a list");
   EXPECT_EQ(error_of(kHead + "initial:\n  - pth: linear\n"),
             "x.yaml:3:5: initial[0]: unknown key \"pth\"; did you mean \"path\"?");
 }
