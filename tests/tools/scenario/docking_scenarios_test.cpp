@@ -3,6 +3,7 @@
 #include <filesystem>
 #include <numbers>
 #include <string>
+#include <vector>
 
 #include <gtest/gtest.h>
 #include <nlohmann/json.hpp>
@@ -90,6 +91,26 @@ TEST(DockingScenarios, DockPairLatchesOnePort) {
   EXPECT_EQ(sim.body_count(), 3);
   EXPECT_EQ(sim.body(0).model.modules.size(), 2u);
   EXPECT_EQ(sim.slot_errors().modules_in_slot, 2);  // the pair; the others wait 0.5 m out
+}
+
+// A failed capture, a back-off and a retry that latches, in this order and nothing else.
+TEST(DockingScenarios, DockRetryFailsOnceThenLatches) {
+  engine::Simulation sim(load_scenario((fs::path(FTASIM_SOURCE_DIR) / "scenarios" / "dock_retry.yaml").string()));
+  std::vector<std::string> sequence;
+  while (!sim.finished()) {
+    sim.step();
+    for (const std::string& text : sim.take_events()) {
+      const nlohmann::json e = nlohmann::json::parse(text);
+      if (e["type"] == "release") {
+        EXPECT_EQ(e["why"], "timeout");
+      }
+      if (e["type"] != "waypoint" && e["type"] != "start" && e["type"] != "end") sequence.push_back(e["type"]);
+    }
+  }
+  ASSERT_EQ(sim.status(), "ok");
+  EXPECT_EQ(sequence, (std::vector<std::string>{"capture", "release", "backed_off", "capture", "latch", "merge"}));
+  EXPECT_EQ(sim.captures_failed(), 1);
+  EXPECT_EQ(sim.merges(), 1);
 }
 
 }  // namespace
