@@ -42,7 +42,7 @@ BodyRuntime make_body_runtime(const scenario::Scenario& scenario, const scenario
   assembly::Effectiveness effectiveness =
       assembly::effectiveness_matrix(b.model.rotors, b.model.mass_G.com_m, rs.k_thrust_N_per_rad2s2, rs.k_drag_Nm_per_rad2s2);
   if (scenario.controller.type == scenario::ControllerType::Lqr)
-    b.lqr.emplace(design_body_lqr(scenario, b.model));
+    b.lqr.emplace(design_body_lqr(scenario, b.model, effectiveness));
   else
     b.pid.emplace(scenario.controller.pid, b.model.mass_kg(), b.model.mass_G.inertia_kgm2, control_dt_s);
   b.allocator.emplace(std::move(effectiveness));
@@ -51,11 +51,17 @@ BodyRuntime make_body_runtime(const scenario::Scenario& scenario, const scenario
 
 LqrController design_body_lqr(const scenario::Scenario& scenario, const BodyModel& model) {
   const auto& rs = scenario.module.rotor;
+  return design_body_lqr(scenario, model,
+                         assembly::effectiveness_matrix(model.rotors, model.mass_G.com_m, rs.k_thrust_N_per_rad2s2,
+                                                        rs.k_drag_Nm_per_rad2s2));
+}
+
+LqrController design_body_lqr(const scenario::Scenario& scenario, const BodyModel& model,
+                              const assembly::Effectiveness& effectiveness) {
+  const auto& rs = scenario.module.rotor;
   const std::vector<double> lower(model.rotors.size(), rs.speed_min_rad_s * rs.speed_min_rad_s);
   const std::vector<double> upper(model.rotors.size(), rs.speed_max_rad_s * rs.speed_max_rad_s);
-  const Eigen::Vector3d authority = torque_authority_Nm(
-      assembly::effectiveness_matrix(model.rotors, model.mass_G.com_m, rs.k_thrust_N_per_rad2s2, rs.k_drag_Nm_per_rad2s2),
-      model.mass_kg() * kGravity, lower, upper);
+  const Eigen::Vector3d authority = torque_authority_Nm(effectiveness, model.mass_kg() * kGravity, lower, upper);
   return LqrController(scenario.controller.lqr, model.mass_kg(), model.mass_G.inertia_kgm2, model.mass_G.com_m, authority);
 }
 

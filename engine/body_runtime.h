@@ -55,6 +55,9 @@ BodyRuntime make_body_runtime(const scenario::Scenario& scenario, const scenario
 // between their speed bounds). Throws std::invalid_argument when the weights give no
 // stabilising gain.
 LqrController design_body_lqr(const scenario::Scenario& scenario, const BodyModel& model);
+// The same with the body's effectiveness matrix already built (the allocator's).
+LqrController design_body_lqr(const scenario::Scenario& scenario, const BodyModel& model,
+                              const assembly::Effectiveness& effectiveness);
 
 // The geometric centre of the body in state s.
 Eigen::Vector3d body_position_W(const BodyRuntime& b, const BodyState& s);

@@ -95,6 +95,7 @@ void Simulation::guide() {
   // it, so that it gets there in finite time). Once there it flies back in along a straight line
   // to its script's target at the approach speed, and may be captured again.
   const auto& spec = scenario_.docking;
+  if (active_pairs_ == 0) return;  // no body backing off or retrying: nothing to override
   for (Docking& d : docking_) {
     const int arriving = d.pair.arriving == 0 ? d.body_a : d.body_b;
     const int receiving = d.pair.arriving == 0 ? d.body_b : d.body_a;
@@ -113,6 +114,7 @@ void Simulation::guide() {
     const double travelled_m = (t - d.retry_since_s) * spec.approach_speed_m_s;
     if (travelled_m >= to_target.norm()) {
       d.retry_since_s = std::numeric_limits<double>::quiet_NaN();  // arrived: the script alone again
+      --active_pairs_;
       b.setpoint.position_W = *d.retry_target_W;
       b.setpoint.velocity_W.setZero();
       continue;
@@ -163,6 +165,7 @@ void Simulation::apply_loads() {
     }
   }
   // The soft pull of every capture, equal and opposite on the pair (docking.h).
+  if (active_pairs_ == 0) return;
   for (const Docking& d : docking_) {
     if (d.latch.state() != LatchState::Captured) continue;
     const CouplingWrench w = coupling_wrench(d.pair, bodies_[d.body_a].model, states_[d.body_a], bodies_[d.body_b].model,
@@ -306,21 +309,14 @@ void Simulation::dock() {
     const BodyRuntime& b = bodies_[d.body_b];
     const BodyState& sa = states_[d.body_a];
     const BodyState& sb = states_[d.body_b];
-    if (d.latch.state() == LatchState::Free && !d.latch.backing_off()) {
-      if (!control_step) continue;
-      const bool a_arrives = d.pair.arriving == 0;
-      const BodyState& arr = a_arrives ? sa : sb;
-      const BodyState& rec = a_arrives ? sb : sa;
-      const BodyRuntime& arr_b = a_arrives ? a : b;
-      const BodyRuntime& rec_b = a_arrives ? b : a;
-      const Eigen::Vector3d slot = engine::body_position_W(rec_b, rec) + rec.q_WB * d.pair.slot_offset_m;
-      if ((engine::body_position_W(arr_b, arr) - slot).squaredNorm() > reach_m * reach_m) continue;
-    }
     const int arriving = d.pair.arriving == 0 ? d.body_a : d.body_b;
     const int receiving = d.pair.arriving == 0 ? d.body_b : d.body_a;
-    // An arriving body is drawn into one slot at a time: while another pair holds it captured,
-    // its other pairs wait (two pulls towards two slots would fight).
     if (d.latch.state() == LatchState::Free && !d.latch.backing_off()) {
+      if (!control_step) continue;
+      const Eigen::Vector3d slot = body_position_W(receiving) + states_[receiving].q_WB * d.pair.slot_offset_m;
+      if ((body_position_W(arriving) - slot).squaredNorm() > reach_m * reach_m) continue;
+      // An arriving body is drawn into one slot at a time: while another pair holds it
+      // captured, its other pairs wait (two pulls towards two slots would fight).
       bool held = false;
       for (const Docking& o : docking_)
         if (&o != &d && o.latch.state() == LatchState::Captured &&
@@ -334,8 +330,8 @@ void Simulation::dock() {
       case LatchEvent::None:
         break;
       case LatchEvent::Captured:
-        ++active_pairs_;
-        if (!std::isnan(d.retry_since_s)) bodies_[arriving].setpoint_set = false;  // the script again
+        if (std::isnan(d.retry_since_s)) ++active_pairs_;  // a retry was counted already
+        else bodies_[arriving].setpoint_set = false;       // the script again
         d.retry_since_s = std::numeric_limits<double>::quiet_NaN();
         world_.set_pair_collision(a.world_index, b.world_index, false);
         d.colliding = false;
@@ -350,8 +346,7 @@ void Simulation::dock() {
         events_.push_back(fmt::format(R"({{"type":"release","t":{},"bodies":{},"why":"{}","gap_m":{}}})", t,
                                       body_list_json({receiving, arriving}), step.reason, m.axial_gap_m));
         break;
-      case LatchEvent::BackedOff:
-        --active_pairs_;
+      case LatchEvent::BackedOff:  // still active: retrying from here
         world_.set_pair_collision(a.world_index, b.world_index, true);
         d.colliding = true;
         bodies_[arriving].setpoint_set = false;  // its script takes over again at the next guide ...
@@ -454,7 +449,7 @@ void Simulation::merge(std::size_t docking_index) {
   active_pairs_ = 0;
   for (Docking& e : docking_) {
     if (e.body_a != keep && e.body_b != keep) {
-      if (e.latch.state() != LatchState::Free || e.latch.backing_off()) ++active_pairs_;
+      if (e.active()) ++active_pairs_;
       continue;
     }
     for (const Docking& old : inherited)
@@ -463,7 +458,7 @@ void Simulation::merge(std::size_t docking_index) {
         e.colliding = old.colliding;
         world_.set_pair_collision(bodies_[e.body_a].world_index, bodies_[e.body_b].world_index, e.colliding);
       }
-    if (e.latch.state() != LatchState::Free || e.latch.backing_off()) ++active_pairs_;
+    if (e.active()) ++active_pairs_;
   }
   ++merges_;
   merge_wall_s_.push_back(std::chrono::duration<double>(std::chrono::steady_clock::now() - started).count());

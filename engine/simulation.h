@@ -1,6 +1,7 @@
 // Simulation: a compiled scenario stepping in Bullet under closed-loop (or open-loop) rotor control.
 #pragma once
 
+#include <cmath>
 #include <deque>
 #include <limits>
 #include <memory>
@@ -86,6 +87,8 @@ class Simulation {
     double retry_since_s = std::numeric_limits<double>::quiet_NaN();
     Eigen::Vector3d retry_from_W = Eigen::Vector3d::Zero();
     std::optional<Eigen::Vector3d> retry_target_W;  // the script's target, taken when the retry starts
+    // Captured, backing off or retrying: looked at every step (the others on control steps).
+    bool active() const { return latch.state() != LatchState::Free || latch.backing_off() || !std::isnan(retry_since_s); }
   };
   const std::vector<Docking>& docking() const { return docking_; }
   const StageProfile& profile() const { return profile_; }
@@ -120,8 +123,8 @@ class Simulation {
   std::vector<Docking> docking_;
   std::deque<scenario::InitialBody> merged_specs_;  // the scripts of merged bodies (stable addresses)
   int merges_ = 0, captures_failed_ = 0;
-  int active_pairs_ = 0;
-  int next_body_id_ = 0;  // pairs captured or backing off (the others are looked at on control steps)
+  int active_pairs_ = 0;  // pairs for which Docking::active(): the others are looked at on control steps
+  int next_body_id_ = 0;  // BodyRuntime::id of the next body made
   std::vector<double> merge_wall_s_;
 };
 

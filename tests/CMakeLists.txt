@@ -60,7 +60,9 @@ add_executable(bench_tests
   tools/bench/bench_command_test.cpp
 )
 target_link_libraries(bench_tests PRIVATE ftasim_tools GTest::gtest_main)
-target_compile_definitions(bench_tests PRIVATE FTASIM_BINARY="$<TARGET_FILE:ftasim>")
+target_compile_definitions(bench_tests PRIVATE
+  FTASIM_SOURCE_DIR="${PROJECT_SOURCE_DIR}"
+  FTASIM_BINARY="$<TARGET_FILE:ftasim>")
 add_dependencies(bench_tests ftasim)
 gtest_discover_tests(bench_tests PROPERTIES LABELS "tools" DISCOVERY_TIMEOUT 60)
 

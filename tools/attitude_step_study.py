@@ -42,21 +42,12 @@ def fail(message):
     sys.exit(EXIT_USAGE)
 
 
-try:
-    import numpy as np
-    import matplotlib
+sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
+from system_python import require_numpy_and_matplotlib  # noqa: E402
 
-    matplotlib.use("Agg")
-    import matplotlib.pyplot as plt
-except ImportError as e:
-    # Under a Python of its own (pyenv, a virtualenv) the Debian packages are not importable:
-    # run again under the system's interpreter, which has them once tools/deps.sh has run.
-    system = "/usr/bin/python3"
-    if os.path.exists(system) and os.path.realpath(sys.executable) != os.path.realpath(system) \
-            and not os.environ.get("FTASIM_STUDY_REEXEC"):
-        os.environ["FTASIM_STUDY_REEXEC"] = "1"
-        os.execv(system, [system, os.path.abspath(__file__)] + sys.argv[1:])
-    fail(f"needs numpy and matplotlib ({e.name} is missing): apt-get install python3-numpy python3-matplotlib")
+require_numpy_and_matplotlib(fail, "FTASIM_STUDY_REEXEC")
+import numpy as np  # noqa: E402
+import matplotlib.pyplot as plt  # noqa: E402
 
 STEP_DEG = 1.5      # small signal at every level (2 deg clips the default PID's allocation at level 3)
 STEP_AT_S = 0.5

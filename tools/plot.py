@@ -38,26 +38,17 @@ def warn(message):
     print(f"{PROG}: warning: {message}", file=sys.stderr)
 
 
-try:
-    import numpy as np
-    import matplotlib
+sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
+from system_python import require_numpy_and_matplotlib  # noqa: E402
 
-    matplotlib.use("Agg")
-    import matplotlib.pyplot as plt
-    import matplotlib.patches
-    from matplotlib.lines import Line2D
-    from matplotlib.cm import ScalarMappable
-    from matplotlib.colors import Normalize
-    from matplotlib.transforms import ScaledTranslation
-except ImportError as e:
-    # Under a Python of its own (pyenv, a virtualenv) the Debian packages are not importable:
-    # run again under the system's interpreter, which has them once tools/deps.sh has run.
-    system = "/usr/bin/python3"
-    if os.path.exists(system) and os.path.realpath(sys.executable) != os.path.realpath(system) \
-            and not os.environ.get("FTASIM_PLOT_REEXEC"):
-        os.environ["FTASIM_PLOT_REEXEC"] = "1"
-        os.execv(system, [system, os.path.abspath(__file__)] + sys.argv[1:])
-    fail(f"needs numpy and matplotlib ({e.name} is missing): apt-get install python3-numpy python3-matplotlib")
+require_numpy_and_matplotlib(fail, "FTASIM_PLOT_REEXEC")
+import numpy as np  # noqa: E402
+import matplotlib.pyplot as plt  # noqa: E402
+import matplotlib.patches  # noqa: E402
+from matplotlib.lines import Line2D  # noqa: E402
+from matplotlib.cm import ScalarMappable  # noqa: E402
+from matplotlib.colors import Normalize  # noqa: E402
+from matplotlib.transforms import ScaledTranslation  # noqa: E402
 
 # The timeseries columns each figure needs (engine/recorder.cpp defines them).
 POSITION = ["x_m", "y_m", "z_m"]

@@ -13,19 +13,14 @@
 #include "assembly/module_parts.h"
 #include "assembly/rotor_set.h"
 
+#include "tests/engine/test_scenarios.h"
+
 namespace ftasim::engine {
 namespace {
 
 using assembly::ModuleId;
 
-scenario::Scenario scenario_of_level(int level) {
-  scenario::Scenario s;
-  s.assembly.level = level;
-  scenario::InitialBody b;
-  b.level = level;
-  s.initial = {b};
-  return s;
-}
+using testing::scenario_of_level;
 
 std::vector<ModuleId> ids(std::initializer_list<int> v) {
   std::vector<ModuleId> out;

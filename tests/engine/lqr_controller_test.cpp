@@ -47,16 +47,21 @@ TEST(SolveCare, RejectsAnUnstabilisablePair) {
   EXPECT_THROW(solve_care(one, Eigen::MatrixXd::Zero(1, 1), one, one), std::invalid_argument);
 }
 
+// The torque authority of an assembly's rotors between their default speed bounds.
+Eigen::Vector3d hover_authority_Nm(const assembly::ModuleSpec& module, const assembly::Rotorcraft& craft) {
+  const auto& rs = module.rotor;
+  const assembly::Effectiveness E =
+      assembly::effectiveness_matrix(craft.rotors, craft.mass.com_m, rs.k_thrust_N_per_rad2s2, rs.k_drag_Nm_per_rad2s2);
+  const std::vector<double> lower(craft.rotors.size(), rs.speed_min_rad_s * rs.speed_min_rad_s);
+  const std::vector<double> upper(craft.rotors.size(), rs.speed_max_rad_s * rs.speed_max_rad_s);
+  return torque_authority_Nm(E, craft.mass.mass_kg * kG, lower, upper);
+}
+
 TEST(LqrDesign, HoverRiccatiSolvedAtEveryLevel) {
   const assembly::ModuleSpec module;
   for (int level = 0; level <= 5; ++level) {
     const assembly::Rotorcraft craft = assembly::assembly_rotorcraft(module, level);
-    const auto& rs = module.rotor;
-    const assembly::Effectiveness E =
-        assembly::effectiveness_matrix(craft.rotors, craft.mass.com_m, rs.k_thrust_N_per_rad2s2, rs.k_drag_Nm_per_rad2s2);
-    const std::vector<double> lower(craft.rotors.size(), rs.speed_min_rad_s * rs.speed_min_rad_s);
-    const std::vector<double> upper(craft.rotors.size(), rs.speed_max_rad_s * rs.speed_max_rad_s);
-    const Eigen::Vector3d authority = torque_authority_Nm(E, craft.mass.mass_kg * kG, lower, upper);
+    const Eigen::Vector3d authority = hover_authority_Nm(module, craft);
     const LqrDesign d = design_hover_lqr(LqrWeights{}, craft.mass.mass_kg, craft.mass.inertia_kgm2, authority);
     // Riccati residual in physical units, relative to |Q|.
     EXPECT_LT(care_residual_rel(d.A, d.B, d.Q, d.R, d.P), 1e-9) << level;
@@ -77,12 +82,7 @@ TEST(LqrDesign, EveryCornerOfATenfoldBoxAroundTheDefaultsDesigns) {
   const assembly::ModuleSpec module;
   for (int level : {0, 5}) {
     const assembly::Rotorcraft craft = assembly::assembly_rotorcraft(module, level);
-    const auto& rs = module.rotor;
-    const assembly::Effectiveness E =
-        assembly::effectiveness_matrix(craft.rotors, craft.mass.com_m, rs.k_thrust_N_per_rad2s2, rs.k_drag_Nm_per_rad2s2);
-    const std::vector<double> lower(craft.rotors.size(), rs.speed_min_rad_s * rs.speed_min_rad_s);
-    const std::vector<double> upper(craft.rotors.size(), rs.speed_max_rad_s * rs.speed_max_rad_s);
-    const Eigen::Vector3d authority = torque_authority_Nm(E, craft.mass.mass_kg * kG, lower, upper);
+    const Eigen::Vector3d authority = hover_authority_Nm(module, craft);
     for (int corner = 0; corner < 128; ++corner) {
       const LqrWeights d0;
       const auto size = [&](int bit, double nominal) { return (corner >> bit & 1) ? 10.0 * nominal : 0.1 * nominal; };

@@ -13,19 +13,14 @@
 #include "assembly/module_geometry.h"
 #include "engine/physics_world.h"
 
+#include "tests/engine/test_scenarios.h"
+
 namespace ftasim::engine {
 namespace {
 
 using assembly::ModuleId;
 
-scenario::Scenario scenario_of_level(int level) {
-  scenario::Scenario s;
-  s.assembly.level = level;
-  scenario::InitialBody b;
-  b.level = level;
-  s.initial = {b};
-  return s;
-}
+using testing::scenario_of_level;
 
 std::vector<ModuleId> range(int first, int last) {  // first .. last inclusive
   std::vector<ModuleId> out;

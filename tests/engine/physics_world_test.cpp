@@ -10,19 +10,14 @@
 #include "assembly/fractal.h"
 #include "assembly/module_geometry.h"
 
+#include "tests/engine/test_scenarios.h"
+
 namespace ftasim::engine {
 namespace {
 
 constexpr double kG = 9.80665;
 
-scenario::Scenario scenario_of_level(int level) {
-  scenario::Scenario s;
-  s.assembly.level = level;
-  scenario::InitialBody b;
-  b.level = level;
-  s.initial = {b};
-  return s;
-}
+using testing::scenario_of_level;
 
 TEST(PhysicsWorld, FreeFallFollowsTheIntegrator) {
   const double dt = 1e-3;

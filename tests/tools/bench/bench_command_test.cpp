@@ -1,42 +1,17 @@
-// End-to-end tests of `ftasim bench hover|free`: the JSON keys, their consistency, and bad flags (no timings asserted).
-#include <cstdio>
-#include <filesystem>
-#include <fstream>
-#include <sstream>
+// End-to-end tests of `ftasim bench hover|free|merge`: the JSON keys, their consistency, and bad flags (no timings asserted).
 #include <string>
 
 #include <gtest/gtest.h>
 #include <nlohmann/json.hpp>
-#include <sys/wait.h>
-#include <unistd.h>
+
+#include "tests/tools/cli/run_ftasim.h"
 
 namespace {
 
-namespace fs = std::filesystem;
 using nlohmann::json;
+using ftasim::testing::Result;
 
-struct Result {
-  int exit_code = -1;
-  std::string out, err;
-};
-
-Result ftasim(const std::string& args) {
-  const fs::path err_file = fs::temp_directory_path() / ("ftasim_bench_stderr_" + std::to_string(::getpid()));
-  const std::string cmd = "'" FTASIM_BINARY "' " + args + " 2>'" + err_file.string() + "'";
-  Result r;
-  FILE* pipe = ::popen(cmd.c_str(), "r");
-  char buf[4096];
-  std::size_t n;
-  while ((n = std::fread(buf, 1, sizeof buf, pipe)) > 0) r.out.append(buf, n);
-  const int status = ::pclose(pipe);
-  r.exit_code = WIFEXITED(status) ? WEXITSTATUS(status) : -1;
-  std::ifstream in(err_file);
-  std::stringstream s;
-  s << in.rdbuf();
-  r.err = s.str();
-  fs::remove(err_file);
-  return r;
-}
+Result ftasim(const std::string& args) { return ftasim::testing::run_ftasim(args); }
 
 const char* const kOurKeys[] = {"scene", "bodies", "modules", "rotors", "sim_s", "steps", "repeat", "threads",
                                 "build_s", "wall_s", "steps_per_s", "rotor_steps_per_s", "real_time_factor",

@@ -9,6 +9,7 @@
 #include <nlohmann/json.hpp>
 
 #include "assembly/assembly_mass.h"
+#include "engine/body_runtime.h"
 #include "engine/simulation.h"
 #include "tools/scenario/scenario_loader.h"
 
@@ -62,7 +63,7 @@ void expect_assembled_and_hovering(const std::string& file, int level,
   // Hovering where it should: within 1 cm of its reference, level within 1 deg, at rest.
   EXPECT_LT(sim.position_error_m(), 0.01);
   const engine::BodyState s = sim.body_state(0);
-  EXPECT_LT(std::acos(std::min(1.0, 1.0 - 2.0 * (s.q_WB.x() * s.q_WB.x() + s.q_WB.y() * s.q_WB.y()))) * 180.0 / std::numbers::pi, 1.0);
+  EXPECT_LT(engine::tilt_deg(s.q_WB), 1.0);
   EXPECT_LT(s.velocity_W.norm(), 0.01);
   // Bullet's own mass properties of the result are the n-assembly's.
   const engine::BulletMassReadback r = sim.world().readback(sim.body(0).world_index);

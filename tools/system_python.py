@@ -1,0 +1,25 @@
+"""The Debian interpreter for the tools' scripts: re-run under /usr/bin/python3 when numpy or matplotlib is missing.
+
+Under a Python of its own (pyenv, a virtualenv) the Debian packages are not importable: the
+scripts run again under the system's interpreter, which has them once tools/deps.sh has run.
+"""
+
+import os
+import sys
+
+
+def require_numpy_and_matplotlib(fail, reexec_flag):
+    """Import numpy and matplotlib (Agg), re-executing the calling script under /usr/bin/python3
+    once (`reexec_flag` names the environment variable that marks the second run); else fail()."""
+    try:
+        import numpy  # noqa: F401
+        import matplotlib
+
+        matplotlib.use("Agg")
+    except ImportError as e:
+        system = "/usr/bin/python3"
+        if os.path.exists(system) and os.path.realpath(sys.executable) != os.path.realpath(system) \
+                and not os.environ.get(reexec_flag):
+            os.environ[reexec_flag] = "1"
+            os.execv(system, [system, os.path.abspath(sys.argv[0])] + sys.argv[1:])
+        fail(f"needs numpy and matplotlib ({e.name} is missing): apt-get install python3-numpy python3-matplotlib")
