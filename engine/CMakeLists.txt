@@ -7,6 +7,7 @@ add_library(ftasim_engine STATIC
   body_model.cpp
   docking.cpp
   physics_world.cpp
+  slot_pull_constraint.cpp
   merge.cpp
   pid_controller.cpp
   lqr_controller.cpp

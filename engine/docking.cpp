@@ -1,4 +1,4 @@
-// Docking logic: neighbours in the target assembly, the slot error, the latch state machine and the coupling wrench.
+// Docking logic: neighbours in the target assembly, the slot error, the latch state machine, the coupling wrench and the pull constraint's slot.
 #include "engine/docking.h"
 
 #include <algorithm>
@@ -242,6 +242,21 @@ CouplingWrench coupling_wrench(const DockingPair& pair, const BodyModel& a, cons
   out.force_W[ir] = -force;
   out.torque_W[ir] = -torque + (sa.com_W - sr.com_W).cross(-force);
   return out;
+}
+
+SlotPullDef slot_pull_def(const DockingPair& pair, const BodyModel& a, const BodyModel& b,
+                          const scenario::DockingSpec& spec) {
+  const BodyModel& arr = pair.arriving == 0 ? a : b;
+  const BodyModel& rec = pair.arriving == 0 ? b : a;
+  SlotPullDef def;
+  // In the slot the two frames B coincide in attitude and the arriving G sits at slot_offset_m
+  // from the receiving G; each com is at mass_G.com_m from its own G.
+  def.slot_com_B = pair.slot_offset_m + arr.mass_G.com_m - rec.mass_G.com_m;
+  def.force_N = spec.pull_force_N;
+  def.torque_Nm = spec.pull_torque_Nm;
+  def.frequency_rad_s = spec.pull_frequency_rad_s;
+  def.damping_ratio = spec.pull_damping_ratio;
+  return def;
 }
 
 }  // namespace ftasim::engine

@@ -140,4 +140,11 @@ struct CouplingWrench {
 CouplingWrench coupling_wrench(const DockingPair& pair, const BodyModel& a, const BodyState& state_a,
                                const BodyModel& b, const BodyState& state_b, const scenario::DockingSpec& spec);
 
+// The same pull as a Bullet constraint (docking.pull: constraint; PhysicsWorld::add_pull from the
+// arriving body to the receiving one): the spec's law and bounds, and the arriving body's com
+// in its slot, slot_offset_m plus the arriving com's offset from its G, from the receiving com
+// in the receiving frame. a and b in the order given to docking_pair.
+SlotPullDef slot_pull_def(const DockingPair& pair, const BodyModel& a, const BodyModel& b,
+                          const scenario::DockingSpec& spec);
+
 }  // namespace ftasim::engine

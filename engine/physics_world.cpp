@@ -18,6 +18,7 @@
 
 #include "assembly/module_geometry.h"
 #include "assembly/tetrahedron.h"
+#include "engine/slot_pull_constraint.h"
 
 static_assert(sizeof(btScalar) == 8, "ftasim needs Bullet's double-precision build (pkg-config bullet-float64)");
 
@@ -31,6 +32,7 @@ Eigen::Quaterniond eig(const btQuaternion& q) { return Eigen::Quaterniond(q.w(),
 
 constexpr int kGroundGroup = 1;
 constexpr int kBodyGroup = 2;
+constexpr int kPullSweepsPerIteration = 5;
 }  // namespace
 
 namespace {
@@ -122,6 +124,11 @@ struct PhysicsWorld::Impl {
     std::vector<Eigen::Vector3d> module_com_B;  // each module's com relative to the body com
   };
   std::vector<Body> bodies;  // by index; a removed body keeps its slot with no multibody
+  struct Pull {
+    std::unique_ptr<SlotPullConstraint> constraint;  // null once removed
+    int arriving = -1, receiving = -1;
+  };
+  std::vector<Pull> pulls;  // by handle, like bodies
   BodyPairFilter filter;
 
   explicit Impl(double dt) : dt_s(dt) {}
@@ -143,9 +150,20 @@ struct PhysicsWorld::Impl {
     for (const auto& c : b.link_colliders) out.push_back(c.get());
     return out;
   }
+  Pull& live_pull(int pull) {
+    assert(pull >= 0 && pull < static_cast<int>(pulls.size()) && pulls[pull].constraint && "a removed or unknown pull");
+    return pulls[static_cast<std::size_t>(pull)];
+  }
+  void drop(Pull& p) {
+    world.removeMultiBodyConstraint(p.constraint.get());
+    p.constraint.reset();
+  }
   void remove(int body) {
     Body& b = live(body);
     btMultiBody* mb = b.multibody.get();
+    // Its pulls first: they point at the multibody.
+    for (Pull& p : pulls)
+      if (p.constraint && (p.arriving == body || p.receiving == body)) drop(p);
     for (int i = world.getNumMultiBodyConstraints() - 1; i >= 0; --i) {
       btMultiBodyConstraint* c = world.getMultiBodyConstraint(i);
       if (c->getMultiBodyA() == mb || c->getMultiBodyB() == mb) world.removeMultiBodyConstraint(c);
@@ -168,6 +186,12 @@ PhysicsWorld::PhysicsWorld(double dt_s, const GroundDef& ground) : impl_(std::ma
   w.setGravity(btVector3(0, 0, -9.80665));
   // Keep the solver's order fixed: determinism across runs (PITFALLS.md).
   w.getSolverInfo().m_solverMode &= ~SOLVER_RANDMIZE_ORDER;
+  // The pulls (SlotPullConstraint, the only non-contact constraints) are six coupled rows: a
+  // force at the arriving com turns the receiving body, which the angular rows feel. Bullet's
+  // 10 Gauss-Seidel sweeps leave a few per cent of each step's target unmet, which softens the
+  // law (a 1 mm gap closed 1.5 % of it off the law); 5 inner sweeps per sweep meet it to 1e-5
+  // (tests/engine/slot_pull_constraint_test.cpp). Contacts keep Bullet's own iterations.
+  w.getSolverInfo().m_numNonContactInnerIterations = kPullSweepsPerIteration;
   w.getPairCache()->setOverlapFilterCallback(&impl_->filter);
   impl_->ground_shape = std::make_unique<btBoxShape>(btVector3(ground.half_extent_m, ground.half_extent_m, 0.5));
   btTransform at;
@@ -366,6 +390,42 @@ WorldCounts PhysicsWorld::counts() const {
   c.overlapping_pairs = impl_->world.getPairCache()->getNumOverlappingPairs();
   c.multibody_constraints = impl_->world.getNumMultiBodyConstraints();
   return c;
+}
+
+int PhysicsWorld::add_pull(int arriving, int receiving, const SlotPullDef& pull) {
+  assert(arriving != receiving);
+  const Impl::Body& a = impl_->live(arriving);
+  const Impl::Body& r = impl_->live(receiving);
+  // Bullet's base frame of each body: R_W,base = R_WB base_axes_B, the base at the com plus
+  // base_offset_B. The arriving com and its slot point, and frame B, in those base frames.
+  const Eigen::Vector3d pivot_in_A = a.base_axes_B.transpose() * -a.base_offset_B;
+  const Eigen::Vector3d pivot_in_B = r.base_axes_B.transpose() * (pull.slot_com_B - r.base_offset_B);
+  const SlotPullLaw law{pull.force_N, pull.torque_Nm, pull.frequency_rad_s, pull.damping_ratio};
+  Impl::Pull p;
+  p.constraint = std::make_unique<SlotPullConstraint>(a.multibody.get(), r.multibody.get(), bt(pivot_in_A),
+                                                      bt(pivot_in_B), bt(a.q_base_B), bt(r.q_base_B), law);
+  p.arriving = arriving;
+  p.receiving = receiving;
+  impl_->world.addMultiBodyConstraint(p.constraint.get());
+  impl_->pulls.push_back(std::move(p));
+  return static_cast<int>(impl_->pulls.size()) - 1;
+}
+
+void PhysicsWorld::remove_pull(int pull) { impl_->drop(impl_->live_pull(pull)); }
+
+bool PhysicsWorld::has_pull(int pull) const {
+  return pull >= 0 && pull < static_cast<int>(impl_->pulls.size()) &&
+         impl_->pulls[static_cast<std::size_t>(pull)].constraint != nullptr;
+}
+
+PullWrench PhysicsWorld::pull_wrench(int pull) const {
+  const SlotPullConstraint& c = *impl_->live_pull(pull).constraint;
+  PullWrench w{eig(c.applied_force_N()), eig(c.applied_torque_Nm())};
+  for (int i = 0; i < 6; ++i) {
+    w.row_load[static_cast<std::size_t>(i)] = c.applied_load(i);
+    w.row_bound[static_cast<std::size_t>(i)] = c.row_bound(i);
+  }
+  return w;
 }
 
 BodyState PhysicsWorld::state(int body) const {

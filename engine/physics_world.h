@@ -1,6 +1,7 @@
 // PhysicsWorld: the Bullet multibody world of one simulation (double precision), behind a Bullet-free interface.
 #pragma once
 
+#include <array>
 #include <memory>
 
 #include <Eigen/Core>
@@ -35,6 +36,32 @@ struct WorldCounts {
   int collision_objects = 0;   // the ground and every live body's colliders
   int overlapping_pairs = 0;   // broadphase pairs
   int multibody_constraints = 0;
+};
+
+// The soft pull of a capture as a Bullet constraint (engine/slot_pull_constraint.h): it draws
+// the arriving body's com onto the point of the receiving body where that com belongs in the
+// slot, and turns the arriving body's frame B onto the receiving body's (every module of the
+// assembly has the same attitude), the relative motion following a spring-damper of natural
+// frequency frequency_rad_s and damping ratio damping_ratio, |force| <= force_N and |torque| <=
+// torque_Nm. The force acts at the arriving com on both bodies, opposite, the torques opposite:
+// the pair's linear and angular momentum are kept.
+struct SlotPullDef {
+  Eigen::Vector3d slot_com_B = Eigen::Vector3d::Zero();  // the arriving com's slot point: receiving frame B, from its com
+  double force_N = 0;
+  double torque_Nm = 0;
+  double frequency_rad_s = 0;
+  double damping_ratio = 0;
+};
+
+// What a pull applied to the arriving body over one step (world frame): the force at its com
+// and the torque. The receiving body got the opposite force at that point and the opposite
+// torque. Per row of the constraint (0..2 force, N; 3..5 torque, N m): Bullet's applied impulse
+// over the step, and the bound the solver clamped it to.
+struct PullWrench {
+  Eigen::Vector3d force_W = Eigen::Vector3d::Zero();
+  Eigen::Vector3d torque_W = Eigen::Vector3d::Zero();
+  std::array<double, 6> row_load = {0, 0, 0, 0, 0, 0};
+  std::array<double, 6> row_bound = {0, 0, 0, 0, 0, 0};
 };
 
 struct GroundDef {
@@ -74,6 +101,15 @@ class PhysicsWorld {
   // gap under 1 mm, as touches_ground).
   bool touches(int body_a, int body_b) const;
   WorldCounts counts() const;
+
+  // A pull of `arriving` into its slot on `receiving` (SlotPullDef, both representations: it
+  // acts on the bases, which carry the rigid body); acts from the next step() on. Returns its
+  // handle; handles are never reused. remove_body removes every pull of the body first, so no
+  // pull outlives a body it holds.
+  int add_pull(int arriving, int receiving, const SlotPullDef& pull);
+  void remove_pull(int pull);
+  bool has_pull(int pull) const;  // added, and removed neither by remove_pull nor with a body
+  PullWrench pull_wrench(int pull) const;  // over the last step (zero before the first)
 
   BodyState state(int body) const;
   // World-frame force at the com and torque; cleared by each step().

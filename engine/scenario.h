@@ -116,6 +116,11 @@ struct ControllerSpec {
   bool operator==(const ControllerSpec&) const = default;
 };
 
+// How a capture's pull is made: a soft six-row Bullet constraint between the pair
+// (engine/slot_pull_constraint.h), or the engine's own spring-damper wrench applied as forces
+// (engine/docking.h coupling_wrench). The same law and bounds either way.
+enum class PullModel { Constraint, Wrench };
+
 // In-flight docking: the latch at every port of the target assembly (engine/docking.h). A body
 // arriving into its slot is captured inside the capture envelope, drawn in by a soft, bounded
 // pull, and latched once inside the latch gate for latch_hold_s; a capture that does not close
@@ -129,8 +134,9 @@ struct DockingSpec {
   double capture_closing_speed_m_s = 0.15;  // |axial relative speed|
   double capture_rate_deg_s = 10.0;         // relative angular rate
   // The soft pull while captured: a spring-damper on the pose error with natural frequency
-  // pull_frequency_rad_s and damping ratio pull_damping_ratio on the pair's reduced mass and
-  // inertia (so the same numbers dock every level), its force and torque clamped to these.
+  // pull_frequency_rad_s and damping ratio pull_damping_ratio on the pair's relative motion (so
+  // the same numbers dock every level), its force and torque bounded by these; `pull` (below)
+  // says how it is made.
   double pull_force_N = 2.0;
   double pull_torque_Nm = 0.1;
   double pull_frequency_rad_s = 4.0;
@@ -145,6 +151,7 @@ struct DockingSpec {
   double release_gap_m = 0.05;
   double standoff_m = 0.5;  // after a release, back off to this axial gap before trying again
   double approach_speed_m_s = 0.1;  // and fly back in from there at this speed
+  PullModel pull = PullModel::Constraint;  // last: the numbers above keep their positions
 
   bool operator==(const DockingSpec&) const = default;
 };

@@ -166,6 +166,26 @@ void Simulation::apply_loads() {
   }
   // The soft pull of every capture, equal and opposite on the pair (docking.h).
   if (active_pairs_ == 0) return;
+  if (scenario_.docking.pull == scenario::PullModel::Constraint) {
+    // A Bullet constraint for each capture, from the step after the capture to the step after
+    // its release, as the wrench below; after a merge the world has removed those of the merged
+    // bodies, and a capture the merged body inherited gets one for its new slot.
+    for (Docking& d : docking_) {
+      const bool captured = d.latch.state() == LatchState::Captured;
+      const bool live = d.pull >= 0 && world_.has_pull(d.pull);
+      if (captured && !live) {
+        const BodyRuntime& a = bodies_[d.body_a];
+        const BodyRuntime& b = bodies_[d.body_b];
+        const int arriving = d.pair.arriving == 0 ? a.world_index : b.world_index;
+        const int receiving = d.pair.arriving == 0 ? b.world_index : a.world_index;
+        d.pull = world_.add_pull(arriving, receiving, slot_pull_def(d.pair, a.model, b.model, scenario_.docking));
+      } else if (!captured && d.pull >= 0) {
+        if (live) world_.remove_pull(d.pull);
+        d.pull = -1;
+      }
+    }
+    return;
+  }
   for (const Docking& d : docking_) {
     if (d.latch.state() != LatchState::Captured) continue;
     const CouplingWrench w = coupling_wrench(d.pair, bodies_[d.body_a].model, states_[d.body_a], bodies_[d.body_b].model,
@@ -279,6 +299,7 @@ void Simulation::find_docking_candidates() {
       if (old.body_a == a && old.body_b == b) {
         d.latch = old.latch;
         d.colliding = old.colliding;
+        d.pull = old.pull;
       }
     docking_.push_back(std::move(d));
   }

@@ -82,6 +82,9 @@ class Simulation {
     DockingPair pair;
     LatchPair latch;
     bool colliding = true;       // false while captured
+    // docking.pull constraint: the PhysicsWorld pull while captured (-1, or a handle that the
+    // world removed with a merged body, when there is none yet).
+    int pull = -1;
     // After backing off, the arriving body flies back in from its stand-off point towards its
     // script's target at docking.approach_speed_m_s, from retry_since_s (NaN: not retrying).
     double retry_since_s = std::numeric_limits<double>::quiet_NaN();
@@ -97,7 +100,7 @@ class Simulation {
   void sense();
   void guide();
   void control();
-  void apply_loads();  // motor lag, rotor and drag loads into Bullet, and the captures' pull
+  void apply_loads();  // motor lag, rotor and drag loads into Bullet, and the captures' pull (wrench or constraint)
   void dock();         // the latch pairs: capture, release, back-off, latch and merge
   void merge(std::size_t docking_index);
   void find_docking_candidates();

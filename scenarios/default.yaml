@@ -1,4 +1,5 @@
-# The default job: a 16-rotor FTA (a rigid 1-assembly of four Tetracopters) hovering at 1.5 m.
+# The reference file: a 16-rotor FTA (a rigid 1-assembly of four Tetracopters) hovering at 1.5 m,
+# every section commented. (`make run` flies scenarios/dock_level1.yaml and renders it.)
 #
 # A scenario file is YAML. Only `format` is required: every other key has a default, and the
 # full list of keys, units and ranges is in docs/scenarios.md. Units are SI (m, kg, s, rad)

@@ -1,8 +1,10 @@
 # A capture that times out and is retried: module 1's script stops 2 cm short of its slot
 # (inside the capture envelope, outside the latch gate) and the pull is made too weak to close
 # the gap (docking.pull_force_N 0.0001 N), with a 1 s timeout. Expected events: capture, release
-# ("timeout"), backed_off (at the 0.5 m stand-off), capture again (the retry at 0.1 m/s), and so
-# on, with no latch. (As dock_pair.yaml otherwise.)
+# ("timeout"), backed_off (at the 0.5 m stand-off), then the retry: it flies from the stand-off
+# to the slot itself at docking.approach_speed_m_s (0.1 m/s), is captured again, and its own
+# approach (not the weak pull) carries the module into the latch gate, so the retry latches.
+# (dock_retry.yaml retries after the script corrects its target. As dock_pair.yaml otherwise.)
 format: ftasim/1
 description: "A capture that cannot close: released on timeout, backed off, retried."
 

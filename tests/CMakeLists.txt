@@ -32,6 +32,7 @@ add_executable(engine_tests
   engine/lqr_controller_test.cpp
   engine/attitude_step_response_test.cpp
   engine/docking_test.cpp
+  engine/slot_pull_constraint_test.cpp
 )
 target_link_libraries(engine_tests PRIVATE ftasim_engine fmt::fmt GTest::gtest_main)
 gtest_discover_tests(engine_tests PROPERTIES LABELS "engine" DISCOVERY_TIMEOUT 60)
@@ -45,6 +46,7 @@ add_executable(tools_tests
   tools/output/atomic_file_test.cpp
   tools/cli/cli_test.cpp
   tools/cli/replay_command_test.cpp
+  tools/cli/render_command_test.cpp
 )
 target_link_libraries(tools_tests PRIVATE ftasim_tools GTest::gtest_main)
 target_compile_definitions(tools_tests PRIVATE
@@ -52,6 +54,23 @@ target_compile_definitions(tools_tests PRIVATE
   FTASIM_BINARY="$<TARGET_FILE:ftasim>")
 add_dependencies(tools_tests ftasim)
 gtest_discover_tests(tools_tests PROPERTIES LABELS "tools" DISCOVERY_TIMEOUT 60)
+
+# The renderer's output: PNG files, numbered PNG sequences, and MP4s through ffmpeg (checked with
+# ffprobe; both come with Debian's ffmpeg). libpng is linked to write test inputs of other kinds.
+find_package(PNG REQUIRED)
+add_executable(render_tests
+  tools/render/png_file_test.cpp
+  tools/render/frame_sink_test.cpp
+  tools/render/renderer_test.cpp
+  tools/render/fxaa_test.cpp
+  tools/render/replay_scene_test.cpp
+)
+target_link_libraries(render_tests PRIVATE ftasim_render ftasim_render_output PNG::PNG GTest::gtest_main)
+target_compile_definitions(render_tests PRIVATE
+  FTASIM_SOURCE_DIR="${PROJECT_SOURCE_DIR}"
+  FTASIM_BINARY="$<TARGET_FILE:ftasim>")
+add_dependencies(render_tests ftasim)
+gtest_discover_tests(render_tests PROPERTIES LABELS "tools" DISCOVERY_TIMEOUT 60)
 
 # The MuJoCo baseline of `ftasim bench` against assembly/ and the engine (no timings asserted).
 add_executable(bench_tests

@@ -1,4 +1,7 @@
 # ftasim_tools (scenario files, outputs, command verbs) and the ftasim executable.
+# The renderer's libraries (tools/render/: frame output, and the renderer).
+add_subdirectory(render)
+
 add_library(ftasim_tools STATIC
   scenario/yaml_reader.cpp
   scenario/scenario_loader.cpp
@@ -8,11 +11,13 @@ add_library(ftasim_tools STATIC
   cli/analyze_command.cpp
   cli/run_command.cpp
   cli/replay_command.cpp
+  cli/render_command.cpp
   bench/bench_command.cpp
   bench/hover_bench.cpp
   bench/mujoco_scene.cpp
+  bench/render_bench.cpp
 )
-target_link_libraries(ftasim_tools PUBLIC ftasim_engine ftasim_assembly yaml-cpp CLI11::CLI11 nlohmann_json::nlohmann_json fmt::fmt)
+target_link_libraries(ftasim_tools PUBLIC ftasim_engine ftasim_assembly ftasim_render yaml-cpp CLI11::CLI11 nlohmann_json::nlohmann_json fmt::fmt)
 # MuJoCo 2.2.2, the baseline of `ftasim bench`; its headers stay inside tools/bench/mujoco_scene.cpp
 # (an imported target: they are system headers, so its warnings stay out of ours).
 # Debian's config also names /usr/include/libqhull_r/ (from libqhull-dev, which mujoco.h never

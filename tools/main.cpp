@@ -13,6 +13,7 @@ int main(int argc, char** argv) {
   add_analyze_commands(app, action);
   add_replay_commands(app, action);
   add_bench_commands(app, action);
+  add_render_command(app, action);
   try {
     app.parse(argc, argv);
   } catch (const CLI::CallForHelp& e) {

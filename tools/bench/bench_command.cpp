@@ -14,6 +14,7 @@
 #include "engine/stage_profile.h"
 #include "tools/bench/hover_bench.h"
 #include "tools/bench/mujoco_scene.h"
+#include "tools/bench/render_bench.h"
 #include "tools/cli/commands.h"
 
 namespace ftasim::cli {
@@ -198,6 +199,7 @@ void add_shared_flags(CLI::App& verb, BenchOptions& o) {
 void add_bench_commands(CLI::App& app, Action& action) {
   CLI::App* bench_cmd = app.add_subcommand("bench", "scene-level flight timings, ftasim against MuJoCo 2.2.2");
   bench_cmd->require_subcommand(1);
+  bench::add_render_bench(*bench_cmd, action);
 
   auto hover = std::make_shared<BenchOptions>();
   CLI::App* h = bench_cmd->add_subcommand("hover", "one n-assembly hovering under its controller");

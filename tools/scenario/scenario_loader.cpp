@@ -281,6 +281,7 @@ void read_docking(MapReader& m, DockingSpec& d) {
   const bool has_capture_attitude = m.read("capture_attitude_deg", d.capture_attitude_deg, NumberRule::Positive);
   m.read("capture_closing_speed_m_s", d.capture_closing_speed_m_s, NumberRule::Positive);
   m.read("capture_rate_deg_s", d.capture_rate_deg_s, NumberRule::Positive);
+  m.read("pull", d.pull, {{"constraint", PullModel::Constraint}, {"wrench", PullModel::Wrench}});
   m.read("pull_force_N", d.pull_force_N, NumberRule::Positive);
   m.read("pull_torque_Nm", d.pull_torque_Nm, NumberRule::Positive);
   m.read("pull_frequency_rad_s", d.pull_frequency_rad_s, NumberRule::Positive);

@@ -62,6 +62,8 @@ const char* path_word(Path p) { return p == Path::Linear ? "linear" : p == Path:
 
 const char* controller_word(ControllerType c) { return c == ControllerType::Lqr ? "lqr" : "pid"; }
 
+const char* pull_word(PullModel p) { return p == PullModel::Wrench ? "wrench" : "constraint"; }
+
 // The rotor-commands file as an absolute path, so that the resolved file (written elsewhere, in
 // the output folder) still finds it: the loader read it relative to the scenario file's folder,
 // and the scenario file relative to the working directory, which is this process's. Links and
@@ -107,6 +109,7 @@ void write_docking(Out& o, const DockingSpec& d) {
   o.number(1, "capture_attitude_deg", d.capture_attitude_deg);
   o.number(1, "capture_closing_speed_m_s", d.capture_closing_speed_m_s);
   o.number(1, "capture_rate_deg_s", d.capture_rate_deg_s);
+  o.word(1, "pull", pull_word(d.pull));
   o.number(1, "pull_force_N", d.pull_force_N);
   o.number(1, "pull_torque_Nm", d.pull_torque_Nm);
   o.number(1, "pull_frequency_rad_s", d.pull_frequency_rad_s);

@@ -844,6 +844,19 @@ TEST(ScenarioLoader, DockingValuesLoadIntoTheirFields) {
   EXPECT_EQ(partial.docking, expected);
 }
 
+TEST(ScenarioLoader, DockingPullIsAConstraintOrTheWrench) {
+  EXPECT_EQ(parse_scenario(kHead, "x.yaml").docking.pull, PullModel::Constraint);
+  EXPECT_EQ(parse_scenario(kHead + "docking: {pull: constraint}\n", "x.yaml").docking.pull, PullModel::Constraint);
+  const Scenario wrench = parse_scenario(kHead + "docking:\n  pull: wrench\n  pull_force_N: 3\n", "x.yaml");
+  EXPECT_EQ(wrench.docking.pull, PullModel::Wrench);
+  EXPECT_EQ(wrench.docking.pull_force_N, 3.0);
+  EXPECT_EQ(error_of(kHead + "docking:\n  pull: spring\n"),
+            "x.yaml:3:3: docking.pull: expected one of constraint, wrench, got \"spring\"");
+  EXPECT_EQ(error_of(kHead + "docking: {pull: 2}\n"), "x.yaml:2:11: docking.pull: expected one of constraint, wrench, got 2");
+  EXPECT_EQ(error_of(kHead + "docking: {pull: [wrench]}\n"),
+            "x.yaml:2:11: docking.pull: expected one of constraint, wrench, got a list");
+}
+
 TEST(ScenarioLoader, DockingThresholdsArePositiveNumbers) {
   for (const char* key : kDockingKeys) {
     SCOPED_TRACE(key);

@@ -64,7 +64,7 @@ TEST(ScenarioWriter, WritesEveryDefault) {
                            "    rate_ki_per_s2: 5\n  lqr:\n    position_m: 0.1\n    velocity_m_s: 0.1\n    tilt_deg: 5\n"
                            "    yaw_deg: 5\n    rate_deg_s: 20\n    thrust_fraction: 0.5\n    torque_fraction: 0.5\ndocking:\n",
                            "docking:\n  capture_gap_m: 0.03\n  capture_lateral_m: 0.03\n  capture_attitude_deg: 5\n"
-                           "  capture_closing_speed_m_s: 0.15\n  capture_rate_deg_s: 10\n  pull_force_N: 2\n"
+                           "  capture_closing_speed_m_s: 0.15\n  capture_rate_deg_s: 10\n  pull: constraint\n  pull_force_N: 2\n"
                            "  pull_torque_Nm: 0.1\n  pull_frequency_rad_s: 4\n  pull_damping_ratio: 1\n"
                            "  latch_gap_m: 0.005\n  latch_attitude_deg: 0.5\n  latch_speed_m_s: 0.05\n  latch_hold_s: 0.1\n"
                            "  capture_timeout_s: 3\n  release_gap_m: 0.05\n  standoff_m: 0.5\n  approach_speed_m_s: 0.1\nsim:\n",
@@ -178,11 +178,13 @@ sim:
 
 TEST(ScenarioWriter, DockingKeysRoundTrip) {
   const Scenario loaded = parse_scenario(
-      "format: ftasim/1\ndocking: {capture_gap_m: 0.025, pull_frequency_rad_s: 3.5, pull_damping_ratio: 1.1, "
+      "format: ftasim/1\ndocking: {capture_gap_m: 0.025, pull: wrench, pull_frequency_rad_s: 3.5, pull_damping_ratio: 1.1, "
       "latch_hold_s: 0.15, standoff_m: 0.75}\n",
       "d.yaml");
+  EXPECT_EQ(loaded.docking.pull, PullModel::Wrench);
   const std::string text = resolved_yaml(loaded);
-  for (const char* line : {"docking:\n  capture_gap_m: 0.025\n", "  pull_frequency_rad_s: 3.5\n  pull_damping_ratio: 1.1\n",
+  for (const char* line : {"docking:\n  capture_gap_m: 0.025\n", "  pull: wrench\n  pull_force_N: 2\n",
+                           "  pull_frequency_rad_s: 3.5\n  pull_damping_ratio: 1.1\n",
                            "  latch_hold_s: 0.15\n", "  standoff_m: 0.75\n  approach_speed_m_s: 0.1\nsim:\n"})
     EXPECT_NE(text.find(line), std::string::npos) << line << "\nin\n" << text;
   const Scenario again = parse_scenario(text, loaded.source);

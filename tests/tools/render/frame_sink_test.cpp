@@ -1,0 +1,373 @@
+// Tests of tools/render/frame_sink: outputs appear whole on finish() or not at all; errors come before rendering.
+#include "tools/render/frame_sink.h"
+
+#include <algorithm>
+#include <cerrno>
+#include <cstdio>
+#include <cstdlib>
+#include <filesystem>
+#include <fstream>
+#include <functional>
+#include <map>
+#include <optional>
+
+#include <gtest/gtest.h>
+#include <signal.h>
+#include <sys/wait.h>
+#include <unistd.h>
+
+#include "tools/render/png_file.h"
+
+namespace ftasim::render {
+namespace {
+
+namespace fs = std::filesystem;
+
+fs::path fresh_dir(const std::string& name) {
+  const fs::path d = fs::temp_directory_path() / ("ftasim_sink_" + name + "_" + std::to_string(::getpid()));
+  fs::remove_all(d);
+  fs::create_directories(d);
+  return d;
+}
+
+// Everything under d, relative, sorted: what a reader would find there.
+std::vector<std::string> tree_of(const fs::path& d) {
+  std::vector<std::string> names;
+  for (const auto& e : fs::recursive_directory_iterator(d)) names.push_back(fs::relative(e.path(), d).string());
+  std::sort(names.begin(), names.end());
+  return names;
+}
+
+// A frame that differs from frame to frame, so that misnumbered or repeated frames are caught.
+Image test_frame(int width, int height, int index) {
+  Image image{width, height, std::vector<std::uint8_t>(std::size_t(width) * height * 3)};
+  for (int y = 0; y < height; ++y)
+    for (int x = 0; x < width; ++x) {
+      std::uint8_t* p = &image.rgb[(std::size_t(y) * width + x) * 3];
+      p[0] = std::uint8_t(x * 4 + index * 20);
+      p[1] = std::uint8_t(y * 4);
+      p[2] = std::uint8_t(((x / 8 + y / 8 + index) % 2) * 200);
+    }
+  return image;
+}
+
+std::string error_of(const std::function<void()>& f) {
+  try {
+    f();
+  } catch (const RenderOutputError& e) {
+    return e.what();
+  }
+  return "(no RenderOutputError)";
+}
+
+void expect_one_line_naming(const std::string& message, const std::string& path) {
+  EXPECT_EQ(message.rfind(path + ": ", 0), 0u) << message;
+  EXPECT_EQ(message.find('\n'), std::string::npos) << message;
+}
+
+// Sets PATH for one test and puts it back.
+class ScopedPath {
+ public:
+  explicit ScopedPath(const std::string& path) {
+    if (const char* old = std::getenv("PATH")) old_ = old;
+    ::setenv("PATH", path.c_str(), 1);
+  }
+  ~ScopedPath() {
+    if (old_)
+      ::setenv("PATH", old_->c_str(), 1);
+    else
+      ::unsetenv("PATH");
+  }
+
+ private:
+  std::optional<std::string> old_;
+};
+
+// ffprobe's key=value report of the first video stream, frames counted by decoding.
+std::map<std::string, std::string> probe_video(const fs::path& video) {
+  const std::string command = "ffprobe -v error -select_streams v:0 -count_frames -show_entries "
+                              "stream=codec_name,width,height,nb_read_frames -of default=noprint_wrappers=1 '" +
+                              video.string() + "'";
+  std::map<std::string, std::string> fields;
+  std::FILE* p = ::popen(command.c_str(), "r");
+  if (!p) return fields;
+  char line[256];
+  while (std::fgets(line, sizeof line, p)) {
+    std::string s(line);
+    while (!s.empty() && (s.back() == '\n' || s.back() == '\r')) s.pop_back();
+    if (const auto eq = s.find('='); eq != std::string::npos) fields[s.substr(0, eq)] = s.substr(eq + 1);
+  }
+  fields["exit"] = std::to_string(::pclose(p));
+  return fields;
+}
+
+bool no_child_processes_left() {
+  int status = 0;
+  return ::waitpid(-1, &status, WNOHANG) == -1 && errno == ECHILD;
+}
+
+TEST(FrameSink, SinkKindOfFollowsTheOutPath) {
+  const fs::path d = fresh_dir("kind");
+  fs::create_directories(d / "frames");
+  fs::create_directories(d / "folder.png");
+  EXPECT_EQ(sink_kind_of((d / "x.png").string()), SinkKind::Png);
+  EXPECT_EQ(sink_kind_of((d / "X.PNG").string()), SinkKind::Png);
+  EXPECT_EQ(sink_kind_of((d / "x.mp4").string()), SinkKind::Mp4);
+  EXPECT_EQ(sink_kind_of((d / "new" / "").string()), SinkKind::PngSequence);  // trailing '/'
+  EXPECT_EQ(sink_kind_of((d / "frames").string()), SinkKind::PngSequence);    // an existing folder
+  EXPECT_EQ(sink_kind_of((d / "folder.png" / "").string()), SinkKind::PngSequence);
+  expect_one_line_naming(error_of([&] { sink_kind_of((d / "x.gif").string()); }), (d / "x.gif").string());
+  expect_one_line_naming(error_of([&] { sink_kind_of((d / "noext").string()); }), (d / "noext").string());
+  const std::string m = error_of([&] { sink_kind_of((d / "folder.png").string()); });
+  expect_one_line_naming(m, (d / "folder.png").string());
+  EXPECT_NE(m.find("is a folder"), std::string::npos) << m;
+  fs::remove_all(d);
+}
+
+TEST(FrameSink, SinglePngAppearsOnlyOnFinish) {
+  const fs::path d = fresh_dir("single");
+  const fs::path out = d / "frame.png";
+  const Image frame = test_frame(48, 30, 0);
+  auto sink = open_sink(out.string(), 48, 30, 30.0);
+  sink->write(frame);
+  EXPECT_FALSE(fs::exists(out));
+  // A .png holds one frame: a second is refused rather than silently overwriting the first.
+  expect_one_line_naming(error_of([&] { sink->write(frame); }), out.string());
+  sink->finish();
+  sink.reset();
+  EXPECT_EQ(tree_of(d), std::vector<std::string>{"frame.png"});
+  EXPECT_TRUE(read_png(out.string()).rgb == frame.rgb);
+  fs::remove_all(d);
+}
+
+TEST(FrameSink, SequenceOfThreeLandsAsNumberedFilesOnFinish) {
+  const fs::path d = fresh_dir("sequence");
+  const fs::path out = d / "frames";
+  auto sink = open_sink(out.string() + "/", 32, 16, 30.0);
+  for (int i = 0; i < 3; ++i) sink->write(test_frame(32, 16, i));
+  EXPECT_FALSE(fs::exists(out));
+  sink->finish();
+  sink.reset();
+  EXPECT_EQ(tree_of(d), (std::vector<std::string>{"frames", "frames/frame_000000.png", "frames/frame_000001.png",
+                                                  "frames/frame_000002.png"}));
+  for (int i = 0; i < 3; ++i) {
+    char name[32];
+    std::snprintf(name, sizeof name, "frame_%06d.png", i);
+    EXPECT_TRUE(read_png((out / name).string()).rgb == test_frame(32, 16, i).rgb) << name;
+  }
+  fs::remove_all(d);
+}
+
+TEST(FrameSink, SequenceReplacesAnEmptyFolderAndRefusesOneWithFiles) {
+  const fs::path d = fresh_dir("sequence_existing");
+  fs::create_directories(d / "empty");
+  auto sink = open_sink((d / "empty").string(), 8, 8, 30.0);  // an existing folder, no '/'
+  sink->write(test_frame(8, 8, 0));
+  sink->finish();
+  EXPECT_EQ(tree_of(d / "empty"), std::vector<std::string>{"frame_000000.png"});
+
+  // The folder now holds a frame: a second render into it is refused up front, and the old
+  // frame is left as it was.
+  const std::string again = (d / "empty").string() + "/";
+  const std::string m = error_of([&] { open_sink(again, 8, 8, 30.0); });
+  expect_one_line_naming(m, again);
+  EXPECT_NE(m.find("already holds files"), std::string::npos) << m;
+  EXPECT_EQ(tree_of(d), (std::vector<std::string>{"empty", "empty/frame_000000.png"}));
+  fs::remove_all(d);
+}
+
+TEST(FrameSink, SequenceIntoALinkedFolderLandsInTheFolder) {
+  const fs::path d = fresh_dir("sequence_link");
+  fs::create_directories(d / "real");
+  fs::create_directory_symlink(d / "real", d / "link");
+  auto sink = open_sink((d / "link" / "").string(), 8, 8, 30.0);
+  sink->write(test_frame(8, 8, 0));
+  sink->finish();
+  EXPECT_TRUE(fs::is_symlink(d / "link"));
+  EXPECT_EQ(tree_of(d / "real"), std::vector<std::string>{"frame_000000.png"});
+  fs::remove_all(d);
+}
+
+TEST(FrameSink, DestroyedWithoutFinishLeavesNothing) {
+  const fs::path d = fresh_dir("abandon");
+  for (const std::string name : {"one.png", "seq/", "video.mp4"}) {
+    const std::string out = (d / name).string();
+    {
+      auto sink = open_sink(out, 64, 48, 10.0);
+      sink->write(test_frame(64, 48, 0));
+      if (name != "one.png") sink->write(test_frame(64, 48, 1));  // a .png takes one frame
+    }
+    EXPECT_TRUE(tree_of(d).empty()) << name << ": " << ::testing::PrintToString(tree_of(d));
+  }
+  EXPECT_TRUE(no_child_processes_left());  // ffmpeg was stopped and reaped
+  fs::remove_all(d);
+}
+
+TEST(FrameSink, FinishWithoutFramesIsAnErrorAndLeavesNothing) {
+  const fs::path d = fresh_dir("empty_finish");
+  for (const std::string name : {"one.png", "seq/", "video.mp4"}) {
+    const std::string out = (d / name).string();
+    auto sink = open_sink(out, 16, 16, 10.0);
+    expect_one_line_naming(error_of([&] { sink->finish(); }), out);
+    sink.reset();
+    EXPECT_TRUE(tree_of(d).empty()) << name;
+  }
+  EXPECT_TRUE(no_child_processes_left());
+  fs::remove_all(d);
+}
+
+TEST(FrameSink, BadOutputsAreRefusedBeforeAnyFrame) {
+  const fs::path d = fresh_dir("bad");
+  fs::create_directories(d / "folder.png");
+  fs::create_directories(d / "folder.mp4");
+  std::ofstream(d / "file") << "a file, not a folder";
+  const auto expect_refused = [&](const std::string& out, int w, int h, double fps, const std::string& says) {
+    const std::string m = error_of([&] { open_sink(out, w, h, fps); });
+    expect_one_line_naming(m, out);
+    EXPECT_NE(m.find(says), std::string::npos) << m;
+  };
+  for (const std::string name : {"x.png", "seq/", "x.mp4"}) {
+    expect_refused((d / "missing" / name).string(), 16, 16, 30, "does not exist");
+    expect_refused((d / "file" / name).string(), 16, 16, 30, "is not a folder");
+    expect_refused((d / name).string(), 0, 16, 30, "not supported");
+    expect_refused((d / name).string(), 16, -2, 30, "not supported");
+  }
+  expect_refused((d / "x.gif").string(), 16, 16, 30, "unknown output kind");
+  expect_refused((d / "x").string(), 16, 16, 30, "unknown output kind");
+  expect_refused((d / "folder.png").string(), 16, 16, 30, "is a folder");
+  expect_refused((d / "folder.mp4").string(), 16, 16, 30, "is a folder");
+  expect_refused((d / "file").string() + "/", 16, 16, 30, "not a folder");
+  expect_refused((d / "odd.mp4").string(), 63, 48, 30, "odd");
+  expect_refused((d / "odd.mp4").string(), 64, 47, 30, "odd");
+  expect_refused((d / "still.mp4").string(), 64, 48, 0, "not positive");
+  // Nothing was created by any of them.
+  EXPECT_EQ(tree_of(d), (std::vector<std::string>{"file", "folder.mp4", "folder.png"}));
+  fs::remove_all(d);
+}
+
+TEST(FrameSink, UnwritableFolderIsRefusedBeforeAnyFrame) {
+  // Root writes through permission bits, so for root a folder it cannot write in is sysfs's top.
+  fs::path folder = "/sys";
+  std::optional<fs::path> made;
+  if (::geteuid() != 0) {
+    made = fresh_dir("unwritable");
+    fs::permissions(*made, fs::perms::owner_read | fs::perms::owner_exec);
+    folder = *made;
+  }
+  ASSERT_NE(::access(folder.c_str(), F_OK), -1);
+  {
+    std::ofstream probe(folder / "ftasim_probe");
+    ASSERT_FALSE(probe.is_open()) << folder << " is writable here; the test needs an unwritable folder";
+  }
+  for (const std::string name : {"x.png", "seq/", "x.mp4"}) {
+    const std::string out = (folder / name).string();
+    const std::string m = error_of([&] { open_sink(out, 16, 16, 30); });
+    expect_one_line_naming(m, out);
+    EXPECT_NE(m.find("cannot write in folder"), std::string::npos) << m;
+  }
+  if (made) {
+    fs::permissions(*made, fs::perms::owner_all);
+    fs::remove_all(*made);
+  }
+}
+
+TEST(FrameSink, WrongFrameSizeIsAnError) {
+  const fs::path d = fresh_dir("frame_size");
+  for (const std::string name : {"x.png", "seq/", "x.mp4"}) {
+    const std::string out = (d / name).string();
+    auto sink = open_sink(out, 16, 16, 30);
+    expect_one_line_naming(error_of([&] { sink->write(test_frame(16, 8, 0)); }), out);
+    expect_one_line_naming(error_of([&] { sink->write(Image{16, 16, std::vector<std::uint8_t>(7)}); }), out);
+  }
+  EXPECT_TRUE(tree_of(d).empty());
+  fs::remove_all(d);
+}
+
+TEST(FrameSink, FfmpegIsAvailableHere) {
+  // tools/deps.sh installs Debian's ffmpeg; the MP4 tests below rely on it.
+  EXPECT_TRUE(ffmpeg_available());
+}
+
+TEST(FrameSink, Mp4OfTenFramesHasTheirCountAndSize) {
+  const fs::path d = fresh_dir("mp4");
+  fs::create_directories(d / "with space");
+  const fs::path out = d / "with space" / "my flight.mp4";  // no shell between us and ffmpeg
+  auto sink = open_sink(out.string(), 64, 48, 10.0);
+  for (int i = 0; i < 10; ++i) sink->write(test_frame(64, 48, i));
+  EXPECT_FALSE(fs::exists(out));
+  sink->finish();
+  sink.reset();
+  EXPECT_EQ(tree_of(d / "with space"), std::vector<std::string>{"my flight.mp4"});
+  const std::map<std::string, std::string> probe = probe_video(out);
+  EXPECT_EQ(probe.count("exit") ? probe.at("exit") : "", "0");
+  EXPECT_EQ(probe.count("codec_name") ? probe.at("codec_name") : "", "h264");  // Debian's ffmpeg has libx264
+  EXPECT_EQ(probe.count("width") ? probe.at("width") : "", "64");
+  EXPECT_EQ(probe.count("height") ? probe.at("height") : "", "48");
+  EXPECT_EQ(probe.count("nb_read_frames") ? probe.at("nb_read_frames") : "", "10");
+  EXPECT_TRUE(no_child_processes_left());
+  fs::remove_all(d);
+}
+
+TEST(FrameSink, FfmpegMissingIsRefusedBeforeAnyFrame) {
+  const fs::path d = fresh_dir("no_ffmpeg");
+  const std::string out = (d / "x.mp4").string();
+  {
+    const ScopedPath path(d.string());  // a PATH with no ffmpeg on it
+    EXPECT_FALSE(ffmpeg_available());
+    const std::string m = error_of([&] { open_sink(out, 16, 16, 30); });
+    expect_one_line_naming(m, out);
+    EXPECT_NE(m.find("install Debian's ffmpeg"), std::string::npos) << m;
+  }
+  EXPECT_TRUE(tree_of(d).empty());
+  fs::remove_all(d);
+}
+
+// An ffmpeg that dies mid-stream: the next frame gives an error with its last message, the
+// process is not killed by SIGPIPE, and nothing is left.
+TEST(FrameSink, FfmpegDyingMidStreamIsAnError) {
+  const fs::path d = fresh_dir("ffmpeg_dies");
+  fs::create_directories(d / "bin");
+  const fs::path fake = d / "bin" / "ffmpeg";
+  std::ofstream(fake) << "#!/bin/sh\n"
+                         "case \"$*\" in *-encoders*) echo ' V....D libx264              fake'; exit 0;; esac\n"
+                         "exec 0<&-\n"
+                         "echo 'some warning' >&2\n"
+                         "echo 'fake ffmpeg: disk on fire' >&2\n"
+                         "exit 1\n";
+  fs::permissions(fake, fs::perms::owner_all);
+  const std::string out = (d / "x.mp4").string();
+  std::string message;
+  bool threw_in_write = false;
+  {
+    const ScopedPath path((d / "bin").string());
+    auto sink = open_sink(out, 320, 240, 30);
+    // 20 frames of 230 kB: far more than the pipe holds, so a write must meet the closed pipe.
+    try {
+      for (int i = 0; i < 20; ++i) sink->write(test_frame(320, 240, i));
+    } catch (const RenderOutputError& e) {
+      message = e.what();
+      threw_in_write = true;
+    }
+    if (!threw_in_write) message = error_of([&] { sink->finish(); });
+    // After the failure, finish() says so rather than committing or waiting for anything.
+    if (threw_in_write) expect_one_line_naming(error_of([&] { sink->finish(); }), out);
+  }
+  EXPECT_TRUE(threw_in_write);
+  expect_one_line_naming(message, out);
+  EXPECT_NE(message.find("fake ffmpeg: disk on fire"), std::string::npos) << message;
+  EXPECT_EQ(tree_of(d), (std::vector<std::string>{"bin", "bin/ffmpeg"}));
+  // SIGPIPE handling is as it was: default, not blocked, none pending.
+  struct sigaction action {};
+  ::sigaction(SIGPIPE, nullptr, &action);
+  EXPECT_EQ(action.sa_handler, SIG_DFL);
+  sigset_t mask, pending;
+  ::pthread_sigmask(SIG_BLOCK, nullptr, &mask);
+  ::sigpending(&pending);
+  EXPECT_EQ(sigismember(&mask, SIGPIPE), 0);
+  EXPECT_EQ(sigismember(&pending, SIGPIPE), 0);
+  EXPECT_TRUE(no_child_processes_left());
+  fs::remove_all(d);
+}
+
+}  // namespace
+}  // namespace ftasim::render

@@ -1,0 +1,343 @@
+// Pixel tests of tools/render/renderer on Mesa's software EGL: what is drawn lands where the CPU's projection says.
+#include "tools/render/renderer.h"
+
+#include <algorithm>
+#include <cmath>
+#include <filesystem>
+#include <memory>
+#include <cstdlib>
+#include <set>
+
+#include <gtest/gtest.h>
+
+#include "assembly/tetrahedron.h"
+#include "tests/tools/render/test_replay.h"
+#include "tools/render/camera_rig.h"
+#include "tools/render/egl_context.h"
+#include "tools/render/png_file.h"
+#include "tools/render/replay_scene.h"
+#include "tools/render/style.h"
+
+namespace ftasim::render {
+namespace {
+
+using testing::level_modules;
+using testing::test_header;
+using testing::write_replay;
+
+constexpr int kW = 320, kH = 240;
+
+// One EGL context for the whole test program (making one costs about 0.3 s on llvmpipe).
+EglContext& context() {
+  static EglContext c;
+  return c;
+}
+
+Rgba pixel(const std::vector<std::uint8_t>& rgb, int width, int x, int y) {
+  const std::size_t i = 3 * (static_cast<std::size_t>(y) * width + x);
+  return {rgb[i], rgb[i + 1], rgb[i + 2], 255};
+}
+
+bool same_rgb(const Rgba& a, const Rgba& b) { return a[0] == b[0] && a[1] == b[1] && a[2] == b[2]; }
+
+// A picture has content when it holds more than one colour: an all-background (or all one
+// colour) frame means nothing was drawn, and must fail.
+bool has_content(const std::vector<std::uint8_t>& rgb) {
+  for (std::size_t i = 3; i < rgb.size(); i += 3) {
+    if (rgb[i] != rgb[0] || rgb[i + 1] != rgb[1] || rgb[i + 2] != rgb[2]) return true;
+  }
+  return false;
+}
+
+// FTASIM_RENDER_TEST_DUMP=DIR keeps each test's frame as DIR/<name>.png, to look at.
+void dump(const std::string& name, const std::vector<std::uint8_t>& rgb, int width, int height) {
+  if (const char* dir = std::getenv("FTASIM_RENDER_TEST_DUMP")) write_png(std::string(dir) + "/" + name + ".png", {width, height, rgb});
+}
+
+struct Built {
+  std::unique_ptr<engine::ReplayReader> replay;
+  std::unique_ptr<CameraRig> rig;
+  std::unique_ptr<ReplayScene> scene_builder;
+  Scene scene;
+};
+
+// The scene of a replay's last frame, with a fixed camera, and only the module itself: no
+// ground, grid, shadows, trails, flashes or overlay.
+Built module_only(const std::string& path, CameraMode mode, int w = kW, int h = kH) {
+  Built b;
+  b.replay = std::make_unique<engine::ReplayReader>(path);
+  b.rig = std::make_unique<CameraRig>(*b.replay, mode, 0.0, b.replay->duration_s(), w, h);
+  SceneOptions o;
+  o.overlay = o.trails = o.flashes = false;
+  b.scene_builder = std::make_unique<ReplayScene>(*b.replay, *b.rig, o, w, h);
+  b.scene_builder->build(b.replay->duration_s(), b.scene);
+  b.scene.ground_half_extent_m = 0.0f;
+  b.scene.lines.clear();
+  b.scene.shadows.clear();
+  return b;
+}
+
+// Distance from p to the convex polygon (0 inside); the polygon's corners in order.
+float distance_to_convex(const Eigen::Vector2f& p, const std::vector<Eigen::Vector2f>& poly) {
+  bool inside = true;
+  float best = 1e30f;
+  const std::size_t n = poly.size();
+  // Orientation of the polygon.
+  float area = 0.0f;
+  for (std::size_t i = 0; i < n; ++i) {
+    const auto& a = poly[i];
+    const auto& b = poly[(i + 1) % n];
+    area += a.x() * b.y() - b.x() * a.y();
+  }
+  for (std::size_t i = 0; i < n; ++i) {
+    const Eigen::Vector2f a = poly[i], b = poly[(i + 1) % n], e = b - a, d = p - a;
+    const float cross = e.x() * d.y() - e.y() * d.x();
+    if ((area > 0 && cross < 0) || (area < 0 && cross > 0)) inside = false;
+    const float u = std::clamp(d.dot(e) / e.squaredNorm(), 0.0f, 1.0f);
+    best = std::min(best, (d - u * e).norm());
+  }
+  return inside ? 0.0f : best;
+}
+
+// The convex hull of points (Andrew's monotone chain), counter-clockwise.
+std::vector<Eigen::Vector2f> hull(std::vector<Eigen::Vector2f> pts) {
+  std::sort(pts.begin(), pts.end(), [](const auto& a, const auto& b) { return a.x() < b.x() || (a.x() == b.x() && a.y() < b.y()); });
+  std::vector<Eigen::Vector2f> h(2 * pts.size());
+  std::size_t k = 0;
+  auto cross = [](const auto& o, const auto& a, const auto& b) {
+    return (a.x() - o.x()) * (b.y() - o.y()) - (a.y() - o.y()) * (b.x() - o.x());
+  };
+  for (std::size_t i = 0; i < pts.size(); ++i) {
+    while (k >= 2 && cross(h[k - 2], h[k - 1], pts[i]) <= 0) --k;
+    h[k++] = pts[i];
+  }
+  for (std::size_t i = pts.size() - 1, t = k + 1; i > 0; --i) {
+    while (k >= t && cross(h[k - 2], h[k - 1], pts[i - 1]) <= 0) --k;
+    h[k++] = pts[i - 1];
+  }
+  h.resize(k - 1);
+  return h;
+}
+
+TEST(Renderer, ModuleCoversTheRegionItsProjectedVerticesPredict) {
+  context();
+  const Eigen::Vector3d centroid(0.3, -0.2, 1.5);
+  const auto header = test_header(1);
+  const std::string path = write_replay("cover", header, level_modules({centroid}, 1400.0));
+  Built b = module_only(path, CameraMode::Fixed);
+  Renderer r({kW, kH, AntiAliasing::None});
+  std::vector<std::uint8_t> rgb;
+  r.draw(b.scene, rgb);
+  dump("cover", rgb, kW, kH);
+  ASSERT_TRUE(has_content(rgb));
+
+  // The module lies within the convex hull of its four vertices: project them on the CPU.
+  const float R = static_cast<float>(assembly::circumradius_m(header.module_edge_m));
+  std::vector<Eigen::Vector2f> corners;
+  for (const auto& p : assembly::vertex_directions()) {
+    const Projected q = project(b.scene.camera, kW, kH, centroid.cast<float>() + R * p.cast<float>());
+    ASSERT_TRUE(q.in_front);
+    corners.push_back(q.pixel);
+  }
+  const std::vector<Eigen::Vector2f> outline = hull(corners);
+  // Margin: the ports' balls overhang the vertices by their radius (a few pixels here) plus a pixel of rasterisation.
+  const Eigen::Vector3f c = centroid.cast<float>();
+  const float distance = (b.scene.camera.eye - c).norm();
+  const float px_per_m = kH / (2.0f * distance * std::tan(0.5f * b.scene.camera.vertical_fov_deg * 3.14159265f / 180.0f));
+  const float margin = style::kPortRadius_m * 1.5f * px_per_m + 2.0f;
+  int covered = 0, outside = 0;
+  Eigen::Vector2f lo(1e9f, 1e9f), hi(-1e9f, -1e9f);
+  for (int y = 0; y < kH; ++y) {
+    for (int x = 0; x < kW; ++x) {
+      if (same_rgb(pixel(rgb, kW, x, y), b.scene.background)) continue;
+      ++covered;
+      const Eigen::Vector2f p(x + 0.5f, y + 0.5f);
+      lo = lo.cwiseMin(p);
+      hi = hi.cwiseMax(p);
+      if (distance_to_convex(p, outline) > margin) ++outside;
+    }
+  }
+  EXPECT_EQ(outside, 0) << "pixels drawn outside the module's projected outline";
+  EXPECT_GT(covered, 200);
+  // And the drawing reaches every side of the outline: its bounding box matches the projection's.
+  Eigen::Vector2f plo(1e9f, 1e9f), phi(-1e9f, -1e9f);
+  for (const auto& q : corners) {
+    plo = plo.cwiseMin(q);
+    phi = phi.cwiseMax(q);
+  }
+  EXPECT_NEAR(lo.x(), plo.x(), margin);
+  EXPECT_NEAR(lo.y(), plo.y(), margin);
+  EXPECT_NEAR(hi.x(), phi.x(), margin);
+  EXPECT_NEAR(hi.y(), phi.y(), margin);
+  std::filesystem::remove(path);
+}
+
+TEST(Renderer, FailedRotorIsDrawnInTheFailureColour) {
+  context();
+  const Eigen::Vector3d centroid(0.0, 0.0, 1.0);
+  const auto header = test_header(1);
+  const auto healthy = level_modules({centroid}, 1400.0);
+  auto failed = healthy;
+  failed.flags[1] = engine::kRotorFailed;  // rotor 2
+  failed.rotor_speed_rad_s[1] = 0.0;
+  const std::string healthy_path = write_replay("healthy", header, healthy), failed_path = write_replay("failed", header, failed);
+  constexpr int w = 480, h = 360;
+  Built a = module_only(healthy_path, CameraMode::Top, w, h), b = module_only(failed_path, CameraMode::Top, w, h);
+  Renderer r({w, h, AntiAliasing::None});
+  std::vector<std::uint8_t> before, after;
+  r.draw(a.scene, before);
+  r.draw(b.scene, after);
+  dump("failed", after, w, h);
+  ASSERT_TRUE(has_content(after));
+  // Only rotor 2's disk changes: every changed pixel lies within its projected disk, and is the
+  // failure colour or the cross over it; most of the disk's visible pixels are the failure colour.
+  const Eigen::Vector3f hub = centroid.cast<float>() +
+                              Eigen::Vector3d(header.rotor_hub_m[1][0], header.rotor_hub_m[1][1], header.rotor_hub_m[1][2]).cast<float>();
+  const Projected centre = project(b.scene.camera, w, h, hub);
+  const Projected rim = project(b.scene.camera, w, h, hub + Eigen::Vector3f(static_cast<float>(header.rotor_radius_m), 0, 0));
+  const float radius_px = (rim.pixel - centre.pixel).norm();
+  ASSERT_GT(radius_px, 8.0f);
+  int changed = 0, failure = 0, cross = 0, stray = 0;
+  for (int y = 0; y < h; ++y) {
+    for (int x = 0; x < w; ++x) {
+      const Rgba p = pixel(after, w, x, y), q = pixel(before, w, x, y);
+      if (same_rgb(p, q)) continue;
+      ++changed;
+      const float d = (Eigen::Vector2f(x + 0.5f, y + 0.5f) - centre.pixel).norm();
+      if (d > radius_px + 1.5f) ++stray;
+      failure += same_rgb(p, style::kFailedRotor);
+      cross += std::max({p[0], p[1], p[2]}) <= 2 * style::kFailedCross[0];  // the cross is shaded: dark, not exact
+    }
+  }
+  EXPECT_EQ(stray, 0);
+  EXPECT_GT(cross, 0);
+  EXPECT_GT(failure, static_cast<int>(0.4f * 3.14159f * radius_px * radius_px)) << changed << " pixels changed";
+  EXPECT_EQ(failure + cross, changed) << "a changed pixel is the failure colour or its cross";
+  std::filesystem::remove(healthy_path);
+  std::filesystem::remove(failed_path);
+}
+
+TEST(Renderer, BackgroundAndGroundWhereNothingElseIs) {
+  context();
+  const auto header = test_header(1);
+  const std::string path = write_replay("ground", header, level_modules({{0.0, 0.0, 1.5}}, 1400.0));
+  const engine::ReplayReader replay(path);
+  const CameraRig rig(replay, CameraMode::Fixed, 0.0, replay.duration_s(), kW, kH);
+  SceneOptions o;
+  o.overlay = false;
+  ReplayScene builder(replay, rig, o, kW, kH);
+  Scene scene;
+  builder.build(replay.duration_s(), scene);
+  // A level camera at 1.5 m looking along +y: sky above the horizon, ground below it.
+  scene.camera.eye = {0.0f, -6.0f, 1.5f};
+  scene.camera.target = {0.0f, 0.0f, 1.5f};
+  Renderer r({kW, kH, AntiAliasing::None});
+  std::vector<std::uint8_t> rgb;
+  r.draw(scene, rgb);
+  dump("ground", rgb, kW, kH);
+  ASSERT_TRUE(has_content(rgb));
+  EXPECT_TRUE(same_rgb(pixel(rgb, kW, 5, 5), style::kSky));
+  EXPECT_TRUE(same_rgb(pixel(rgb, kW, kW - 5, 10), style::kSky));
+  // The middle of a grid square on the ground, away from the module's shadow: the ground colour.
+  for (const Eigen::Vector3f& g : {Eigen::Vector3f(-1.5f, -0.5f, 0.0f), Eigen::Vector3f(2.5f, 1.5f, 0.0f)}) {
+    const Projected q = project(scene.camera, kW, kH, g);
+    ASSERT_TRUE(q.in_front);
+    ASSERT_TRUE(q.pixel.x() >= 0 && q.pixel.x() < kW && q.pixel.y() >= 0 && q.pixel.y() < kH) << q.pixel.transpose();
+    EXPECT_TRUE(same_rgb(pixel(rgb, kW, static_cast<int>(q.pixel.x()), static_cast<int>(q.pixel.y())), style::kGround))
+        << "at " << g.transpose();
+  }
+  std::filesystem::remove(path);
+}
+
+TEST(Renderer, AnEmptySceneIsOneColourAndTheCheckSaysSo) {
+  context();
+  Scene empty;
+  Renderer r({64, 48, AntiAliasing::Fxaa});
+  std::vector<std::uint8_t> rgb;
+  r.draw(empty, rgb);
+  ASSERT_EQ(rgb.size(), 64u * 48u * 3u);
+  EXPECT_FALSE(has_content(rgb));  // the check every other test relies on can fail
+  EXPECT_TRUE(same_rgb(pixel(rgb, 64, 10, 10), empty.background));
+}
+
+TEST(Renderer, TheSameSceneGivesTheSameBytes) {
+  context();
+  const auto header = test_header(4);
+  const std::string path = write_replay(
+      "same", header, level_modules({{0, 0, 1}, {0.6, 0, 1.2}, {0, 0.6, 1.4}, {0.6, 0.6, 1.6}}, 1500.0), 20);
+  const engine::ReplayReader replay(path);
+  const CameraRig rig(replay, CameraMode::Orbit, 0.0, replay.duration_s(), kW, kH);
+  SceneOptions o;
+  o.legend = true;
+  ReplayScene builder(replay, rig, o, kW, kH);
+  Scene scene;
+  builder.build(0.3, scene);
+  std::vector<std::uint8_t> a, b, c;
+  {
+    Renderer r({kW, kH, AntiAliasing::Fxaa});
+    r.draw(scene, a);
+    r.draw(scene, b);
+  }
+  Renderer r2({kW, kH, AntiAliasing::Fxaa});
+  r2.draw(scene, c);
+  ASSERT_TRUE(has_content(a));
+  EXPECT_EQ(a, b);
+  EXPECT_EQ(a, c);
+  std::filesystem::remove(path);
+}
+
+TEST(Renderer, AntiAliasingChangesOnlyEdges) {
+  context();
+  const auto header = test_header(1);
+  const std::string path = write_replay("aa", header, level_modules({{0.0, 0.0, 1.0}}, 1400.0));
+  Built b = module_only(path, CameraMode::Fixed);
+  std::vector<std::uint8_t> none, fxaa, msaa;
+  Renderer({kW, kH, AntiAliasing::None}).draw(b.scene, none);
+  Renderer({kW, kH, AntiAliasing::Fxaa}).draw(b.scene, fxaa);
+  Renderer({kW, kH, AntiAliasing::Msaa4}).draw(b.scene, msaa);
+  auto differing = [&](const std::vector<std::uint8_t>& x) {
+    int n = 0;
+    for (std::size_t i = 0; i < x.size(); i += 3) n += (x[i] != none[i] || x[i + 1] != none[i + 1] || x[i + 2] != none[i + 2]);
+    return n;
+  };
+  int drawn = 0;
+  for (std::size_t i = 0; i < none.size(); i += 3) drawn += !same_rgb({none[i], none[i + 1], none[i + 2], 255}, b.scene.background);
+  for (const auto* img : {&fxaa, &msaa}) {
+    const int n = differing(*img);
+    EXPECT_GT(n, 0) << "anti-aliasing smooths some edge";
+    EXPECT_LT(n, 3 * drawn) << "and leaves the flat background alone";
+  }
+  std::filesystem::remove(path);
+}
+
+TEST(Renderer, ALevelFiveAssemblyIsAHandfulOfInstancedDraws) {
+  context();
+  // 1024 modules on a 32 x 32 grid: the batch sizes of a level-5 assembly.
+  std::vector<Eigen::Vector3d> centroids;
+  for (int i = 0; i < 1024; ++i) centroids.emplace_back(0.6 * (i % 32), 0.6 * (i / 32), 2.0);
+  const auto header = test_header(1024);
+  const std::string path = write_replay("l5", header, level_modules(centroids, 1500.0), 2);
+  const engine::ReplayReader replay(path);
+  const CameraRig rig(replay, CameraMode::Fixed, 0.0, replay.duration_s(), kW, kH);
+  ReplayScene builder(replay, rig, {}, kW, kH);
+  Scene scene;
+  builder.build(replay.duration_s(), scene);
+  EXPECT_EQ(scene.tubes.size(), 24u * 1024u);
+  EXPECT_EQ(scene.disks.size(), 4u * 1024u);
+  Renderer r({kW, kH, AntiAliasing::Fxaa});
+  std::vector<std::uint8_t> rgb;
+  r.draw(scene, rgb);
+  EXPECT_TRUE(has_content(rgb));
+  // Ground, shadows, tubes, disks, spheres, lines, glows, FXAA, overlay panels, one per font size.
+  EXPECT_LE(r.last_draw_calls(), 12);
+  std::filesystem::remove(path);
+}
+
+TEST(Renderer, ImpossibleSizesAreRefused) {
+  context();
+  EXPECT_THROW(Renderer({0, 10, AntiAliasing::None}), RenderError);
+  EXPECT_THROW(Renderer({1 << 20, 10, AntiAliasing::None}), RenderError);
+}
+
+}  // namespace
+}  // namespace ftasim::render

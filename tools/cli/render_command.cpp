@@ -1,0 +1,173 @@
+// `ftasim render REPLAY --out PATH`: a replay drawn offscreen through EGL into one PNG, a numbered PNG sequence or an MP4.
+#include <chrono>
+#include <cmath>
+#include <cstdlib>
+#include <iostream>
+#include <memory>
+#include <string>
+
+#include <fmt/core.h>
+
+#include "engine/replay_file.h"
+#include "tools/cli/commands.h"
+#include "tools/render/camera_rig.h"
+#include "tools/render/egl_context.h"
+#include "tools/render/frame_sink.h"
+#include "tools/render/renderer.h"
+#include "tools/render/replay_scene.h"
+
+namespace ftasim::cli {
+namespace {
+
+struct RenderFlags {
+  std::string replay;
+  std::string out;
+  double time_s = NAN;  // one frame: default the last
+  double from_s = NAN, to_s = NAN;
+  int width = 1280, height = 720;
+  double fps = 30.0;
+  std::string camera = "fixed";
+  std::string anti_aliasing = "fxaa";
+  std::string egl = "auto";
+  bool legend = false;
+  bool profile = false;
+};
+
+int bad(const std::string& message) {
+  std::cerr << "ftasim: " << message << '\n';
+  return kExitBadInput;
+}
+
+using Clock = std::chrono::steady_clock;
+double seconds(Clock::duration d) { return std::chrono::duration<double>(d).count(); }
+
+int render(const RenderFlags& o) {
+  // Everything that can be wrong with the input is found before the first frame is drawn.
+  std::unique_ptr<engine::ReplayReader> replay;
+  try {
+    replay = std::make_unique<engine::ReplayReader>(o.replay);
+  } catch (const engine::ReplayError& e) {
+    return bad(e.what());
+  }
+  if (replay->frame_count() == 0) return bad(o.replay + ": the replay holds no frames");
+  if (o.width < 16 || o.width > 8192 || o.height < 16 || o.height > 8192) {
+    return bad(fmt::format("--width {} --height {}: each must be 16 to 8192 pixels", o.width, o.height));
+  }
+  if (!(o.fps > 0.0 && o.fps <= 240.0)) return bad(fmt::format("--fps {}: expected more than 0 and at most 240", o.fps));
+  render::CameraMode camera{};
+  try {
+    camera = render::camera_mode_of(o.camera);
+  } catch (const std::invalid_argument& e) {
+    return bad(e.what());
+  }
+  render::AntiAliasing aa{};
+  if (o.anti_aliasing == "fxaa") aa = render::AntiAliasing::Fxaa;
+  else if (o.anti_aliasing == "msaa") aa = render::AntiAliasing::Msaa4;
+  else if (o.anti_aliasing == "none") aa = render::AntiAliasing::None;
+  else return bad("--aa: expected fxaa, msaa or none, got '" + o.anti_aliasing + "'");
+  render::EglPlatform platform{};
+  if (o.egl == "auto") platform = render::EglPlatform::Auto;
+  else if (o.egl == "device") platform = render::EglPlatform::Device;
+  else if (o.egl == "surfaceless") platform = render::EglPlatform::Surfaceless;
+  else return bad("--egl: expected auto, device or surfaceless, got '" + o.egl + "'");
+
+  const double t0 = replay->frame_time_s(0), t1 = replay->duration_s();
+  render::SinkKind kind{};
+  try {
+    kind = render::sink_kind_of(o.out);
+  } catch (const render::RenderOutputError& e) {
+    return bad(e.what());
+  }
+  const bool single = kind == render::SinkKind::Png;
+  if (single && (!std::isnan(o.from_s) || !std::isnan(o.to_s))) {
+    return bad("--from/--to: a single PNG is one instant; give --time, or an --out of DIR/ or .mp4 for a range");
+  }
+  if (!single && !std::isnan(o.time_s)) return bad("--time: only for a single .png output; use --from/--to for a range");
+  const double time = std::isnan(o.time_s) ? t1 : o.time_s;
+  const double from = std::isnan(o.from_s) ? t0 : o.from_s, to = std::isnan(o.to_s) ? t1 : o.to_s;
+  auto outside = [&](double t) { return t < t0 - 1e-9 || t > t1 + 1e-9; };
+  if (single && outside(time)) return bad(fmt::format("--time {}: the replay runs from {} s to {} s", time, t0, t1));
+  if (!single && (outside(from) || outside(to) || from > to)) {
+    return bad(fmt::format("--from {} --to {}: expected {} <= from <= to <= {} (the replay's times)", from, to, t0, t1));
+  }
+  std::unique_ptr<render::FrameSink> sink;
+  try {
+    sink = render::open_sink(o.out, o.width, o.height, o.fps);
+  } catch (const render::RenderOutputError& e) {
+    return bad(e.what());
+  }
+
+  // Offscreen drawing: an environment without EGL is not bad input (exit 1, with what to install).
+  const auto start = Clock::now();
+  render::EglContext context(platform);
+  render::Renderer renderer({o.width, o.height, aa});
+  const render::CameraRig rig(*replay, camera, single ? time : from, single ? time : to, o.width, o.height);
+  render::SceneOptions scene_options;
+  scene_options.legend = o.legend;
+  render::ReplayScene builder(*replay, rig, scene_options, o.width, o.height);
+  render::Scene scene;
+  render::Image image{o.width, o.height, {}};
+  const auto ready = Clock::now();
+
+  // Frames at from, from + 1/fps, ... up to to (the k-th at from + k / fps: no drift).
+  const long frames = single ? 1 : static_cast<long>(std::floor((to - from) * o.fps + 1e-9)) + 1;
+  Clock::duration build{}, draw{}, write{};
+  for (long k = 0; k < frames; ++k) {
+    const double t = single ? time : from + static_cast<double>(k) / o.fps;
+    const auto a = Clock::now();
+    builder.build(t, scene);
+    const auto b = Clock::now();
+    renderer.draw(scene, image.rgb);
+    const auto c = Clock::now();
+    sink->write(image);
+    write += Clock::now() - c;
+    build += b - a;
+    draw += c - b;
+  }
+  const auto c = Clock::now();
+  sink->finish();
+  write += Clock::now() - c;
+  const double total = seconds(Clock::now() - start);
+  if (o.profile) {
+    const char* threads = std::getenv("LP_NUM_THREADS");
+    fmt::print(stderr,
+               "render: {} frame{} {}x{}, {} anti-aliasing, {} (LP_NUM_THREADS={})\n"
+               "render: set-up {:.1f} ms; per frame: scene {:.2f} ms, draw and read back {:.2f} ms, output {:.2f} ms\n"
+               "render: {:.1f} frames per second drawn, {:.1f} with the output; {:.2f} s in all\n",
+               frames, frames == 1 ? "" : "s", o.width, o.height, o.anti_aliasing, context.description(),
+               threads ? threads : "unset", 1e3 * seconds(ready - start), 1e3 * seconds(build) / frames,
+               1e3 * seconds(draw) / frames, 1e3 * seconds(write) / frames, frames / seconds(build + draw),
+               frames / seconds(build + draw + write), total);
+  }
+  std::cout << fmt::format("{}: {} frame{} of {} ({}x{})\n", o.out, frames, frames == 1 ? "" : "s", o.replay, o.width,
+                           o.height);
+  return kExitOk;
+}
+
+}  // namespace
+
+void add_render_command(CLI::App& app, Action& action) {
+  auto o = std::make_shared<RenderFlags>();
+  CLI::App* cmd = app.add_subcommand(
+      "render", "draw a replay offscreen (EGL: Mesa's llvmpipe, or a GPU's EGL) into a PNG, a PNG sequence or an MP4");
+  cmd->add_option("replay", o->replay, "the replay file (.ftr) a run wrote")->required();
+  cmd->add_option("--out", o->out, "frame.png (one frame), DIR/ (frame_000000.png ...) or video.mp4 (needs ffmpeg)")
+      ->required();
+  cmd->add_option("--time", o->time_s, "the instant of a single .png [s]; default the last frame");
+  cmd->add_option("--from", o->from_s, "first instant of a sequence or video [s]; default the first frame");
+  cmd->add_option("--to", o->to_s, "last instant of a sequence or video [s]; default the last frame");
+  cmd->add_option("--width", o->width, "image width [px]")->capture_default_str();
+  cmd->add_option("--height", o->height, "image height [px]")->capture_default_str();
+  cmd->add_option("--fps", o->fps, "frames per second of replay time for a sequence or video")->capture_default_str();
+  cmd->add_option("--camera", o->camera, "fixed, orbit, follow or top; all framed to hold the whole flight")
+      ->capture_default_str();
+  cmd->add_option("--aa", o->anti_aliasing, "anti-aliasing: fxaa (a post-process), msaa (4 samples) or none")
+      ->capture_default_str();
+  cmd->add_option("--egl", o->egl, "EGL platform: auto (a GPU first, then Mesa), device or surfaceless")
+      ->capture_default_str();
+  cmd->add_flag("--legend", o->legend, "draw a key to the colours");
+  cmd->add_flag("--profile", o->profile, "print where the time went, and frames per second, to stderr");
+  cmd->callback([o, &action] { action = [o] { return render(*o); }; });
+}
+
+}  // namespace ftasim::cli

@@ -1,0 +1,367 @@
+// Turns one instant of a replay into a Scene, layer by layer (colours and sizes: style.h).
+#include "tools/render/replay_scene.h"
+
+#include <algorithm>
+#include <cmath>
+#include <numeric>
+
+#include <fmt/format.h>
+
+#include "assembly/tetrahedron.h"
+#include "assembly/truss.h"
+#include "tools/render/style.h"
+
+namespace ftasim::render {
+namespace {
+
+Eigen::Vector3f to_f(const std::array<double, 3>& v) {
+  return Eigen::Vector3f(static_cast<float>(v[0]), static_cast<float>(v[1]), static_cast<float>(v[2]));
+}
+
+// Two corners closer than this are one latched joint; a latch leaves them within the latch
+// gap (5 mm by default) before the correction, exactly together after it.
+constexpr float kLatchedJoint_m = 0.01f;
+// Corners of two bodies in a capture, closer than this, are the ports being pulled together
+// (the capture envelope's 3 cm gap and 3 cm lateral misalignment: at most about 4.3 cm).
+constexpr float kCapturedJoint_m = 0.06f;
+
+Rgba flash_colour(const std::string& type) {
+  if (type == "capture") return style::kFlashCapture;
+  if (type == "latch" || type == "merge") return style::kFlashLatch;
+  if (type == "release" || type == "backed_off") return style::kFlashRelease;
+  return style::kFlashFault;
+}
+
+bool flashes_for(const std::string& type) {
+  return type == "capture" || type == "latch" || type == "release" || type == "backed_off" || type == "fault";
+}
+
+}  // namespace
+
+ReplayScene::ReplayScene(const engine::ReplayReader& replay, const CameraRig& rig, const SceneOptions& options,
+                         int width_px, int height_px)
+    : replay_(replay), rig_(rig), options_(options), width_px_(width_px), height_px_(height_px),
+      modules_(replay.header().modules) {
+  const auto& h = replay.header();
+  module_radius_m_ = static_cast<float>(assembly::circumradius_m(h.module_edge_m));
+  // One module is the level-0 truss: its 24 members (the submodules' edges) about its centroid.
+  const assembly::Truss truss = assembly::assembly_truss(h.submodule_edge_m, 0);
+  for (const auto& m : truss.members) {
+    members_M_.emplace_back(truss.joints_m[static_cast<std::size_t>(m[0])].cast<float>(),
+                            truss.joints_m[static_cast<std::size_t>(m[1])].cast<float>());
+  }
+  for (int k = 0; k < 4; ++k) {
+    corners_M_[k] = (module_radius_m_ * assembly::vertex_directions()[static_cast<std::size_t>(k)]).cast<float>();
+    hubs_M_[k] = to_f(h.rotor_hub_m[static_cast<std::size_t>(k)]);
+    axes_M_[k] = to_f(h.rotor_axis[static_cast<std::size_t>(k)]).normalized();
+  }
+  member_radius_m_ = std::max(style::kMemberRadius_m, style::kMemberRadius_px * rig.pixel_m());
+  port_radius_m_ = std::max(style::kPortRadius_m, style::kPortRadius_px * rig.pixel_m());
+
+  // Where each event happened: the modules it names (or those of the bodies it names) at its frame.
+  for (const engine::ReplayEvent& e : replay.events()) {
+    if (!flashes_for(e.type) || replay.frame_count() == 0) continue;
+    const engine::ReplayFrameView f = replay.frame(replay.frame_at_time(e.t_s));
+    std::vector<int> bodies;
+    if (e.data.contains("bodies") && e.data["bodies"].is_array()) {
+      for (const auto& b : e.data["bodies"]) {
+        if (b.is_number_integer()) bodies.push_back(b.get<int>());
+      }
+    }
+    if (e.data.contains("body") && e.data["body"].is_number_integer()) bodies.push_back(e.data["body"].get<int>());
+    Eigen::Vector3f sum = Eigen::Vector3f::Zero();
+    int n = 0;
+    if (e.type == "fault" && e.data.contains("module") && e.data["module"].is_number_integer()) {
+      const int m = e.data["module"].get<int>();
+      if (m >= 0 && m < modules_) {
+        sum = Eigen::Vector3f(f.module_pose[7 * m], f.module_pose[7 * m + 1], f.module_pose[7 * m + 2]);
+        n = 1;
+      }
+    }
+    if (n == 0) {
+      for (int m = 0; m < modules_; ++m) {
+        if (std::find(bodies.begin(), bodies.end(), static_cast<int>(f.module_body[m])) == bodies.end()) continue;
+        sum += Eigen::Vector3f(f.module_pose[7 * m], f.module_pose[7 * m + 1], f.module_pose[7 * m + 2]);
+        ++n;
+      }
+    }
+    if (n == 0) continue;
+    events_.push_back({e.t_s, e.type, sum / static_cast<float>(n), module_radius_m_ * (n > 1 ? 1.5f : 1.0f)});
+  }
+}
+
+void ReplayScene::poses_of(const engine::ReplayFrameView& f, std::vector<Pose>& out) const {
+  out.resize(static_cast<std::size_t>(modules_));
+  for (int m = 0; m < modules_; ++m) {
+    const float* q = &f.module_pose[7 * m];
+    out[static_cast<std::size_t>(m)].p = Eigen::Vector3f(q[0], q[1], q[2]);
+    out[static_cast<std::size_t>(m)].R = Eigen::Quaternionf(q[3], q[4], q[5], q[6]).normalized().toRotationMatrix();
+  }
+}
+
+void ReplayScene::build(double t_s, Scene& s) {
+  s.clear();
+  const std::size_t frame = replay_.frame_at_time(t_s);
+  const engine::ReplayFrameView f = replay_.frame(frame);
+  s.camera = rig_.at(t_s, frame);
+  s.background = style::kSky;
+  s.ground = style::kGround;
+  s.ground_half_extent_m = rig_.ground_half_extent_m();
+  s.coarse = member_radius_m_ < 1.0f * rig_.pixel_m();  // members under two pixels wide
+  poses_of(f, poses_);
+  add_ground(s);
+  add_shadows(s);
+  add_modules(f, s);
+  add_rotors(f, s);
+  add_ports(frame, s);
+  add_payloads(s);
+  if (options_.trails) add_trails(t_s, frame, s);
+  if (options_.flashes) add_flashes(t_s, s);
+  if (options_.overlay) add_overlay(t_s, frame, f, s);
+  if (options_.legend) add_legend(s);
+}
+
+void ReplayScene::add_ground(Scene& s) const {
+  // Grid spacing: 1 m, or 10 m where a 1 m grid would draw more than 120 lines across the view.
+  const float extent = s.ground_half_extent_m;
+  const float spacing = rig_.pixel_m() * static_cast<float>(height_px_) > 60.0f ? 10.0f : 1.0f;
+  const int n = static_cast<int>(std::floor(extent / spacing));
+  for (int i = -n; i <= n; ++i) {
+    const float x = static_cast<float>(i) * spacing;
+    const Rgba c = (i % 5 == 0) ? style::kGridMajor : style::kGridMinor;
+    s.lines.push_back({{x, -extent, 0.0f}, c});
+    s.lines.push_back({{x, extent, 0.0f}, c});
+    s.lines.push_back({{-extent, x, 0.0f}, c});
+    s.lines.push_back({{extent, x, 0.0f}, c});
+  }
+}
+
+void ReplayScene::add_shadows(Scene& s) const {
+  // A soft blob under each module: where it is over the ground, and how high (it fades with height).
+  for (const Pose& p : poses_) {
+    const float fade = std::clamp(1.0f - p.p.z() / 12.0f, 0.15f, 1.0f);
+    Rgba c = style::kShadow;
+    c[3] = static_cast<std::uint8_t>(std::lround(c[3] * fade));
+    s.shadows.push_back({{p.p.x(), p.p.y(), 0.001f}, {0, 0, 1}, 0.6f * module_radius_m_, c});
+  }
+}
+
+void ReplayScene::add_modules(const engine::ReplayFrameView& f, Scene& s) const {
+  for (int m = 0; m < modules_; ++m) {
+    const Pose& p = poses_[static_cast<std::size_t>(m)];
+    const Rgba c = style::body_colour(f.module_body[m]);
+    for (const auto& [a, b] : members_M_) s.tubes.push_back({p.p + p.R * a, p.p + p.R * b, member_radius_m_, c});
+  }
+}
+
+void ReplayScene::add_rotors(const engine::ReplayFrameView& f, Scene& s) const {
+  const auto& h = replay_.header();
+  const float r = static_cast<float>(h.rotor_radius_m);
+  for (int m = 0; m < modules_; ++m) {
+    const Pose& p = poses_[static_cast<std::size_t>(m)];
+    for (int k = 0; k < 4; ++k) {
+      const int i = 4 * m + k;
+      const Eigen::Vector3f centre = p.p + p.R * hubs_M_[k];
+      const Eigen::Vector3f axis = p.R * axes_M_[k];
+      if (f.rotor_flags[i] & engine::kRotorFailed) {
+        s.disks.push_back({centre, axis, r, style::kFailedRotor, false});
+        // A black cross lying on the disk, just above it, in the disk's plane.
+        const Eigen::Vector3f u = p.R * Eigen::Vector3f(0.7071f, 0.7071f, 0.0f), v = p.R * Eigen::Vector3f(-0.7071f, 0.7071f, 0.0f);
+        const Eigen::Vector3f lift = 0.004f * axis;
+        const float w = std::max(0.12f * r, 0.8f * rig_.pixel_m());
+        s.tubes.push_back({centre + lift - 0.9f * r * u, centre + lift + 0.9f * r * u, w, style::kFailedCross});
+        s.tubes.push_back({centre + lift - 0.9f * r * v, centre + lift + 0.9f * r * v, w, style::kFailedCross});
+        continue;
+      }
+      const double w = f.rotor_speed_rad_s[i] / h.rotor_speed_max_rad_s;
+      s.disks.push_back({centre, axis, r, style::thrust_colour(w * w)});
+    }
+  }
+}
+
+std::vector<std::pair<int, int>> ReplayScene::captures_at(double t_s) const {
+  std::vector<std::pair<int, int>> active;
+  for (const engine::ReplayEvent& e : replay_.events()) {
+    if (e.t_s > t_s) break;
+    if (!e.data.contains("bodies") || !e.data["bodies"].is_array() || e.data["bodies"].size() != 2) continue;
+    const auto& b = e.data["bodies"];
+    if (!b[0].is_number_integer() || !b[1].is_number_integer()) continue;
+    const std::pair<int, int> pair{b[0].get<int>(), b[1].get<int>()};
+    if (e.type == "capture") active.push_back(pair);
+    if (e.type == "latch" || e.type == "release" || e.type == "merge") std::erase(active, pair);
+  }
+  return active;
+}
+
+std::vector<PortState> ReplayScene::port_states(std::size_t frame) const {
+  const engine::ReplayFrameView f = replay_.frame(frame);
+  std::vector<Pose> poses;
+  poses_of(f, poses);
+  const std::size_t n = 4 * static_cast<std::size_t>(modules_);
+  std::vector<Eigen::Vector3f> corner(n);
+  for (std::size_t i = 0; i < n; ++i) corner[i] = poses[i / 4].p + poses[i / 4].R * corners_M_[i % 4];
+  const auto captures = captures_at(replay_.frame_time_s(frame));
+  // Sweep along x: only corners within the capture distance in x can be neighbours.
+  std::vector<std::uint32_t> order(n);
+  std::iota(order.begin(), order.end(), 0u);
+  std::sort(order.begin(), order.end(), [&](std::uint32_t a, std::uint32_t b) {
+    return corner[a].x() < corner[b].x() || (corner[a].x() == corner[b].x() && a < b);
+  });
+  std::vector<PortState> state(n, PortState::Open);
+  for (std::size_t oi = 0; oi < n; ++oi) {
+    const std::uint32_t i = order[oi];
+    for (std::size_t oj = oi + 1; oj < n && corner[order[oj]].x() - corner[i].x() <= kCapturedJoint_m; ++oj) {
+      const std::uint32_t j = order[oj];
+      if (i / 4 == j / 4) continue;
+      const float d = (corner[i] - corner[j]).norm();
+      const int bi = f.module_body[i / 4], bj = f.module_body[j / 4];
+      if (bi == bj && d <= kLatchedJoint_m) {
+        state[i] = state[j] = PortState::Latched;
+      } else if (bi != bj && d <= kCapturedJoint_m) {
+        const bool captured = std::any_of(captures.begin(), captures.end(), [&](const auto& c) {
+          return (c.first == bi && c.second == bj) || (c.first == bj && c.second == bi);
+        });
+        if (captured) {
+          if (state[i] != PortState::Latched) state[i] = PortState::Captured;
+          if (state[j] != PortState::Latched) state[j] = PortState::Captured;
+        }
+      }
+    }
+  }
+  return state;
+}
+
+int ReplayScene::largest_body_modules(std::size_t frame) const {
+  const engine::ReplayFrameView f = replay_.frame(frame);
+  std::vector<std::uint16_t> ids(f.module_body.begin(), f.module_body.end());
+  std::sort(ids.begin(), ids.end());
+  int best = 0;
+  for (std::size_t i = 0; i < ids.size();) {
+    std::size_t j = i;
+    while (j < ids.size() && ids[j] == ids[i]) ++j;
+    best = std::max(best, static_cast<int>(j - i));
+    i = j;
+  }
+  return best;
+}
+
+void ReplayScene::add_ports(std::size_t frame, Scene& s) const {
+  const std::vector<PortState> state = port_states(frame);
+  for (std::size_t i = 0; i < state.size(); ++i) {
+    const Pose& p = poses_[i / 4];
+    const Rgba c = state[i] == PortState::Latched    ? style::kPortLatched
+                   : state[i] == PortState::Captured ? style::kPortCaptured
+                                                     : style::kPortOpen;
+    s.spheres.push_back({p.p + p.R * corners_M_[i % 4], port_radius_m_, c});
+  }
+}
+
+void ReplayScene::add_payloads(Scene& s) const {
+  for (const engine::ReplayPayload& pl : replay_.header().payloads) {
+    if (pl.module < 0 || pl.module >= modules_ || pl.vertex < 1 || pl.vertex > 4) continue;
+    const Pose& p = poses_[static_cast<std::size_t>(pl.module)];
+    // A ball whose volume goes with the mass: 4 cm across for 100 g.
+    const float r = 0.02f * static_cast<float>(std::cbrt(std::max(pl.mass_kg, 0.0) / 0.1));
+    s.spheres.push_back({p.p + p.R * corners_M_[static_cast<std::size_t>(pl.vertex - 1)] * 1.0f, std::max(r, 0.01f),
+                         style::kPayload});
+  }
+}
+
+void ReplayScene::add_trails(double t_s, std::size_t frame, Scene& s) {
+  // Each module's centroid over the last kTrail_s, at most 40 samples, fading into the past.
+  const std::size_t first = replay_.frame_at_time(t_s - style::kTrail_s);
+  if (frame <= first) return;
+  const std::size_t stride = std::max<std::size_t>(1, (frame - first) / 40);
+  std::size_t previous = first;
+  poses_of(replay_.frame(first), trail_poses_);
+  std::vector<Eigen::Vector3f> before(static_cast<std::size_t>(modules_));
+  for (int m = 0; m < modules_; ++m) before[static_cast<std::size_t>(m)] = trail_poses_[static_cast<std::size_t>(m)].p;
+  for (std::size_t i = first + stride;; i = std::min(frame, i + stride)) {
+    const engine::ReplayFrameView f = replay_.frame(i);
+    const float age = static_cast<float>((t_s - replay_.frame_time_s(i)) / style::kTrail_s);
+    for (int m = 0; m < modules_; ++m) {
+      const Eigen::Vector3f p(f.module_pose[7 * m], f.module_pose[7 * m + 1], f.module_pose[7 * m + 2]);
+      Rgba c = style::body_colour(f.module_body[m]);
+      c[3] = static_cast<std::uint8_t>(std::lround(200.0f * std::clamp(1.0f - age, 0.0f, 1.0f)));
+      s.lines.push_back({before[static_cast<std::size_t>(m)], c});
+      s.lines.push_back({p, c});
+      before[static_cast<std::size_t>(m)] = p;
+    }
+    previous = i;
+    if (i == frame) break;
+  }
+  (void)previous;
+}
+
+void ReplayScene::add_flashes(double t_s, Scene& s) const {
+  for (const Event& e : events_) {
+    const double age = t_s - e.t_s;
+    if (age < 0.0 || age > style::kFlashDuration_s) continue;
+    const float u = static_cast<float>(age / style::kFlashDuration_s);
+    Rgba c = flash_colour(e.type);
+    c[3] = static_cast<std::uint8_t>(std::lround(c[3] * (1.0f - u)));
+    s.glows.push_back({e.centre, e.radius_m * (0.3f + 0.5f * u), c});
+  }
+}
+
+void ReplayScene::add_overlay(double t_s, std::size_t frame, const engine::ReplayFrameView& f, Scene& s) const {
+  const int size = std::max(11, height_px_ / 45);
+  int failed = 0;
+  for (std::uint8_t flag : f.rotor_flags) failed += (flag & engine::kRotorFailed) ? 1 : 0;
+  const int largest = largest_body_modules(frame);
+  int level = 0;
+  while ((1 << (2 * (level + 1))) <= largest) ++level;
+  std::vector<std::uint16_t> ids(f.module_body.begin(), f.module_body.end());
+  std::sort(ids.begin(), ids.end());
+  const auto bodies = std::unique(ids.begin(), ids.end()) - ids.begin();
+  const bool at_end = frame + 1 == replay_.frame_count();
+  const std::string status = at_end ? replay_.status() : "flying";
+  const std::vector<std::string> lines = {
+      fmt::format("t {:.2f} s of {:.2f} s", f.t_s, replay_.duration_s()),
+      fmt::format("{}: level {} reached, largest body {} of {} modules, {} bod{}", replay_.header().scenario, level,
+                  largest, modules_, bodies, bodies == 1 ? "y" : "ies"),
+      fmt::format("rotors failed {} of {}   status {}", failed, 4 * modules_, status),
+  };
+  (void)t_s;
+  const int pad = size / 2;
+  std::string text;
+  for (const auto& l : lines) text += (text.empty() ? "" : "\n") + l;
+  s.labels.push_back({2 * pad, 2 * pad + size, text, style::kOverlayText, size, style::kOverlayPanel, pad});
+  // Scale: what a grid square is.
+  const float spacing = rig_.pixel_m() * static_cast<float>(height_px_) > 60.0f ? 10.0f : 1.0f;
+  s.labels.push_back({2 * pad, height_px_ - 2 * pad, fmt::format("grid {:g} m, every fifth line {:g} m", spacing, 5 * spacing),
+                      style::kOverlayText, size, style::kOverlayPanel, pad});
+}
+
+void ReplayScene::add_legend(Scene& s) const {
+  const int size = std::max(11, height_px_ / 50);
+  const int line = size * 5 / 4 + 2;
+  const int swatch = size;
+  struct Entry {
+    Rgba colour;
+    const char* text;
+  };
+  const Entry entries[] = {{style::kFailedRotor, "failed rotor (black cross)"},
+                           {style::kPortOpen, "port open"},
+                           {style::kPortCaptured, "port captured (pulled in)"},
+                           {style::kPortLatched, "port latched"},
+                           {style::kPayload, "payload"}};
+  const int rows = 2 + static_cast<int>(std::size(entries));
+  const int width = 30 * size * 3 / 5 + 3 * swatch;
+  const int x0 = width_px_ - width - size, y0 = height_px_ - rows * line - 2 * size;
+  s.panels.push_back({x0, y0, width, rows * line + size, style::kOverlayPanel});
+  // The thrust ramp, 0 to 100 %, as 20 swatches.
+  s.labels.push_back({x0 + size / 2, y0 + line, "rotor thrust 0 .. 100 %", style::kOverlayText, size});
+  const int bar_w = width - size;
+  for (int i = 0; i < 20; ++i) {
+    s.panels.push_back({x0 + size / 2 + i * bar_w / 20, y0 + line + size / 2, bar_w / 20 + 1, swatch / 2,
+                        style::thrust_colour((i + 0.5) / 20.0)});
+  }
+  for (std::size_t i = 0; i < std::size(entries); ++i) {
+    const int y = y0 + (3 + static_cast<int>(i)) * line;
+    s.panels.push_back({x0 + size / 2, y - swatch + 2, swatch, swatch - 2, entries[i].colour});
+    s.labels.push_back({x0 + size / 2 + swatch + size / 2, y, entries[i].text, style::kOverlayText, size});
+  }
+}
+
+}  // namespace ftasim::render

@@ -1,0 +1,83 @@
+// Turns one instant of a replay into a Scene, layer by layer: ground, modules, rotors, ports, payloads, trails, flashes, overlay.
+#pragma once
+
+#include <cstdint>
+#include <string>
+#include <vector>
+
+#include <Eigen/Core>
+
+#include "engine/replay_file.h"
+#include "tools/render/camera_rig.h"
+#include "tools/render/scene.h"
+
+namespace ftasim::render {
+
+struct SceneOptions {
+  bool legend = false;   // a key to the colours in the bottom-right corner
+  bool overlay = true;   // time, level reached, rotors failed, status in the top-left corner
+  bool trails = true;
+  bool flashes = true;
+};
+
+// A port (one module vertex) as drawn.
+enum class PortState { Open, Captured, Latched };
+
+// Holds what every frame shares (a module's members, corners and rotors in its own frame, the
+// events with where they happened); build() fills a Scene for one instant. A later overlay
+// (planned paths, member forces, obstacles) is one more add_* layer writing into the same batches.
+class ReplayScene {
+ public:
+  ReplayScene(const engine::ReplayReader& replay, const CameraRig& rig, const SceneOptions& options, int width_px,
+              int height_px);
+
+  // The scene at time t_s (drawn from the last frame at or before it).
+  void build(double t_s, Scene& out);
+
+  // For tests: the state of each module's four ports at a frame, module-major (4 m + k - 1).
+  std::vector<PortState> port_states(std::size_t frame) const;
+  // For tests and the overlay: the largest rigid body's module count at a frame.
+  int largest_body_modules(std::size_t frame) const;
+
+ private:
+  struct Event {
+    double t_s;
+    std::string type;
+    Eigen::Vector3f centre;
+    float radius_m;
+  };
+  struct Pose {
+    Eigen::Vector3f p;
+    Eigen::Matrix3f R;
+  };
+
+  void poses_of(const engine::ReplayFrameView& f, std::vector<Pose>& out) const;
+  void add_ground(Scene& s) const;
+  void add_modules(const engine::ReplayFrameView& f, Scene& s) const;
+  void add_rotors(const engine::ReplayFrameView& f, Scene& s) const;
+  void add_ports(std::size_t frame, Scene& s) const;
+  void add_payloads(Scene& s) const;
+  void add_shadows(Scene& s) const;
+  void add_trails(double t_s, std::size_t frame, Scene& s);
+  void add_flashes(double t_s, Scene& s) const;
+  void add_overlay(double t_s, std::size_t frame, const engine::ReplayFrameView& f, Scene& s) const;
+  void add_legend(Scene& s) const;
+  // Pairs of body ids with a capture in progress at time t_s (capture seen, no latch or release yet).
+  std::vector<std::pair<int, int>> captures_at(double t_s) const;
+
+  const engine::ReplayReader& replay_;
+  const CameraRig& rig_;
+  SceneOptions options_;
+  int width_px_, height_px_;
+  int modules_;
+  float module_radius_m_;
+  std::vector<std::pair<Eigen::Vector3f, Eigen::Vector3f>> members_M_;  // one module's 24 members, module frame
+  std::array<Eigen::Vector3f, 4> corners_M_;                            // its vertices p_1..p_4 (the ports)
+  std::array<Eigen::Vector3f, 4> hubs_M_, axes_M_;
+  std::vector<Event> events_;
+  std::vector<Pose> poses_;  // this frame's, reused
+  std::vector<Pose> trail_poses_;
+  float member_radius_m_, port_radius_m_;
+};
+
+}  // namespace ftasim::render
