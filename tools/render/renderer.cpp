@@ -47,19 +47,42 @@ layout(location = 2) in vec4 i_a;
 layout(location = 3) in vec4 i_b;
 layout(location = 4) in vec4 i_colour;
 uniform mat4 u_view_proj;
-uniform int u_kind;  // 0 tube, 1 disk, 2 sphere
+uniform vec3 u_eye;
+uniform vec3 u_right;  // the camera's axes in the world, for balls drawn as billboards
+uniform vec3 u_up;
+// 0 tube, 1 disk, 2 ball (meshes); 3 tube as a ribbon facing the camera, 4 ball as a billboard
+// (the coarse forms: two triangles each, shaded in the fragment shader as if round).
+uniform highp int u_kind;
 out vec3 f_normal;
 out vec4 f_colour;
 out vec3 f_pos;
 out float f_flat;
+out vec2 f_round;     // ribbon: (across, 0); billboard: (x, y) in the ball's radius
+out vec3 f_across;    // ribbon: the world direction across it
 void main() {
   float r = i_a.w;
   f_flat = u_kind == 1 ? i_b.w : 0.0;
+  f_round = vec2(0.0);
+  f_across = vec3(0.0);
   vec3 p;
   vec3 n;
   if (u_kind == 2) {
     p = i_a.xyz + r * v_pos;
     n = v_normal;
+  } else if (u_kind == 3) {
+    vec3 axis = i_b.xyz - i_a.xyz;
+    vec3 mid = i_a.xyz + 0.5 * axis;
+    vec3 across = cross(axis, u_eye - mid);
+    float l = length(across);
+    across = l > 0.0 ? across / l : vec3(1.0, 0.0, 0.0);
+    p = i_a.xyz + v_pos.z * axis + r * v_pos.x * across;
+    n = across;
+    f_round = vec2(v_pos.x, 0.0);
+    f_across = across;
+  } else if (u_kind == 4) {
+    p = i_a.xyz + r * (v_pos.x * u_right + v_pos.y * u_up);
+    n = normalize(u_eye - i_a.xyz);
+    f_round = v_pos.xy;
   } else {
     vec3 axis = u_kind == 0 ? i_b.xyz - i_a.xyz : i_b.xyz;
     float len = length(axis);
@@ -84,13 +107,30 @@ in vec3 f_normal;
 in vec4 f_colour;
 in vec3 f_pos;
 in float f_flat;
+in vec2 f_round;
+in vec3 f_across;
 uniform vec3 u_eye;
 uniform vec3 u_light;
+uniform vec3 u_right;
+uniform vec3 u_up;
 uniform int u_lit;
+uniform highp int u_kind;
 out vec4 o_colour;
 void main() {
-  vec3 n = normalize(f_normal);
-  if (dot(n, u_eye - f_pos) < 0.0) n = -n;  // two-sided: disks are seen from both faces
+  vec3 toward = normalize(u_eye - f_pos);
+  vec3 n;
+  if (u_kind == 3) {
+    // Across a ribbon, the normal of the tube it stands for.
+    float s = clamp(f_round.x, -1.0, 1.0);
+    n = s * normalize(f_across) + sqrt(1.0 - s * s) * toward;
+  } else if (u_kind == 4) {
+    float d2 = dot(f_round, f_round);
+    if (d2 > 1.0) discard;  // the billboard's corners: outside the ball
+    n = f_round.x * u_right + f_round.y * u_up + sqrt(1.0 - d2) * toward;
+  } else {
+    n = normalize(f_normal);
+    if (dot(n, toward) < 0.0) n = -n;  // two-sided: disks are seen from both faces
+  }
   float key = max(dot(n, u_light), 0.0);
   float sky = 0.5 + 0.5 * n.z;
   float l = (u_lit == 1 && f_flat < 0.5) ? 0.30 + 0.55 * key + 0.25 * sky : 1.0;
@@ -208,6 +248,17 @@ MeshData tube_mesh(int sides) {
   return m;
 }
 
+// A quad of two triangles, x and (y or z) in -1..1 or 0..1: the ribbon (x across, z along) and the billboard (x, y).
+MeshData quad_mesh(bool ribbon) {
+  MeshData m;
+  for (const auto& [x, t] : std::array<std::pair<float, float>, 4>{{{-1, 0}, {1, 0}, {1, 1}, {-1, 1}}}) {
+    const float y = ribbon ? 0.0f : 2.0f * t - 1.0f, z = ribbon ? t : 0.0f;
+    m.vertex({x, y, z}, Eigen::Vector3f::UnitZ());
+  }
+  m.indices = {0, 1, 2, 0, 2, 3};
+  return m;
+}
+
 // A unit disk in the xy plane, normal +z.
 MeshData disk_mesh(int segments) {
   MeshData m;
@@ -222,8 +273,8 @@ MeshData disk_mesh(int segments) {
   return m;
 }
 
-// A unit icosphere: the icosahedron with each face split into four (`split`), projected onto the sphere.
-MeshData sphere_mesh(bool split = true) {
+// A unit icosphere: the icosahedron with each face split into four, projected onto the sphere.
+MeshData sphere_mesh() {
   const float t = (1.0f + std::sqrt(5.0f)) / 2.0f;
   std::vector<Eigen::Vector3f> p = {{-1, t, 0}, {1, t, 0}, {-1, -t, 0}, {1, -t, 0}, {0, -1, t}, {0, 1, t},
                                     {0, -1, -t}, {0, 1, -t}, {t, 0, -1}, {t, 0, 1}, {-t, 0, -1}, {-t, 0, 1}};
@@ -243,10 +294,6 @@ MeshData sphere_mesh(bool split = true) {
   for (const auto& f : faces) {
     const int ab = mid(f[0], f[1]), bc = mid(f[1], f[2]), ca = mid(f[2], f[0]);
     finer.insert(finer.end(), {{f[0], ab, ca}, {f[1], bc, ab}, {f[2], ca, bc}, {ab, bc, ca}});
-  }
-  if (!split) {
-    finer = faces;
-    p.resize(12);
   }
   MeshData m;
   for (const auto& v : p) m.vertex(v, v);
@@ -272,7 +319,7 @@ void set_view_proj(GLuint program, const Eigen::Matrix4f& m) {
 struct Renderer::Gl {
   GLuint mesh_program = 0, line_program = 0, overlay_program = 0;
   Mesh tube, disk, sphere;
-  Mesh coarse_tube, coarse_disk, coarse_sphere;
+  Mesh coarse_tube, coarse_disk, coarse_sphere;  // a ribbon, a hexagon, a billboard
   GLuint instance_buffer = 0;
   std::size_t instance_capacity = 0, line_capacity = 0, overlay_capacity = 0;  // bytes of buffer storage
   GLuint line_vao = 0, line_buffer = 0;
@@ -354,9 +401,9 @@ Renderer::Renderer(const RenderOptions& options) : options_(options), gl_(std::m
   g.tube = g.upload(tube_mesh(8));
   g.disk = g.upload(disk_mesh(24));
   g.sphere = g.upload(sphere_mesh());
-  g.coarse_tube = g.upload(tube_mesh(4));
-  g.coarse_disk = g.upload(disk_mesh(12));
-  g.coarse_sphere = g.upload(sphere_mesh(false));
+  g.coarse_tube = g.upload(quad_mesh(true));
+  g.coarse_disk = g.upload(disk_mesh(6));
+  g.coarse_sphere = g.upload(quad_mesh(false));
 
   glGenVertexArrays(1, &g.line_vao);
   glBindVertexArray(g.line_vao);
@@ -639,6 +686,10 @@ void Renderer::draw(const Scene& scene, std::vector<std::uint8_t>& rgb) {
   set_view_proj(g.mesh_program, view_proj);
   glUniform3fv(glGetUniformLocation(g.mesh_program, "u_eye"), 1, eye.data());
   glUniform3fv(glGetUniformLocation(g.mesh_program, "u_light"), 1, light.data());
+  const Eigen::Matrix4f view = view_matrix(scene.camera);
+  const Eigen::Vector3f camera_right = view.block<1, 3>(0, 0).transpose(), camera_up = view.block<1, 3>(1, 0).transpose();
+  glUniform3fv(glGetUniformLocation(g.mesh_program, "u_right"), 1, camera_right.data());
+  glUniform3fv(glGetUniformLocation(g.mesh_program, "u_up"), 1, camera_up.data());
   const GLint kind_at = glGetUniformLocation(g.mesh_program, "u_kind");
   const GLint lit_at = glGetUniformLocation(g.mesh_program, "u_lit");
   // A batch is a range of the instance buffer: the instance attributes point at its first
@@ -662,15 +713,14 @@ void Renderer::draw(const Scene& scene, std::vector<std::uint8_t>& rgb) {
   // Shadows: translucent, on the ground, no depth writes (they must not hide each other).
   glEnable(GL_BLEND);
   glDepthMask(GL_FALSE);
-  const Mesh& tube = scene.coarse ? g.coarse_tube : g.tube;
-  const Mesh& disk = scene.coarse ? g.coarse_disk : g.disk;
-  const Mesh& sphere = scene.coarse ? g.coarse_sphere : g.sphere;
+  const bool coarse = scene.coarse;
+  const Mesh& disk = coarse ? g.coarse_disk : g.disk;
   draw_batch(disk, 1, false, shadows);
   glDepthMask(GL_TRUE);
   glDisable(GL_BLEND);
-  draw_batch(tube, 0, true, tubes);
+  draw_batch(coarse ? g.coarse_tube : g.tube, coarse ? 3 : 0, true, tubes);
   draw_batch(disk, 1, true, disks);
-  draw_batch(sphere, 2, true, spheres);
+  draw_batch(coarse ? g.coarse_sphere : g.sphere, coarse ? 4 : 2, true, spheres);
 
   // Lines (grid, trails) and glows blend over the solids without hiding what is behind them.
   glEnable(GL_BLEND);

@@ -65,8 +65,10 @@ struct Scene {
   Rgba background{208, 220, 232, 255};
   Rgba ground{236, 236, 230, 255};
   float ground_half_extent_m = 0.0f;  // a square at z = 0 around the origin; 0: no ground
-  // Coarse meshes (4-sided tubes, 12-sided disks, 20-face balls) for scenes whose parts are a
-  // pixel or two across, where finer meshes cost triangles nobody can see (a level-5 assembly).
+  // Coarse forms for scenes whose parts are a pixel or two across, where meshes cost triangles
+  // nobody can see (a level-5 assembly): tubes as camera-facing ribbons and balls as billboards,
+  // two triangles each, shaded as if round; disks as hexagons. On llvmpipe every triangle costs
+  // about 0.3 us of single-threaded set-up, so a level-5 frame drops from 340 000 to 90 000.
   bool coarse = false;
   std::vector<Tube> tubes;
   std::vector<Disk> disks;

@@ -119,24 +119,31 @@ std::vector<Eigen::Vector2f> hull(std::vector<Eigen::Vector2f> pts) {
   return h;
 }
 
-TEST(Renderer, ModuleCoversTheRegionItsProjectedVerticesPredict) {
+// Draws one module (meshes, or the coarse ribbons and billboards) and compares the pixels it
+// covers with the CPU's projection of its vertices.
+void expect_module_covers_its_projection(bool coarse) {
   context();
   const Eigen::Vector3d centroid(0.3, -0.2, 1.5);
   const auto header = test_header(1);
   const std::string path = write_replay("cover", header, level_modules({centroid}, 1400.0));
   Built b = module_only(path, CameraMode::Fixed);
+  EXPECT_FALSE(b.scene.coarse);  // a module filling the view is drawn with meshes...
+  b.scene.coarse = coarse;       // ...unless the test asks for the coarse forms
   Renderer r({kW, kH, AntiAliasing::None});
   std::vector<std::uint8_t> rgb;
   r.draw(b.scene, rgb);
-  dump("cover", rgb, kW, kH);
-  ASSERT_TRUE(has_content(rgb));
+  dump(coarse ? "cover_coarse" : "cover", rgb, kW, kH);
+  if (!has_content(rgb)) {
+    ADD_FAILURE() << "nothing drawn";
+    return;
+  }
 
   // The module lies within the convex hull of its four vertices: project them on the CPU.
   const float R = static_cast<float>(assembly::circumradius_m(header.module_edge_m));
   std::vector<Eigen::Vector2f> corners;
   for (const auto& p : assembly::vertex_directions()) {
     const Projected q = project(b.scene.camera, kW, kH, centroid.cast<float>() + R * p.cast<float>());
-    ASSERT_TRUE(q.in_front);
+    EXPECT_TRUE(q.in_front);
     corners.push_back(q.pixel);
   }
   const std::vector<Eigen::Vector2f> outline = hull(corners);
@@ -171,6 +178,10 @@ TEST(Renderer, ModuleCoversTheRegionItsProjectedVerticesPredict) {
   EXPECT_NEAR(hi.y(), phi.y(), margin);
   std::filesystem::remove(path);
 }
+
+TEST(Renderer, ModuleCoversTheRegionItsProjectedVerticesPredict) { expect_module_covers_its_projection(false); }
+
+TEST(Renderer, CoarseRibbonsAndBillboardsCoverItToo) { expect_module_covers_its_projection(true); }
 
 TEST(Renderer, FailedRotorIsDrawnInTheFailureColour) {
   context();
@@ -324,6 +335,7 @@ TEST(Renderer, ALevelFiveAssemblyIsAHandfulOfInstancedDraws) {
   builder.build(replay.duration_s(), scene);
   EXPECT_EQ(scene.tubes.size(), 24u * 1024u);
   EXPECT_EQ(scene.disks.size(), 4u * 1024u);
+  EXPECT_TRUE(scene.coarse);  // members under two pixels wide: ribbons and billboards
   Renderer r({kW, kH, AntiAliasing::Fxaa});
   std::vector<std::uint8_t> rgb;
   r.draw(scene, rgb);
