@@ -21,7 +21,8 @@ build: deps configure
 
 # The default job needs only the ftasim executable, not the test suites: four Tetracopters dock
 # in flight into a 1-assembly, and its replay is rendered offscreen (EGL; Mesa's llvmpipe here) to
-# a poster frame and an MP4 (a numbered PNG sequence where ffmpeg is missing).
+# a poster frame and an MP4 (a numbered PNG sequence where ffmpeg is missing). The poster is at
+# 19.3 s: the fourth module captured at its three ports, 0.7 s before it latches.
 RUN_OUT ?= out/dock_level1
 run: deps configure
 	cmake --build $(BUILD) -j $(JOBS) --target ftasim

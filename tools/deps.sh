@@ -16,6 +16,8 @@ PACKAGES=(
   libyaml-cpp-dev libcli11-dev nlohmann-json3-dev libfmt-dev libpng-dev
   # renderer: headless EGL on Mesa's llvmpipe
   libegl-dev libegl-mesa0 libgl1-mesa-dri libgles-dev libopengl-dev
+  # renderer: the overlay's text (FreeType and the DejaVu Sans Mono font)
+  libfreetype-dev fonts-dejavu-core
   # render --out x.mp4: the ffmpeg program (H.264 through libx264), fed raw frames on a pipe; ffprobe checks them in tests
   ffmpeg
   # tests and benchmarks (MuJoCo is the benchmark baseline)

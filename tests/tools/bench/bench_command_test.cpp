@@ -1,4 +1,4 @@
-// End-to-end tests of `ftasim bench hover|free|merge`: the JSON keys, their consistency, and bad flags (no timings asserted).
+// End-to-end tests of `ftasim bench hover|free|merge|render`: the JSON keys, their consistency, and bad flags (no timings asserted).
 #include <string>
 
 #include <gtest/gtest.h>
@@ -91,6 +91,29 @@ TEST(BenchCommand, BadFlagsAreBadInput) {
   }
   const Result r = ftasim("bench free --modules 48");
   EXPECT_NE(r.err.find("power of 4"), std::string::npos) << r.err;
+}
+
+}  // namespace
+
+namespace {
+
+TEST(BenchCommand, RenderJsonCountsTheScenesInstances) {
+  const auto d = ftasim::testing::scratch("bench_render");
+  ASSERT_EQ(ftasim("run scenarios/dock_pair.yaml --out '" + d.string() + "'").exit_code, 0);
+  const Result r = ftasim("bench render '" + (d / "replay.ftr").string() + "' --frames 3 --width 160 --height 90 --json");
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  const json j = json::parse(r.out);
+  EXPECT_EQ(j["modules"], 4);
+  EXPECT_EQ(j["frames"], 3);
+  EXPECT_EQ(j["width"], 160);
+  EXPECT_EQ(j["anti_aliasing"], "fxaa");
+  // Four modules: 24 members, 4 rotors and 4 ports each.
+  EXPECT_EQ(j["instances"], 4 * (24 + 4 + 4));
+  EXPECT_GT(j["frames_per_second"].get<double>(), 0.0);
+  EXPECT_GT(j["draw_ms"].get<double>(), 0.0);
+  const Result bad = ftasim("bench render '" + (d / "replay.ftr").string() + "' --aa blur");
+  EXPECT_EQ(bad.exit_code, 2);
+  EXPECT_NE(bad.err.find("--aa"), std::string::npos) << bad.err;
 }
 
 }  // namespace

@@ -126,4 +126,16 @@ TEST(RenderCommand, BadFlagsAndPathsAreOneLineAndExitTwoAndWriteNothing) {
   EXPECT_TRUE(folder_is_empty(d));
 }
 
+TEST(RenderCommand, NoEglDisplayIsSaidPlainlyAndWritesNothing) {
+  const fs::path d = scratch("render_noegl");
+  // GLVND with no vendor library: no EGL platform at all, as on a machine without Mesa's EGL.
+  const Result r = run_ftasim("render '" + replay() + "' --out '" + (d / "x.png").string() + "'",
+                              "__EGL_VENDOR_LIBRARY_FILENAMES=/nonexistent/egl_vendor.json");
+  EXPECT_EQ(r.exit_code, 1);  // the machine, not the input
+  EXPECT_NE(r.err.find("no EGL display"), std::string::npos) << r.err;
+  EXPECT_NE(r.err.find("libegl-mesa0"), std::string::npos) << r.err;  // and what to install
+  EXPECT_EQ(std::count(r.err.begin(), r.err.end(), '\n'), 1) << r.err;
+  EXPECT_TRUE(folder_is_empty(d));
+}
+
 }  // namespace

@@ -34,11 +34,12 @@ inline std::string slurp(const std::filesystem::path& p) {
 }
 
 // Runs the built binary from the source folder (scenario paths are relative to it), capturing
-// stdout and stderr apart.
-inline Result run_ftasim(const std::string& args) {
+// stdout and stderr apart; `env` (e.g. "NAME=value") is set for that one run.
+inline Result run_ftasim(const std::string& args, const std::string& env = "") {
   const std::filesystem::path err_file =
       std::filesystem::temp_directory_path() / ("ftasim_cli_stderr_" + std::to_string(::getpid()));
-  const std::string cmd = "cd '" FTASIM_SOURCE_DIR "' && '" FTASIM_BINARY "' " + args + " 2>'" + err_file.string() + "'";
+  const std::string cmd =
+      "cd '" FTASIM_SOURCE_DIR "' && " + env + " '" FTASIM_BINARY "' " + args + " 2>'" + err_file.string() + "'";
   Result r;
   FILE* pipe = ::popen(cmd.c_str(), "r");
   char buf[4096];
