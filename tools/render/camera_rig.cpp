@@ -68,7 +68,7 @@ CameraRig::CameraRig(const engine::ReplayReader& replay, CameraMode mode, double
   pixel_m_ = 2.0f * distance_m_ * std::tan(half_v) / static_cast<float>(height_px);
 }
 
-Camera CameraRig::at(double t_s, std::size_t frame) const {
+Camera CameraRig::at(double t_s) const {
   Camera c;
   c.vertical_fov_deg = kFovDeg;
   c.near_m = std::max(0.01f, 0.02f * distance_m_);
@@ -82,7 +82,6 @@ Camera CameraRig::at(double t_s, std::size_t frame) const {
     for (std::size_t i = a; i <= b; ++i) sum += mean_centroid(replay_.frame(i), replay_.header().modules);
     target = sum / static_cast<float>(b - a + 1);
   }
-  (void)frame;
   float azimuth = kAzimuthDeg;
   if (mode_ == CameraMode::Orbit) {
     // One turn over the rendered interval, but never faster than a turn in 20 s.

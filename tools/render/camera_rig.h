@@ -17,7 +17,7 @@ CameraMode camera_mode_of(const std::string& name);  // "fixed", "orbit", "follo
 class CameraRig {
  public:
   CameraRig(const engine::ReplayReader& replay, CameraMode mode, double from_s, double to_s, int width_px, int height_px);
-  Camera at(double t_s, std::size_t frame) const;
+  Camera at(double t_s) const;
 
   float ground_half_extent_m() const { return ground_half_extent_m_; }
   // How many metres one pixel spans at the framed target's distance (for minimum drawn sizes).

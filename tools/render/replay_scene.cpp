@@ -103,7 +103,7 @@ void ReplayScene::build(double t_s, Scene& s) {
   s.clear();
   const std::size_t frame = replay_.frame_at_time(t_s);
   const engine::ReplayFrameView f = replay_.frame(frame);
-  s.camera = rig_.at(t_s, frame);
+  s.camera = rig_.at(t_s);
   s.background = style::kSky;
   s.ground = style::kGround;
   s.ground_half_extent_m = rig_.ground_half_extent_m();
@@ -117,7 +117,7 @@ void ReplayScene::build(double t_s, Scene& s) {
   add_payloads(s);
   if (options_.trails) add_trails(t_s, frame, s);
   if (options_.flashes) add_flashes(t_s, s);
-  if (options_.overlay) add_overlay(t_s, frame, f, s);
+  if (options_.overlay) add_overlay(frame, f, s);
   if (options_.legend) add_legend(s);
 }
 
@@ -272,7 +272,6 @@ void ReplayScene::add_trails(double t_s, std::size_t frame, Scene& s) {
   const std::size_t first = replay_.frame_at_time(t_s - style::kTrail_s);
   if (frame <= first) return;
   const std::size_t stride = std::max<std::size_t>(1, (frame - first) / 40);
-  std::size_t previous = first;
   poses_of(replay_.frame(first), trail_poses_);
   std::vector<Eigen::Vector3f> before(static_cast<std::size_t>(modules_));
   for (int m = 0; m < modules_; ++m) before[static_cast<std::size_t>(m)] = trail_poses_[static_cast<std::size_t>(m)].p;
@@ -287,10 +286,8 @@ void ReplayScene::add_trails(double t_s, std::size_t frame, Scene& s) {
       s.lines.push_back({p, c});
       before[static_cast<std::size_t>(m)] = p;
     }
-    previous = i;
     if (i == frame) break;
   }
-  (void)previous;
 }
 
 void ReplayScene::add_flashes(double t_s, Scene& s) const {
@@ -304,7 +301,7 @@ void ReplayScene::add_flashes(double t_s, Scene& s) const {
   }
 }
 
-void ReplayScene::add_overlay(double t_s, std::size_t frame, const engine::ReplayFrameView& f, Scene& s) const {
+void ReplayScene::add_overlay(std::size_t frame, const engine::ReplayFrameView& f, Scene& s) const {
   const int size = std::max(11, height_px_ / 45);
   int failed = 0;
   for (std::uint8_t flag : f.rotor_flags) failed += (flag & engine::kRotorFailed) ? 1 : 0;
@@ -322,7 +319,6 @@ void ReplayScene::add_overlay(double t_s, std::size_t frame, const engine::Repla
                   largest, modules_, bodies, bodies == 1 ? "y" : "ies"),
       fmt::format("rotors failed {} of {}   status {}", failed, 4 * modules_, status),
   };
-  (void)t_s;
   const int pad = size / 2;
   std::string text;
   for (const auto& l : lines) text += (text.empty() ? "" : "\n") + l;

@@ -60,7 +60,7 @@ class ReplayScene {
   void add_shadows(Scene& s) const;
   void add_trails(double t_s, std::size_t frame, Scene& s);
   void add_flashes(double t_s, Scene& s) const;
-  void add_overlay(double t_s, std::size_t frame, const engine::ReplayFrameView& f, Scene& s) const;
+  void add_overlay(std::size_t frame, const engine::ReplayFrameView& f, Scene& s) const;
   void add_legend(Scene& s) const;
   // Pairs of body ids with a capture in progress at time t_s (capture seen, no latch or release yet).
   std::vector<std::pair<int, int>> captures_at(double t_s) const;

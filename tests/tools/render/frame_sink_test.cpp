@@ -245,30 +245,58 @@ TEST(FrameSink, BadOutputsAreRefusedBeforeAnyFrame) {
   fs::remove_all(d);
 }
 
-TEST(FrameSink, UnwritableFolderIsRefusedBeforeAnyFrame) {
-  // Root writes through permission bits, so for root a folder it cannot write in is sysfs's top.
-  fs::path folder = "/sys";
-  std::optional<fs::path> made;
-  if (::geteuid() != 0) {
-    made = fresh_dir("unwritable");
-    fs::permissions(*made, fs::perms::owner_read | fs::perms::owner_exec);
-    folder = *made;
-  }
-  ASSERT_NE(::access(folder.c_str(), F_OK), -1);
-  {
-    std::ofstream probe(folder / "ftasim_probe");
-    ASSERT_FALSE(probe.is_open()) << folder << " is writable here; the test needs an unwritable folder";
-  }
+// The first way open_sink fails to refuse an output in `folder`, or "" when all three kinds are
+// refused with one line naming the path.
+std::string refusal_failure(const fs::path& folder) {
   for (const std::string name : {"x.png", "seq/", "x.mp4"}) {
     const std::string out = (folder / name).string();
-    const std::string m = error_of([&] { open_sink(out, 16, 16, 30); });
-    expect_one_line_naming(m, out);
-    EXPECT_NE(m.find("cannot write in folder"), std::string::npos) << m;
+    try {
+      open_sink(out, 16, 16, 30);
+      return out + ": no error";
+    } catch (const RenderOutputError& e) {
+      const std::string m = e.what();
+      if (m.find(out) == std::string::npos || m.find('\n') != std::string::npos ||
+          m.find("cannot write in folder") == std::string::npos) {
+        return "unexpected message: " + m;
+      }
+    }
   }
-  if (made) {
-    fs::permissions(*made, fs::perms::owner_all);
-    fs::remove_all(*made);
+  return "";
+}
+
+TEST(FrameSink, UnwritableFolderIsRefusedBeforeAnyFrame) {
+  const fs::path folder = fresh_dir("unwritable");
+  fs::permissions(folder, fs::perms::owner_read | fs::perms::owner_exec | fs::perms::group_read |
+                              fs::perms::group_exec | fs::perms::others_read | fs::perms::others_exec);
+  std::string failure;
+  if (::geteuid() != 0) {
+    failure = refusal_failure(folder);
+  } else {
+    // Root writes through permission bits (and a chroot or container may have no read-only
+    // mount to use): run the check in a child that has dropped to the user nobody.
+    int out[2];
+    ASSERT_EQ(::pipe(out), 0);
+    const pid_t child = ::fork();
+    ASSERT_GE(child, 0);
+    if (child == 0) {
+      ::close(out[0]);
+      std::string f = (::setgid(65534) == 0 && ::setuid(65534) == 0) ? refusal_failure(folder) : "cannot drop to nobody";
+      if (::write(out[1], f.data(), f.size()) < 0) ::_exit(2);
+      ::_exit(f.empty() ? 0 : 1);
+    }
+    ::close(out[1]);
+    char buf[512];
+    ssize_t n;
+    while ((n = ::read(out[0], buf, sizeof buf)) > 0) failure.append(buf, static_cast<std::size_t>(n));
+    ::close(out[0]);
+    int status = 0;
+    ::waitpid(child, &status, 0);
+    EXPECT_TRUE(WIFEXITED(status)) << failure;
   }
+  EXPECT_EQ(failure, "");
+  fs::permissions(folder, fs::perms::owner_all);
+  EXPECT_TRUE(tree_of(folder).empty());
+  fs::remove_all(folder);
 }
 
 TEST(FrameSink, WrongFrameSizeIsAnError) {
