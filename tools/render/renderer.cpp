@@ -715,7 +715,7 @@ void Renderer::draw(const Scene& scene, std::vector<std::uint8_t>& rgb) {
   glDepthMask(GL_FALSE);
   const bool coarse = scene.coarse;
   const Mesh& disk = coarse ? g.coarse_disk : g.disk;
-  draw_batch(disk, 1, false, shadows);
+  draw_batch(g.disk, 1, false, shadows);  // always round: shadows are large and few (one per module)
   glDepthMask(GL_TRUE);
   glDisable(GL_BLEND);
   draw_batch(coarse ? g.coarse_tube : g.tube, coarse ? 3 : 0, true, tubes);
