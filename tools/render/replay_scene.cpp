@@ -126,13 +126,33 @@ void ReplayScene::add_ground(Scene& s) const {
   const float extent = s.ground_half_extent_m;
   const float spacing = rig_.pixel_m() * static_cast<float>(height_px_) > 60.0f ? 10.0f : 1.0f;
   const int n = static_cast<int>(std::floor(extent / spacing));
+  // Lines fade out between one and three camera distances from the target (horizontally), so the
+  // far grid does not crowd into moire at the horizon: each line is drawn in pieces of
+  // `piece` metres whose ends carry their own alpha.
+  const Eigen::Vector2f centre = s.camera.target.head<2>();
+  const float near_m = (s.camera.eye - s.camera.target).norm(), far_m = 3.0f * near_m;
+  const int pieces = 40;
+  const float piece = 2.0f * extent / pieces;
+  auto faded = [&](Rgba c, float x, float y) {
+    const float d = (Eigen::Vector2f(x, y) - centre).norm();
+    c[3] = static_cast<std::uint8_t>(std::lround(c[3] * std::clamp((far_m - d) / (far_m - near_m), 0.0f, 1.0f)));
+    return c;
+  };
   for (int i = -n; i <= n; ++i) {
-    const float x = static_cast<float>(i) * spacing;
+    const float u = static_cast<float>(i) * spacing;
     const Rgba c = (i % 5 == 0) ? style::kGridMajor : style::kGridMinor;
-    s.lines.push_back({{x, -extent, 0.0f}, c});
-    s.lines.push_back({{x, extent, 0.0f}, c});
-    s.lines.push_back({{-extent, x, 0.0f}, c});
-    s.lines.push_back({{extent, x, 0.0f}, c});
+    for (int k = 0; k < pieces; ++k) {
+      const float v0 = -extent + k * piece, v1 = v0 + piece;
+      const Rgba a0 = faded(c, u, v0), a1 = faded(c, u, v1), b0 = faded(c, v0, u), b1 = faded(c, v1, u);
+      if (a0[3] > 0 || a1[3] > 0) {
+        s.lines.push_back({{u, v0, 0.0f}, a0});
+        s.lines.push_back({{u, v1, 0.0f}, a1});
+      }
+      if (b0[3] > 0 || b1[3] > 0) {
+        s.lines.push_back({{v0, u, 0.0f}, b0});
+        s.lines.push_back({{v1, u, 0.0f}, b1});
+      }
+    }
   }
 }
 

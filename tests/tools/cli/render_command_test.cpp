@@ -49,6 +49,18 @@ TEST(RenderCommand, OnePngOfTheLastFrameAndTheSameBytesTwice) {
   EXPECT_NE(slurp(d / "a.png"), slurp(d / "c.png"));
 }
 
+TEST(RenderCommand, AnyRasteriserThreadCountGivesTheSameBytes) {
+  const fs::path d = scratch("render_threads");
+  for (const char* n : {"1", "2", "3"}) {
+    const Result r = run_ftasim("render '" + replay() + "' --out '" + (d / (std::string(n) + ".png")).string() +
+                                    "' --width 320 --height 180 --time 1 --legend",
+                                std::string("LP_NUM_THREADS=") + n);
+    ASSERT_EQ(r.exit_code, 0) << r.err;
+  }
+  EXPECT_EQ(slurp(d / "1.png"), slurp(d / "2.png"));
+  EXPECT_EQ(slurp(d / "1.png"), slurp(d / "3.png"));
+}
+
 TEST(RenderCommand, ASequenceHoldsOneNumberedPngPerFrame) {
   const fs::path d = scratch("render_seq");
   const Result r = run_ftasim("render '" + replay() + "' --out '" + (d / "frames").string() +
