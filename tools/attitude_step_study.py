@@ -43,7 +43,7 @@ def fail(message):
 
 
 sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
-from system_python import require_numpy_and_matplotlib  # noqa: E402
+from system_python import require_numpy_and_matplotlib, save_figure  # noqa: E402
 
 require_numpy_and_matplotlib(fail, "FTASIM_STUDY_REEXEC")
 import numpy as np  # noqa: E402
@@ -215,16 +215,7 @@ def draw(results, levels, path, dpi):
                  fontsize=10.5)
     folder = os.path.dirname(path) or "."
     os.makedirs(folder, exist_ok=True)
-    tmp = f"{path}.tmp.{os.getpid()}.png"
-    try:
-        fig.savefig(tmp, dpi=dpi)
-        os.replace(tmp, path)
-    except OSError as e:
-        if os.path.exists(tmp):
-            os.remove(tmp)
-        fail(f"{path}: cannot write: {e.strerror}")
-    finally:
-        plt.close(fig)
+    save_figure(fig, path, dpi, fail)
 
 
 def table(results, levels):

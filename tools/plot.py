@@ -39,7 +39,7 @@ def warn(message):
 
 
 sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
-from system_python import require_numpy_and_matplotlib  # noqa: E402
+from system_python import require_numpy_and_matplotlib, save_figure  # noqa: E402
 
 require_numpy_and_matplotlib(fail, "FTASIM_PLOT_REEXEC")
 import numpy as np  # noqa: E402
@@ -303,16 +303,7 @@ def finish(fig, axes, ctx, extra_handles, colours, name):
         axes[-1].legend(handles=handles, loc="upper center", bbox_to_anchor=(0.5, 0.0), bbox_transform=below,
                         ncol=ncol, frameon=False)
     path = os.path.join(folder, name)
-    tmp = f"{path}.tmp.{os.getpid()}.png"
-    try:
-        fig.savefig(tmp, dpi=dpi)
-        os.replace(tmp, path)
-    except OSError as e:
-        if os.path.exists(tmp):
-            os.remove(tmp)
-        fail(f"{path}: cannot write: {e.strerror}")
-    finally:
-        plt.close(fig)
+    save_figure(fig, path, dpi, fail)
     return path
 
 

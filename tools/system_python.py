@@ -1,4 +1,5 @@
-"""The Debian interpreter for the tools' scripts: re-run under /usr/bin/python3 when numpy or matplotlib is missing.
+"""What the tools' plotting scripts share: the Debian interpreter (re-run under /usr/bin/python3
+when numpy or matplotlib is missing) and writing a figure that is never half-written.
 
 Under a Python of its own (pyenv, a virtualenv) the Debian packages are not importable: the
 scripts run again under the system's interpreter, which has them once tools/deps.sh has run.
@@ -23,3 +24,20 @@ def require_numpy_and_matplotlib(fail, reexec_flag):
             os.environ[reexec_flag] = "1"
             os.execv(system, [system, os.path.abspath(sys.argv[0])] + sys.argv[1:])
         fail(f"needs numpy and matplotlib ({e.name} is missing): apt-get install python3-numpy python3-matplotlib")
+
+
+def save_figure(fig, path, dpi, fail):
+    """Save fig as path through a temporary beside it, renamed into place; close it either way.
+    fail(message) when the file cannot be written (nothing is left behind)."""
+    import matplotlib.pyplot as plt
+
+    tmp = f"{path}.tmp.{os.getpid()}.png"
+    try:
+        fig.savefig(tmp, dpi=dpi)
+        os.replace(tmp, path)
+    except OSError as e:
+        if os.path.exists(tmp):
+            os.remove(tmp)
+        fail(f"{path}: cannot write: {e.strerror}")
+    finally:
+        plt.close(fig)

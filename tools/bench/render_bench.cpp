@@ -44,15 +44,10 @@ int run(const RenderBenchFlags& o) {
     std::cerr << "ftasim: bench render: needs a replay with frames, --frames >= 1 and sizes of 16 to 8192 pixels\n";
     return cli::kExitBadInput;
   }
-  render::AntiAliasing aa = render::AntiAliasing::Fxaa;
-  if (o.anti_aliasing == "msaa") aa = render::AntiAliasing::Msaa4;
-  else if (o.anti_aliasing == "none") aa = render::AntiAliasing::None;
-  else if (o.anti_aliasing != "fxaa") {
-    std::cerr << "ftasim: --aa: expected fxaa, msaa or none, got '" << o.anti_aliasing << "'\n";
-    return cli::kExitBadInput;
-  }
+  render::AntiAliasing aa{};
   render::CameraMode camera{};
   try {
+    aa = render::anti_aliasing_of(o.anti_aliasing);
     camera = render::camera_mode_of(o.camera);
   } catch (const std::invalid_argument& e) {
     std::cerr << "ftasim: " << e.what() << '\n';

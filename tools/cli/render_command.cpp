@@ -55,16 +55,13 @@ int render(const RenderFlags& o) {
   }
   if (!(o.fps > 0.0 && o.fps <= 240.0)) return bad(fmt::format("--fps {}: expected more than 0 and at most 240", o.fps));
   render::CameraMode camera{};
+  render::AntiAliasing aa{};
   try {
     camera = render::camera_mode_of(o.camera);
+    aa = render::anti_aliasing_of(o.anti_aliasing);
   } catch (const std::invalid_argument& e) {
     return bad(e.what());
   }
-  render::AntiAliasing aa{};
-  if (o.anti_aliasing == "fxaa") aa = render::AntiAliasing::Fxaa;
-  else if (o.anti_aliasing == "msaa") aa = render::AntiAliasing::Msaa4;
-  else if (o.anti_aliasing == "none") aa = render::AntiAliasing::None;
-  else return bad("--aa: expected fxaa, msaa or none, got '" + o.anti_aliasing + "'");
   render::EglPlatform platform{};
   if (o.egl == "auto") platform = render::EglPlatform::Auto;
   else if (o.egl == "device") platform = render::EglPlatform::Device;

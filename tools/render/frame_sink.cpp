@@ -21,6 +21,7 @@
 #include <sys/wait.h>
 #include <unistd.h>
 
+#include "tools/render/fd_write.h"
 #include "tools/render/png_file.h"
 
 extern char** environ;
@@ -48,20 +49,6 @@ std::string lower_extension(const std::string& path) {
   std::string ext = fs::path(path).extension().string();
   std::transform(ext.begin(), ext.end(), ext.begin(), [](unsigned char c) { return std::tolower(c); });
   return ext;
-}
-
-// Writes all of `bytes` to fd, retrying after signals and short writes; 0 or an errno.
-int write_all(int fd, const std::uint8_t* bytes, std::size_t size) {
-  while (size > 0) {
-    const ssize_t n = ::write(fd, bytes, size);
-    if (n < 0) {
-      if (errno == EINTR) continue;
-      return errno;
-    }
-    bytes += n;
-    size -= static_cast<std::size_t>(n);
-  }
-  return 0;
 }
 
 // As write_all, but a reader that has gone (ffmpeg exited) gives EPIPE instead of a SIGPIPE that

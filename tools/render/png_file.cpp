@@ -11,6 +11,8 @@
 #include <png.h>
 #include <unistd.h>
 
+#include "tools/render/fd_write.h"
+
 namespace ftasim::render {
 
 namespace {
@@ -109,20 +111,6 @@ bool decode_rows(png_structp png, png_infop info, Image* image, std::vector<png_
   png_read_image(png, rows->data());
   png_read_end(png, nullptr);
   return true;
-}
-
-// Writes all of `bytes` to fd, retrying after signals and short writes; 0 or an errno.
-int write_all(int fd, const std::uint8_t* bytes, std::size_t size) {
-  while (size > 0) {
-    const ssize_t n = ::write(fd, bytes, size);
-    if (n < 0) {
-      if (errno == EINTR) continue;
-      return errno;
-    }
-    bytes += n;
-    size -= static_cast<std::size_t>(n);
-  }
-  return 0;
 }
 
 }  // namespace

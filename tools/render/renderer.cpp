@@ -7,6 +7,7 @@
 #include <cstring>
 #include <map>
 #include <numbers>
+#include <stdexcept>
 
 #include <GLES3/gl3.h>
 #include <fmt/format.h>
@@ -315,6 +316,13 @@ void set_view_proj(GLuint program, const Eigen::Matrix4f& m) {
 }
 
 }  // namespace
+
+AntiAliasing anti_aliasing_of(const std::string& name) {
+  if (name == "fxaa") return AntiAliasing::Fxaa;
+  if (name == "msaa") return AntiAliasing::Msaa4;
+  if (name == "none") return AntiAliasing::None;
+  throw std::invalid_argument("--aa: expected fxaa, msaa or none, got '" + name + "'");
+}
 
 struct Renderer::Gl {
   GLuint mesh_program = 0, line_program = 0, overlay_program = 0;
@@ -658,7 +666,8 @@ void Renderer::draw(const Scene& scene, std::vector<std::uint8_t>& rgb) {
   glDisable(GL_CULL_FACE);
   glBlendFunc(GL_SRC_ALPHA, GL_ONE_MINUS_SRC_ALPHA);
 
-  const Eigen::Matrix4f view_proj = projection_matrix(scene.camera, w, h) * view_matrix(scene.camera);
+  const Eigen::Matrix4f view = view_matrix(scene.camera);
+  const Eigen::Matrix4f view_proj = projection_matrix(scene.camera, w, h) * view;
   const Eigen::Vector3f eye = scene.camera.eye;
   // The key light comes from above and behind the camera's right shoulder.
   const Eigen::Vector3f forward = (scene.camera.target - eye).normalized();
@@ -686,7 +695,6 @@ void Renderer::draw(const Scene& scene, std::vector<std::uint8_t>& rgb) {
   set_view_proj(g.mesh_program, view_proj);
   glUniform3fv(glGetUniformLocation(g.mesh_program, "u_eye"), 1, eye.data());
   glUniform3fv(glGetUniformLocation(g.mesh_program, "u_light"), 1, light.data());
-  const Eigen::Matrix4f view = view_matrix(scene.camera);
   const Eigen::Vector3f camera_right = view.block<1, 3>(0, 0).transpose(), camera_up = view.block<1, 3>(1, 0).transpose();
   glUniform3fv(glGetUniformLocation(g.mesh_program, "u_right"), 1, camera_right.data());
   glUniform3fv(glGetUniformLocation(g.mesh_program, "u_up"), 1, camera_up.data());

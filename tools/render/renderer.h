@@ -14,6 +14,7 @@ namespace ftasim::render {
 // sharp (a few ms at 1280x720); Msaa4: four samples per pixel resolved by a blit (about 20 ms
 // of clear and resolve per 1280x720 frame on llvmpipe, PITFALLS.md); None.
 enum class AntiAliasing { None, Fxaa, Msaa4 };
+AntiAliasing anti_aliasing_of(const std::string& name);  // "fxaa", "msaa", "none"; throws std::invalid_argument
 
 struct RenderOptions {
   int width_px = 1280;

@@ -113,7 +113,7 @@ void ReplayScene::build(double t_s, Scene& s) {
   add_shadows(s);
   add_modules(f, s);
   add_rotors(f, s);
-  add_ports(frame, s);
+  add_ports(f, s);
   add_payloads(s);
   if (options_.trails) add_trails(t_s, frame, s);
   if (options_.flashes) add_flashes(t_s, s);
@@ -121,10 +121,14 @@ void ReplayScene::build(double t_s, Scene& s) {
   if (options_.legend) add_legend(s);
 }
 
+float ReplayScene::grid_spacing_m() const {
+  // 1 m, or 10 m where a 1 m grid would draw more than 60 lines across the view's height.
+  return rig_.pixel_m() * static_cast<float>(height_px_) > 60.0f ? 10.0f : 1.0f;
+}
+
 void ReplayScene::add_ground(Scene& s) const {
-  // Grid spacing: 1 m, or 10 m where a 1 m grid would draw more than 120 lines across the view.
   const float extent = s.ground_half_extent_m;
-  const float spacing = rig_.pixel_m() * static_cast<float>(height_px_) > 60.0f ? 10.0f : 1.0f;
+  const float spacing = grid_spacing_m();
   const int n = static_cast<int>(std::floor(extent / spacing));
   // Lines fade out between one and three camera distances from the target (horizontally), so the
   // far grid does not crowd into moire at the horizon: each line is drawn in pieces of
@@ -213,21 +217,19 @@ std::vector<std::pair<int, int>> ReplayScene::captures_at(double t_s) const {
   return active;
 }
 
-std::vector<PortState> ReplayScene::port_states(std::size_t frame) const {
-  const engine::ReplayFrameView f = replay_.frame(frame);
-  std::vector<Pose> poses;
-  poses_of(f, poses);
+void ReplayScene::ports_of(const engine::ReplayFrameView& f, const std::vector<Pose>& poses,
+                           std::vector<Eigen::Vector3f>& corner, std::vector<PortState>& state) const {
   const std::size_t n = 4 * static_cast<std::size_t>(modules_);
-  std::vector<Eigen::Vector3f> corner(n);
+  corner.resize(n);
   for (std::size_t i = 0; i < n; ++i) corner[i] = poses[i / 4].p + poses[i / 4].R * corners_M_[i % 4];
-  const auto captures = captures_at(replay_.frame_time_s(frame));
+  const auto captures = captures_at(f.t_s);
   // Sweep along x: only corners within the capture distance in x can be neighbours.
   std::vector<std::uint32_t> order(n);
   std::iota(order.begin(), order.end(), 0u);
   std::sort(order.begin(), order.end(), [&](std::uint32_t a, std::uint32_t b) {
     return corner[a].x() < corner[b].x() || (corner[a].x() == corner[b].x() && a < b);
   });
-  std::vector<PortState> state(n, PortState::Open);
+  state.assign(n, PortState::Open);
   for (std::size_t oi = 0; oi < n; ++oi) {
     const std::uint32_t i = order[oi];
     for (std::size_t oj = oi + 1; oj < n && corner[order[oj]].x() - corner[i].x() <= kCapturedJoint_m; ++oj) {
@@ -248,31 +250,41 @@ std::vector<PortState> ReplayScene::port_states(std::size_t frame) const {
       }
     }
   }
+}
+
+std::vector<PortState> ReplayScene::port_states(std::size_t frame) const {
+  const engine::ReplayFrameView f = replay_.frame(frame);
+  std::vector<Pose> poses;
+  poses_of(f, poses);
+  std::vector<Eigen::Vector3f> corner;
+  std::vector<PortState> state;
+  ports_of(f, poses, corner, state);
   return state;
 }
 
-int ReplayScene::largest_body_modules(std::size_t frame) const {
-  const engine::ReplayFrameView f = replay_.frame(frame);
+ReplayScene::BodyCount ReplayScene::body_count(const engine::ReplayFrameView& f) {
   std::vector<std::uint16_t> ids(f.module_body.begin(), f.module_body.end());
   std::sort(ids.begin(), ids.end());
-  int best = 0;
+  BodyCount count;
   for (std::size_t i = 0; i < ids.size();) {
     std::size_t j = i;
     while (j < ids.size() && ids[j] == ids[i]) ++j;
-    best = std::max(best, static_cast<int>(j - i));
+    count.largest = std::max(count.largest, static_cast<int>(j - i));
+    ++count.bodies;
     i = j;
   }
-  return best;
+  return count;
 }
 
-void ReplayScene::add_ports(std::size_t frame, Scene& s) const {
-  const std::vector<PortState> state = port_states(frame);
-  for (std::size_t i = 0; i < state.size(); ++i) {
-    const Pose& p = poses_[i / 4];
-    const Rgba c = state[i] == PortState::Latched    ? style::kPortLatched
-                   : state[i] == PortState::Captured ? style::kPortCaptured
-                                                     : style::kPortOpen;
-    s.spheres.push_back({p.p + p.R * corners_M_[i % 4], port_radius_m_, c});
+int ReplayScene::largest_body_modules(std::size_t frame) const { return body_count(replay_.frame(frame)).largest; }
+
+void ReplayScene::add_ports(const engine::ReplayFrameView& f, Scene& s) {
+  ports_of(f, poses_, port_corners_, port_states_);
+  for (std::size_t i = 0; i < port_states_.size(); ++i) {
+    const Rgba c = port_states_[i] == PortState::Latched    ? style::kPortLatched
+                   : port_states_[i] == PortState::Captured ? style::kPortCaptured
+                                                            : style::kPortOpen;
+    s.spheres.push_back({port_corners_[i], port_radius_m_, c});
   }
 }
 
@@ -292,9 +304,12 @@ void ReplayScene::add_trails(double t_s, std::size_t frame, Scene& s) {
   const std::size_t first = replay_.frame_at_time(t_s - style::kTrail_s);
   if (frame <= first) return;
   const std::size_t stride = std::max<std::size_t>(1, (frame - first) / 40);
-  poses_of(replay_.frame(first), trail_poses_);
-  std::vector<Eigen::Vector3f> before(static_cast<std::size_t>(modules_));
-  for (int m = 0; m < modules_; ++m) before[static_cast<std::size_t>(m)] = trail_poses_[static_cast<std::size_t>(m)].p;
+  std::vector<Eigen::Vector3f>& before = trail_from_;  // each module's previous sample
+  before.resize(static_cast<std::size_t>(modules_));
+  const engine::ReplayFrameView start = replay_.frame(first);
+  for (int m = 0; m < modules_; ++m) {
+    before[static_cast<std::size_t>(m)] = {start.module_pose[7 * m], start.module_pose[7 * m + 1], start.module_pose[7 * m + 2]};
+  }
   for (std::size_t i = first + stride;; i = std::min(frame, i + stride)) {
     const engine::ReplayFrameView f = replay_.frame(i);
     const float age = static_cast<float>((t_s - replay_.frame_time_s(i)) / style::kTrail_s);
@@ -325,12 +340,9 @@ void ReplayScene::add_overlay(std::size_t frame, const engine::ReplayFrameView& 
   const int size = std::max(11, height_px_ / 45);
   int failed = 0;
   for (std::uint8_t flag : f.rotor_flags) failed += (flag & engine::kRotorFailed) ? 1 : 0;
-  const int largest = largest_body_modules(frame);
+  const auto [largest, bodies] = body_count(f);
   int level = 0;
   while ((1 << (2 * (level + 1))) <= largest) ++level;
-  std::vector<std::uint16_t> ids(f.module_body.begin(), f.module_body.end());
-  std::sort(ids.begin(), ids.end());
-  const auto bodies = std::unique(ids.begin(), ids.end()) - ids.begin();
   const bool at_end = frame + 1 == replay_.frame_count();
   const std::string status = at_end ? replay_.status() : "flying";
   const std::vector<std::string> lines = {
@@ -344,7 +356,7 @@ void ReplayScene::add_overlay(std::size_t frame, const engine::ReplayFrameView& 
   for (const auto& l : lines) text += (text.empty() ? "" : "\n") + l;
   s.labels.push_back({2 * pad, 2 * pad + size, text, style::kOverlayText, size, style::kOverlayPanel, pad});
   // Scale: what a grid square is.
-  const float spacing = rig_.pixel_m() * static_cast<float>(height_px_) > 60.0f ? 10.0f : 1.0f;
+  const float spacing = grid_spacing_m();
   s.labels.push_back({2 * pad, height_px_ - 2 * pad, fmt::format("grid {:g} m, every fifth line {:g} m", spacing, 5 * spacing),
                       style::kOverlayText, size, style::kOverlayPanel, pad});
 }

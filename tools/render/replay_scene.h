@@ -55,7 +55,16 @@ class ReplayScene {
   void add_ground(Scene& s) const;
   void add_modules(const engine::ReplayFrameView& f, Scene& s) const;
   void add_rotors(const engine::ReplayFrameView& f, Scene& s) const;
-  void add_ports(std::size_t frame, Scene& s) const;
+  void add_ports(const engine::ReplayFrameView& f, Scene& s);
+  // Each module's four corners in the world (4 m + k - 1) and their port states.
+  void ports_of(const engine::ReplayFrameView& f, const std::vector<Pose>& poses, std::vector<Eigen::Vector3f>& corner,
+                std::vector<PortState>& state) const;
+  struct BodyCount {
+    int largest = 0;  // modules in the largest rigid body
+    int bodies = 0;
+  };
+  static BodyCount body_count(const engine::ReplayFrameView& f);
+  float grid_spacing_m() const;
   void add_payloads(Scene& s) const;
   void add_shadows(Scene& s) const;
   void add_trails(double t_s, std::size_t frame, Scene& s);
@@ -76,7 +85,9 @@ class ReplayScene {
   std::array<Eigen::Vector3f, 4> hubs_M_, axes_M_;
   std::vector<Event> events_;
   std::vector<Pose> poses_;  // this frame's, reused
-  std::vector<Pose> trail_poses_;
+  std::vector<Eigen::Vector3f> trail_from_;  // reused by add_trails
+  std::vector<Eigen::Vector3f> port_corners_;  // reused by add_ports
+  std::vector<PortState> port_states_;
   float member_radius_m_, port_radius_m_;
 };
 
