@@ -2,6 +2,9 @@
 add_library(ftasim_engine STATIC
   replay_file.cpp
   staged_file.cpp
+  temporary_file.cpp
+  input_file.cpp
+  printable_text.cpp
   rotor_bank.cpp
   drag.cpp
   body_model.cpp

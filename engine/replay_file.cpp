@@ -1,5 +1,6 @@
 // The replay file (.ftr): its writer, streaming to a temporary, and its reader, validating everything up front.
 #include "engine/replay_file.h"
+#include "engine/temporary_file.h"
 
 #include <algorithm>
 #include <bit>
@@ -143,9 +144,8 @@ ReplayWriter::ReplayWriter(const std::string& path, const ReplayHeader& header)
   if (target.has_parent_path()) fs::create_directories(target.parent_path(), ec);
   if (ec) throw std::runtime_error(path + ": cannot create folder: " + ec.message());
   if (fs::is_directory(target, ec)) throw std::runtime_error(path + ": cannot write: a folder of that name exists");
-  tmp_path_ = path + ".tmp." + std::to_string(::getpid());
-  file_ = std::fopen(tmp_path_.c_str(), "wb");
-  if (!file_) throw std::runtime_error(path + ": cannot write: " + std::strerror(errno));
+  tmp_path_ = temporary_path_for(path);
+  file_ = create_owned_temporary(tmp_path_, path);
 
   frame_buffer_.assign(padded8(frame_payload_bytes(static_cast<std::size_t>(modules_))), 0);
   const double expected_frames = header.duration_s * header.record_rate_hz + 2;

@@ -8,12 +8,13 @@
 
 #include <unistd.h>
 
+#include "engine/temporary_file.h"
+
 namespace ftasim::engine {
 
 StagedFile::StagedFile(std::string path) : path_(std::move(path)) {
-  tmp_path_ = path_ + ".tmp." + std::to_string(::getpid());
-  file_ = std::fopen(tmp_path_.c_str(), "wb");
-  if (!file_) throw std::runtime_error(path_ + ": cannot write: " + std::strerror(errno));
+  tmp_path_ = temporary_path_for(path_);
+  file_ = create_owned_temporary(tmp_path_, path_);  // locked while open: a later run can tell it is not stale
 }
 
 StagedFile::~StagedFile() {
