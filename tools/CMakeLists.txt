@@ -8,6 +8,7 @@ add_library(ftasim_tools STATIC
   scenario/scenario_writer.cpp
   scenario/rotor_commands_csv.cpp
   output/atomic_file.cpp
+  output/output_folder.cpp
   cli/interrupt.cpp
   cli/analyze_command.cpp
   cli/run_command.cpp

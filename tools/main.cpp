@@ -1,11 +1,14 @@
 // ftasim: the command line. Parses the verb and its flags, runs it, and maps errors to exit codes.
 #include <iostream>
 
+#include "engine/printable_text.h"
 #include "tools/cli/commands.h"
+#include "tools/cli/interrupt.h"
 #include "tools/scenario/scenario_error.h"
 
 int main(int argc, char** argv) {
   using namespace ftasim::cli;
+  using ftasim::engine::printable;  // every message one line, no terminal escapes from file names or flags
   CLI::App app{"ftasim: a simulator of tetrahedral rotorcraft that assemble in flight into a fractal", "ftasim"};
   app.require_subcommand(1);
   Action action;
@@ -22,19 +25,22 @@ int main(int argc, char** argv) {
     return app.exit(e);
   } catch (const CLI::ParseError& e) {
     // CLI11 exits with its own codes (100 and up); bad input is exit 2 throughout ftasim.
-    std::cerr << "ftasim: " << e.what() << " (see 'ftasim --help')\n";
+    std::cerr << "ftasim: " << printable(e.what()) << " (see 'ftasim --help')\n";
     return kExitBadInput;
   }
   try {
     return action();
   } catch (const CLI::ParseError& e) {  // a flag combination only the verb itself can check
-    std::cerr << "ftasim: " << e.what() << " (see 'ftasim --help')\n";
+    std::cerr << "ftasim: " << printable(e.what()) << " (see 'ftasim --help')\n";
     return kExitBadInput;
+  } catch (const Interrupted& e) {  // SIGINT, SIGTERM or SIGHUP: stopped cleanly at a check point
+    std::cerr << "ftasim: " << e.what() << '\n';
+    return e.exit_code();
   } catch (const ftasim::scenario::ScenarioError& e) {
-    std::cerr << e.what() << '\n';
+    std::cerr << printable(e.what()) << '\n';
     return kExitBadInput;
   } catch (const std::exception& e) {
-    std::cerr << "ftasim: error: " << e.what() << '\n';
+    std::cerr << "ftasim: error: " << printable(e.what()) << '\n';
     return kExitFailure;
   }
 }
