@@ -61,7 +61,8 @@ std::optional<InputProblem> open_regular_file(const std::string& path, InputFile
   if (!S_ISREG(st.st_mode)) return not_regular(st.st_mode);
   const auto size = static_cast<std::uint64_t>(st.st_size);
   if (max_bytes > 0 && size > max_bytes)
-    return InputProblem{fmt::format("is {}, more than the {} {} may be", mebibytes(size), mebibytes(max_bytes), what)};
+    return InputProblem{fmt::format("is {} bytes ({}), more than the {} bytes ({}) {} may be", size, mebibytes(size),
+                                    max_bytes, mebibytes(max_bytes), what)};
   file = InputFile(opened.release(), size);
   return std::nullopt;
 }

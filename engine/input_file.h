@@ -34,7 +34,7 @@ class InputFile {
 
 // Why a file cannot be read, in words that follow "<file>: ": "cannot open file: No such file
 // or directory", "is a FIFO, not a regular file", "is a folder, not a file",
-// "is 80.0 MiB, more than the 64 MiB a scenario file may be".
+// "is 83886080 bytes (80.0 MiB), more than the 67108864 bytes (64.0 MiB) a scenario file may be".
 struct InputProblem {
   std::string words;
 };

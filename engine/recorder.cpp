@@ -9,6 +9,7 @@
 #include <fmt/core.h>
 
 #include "assembly/module_geometry.h"
+#include "engine/temporary_file.h"
 
 namespace ftasim::engine {
 
@@ -58,8 +59,40 @@ const std::vector<std::string>& timeseries_columns() {
   return columns;
 }
 
+const std::vector<std::string>& run_output_names() {
+  static const std::vector<std::string> names = {"timeseries.csv", "events.jsonl", "replay.ftr",
+                                                 "scenario.resolved.yaml", "model.json", "summary.json"};
+  return names;
+}
+
+namespace {
+
+namespace fs = std::filesystem;
+
+// Makes `dir` and its missing parents; returns the ones it made, outermost first.
+std::vector<std::string> make_folders(const std::string& dir) {
+  std::vector<fs::path> missing;
+  std::error_code ec;
+  for (fs::path p = fs::path(dir).lexically_normal(); !p.empty() && !fs::exists(p, ec); p = p.parent_path()) {
+    missing.push_back(p);
+    if (!p.has_relative_path() || p == p.parent_path()) break;
+  }
+  std::vector<std::string> made;
+  for (auto it = missing.rbegin(); it != missing.rend(); ++it) {
+    if (!fs::create_directory(*it, ec) && ec) {
+      for (auto back = made.rbegin(); back != made.rend(); ++back) fs::remove(*back, ec);
+      throw std::runtime_error(dir + ": cannot create folder: " + ec.message());
+    }
+    made.push_back(it->string());
+  }
+  return made;
+}
+
+}  // namespace
+
 RunRecorder::RunRecorder(const std::string& dir, const Simulation& sim) : dir_(dir) {
-  std::filesystem::create_directories(dir_);
+  created_folders_ = make_folders(dir_);
+  remove_stale_temporaries(dir_, run_output_names());
   timeseries_ = std::make_unique<StagedFile>(dir_ + "/timeseries.csv");
   events_ = std::make_unique<StagedFile>(dir_ + "/events.jsonl");
   replay_ = std::make_unique<ReplayWriter>(dir_ + "/replay.ftr", replay_header(sim));
@@ -70,6 +103,23 @@ RunRecorder::RunRecorder(const std::string& dir, const Simulation& sim) : dir_(d
   body_of_module_.resize(static_cast<std::size_t>(sim.module_count()));
   speeds_.resize(sim.rotors().size());
   flags_.resize(sim.rotors().size());
+}
+
+RunRecorder::~RunRecorder() {
+  if (finished_) return;
+  // The temporaries first (their owners remove them), then the folders this run made, if empty.
+  timeseries_.reset();
+  events_.reset();
+  replay_.reset();
+  whole_files_.clear();
+  std::error_code ec;
+  for (auto it = created_folders_.rbegin(); it != created_folders_.rend(); ++it)
+    if (!fs::remove(*it, ec)) break;  // not empty (or gone): its parents are not empty either
+}
+
+void RunRecorder::add_file(const std::string& name, const std::string& contents) {
+  whole_files_.push_back(std::make_unique<StagedFile>(dir_ + "/" + name));
+  whole_files_.back()->write(contents);
 }
 
 void RunRecorder::record(const Simulation& sim) {
@@ -154,13 +204,25 @@ nlohmann::json RunRecorder::finish(Simulation& sim) {
   events(sim);
   const nlohmann::json summary = run_summary(sim);
   StagedFile summary_file(dir_ + "/summary.json");
-  summary_file.write(summary.dump(2) + "\n");
-  // Everything is complete before the first rename; summary.json last, so that its presence
-  // says the run's outputs are all there.
+  // A file name that is not UTF-8 (Linux allows any bytes) is written with U+FFFD, not refused.
+  summary_file.write(summary.dump(2, ' ', false, nlohmann::json::error_handler_t::replace) + "\n");
+  // Everything is complete before the first rename. The old summary.json goes first and the new
+  // one comes last, so that a summary.json is there only beside the outputs of its own run.
+  std::error_code ec;
+  fs::remove(dir_ + "/summary.json", ec);
+  if (ec) throw std::runtime_error(dir_ + "/summary.json: cannot replace: " + ec.message());
+  std::vector<std::string> written = {"timeseries.csv", "events.jsonl", "replay.ftr", "summary.json"};
   replay_->finish(sim.status());
   timeseries_->commit();
   events_->commit();
+  for (auto& f : whole_files_) {
+    f->commit();
+    written.push_back(fs::path(f->path()).filename().string());
+  }
+  for (const std::string& name : run_output_names())
+    if (std::find(written.begin(), written.end(), name) == written.end()) fs::remove(dir_ + "/" + name, ec);
   summary_file.commit();
+  finished_ = true;
   return summary;
 }
 

@@ -1,4 +1,4 @@
-// RunRecorder: a run's outputs (timeseries.csv, events.jsonl, replay.ftr, summary.json), committed together at the end.
+// RunRecorder: a run's outputs (timeseries.csv, events.jsonl, replay.ftr, summary.json, ...), committed together at the end.
 #pragma once
 
 #include <memory>
@@ -16,20 +16,40 @@ namespace ftasim::engine {
 // Column names of timeseries.csv, one row per body per record time (docs/outputs.md).
 const std::vector<std::string>& timeseries_columns();
 
+// Every name a run writes in its output folder, summary.json last. A completed run replaces all of
+// them together and removes those it did not write this time, so that a folder never holds files
+// of two runs; a later version that adds an output adds its name here.
+const std::vector<std::string>& run_output_names();
+
 class RunRecorder {
  public:
-  // Creates `dir` and starts the files as temporaries there.
+  // Creates `dir` (and any missing parents), removes the stale temporaries a killed run left
+  // there, and starts the files as owned temporaries.
   RunRecorder(const std::string& dir, const Simulation& sim);
+  // Destroyed before finish() (an interrupt, an error): every temporary is removed and the
+  // folders it created are removed again when empty, so the folder is left as it was.
+  ~RunRecorder();
+  RunRecorder(const RunRecorder&) = delete;
+  RunRecorder& operator=(const RunRecorder&) = delete;
+
+  // A whole output known up front (`name` one of run_output_names()), staged now and committed
+  // with the rest.
+  void add_file(const std::string& name, const std::string& contents);
   // One record: a timeseries row per body and a replay frame. Call when sim.record_due().
   void record(const Simulation& sim);
   // Drains the simulation's events into events.jsonl and the replay.
   void events(Simulation& sim);
-  // The summary; everything renamed into place. Returns the summary.
+  // The summary; everything renamed into place: the folder's old summary.json is removed first
+  // and the new one renamed last, so a summary.json always belongs to the files beside it; old
+  // outputs of names this run did not write are removed. Returns the summary.
   nlohmann::json finish(Simulation& sim);
 
  private:
   std::string dir_;
+  std::vector<std::string> created_folders_;  // made by this run, deepest last
+  bool finished_ = false;
   std::unique_ptr<StagedFile> timeseries_, events_;
+  std::vector<std::unique_ptr<StagedFile>> whole_files_;  // added by add_file
   std::unique_ptr<ReplayWriter> replay_;
   std::vector<double> pose7_, speeds_;
   std::vector<std::uint16_t> body_of_module_;

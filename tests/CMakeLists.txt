@@ -19,6 +19,9 @@ gtest_discover_tests(assembly_tests PROPERTIES LABELS "assembly" DISCOVERY_TIMEO
 
 add_executable(engine_tests
   engine/replay_file_test.cpp
+  engine/input_file_test.cpp
+  engine/temporary_file_test.cpp
+  engine/printable_text_test.cpp
   engine/rotor_bank_test.cpp
   engine/physics_world_test.cpp
   engine/body_model_test.cpp
@@ -45,6 +48,9 @@ add_executable(tools_tests
   tools/scenario/docking_scenarios_test.cpp
   tools/output/atomic_file_test.cpp
   tools/cli/cli_test.cpp
+  tools/cli/run_command_test.cpp
+  tools/cli/run_progress_test.cpp
+  tools/cli/interrupt_test.cpp
   tools/cli/replay_command_test.cpp
   tools/cli/render_command_test.cpp
 )

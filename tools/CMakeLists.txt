@@ -10,6 +10,7 @@ add_library(ftasim_tools STATIC
   output/atomic_file.cpp
   output/output_folder.cpp
   cli/interrupt.cpp
+  cli/run_progress.cpp
   cli/analyze_command.cpp
   cli/run_command.cpp
   cli/replay_command.cpp

@@ -13,12 +13,16 @@
 #include "assembly/fractal.h"
 #include "engine/recorder.h"
 #include "engine/simulation.h"
+#include "engine/printable_text.h"
 #include "tools/cli/commands.h"
-#include "tools/output/atomic_file.h"
+#include "tools/cli/interrupt.h"
+#include "tools/cli/run_progress.h"
 #include "tools/output/json_eigen.h"
+#include "tools/output/output_folder.h"
 #include "engine/scenario.h"
 #include "tools/scenario/scenario_loader.h"
 #include "tools/scenario/scenario_writer.h"
+#include "tools/scenario/yaml_reader.h"
 
 namespace ftasim::cli {
 
@@ -78,34 +82,54 @@ nlohmann::json model_summary(const scenario::Scenario& s) {
 }
 
 int run(const RunOptions& o) {
+  catch_interrupts();  // from here a signal stops the run at the next step, leaving the folder as it was
   scenario::Scenario s = scenario::load_scenario(o.scenario_path);
   if (o.seed) s.sim.seed = *o.seed;
-  const std::filesystem::path dir = o.out_dir.value_or(s.outputs.dir);
+  const std::string dir = o.out_dir.value_or(s.outputs.dir);
+  if (const auto problem = output::output_folder_problem(dir)) {
+    const std::string flag = o.out_dir ? "--out" : s.source + ": outputs.dir";
+    std::cerr << engine::printable(fmt::format("ftasim: {} {}: {}", flag, scenario::quote(dir), *problem)) << '\n';
+    return kExitBadInput;
+  }
   // Everything is computed before the first byte is written: a rejected scenario leaves no outputs.
   const std::string resolved = scenario::resolved_yaml(s);
-  const std::string model = model_summary(s).dump(2) + "\n";
-  const std::filesystem::path resolved_path = dir / "scenario.resolved.yaml";
-  const std::filesystem::path model_path = dir / "model.json";
+  const std::string model =
+      model_summary(s).dump(2, ' ', false, nlohmann::json::error_handler_t::replace) + "\n";
   engine::Simulation sim(s);
-  fmt::print("ftasim run: {} (seed {}): {}-assembly, {} rotors, {} s at {} Hz\n", s.name, s.sim.seed, s.assembly.level,
-             4 * assembly::modules_in_level(s.assembly.level), s.sim.duration_s, s.sim.physics_rate_hz);
+  stop_if_interrupted();
+  fmt::print("ftasim run: {} (seed {}): {}-assembly, {} rotors, {} s at {} Hz\n", engine::printable(s.name), s.sim.seed,
+             s.assembly.level, 4 * assembly::modules_in_level(s.assembly.level), s.sim.duration_s,
+             s.sim.physics_rate_hz);
+  std::fflush(stdout);
   const auto start = std::chrono::steady_clock::now();
-  engine::RunRecorder recorder(dir.string(), sim);
+  engine::RunRecorder recorder(dir, sim);
+  recorder.add_file("scenario.resolved.yaml", resolved);
+  recorder.add_file("model.json", model);
   recorder.record(sim);
   recorder.events(sim);
+  RunProgress progress(s.sim.duration_s);
   while (!sim.finished()) {
+    stop_if_interrupted();
     sim.step();
     // Events first: they are stamped at the step's start (or its end), the frame at its end.
     recorder.events(sim);
-    if (sim.record_due() || sim.finished()) recorder.record(sim);
+    if (sim.record_due() || sim.finished()) {
+      recorder.record(sim);
+      progress.update(sim.time_s());
+    }
   }
+  progress.clear();
   const double wall_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
-  output::write_files_atomically({{resolved_path.string(), resolved}, {model_path.string(), model}});
-  const nlohmann::json summary = recorder.finish(sim);
+  stop_if_interrupted();
+  nlohmann::json summary;
+  {
+    const InterruptsHeld held;  // the renames that commit the run are not cut short
+    summary = recorder.finish(sim);
+  }
   fmt::print("status {} after {} s: position error {:.4f} m, max tilt {:.2f} deg\n", summary["status"].get<std::string>(),
              sim.time_s(), summary["final_position_error_m"].get<double>(), summary["max_tilt_deg"].get<double>());
   fmt::print("outputs in {}/: summary.json timeseries.csv events.jsonl replay.ftr scenario.resolved.yaml model.json\n",
-             dir.string());
+             engine::printable(dir));
   if (o.profile) print_profile(sim, wall_s);
   return kExitOk;
 }
