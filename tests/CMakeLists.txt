@@ -108,3 +108,16 @@ foreach(_scenario IN LISTS _scenario_files)
             ${CMAKE_BINARY_DIR}/scenario_runs/${_name})
   set_tests_properties(scenario_run.${_name} PROPERTIES LABELS scenarios TIMEOUT 300)
 endforeach()
+
+# The robustness suite: seeded mutants of scenario files, CSVs and replays, special files, extreme
+# flags and signals against the ftasim binary (label `robustness`; a few minutes at most).
+add_executable(robustness_tests
+  robustness/mutants.cpp
+  robustness/robustness_test.cpp
+)
+target_link_libraries(robustness_tests PRIVATE ftasim_engine fmt::fmt GTest::gtest_main)
+target_compile_definitions(robustness_tests PRIVATE
+  FTASIM_SOURCE_DIR="${PROJECT_SOURCE_DIR}"
+  FTASIM_BINARY="$<TARGET_FILE:ftasim>")
+add_dependencies(robustness_tests ftasim)
+gtest_discover_tests(robustness_tests PROPERTIES LABELS "robustness" DISCOVERY_TIMEOUT 60)
