@@ -1,5 +1,8 @@
 // The replay file (.ftr): its writer, streaming to a temporary, and its reader, validating everything up front.
 #include "engine/replay_file.h"
+#include "engine/input_file.h"
+#include "engine/printable_text.h"
+#include "engine/scenario.h"
 #include "engine/temporary_file.h"
 
 #include <algorithm>
@@ -9,11 +12,10 @@
 #include <cstring>
 #include <filesystem>
 #include <limits>
+#include <string_view>
+#include <utility>
 
-#include <fcntl.h>
 #include <sys/mman.h>
-#include <sys/stat.h>
-#include <unistd.h>
 
 #include <fmt/core.h>
 #include <zlib.h>
@@ -35,7 +37,6 @@ constexpr std::size_t kPreambleBytes = 16;          // magic, u16 major, u16 min
 constexpr std::size_t kRecordHeaderBytes = 16;      // tag[4], u32 seq, u32 length, u32 crc32
 constexpr std::size_t kFooterBytes = 16;            // u64 trailer offset, end magic
 constexpr std::uint32_t kMaxEventBytes = 1u << 24;  // longer is a damaged length, not an event
-constexpr int kMaxModules = std::numeric_limits<std::uint16_t>::max();  // body ids are u16
 
 constexpr char kHeadTag[5] = "HEAD";
 constexpr char kFrameTag[5] = "FRAM";
@@ -72,30 +73,275 @@ std::uint32_t crc_of(const std::uint8_t* p, std::size_t n, std::uint32_t crc = 0
 
 const std::uint8_t* bytes_of(const char* s) { return reinterpret_cast<const std::uint8_t*>(s); }
 
-bool finite(double x) { return std::isfinite(x); }
+// ---------------------------------------------------------------------------------------------
+// The rules of a valid replay (docs/replay-format.md, "What a valid replay holds"). The writer
+// refuses to write what breaks them and the reader refuses a file that does, with the same code,
+// so that the two cannot drift apart.
 
-void require(bool ok, const std::string& what) {
-  if (!ok) throw std::invalid_argument("replay header: " + what);
+constexpr int kMaxModules = 1 << (2 * scenario::kMaxLevel);  // the largest target assembly, 4^kMaxLevel
+static_assert(2 * kMaxModules <= 65536, "body ids (fewer than 2 M: B initial bodies, then one per merge) are u16");
+constexpr int kMaxJsonDepth = 64;  // nesting of arrays and objects: deeper would overflow the stack when copied
+constexpr double kUnitLengthTolerance = 1e-6;  // a rotor axis is unit length to this (doubles round-trip exactly)
+constexpr std::size_t kMaxShownChars = 60;     // of a bad value quoted in a message
+
+// A broken rule, in words that follow the name of what broke it ("header ", "event 3 (...) ").
+class RuleBroken : public std::runtime_error {
+ public:
+  using std::runtime_error::runtime_error;
+};
+
+[[noreturn]] void broken(const std::string& words) { throw RuleBroken(words); }
+
+// Where `text` stops being UTF-8, in words ("byte 3 of it is 0xff"); empty when all of it is.
+std::string utf8_problem(std::string_view text, const char* of_it = "of it") {
+  const std::size_t k = valid_utf8_prefix(text);
+  if (k == text.size()) return "";
+  return fmt::format("byte {} {} is 0x{:02x}", k, of_it, static_cast<unsigned char>(text[k]));
 }
 
-void check_header(const ReplayHeader& h) {
-  require(h.modules >= 1 && h.modules <= kMaxModules,
-          fmt::format("modules must be 1..{}, not {}", kMaxModules, h.modules));
-  require(h.level >= 0, "level must not be negative");
-  require(finite(h.record_rate_hz) && h.record_rate_hz > 0, "record_rate_hz must be positive");
-  require(finite(h.duration_s) && h.duration_s >= 0, "duration_s must not be negative");
-  require(finite(h.module_edge_m) && finite(h.submodule_edge_m) && finite(h.rotor_radius_m) &&
-              finite(h.rotor_speed_max_rad_s),
-          "the geometry must be finite");
-  for (int k = 0; k < 4; ++k)
-    for (int a = 0; a < 3; ++a)
-      require(finite(h.rotor_hub_m[k][a]) && finite(h.rotor_axis[k][a]), "rotor hubs and axes must be finite");
-  for (const auto& p : h.payloads) {
-    require(p.module >= 0 && p.module < h.modules, "payload '" + p.name + "' is on a module that is not in the replay");
-    require(p.vertex >= 1 && p.vertex <= 4, "payload '" + p.name + "' vertex must be 1..4");
-    require(finite(p.mass_kg), "payload '" + p.name + "' mass must be finite");
+// A JSON value as a message quotes it: the number as the file holds it (2^62 stays
+// 4611686018427387904), ASCII only, cut short when long.
+std::string shown(const json& v) {
+  if (v.is_number_float() && !std::isfinite(v.get<double>())) return fmt::format("{}", v.get<double>());
+  std::string s = v.dump(-1, ' ', true, json::error_handler_t::replace);
+  if (s.size() > kMaxShownChars) s = s.substr(0, kMaxShownChars - 3) + "...";
+  return s;
+}
+
+// The first byte of JSON text where arrays and objects nest deeper than kMaxJsonDepth, or npos.
+// Checked before parsing: nlohmann::json parses any depth but copies and prints recursively.
+std::size_t too_deep_at(std::string_view text) {
+  int depth = 0;
+  bool in_string = false, escaped = false;
+  for (std::size_t i = 0; i < text.size(); ++i) {
+    const char c = text[i];
+    if (in_string) {
+      if (escaped)
+        escaped = false;
+      else if (c == '\\')
+        escaped = true;
+      else if (c == '"')
+        in_string = false;
+    } else if (c == '"') {
+      in_string = true;
+    } else if (c == '[' || c == '{') {
+      if (++depth > kMaxJsonDepth) return i;
+    } else if (c == ']' || c == '}') {
+      --depth;
+    }
   }
-  require(h.extra.is_object(), "extra must be a JSON object");
+  return std::string_view::npos;
+}
+
+// The nesting depth of a value (0 for a number, 1 for [1, 2]), measured without recursion: a
+// value too deep to copy or print must not overflow the stack while it is measured.
+int depth_of(const json& v) {
+  std::vector<std::pair<const json*, int>> stack = {{&v, 1}};
+  int deepest = 0;
+  while (!stack.empty()) {
+    const auto [p, d] = stack.back();
+    stack.pop_back();
+    if (!p->is_structured()) continue;
+    deepest = std::max(deepest, d);
+    if (deepest > kMaxJsonDepth) break;
+    for (const json& child : *p) stack.emplace_back(&child, d + 1);
+  }
+  return deepest;
+}
+
+// What a JSON text (a header or an event) must be before it is parsed: UTF-8, not too deep.
+std::string json_text_problem(std::string_view text) {
+  if (std::string p = utf8_problem(text, "of its JSON"); !p.empty()) return "is not UTF-8 text: " + p;
+  if (const std::size_t at = too_deep_at(text); at != std::string_view::npos)
+    return fmt::format("nests JSON deeper than {} levels (at byte {} of its text)", kMaxJsonDepth, at);
+  return "";
+}
+
+const char* json_kind(const json& v) {
+  switch (v.type()) {
+    case json::value_t::object:
+      return "a JSON object";
+    case json::value_t::array:
+      return "a JSON array";
+    case json::value_t::string:
+      return "a JSON string";
+    case json::value_t::boolean:
+      return "a JSON boolean";
+    case json::value_t::null:
+      return "JSON null";
+    default:
+      return "a JSON number";
+  }
+}
+
+// Parses a record's JSON text, checked first by json_text_problem.
+json parse_json(const std::uint8_t* p, std::size_t n) {
+  const std::string_view text(reinterpret_cast<const char*>(p), n);
+  if (std::string problem = json_text_problem(text); !problem.empty()) broken(problem);
+  try {
+    return json::parse(text);
+  } catch (const json::parse_error& e) {
+    broken(fmt::format("is not valid JSON (a syntax error at byte {} of its text)", e.byte));
+  } catch (const json::out_of_range&) {
+    broken("is not valid JSON (a number in it is too large for a 64-bit float)");
+  } catch (const json::exception&) {
+    broken("is not valid JSON");
+  }
+}
+
+// Fields of the header and of events, named in messages by their path ("payloads[1].module").
+[[noreturn]] void expected(const std::string& name, const json& v, const std::string& what) {
+  broken(fmt::format("field \"{}\" is {}: expected {}", name, shown(v), what));
+}
+
+const json& field(const json& object, const std::string& prefix, const char* key) {
+  const auto it = object.find(key);
+  if (it == object.end()) broken(fmt::format("field \"{}{}\" is missing", prefix, key));
+  return *it;
+}
+
+// An integer of the JSON (4.5 and 4.0 are not), lo..hi; `note` follows the range in the message.
+std::int64_t integer_in(const json& v, const std::string& name, std::int64_t lo, std::int64_t hi,
+                        const std::string& note = "") {
+  bool ok = false;
+  std::int64_t i = 0;
+  if (v.is_number_unsigned()) {
+    const auto u = v.get<std::uint64_t>();
+    ok = u <= static_cast<std::uint64_t>(std::numeric_limits<std::int64_t>::max());
+    i = static_cast<std::int64_t>(u);
+  } else if (v.is_number_integer()) {
+    ok = true;
+    i = v.get<std::int64_t>();
+  }
+  if (!ok || i < lo || i > hi) expected(name, v, fmt::format("an integer {}..{}{}", lo, hi, note));
+  return i;
+}
+
+double finite_number(const json& v, const std::string& name) {
+  if (!v.is_number() || !std::isfinite(v.get<double>())) expected(name, v, "a finite number");
+  return v.get<double>();
+}
+
+double positive_number(const json& v, const std::string& name) {
+  if (!v.is_number() || !std::isfinite(v.get<double>()) || !(v.get<double>() > 0))
+    expected(name, v, "a positive number");
+  return v.get<double>();
+}
+
+std::string text_field(const json& v, const std::string& name) {
+  if (!v.is_string()) expected(name, v, "a string");
+  const auto& s = v.get_ref<const std::string&>();
+  if (std::string p = utf8_problem(s); !p.empty()) broken(fmt::format("field \"{}\" is not UTF-8 text: {}", name, p));
+  return s;
+}
+
+// Four [x, y, z] of finite numbers, one per rotor of a module; unit length when `unit`.
+std::array<std::array<double, 3>, 4> per_rotor_vectors(const json& v, const std::string& name, bool unit) {
+  const char* what =
+      unit ? "4 unit vectors [x, y, z], one per rotor" : "4 points [x, y, z] of finite numbers, one per rotor";
+  if (!v.is_array() || v.size() != 4) expected(name, v, what);
+  std::array<std::array<double, 3>, 4> out{};
+  for (std::size_t k = 0; k < 4; ++k) {
+    const std::string name_k = fmt::format("{}[{}]", name, k);
+    if (!v[k].is_array() || v[k].size() != 3) expected(name_k, v[k], "[x, y, z]: three finite numbers");
+    for (std::size_t a = 0; a < 3; ++a) out[k][a] = finite_number(v[k][a], fmt::format("{}[{}]", name_k, a));
+    if (unit) {
+      const double length = std::hypot(out[k][0], out[k][1], out[k][2]);
+      if (!(std::abs(length - 1.0) <= kUnitLengthTolerance))
+        expected(name_k, v[k], fmt::format("a unit vector (its length is {})", length));
+    }
+  }
+  return out;
+}
+
+// The header from its JSON, every field checked; `major` is the preamble's version.
+ReplayHeader header_from_json(const json& j, std::uint16_t major) {
+  if (!j.is_object()) broken(fmt::format("is {}, not a JSON object", json_kind(j)));
+  const json& format = field(j, "", "format");
+  if (format != "ftasim-replay") expected("format", format, "\"ftasim-replay\"");
+  const json& version = field(j, "", "version");
+  if (!version.is_array() || version.size() != 2) expected("version", version, "[major, minor]");
+  for (std::size_t k = 0; k < 2; ++k) integer_in(version[k], fmt::format("version[{}]", k), 0, 65535);
+  if (version[0] != major) expected("version", version, fmt::format("major version {}, as in the preamble", major));
+
+  ReplayHeader h;
+  h.scenario = text_field(field(j, "", "scenario"), "scenario");
+  const json& seed = field(j, "", "seed");
+  if (!seed.is_number_unsigned() && !(seed.is_number_integer() && seed.get<std::int64_t>() >= 0))
+    expected("seed", seed, "an integer 0..18446744073709551615");
+  h.seed = seed.get<std::uint64_t>();
+  h.level = static_cast<int>(integer_in(field(j, "", "level"), "level", 0, scenario::kMaxLevel));
+  h.modules = static_cast<int>(integer_in(field(j, "", "modules"), "modules", 1, kMaxModules));
+  const json& rotors = field(j, "", "rotors");
+  if (integer_in(rotors, "rotors", 4, 4 * kMaxModules) != h.rotors())
+    expected("rotors", rotors, fmt::format("4 x \"modules\" = {}", h.rotors()));
+  h.record_rate_hz = positive_number(field(j, "", "record_rate_hz"), "record_rate_hz");
+  h.duration_s = positive_number(field(j, "", "duration_s"), "duration_s");
+  h.module_edge_m = positive_number(field(j, "", "module_edge_m"), "module_edge_m");
+  h.submodule_edge_m = positive_number(field(j, "", "submodule_edge_m"), "submodule_edge_m");
+  h.rotor_radius_m = positive_number(field(j, "", "rotor_radius_m"), "rotor_radius_m");
+  h.rotor_hub_m = per_rotor_vectors(field(j, "", "rotor_hub_m"), "rotor_hub_m", false);
+  h.rotor_axis = per_rotor_vectors(field(j, "", "rotor_axis"), "rotor_axis", true);
+  const json& spin = field(j, "", "rotor_spin");
+  if (!spin.is_array() || spin.size() != 4) expected("rotor_spin", spin, "4 spins, +1 or -1, one per rotor");
+  for (std::size_t k = 0; k < 4; ++k) {
+    const json& s = spin[k];
+    if (!s.is_number_integer() || (s != 1 && s != -1)) expected(fmt::format("rotor_spin[{}]", k), s, "+1 or -1");
+    h.rotor_spin[k] = s.get<int>();
+  }
+  h.rotor_speed_max_rad_s = positive_number(field(j, "", "rotor_speed_max_rad_s"), "rotor_speed_max_rad_s");
+  const json& payloads = field(j, "", "payloads");
+  if (!payloads.is_array()) expected("payloads", payloads, "an array of payloads");
+  for (std::size_t i = 0; i < payloads.size(); ++i) {
+    const json& pj = payloads[i];
+    const std::string name = fmt::format("payloads[{}]", i);
+    if (!pj.is_object()) expected(name, pj, "an object {\"name\", \"mass_kg\", \"module\", \"vertex\"}");
+    const std::string prefix = name + ".";
+    ReplayPayload p;
+    p.name = text_field(field(pj, prefix, "name"), prefix + "name");
+    p.mass_kg = positive_number(field(pj, prefix, "mass_kg"), prefix + "mass_kg");
+    p.module = static_cast<int>(integer_in(field(pj, prefix, "module"), prefix + "module", 0, h.modules - 1,
+                                           fmt::format(" (a module of the {} in the replay)", h.modules)));
+    p.vertex = static_cast<int>(integer_in(field(pj, prefix, "vertex"), prefix + "vertex", 1, 4));
+    h.payloads.push_back(std::move(p));
+  }
+  // Optional: a reader of files without it sees {} (the writer always writes it).
+  if (const auto extra = j.find("extra"); extra != j.end()) {
+    if (!extra->is_object()) expected("extra", *extra, "a JSON object");
+    h.extra = *extra;
+  }
+  return h;
+}
+
+// What an event's JSON must hold: an object with a string "type" and a number "t" (checked by
+// the time rules below); returns "t".
+double event_time(const json& e) {
+  if (!e.is_object()) broken(fmt::format("is {}, not a JSON object", json_kind(e)));
+  text_field(field(e, "", "type"), "type");
+  const json& t = field(e, "", "t");
+  if (!t.is_number()) expected("t", t, "a number (the time in s)");
+  return t.get<double>();
+}
+
+// The time order of the records: every time finite and at least 0; frame times strictly
+// increasing; no record earlier than one before it in the file (an event at a frame's time may
+// come before or after it). The words follow "frame 3" or "event 3"; empty when nothing is wrong.
+struct RecordTimes {
+  std::size_t frames = 0;  // frames and events before this record
+  double last_frame_t_s = 0.0;
+  std::size_t events = 0;
+  double last_event_t_s = 0.0;
+};
+
+std::string time_problem(const RecordTimes& before, double t_s, bool is_frame) {
+  if (!std::isfinite(t_s) || t_s < 0) return fmt::format("has time {} s: expected a finite time of at least 0 s", t_s);
+  if (before.frames > 0 && (is_frame ? !(t_s > before.last_frame_t_s) : t_s < before.last_frame_t_s))
+    return fmt::format("has time {} s, {} frame {} before it ({} s)", t_s, is_frame ? "not after" : "earlier than",
+                       before.frames - 1, before.last_frame_t_s);
+  if (before.events > 0 && t_s < before.last_event_t_s)
+    return fmt::format("has time {} s, earlier than event {} before it ({} s)", t_s, before.events - 1,
+                       before.last_event_t_s);
+  return "";
 }
 
 json header_json(const ReplayHeader& h) {
@@ -125,6 +371,26 @@ json header_json(const ReplayHeader& h) {
   return j;
 }
 
+// The header's JSON text; std::invalid_argument where the reader would refuse the header.
+std::string checked_header_text(const ReplayHeader& h) {
+  const auto refuse = [](const std::string& words) { throw std::invalid_argument("replay header: " + words); };
+  // Measured before header_json copies it: the copy recurses.
+  if (1 + depth_of(h.extra) > kMaxJsonDepth)
+    refuse(fmt::format("field \"extra\" nests JSON deeper than the {} levels a header may have", kMaxJsonDepth));
+  const json j = header_json(h);
+  try {
+    header_from_json(j, kReplayVersionMajor);
+  } catch (const RuleBroken& e) {
+    refuse(e.what());
+  }
+  try {
+    return j.dump();
+  } catch (const json::type_error&) {  // only "extra" is not checked string by string above
+    refuse("field \"extra\" holds a string that is not UTF-8 text");
+  }
+  return "";
+}
+
 }  // namespace
 
 // ---------------------------------------------------------------------------------------------
@@ -132,13 +398,7 @@ json header_json(const ReplayHeader& h) {
 
 ReplayWriter::ReplayWriter(const std::string& path, const ReplayHeader& header)
     : path_(path), modules_(header.modules) {
-  check_header(header);
-  std::string text;
-  try {
-    text = header_json(header).dump();
-  } catch (const json::exception& e) {  // a string that is not UTF-8
-    throw std::invalid_argument("replay header: " + std::string(e.what()));
-  }
+  const std::string text = checked_header_text(header);
   const fs::path target(path);
   std::error_code ec;
   if (target.has_parent_path()) fs::create_directories(target.parent_path(), ec);
@@ -220,8 +480,9 @@ void ReplayWriter::write_frame(double t_s, std::span<const double> module_pose,
     throw std::invalid_argument(fmt::format(
         "{}: write_frame wants {} pose values, {} body ids, {} rotor speeds and {} flags; got {}, {}, {}, {}", path_,
         7 * m, m, 4 * m, 4 * m, module_pose.size(), module_body.size(), rotor_speed_rad_s.size(), rotor_flags.size()));
-  if (!finite(t_s) || (!frame_offsets_.empty() && !(t_s > last_frame_t_s_)) || (any_record_ && t_s < last_t_s_))
-    throw std::invalid_argument(fmt::format("{}: frame time {} s is not after the last frame and event", path_, t_s));
+  const RecordTimes before{frame_offsets_.size(), last_frame_t_s_, event_offsets_.size(), last_event_t_s_};
+  if (const std::string problem = time_problem(before, t_s, true); !problem.empty())
+    throw std::invalid_argument(fmt::format("{}: frame {} {}", path_, frame_offsets_.size(), problem));
 
   std::uint8_t* p = frame_buffer_.data();
   store<double>(p, t_s);
@@ -234,34 +495,45 @@ void ReplayWriter::write_frame(double t_s, std::span<const double> module_pose,
   const std::uint64_t at = offset_;
   write_record(kFrameTag, static_cast<std::uint32_t>(frame_offsets_.size()), p, frame_payload_bytes(m));
   frame_offsets_.push_back(at);
-  last_frame_t_s_ = last_t_s_ = t_s;
-  any_record_ = true;
+  last_frame_t_s_ = t_s;
 }
 
 void ReplayWriter::write_event(double t_s, const nlohmann::json& event) {
   check_open("write_event");
-  if (!event.is_object() || !event.contains("type") || !event["type"].is_string())
-    throw std::invalid_argument(path_ + ": an event must be a JSON object with a string \"type\"");
-  if (!finite(t_s) || (any_record_ && t_s < last_t_s_))
-    throw std::invalid_argument(fmt::format("{}: event time {} s is before the last frame or event", path_, t_s));
+  const std::size_t n = event_offsets_.size();
+  const auto refuse = [&](const std::string& words) {
+    throw std::invalid_argument(
+        fmt::format("{}: event {}{}{}", path_, n, words.rfind("field ", 0) == 0 ? ": " : " ", words));
+  };
+  if (!event.is_object()) refuse(fmt::format("is {}, not a JSON object with a string \"type\"", json_kind(event)));
+  if (depth_of(event) > kMaxJsonDepth) refuse(fmt::format("nests JSON deeper than {} levels", kMaxJsonDepth));
   json e = event;
   e["t"] = t_s;
+  try {
+    event_time(e);
+  } catch (const RuleBroken& ex) {
+    refuse(ex.what());
+  }
+  const RecordTimes before{frame_offsets_.size(), last_frame_t_s_, n, last_event_t_s_};
+  if (const std::string problem = time_problem(before, t_s, false); !problem.empty()) refuse(problem);
   std::string text;
   try {
     text = e.dump();
-  } catch (const json::exception& ex) {
-    throw std::invalid_argument(path_ + ": event: " + ex.what());
+  } catch (const json::type_error&) {
+    refuse("holds a string that is not UTF-8 text");
   }
-  if (text.size() > kMaxEventBytes) throw std::invalid_argument(path_ + ": an event longer than 16 MiB");
+  if (text.size() > kMaxEventBytes)
+    refuse(fmt::format("is {} bytes of JSON, more than the 16 MiB an event may be", text.size()));
   const std::uint64_t at = offset_;
-  write_record(kEventTag, static_cast<std::uint32_t>(event_offsets_.size()), bytes_of(text.data()), text.size());
+  write_record(kEventTag, static_cast<std::uint32_t>(n), bytes_of(text.data()), text.size());
   event_offsets_.push_back(at);
-  last_t_s_ = t_s;
-  any_record_ = true;
+  last_event_t_s_ = t_s;
 }
 
 void ReplayWriter::finish(const std::string& status) {
   check_open("finish");
+  if (const std::string problem = utf8_problem(status); !problem.empty())
+    throw std::invalid_argument(fmt::format("{}: the final status is not UTF-8 text: {}", path_, problem));
   const std::size_t frames = frame_offsets_.size(), events = event_offsets_.size();
   std::vector<std::uint8_t> trailer(16 + 8 * (frames + events) + 4 + status.size());
   std::uint8_t* p = trailer.data();
@@ -296,80 +568,6 @@ void ReplayWriter::finish(const std::string& status) {
 
 namespace {
 
-// Reads the header's JSON back, naming the key that is missing or of the wrong type.
-class HeaderFields {
- public:
-  HeaderFields(const json& j, const std::string& file) : j_(j), file_(file) {}
-
-  template <class T>
-  T get(const char* key) const {
-    if (!j_.contains(key)) fail(fmt::format("bad header: no \"{}\"", key));
-    try {
-      return j_.at(key).get<T>();
-    } catch (const json::exception&) {
-      fail(fmt::format("bad header: \"{}\" is not {}", key, kind<T>()));
-    }
-  }
-
-  [[noreturn]] void fail(const std::string& message) const {
-    throw ReplayError(ReplayProblem::Damaged, file_, message);
-  }
-
- private:
-  template <class T>
-  static const char* kind() {
-    if constexpr (std::is_same_v<T, std::string>) return "a string";
-    if constexpr (std::is_arithmetic_v<T>) return "a number";
-    return "of the expected shape";
-  }
-
-  const json& j_;
-  const std::string& file_;
-};
-
-ReplayHeader parse_header(const std::uint8_t* p, std::size_t n, const std::string& file, std::uint16_t major) {
-  json j;
-  try {
-    j = json::parse(p, p + n);
-  } catch (const json::exception&) {
-    throw ReplayError(ReplayProblem::Damaged, file, "bad header: not valid JSON");
-  }
-  if (!j.is_object()) throw ReplayError(ReplayProblem::Damaged, file, "bad header: not a JSON object");
-  const HeaderFields f(j, file);
-  if (f.get<std::string>("format") != "ftasim-replay") f.fail("bad header: \"format\" is not \"ftasim-replay\"");
-  const auto version = f.get<std::vector<int>>("version");
-  if (version.empty() || version[0] != major) f.fail("bad header: \"version\" disagrees with the preamble");
-  ReplayHeader h;
-  h.scenario = f.get<std::string>("scenario");
-  h.seed = f.get<std::uint64_t>("seed");
-  h.level = f.get<int>("level");
-  h.modules = f.get<int>("modules");
-  if (h.modules < 1 || h.modules > kMaxModules) f.fail(fmt::format("bad header: \"modules\" is {}", h.modules));
-  if (f.get<int>("rotors") != h.rotors()) f.fail("bad header: \"rotors\" is not 4 x \"modules\"");
-  h.record_rate_hz = f.get<double>("record_rate_hz");
-  h.duration_s = f.get<double>("duration_s");
-  h.module_edge_m = f.get<double>("module_edge_m");
-  h.submodule_edge_m = f.get<double>("submodule_edge_m");
-  h.rotor_radius_m = f.get<double>("rotor_radius_m");
-  h.rotor_hub_m = f.get<std::array<std::array<double, 3>, 4>>("rotor_hub_m");
-  h.rotor_axis = f.get<std::array<std::array<double, 3>, 4>>("rotor_axis");
-  h.rotor_spin = f.get<std::array<int, 4>>("rotor_spin");
-  h.rotor_speed_max_rad_s = f.get<double>("rotor_speed_max_rad_s");
-  const json payloads = f.get<json>("payloads");
-  if (!payloads.is_array()) f.fail("bad header: \"payloads\" is not an array");
-  for (const json& pj : payloads) {
-    const HeaderFields pf(pj, file);
-    if (!pj.is_object()) f.fail("bad header: a payload is not an object");
-    h.payloads.push_back(
-        {pf.get<std::string>("name"), pf.get<double>("mass_kg"), pf.get<int>("module"), pf.get<int>("vertex")});
-  }
-  if (j.contains("extra")) {
-    h.extra = j["extra"];
-    if (!h.extra.is_object()) f.fail("bad header: \"extra\" is not an object");
-  }
-  return h;
-}
-
 // One record, checked against its checksum.
 struct Record {
   std::uint64_t offset = 0;  // of its tag
@@ -382,28 +580,30 @@ struct Record {
   bool is(const char (&t)[5]) const { return std::memcmp(tag, t, 4) == 0; }
 };
 
+// A record as messages name it: "frame 12", "event 3", "the header", "the trailer", "record "XTRA"".
+std::string record_name(const char* tag, std::uint32_t seq) {
+  if (std::memcmp(tag, kFrameTag, 4) == 0) return fmt::format("frame {}", seq);
+  if (std::memcmp(tag, kEventTag, 4) == 0) return fmt::format("event {}", seq);
+  if (std::memcmp(tag, kHeadTag, 4) == 0) return "the header";
+  if (std::memcmp(tag, kTrailerTag, 4) == 0) return "the trailer";
+  return fmt::format("record \"{}\"", printable(std::string_view(tag, 4)));
+}
+
 }  // namespace
 
 ReplayReader::ReplayReader(const std::string& path) : path_(path) {
-  const int fd = ::open(path.c_str(), O_RDONLY | O_CLOEXEC);
-  if (fd < 0) throw ReplayError(ReplayProblem::Unreadable, path, std::string("cannot open: ") + std::strerror(errno));
-  struct stat st {};
-  if (::fstat(fd, &st) != 0 || !S_ISREG(st.st_mode)) {
-    const bool folder = S_ISDIR(st.st_mode);
-    ::close(fd);
-    throw ReplayError(ReplayProblem::Unreadable, path,
-                      folder ? "cannot read: it is a folder" : "cannot read: not a regular file");
-  }
-  size_ = static_cast<std::uint64_t>(st.st_size);
-  if (size_ == 0) {
-    ::close(fd);
-    throw ReplayError(ReplayProblem::Foreign, path, "not an ftasim replay (empty file)");
-  }
-  void* map = ::mmap(nullptr, size_, PROT_READ, MAP_PRIVATE, fd, 0);
+  // Regular files only, checked before the open: a FIFO's open would wait for a writer forever,
+  // a device (/dev/zero) would never end. No size cap: the file is mapped, not read.
+  InputFile file;
+  if (const auto problem = open_regular_file(path, file, 0, "a replay"))
+    throw ReplayError(ReplayProblem::Unreadable, path, problem->words);
+  size_ = file.size();
+  if (size_ == 0) throw ReplayError(ReplayProblem::Foreign, path, "not an ftasim replay (the file is empty)");
+  void* map = ::mmap(nullptr, size_, PROT_READ, MAP_PRIVATE, file.fd(), 0);
   const int map_errno = errno;
-  ::close(fd);
   if (map == MAP_FAILED)
-    throw ReplayError(ReplayProblem::Unreadable, path, std::string("cannot map: ") + std::strerror(map_errno));
+    throw ReplayError(ReplayProblem::Unreadable, path,
+                      std::string("cannot map the file into memory: ") + std::strerror(map_errno));
   data_ = static_cast<const std::uint8_t*>(map);
   try {
     parse();
@@ -422,61 +622,68 @@ void ReplayReader::parse() {
   const std::uint8_t* d = data_;
   const std::uint64_t size = size_;
   const auto error = [&](ReplayProblem p, const std::string& m) { return ReplayError(p, path_, m); };
+  const auto damaged = [&](const std::string& m) { return error(ReplayProblem::Damaged, "damaged: " + m); };
 
   // Preamble.
   if (std::memcmp(d, kMagic, std::min<std::uint64_t>(size, 8)) != 0)
-    throw error(ReplayProblem::Foreign, "not an ftasim replay (bad magic)");
-  if (size < kPreambleBytes) throw error(ReplayProblem::Truncated, "truncated: the file ends inside its preamble");
+    throw error(ReplayProblem::Foreign, "not an ftasim replay (bad magic: its first 8 bytes are not FTREPLAY)");
+  if (size < kPreambleBytes)
+    throw error(
+        ReplayProblem::Truncated,
+        fmt::format("truncated: the file ends inside its preamble (it is {} bytes long, the preamble 16)", size));
   if (load<std::uint32_t>(d + 12) != crc_of(d, 12))
-    throw error(ReplayProblem::Damaged, "damaged: checksum mismatch in the preamble at byte 0");
+    throw damaged("checksum mismatch in the preamble at byte 0 (its bytes 12..15 do not match bytes 0..11)");
   const auto major = load<std::uint16_t>(d + 8);
   version_minor_ = load<std::uint16_t>(d + 10);
   if (major > kReplayVersionMajor)
     throw error(
         ReplayProblem::NewerVersion,
         fmt::format("replay format version {} is newer than this ftasim reads ({})", major, kReplayVersionMajor));
-  if (major < 1) throw error(ReplayProblem::Damaged, "damaged: replay format version 0 does not exist");
+  if (major < 1) throw damaged("the preamble gives format version 0, which does not exist (versions start at 1)");
 
   // A finished file ends with a footer pointing at a trailer: then a record running past the end
   // is damage, not truncation. (The trailer itself is checked when the scan reaches it.)
   bool finished = false;
+  std::uint64_t footer_trailer_at = 0;
   if (size >= kPreambleBytes + kRecordHeaderBytes + kFooterBytes && std::memcmp(d + size - 8, kEndMagic, 8) == 0) {
-    const auto at = load<std::uint64_t>(d + size - kFooterBytes);
-    finished = at % 8 == 0 && at >= kPreambleBytes && at <= size - kFooterBytes - kRecordHeaderBytes &&
-               std::memcmp(d + at, kTrailerTag, 4) == 0;
+    footer_trailer_at = load<std::uint64_t>(d + size - kFooterBytes);
+    finished = footer_trailer_at % 8 == 0 && footer_trailer_at >= kPreambleBytes &&
+               footer_trailer_at <= size - kFooterBytes - kRecordHeaderBytes &&
+               std::memcmp(d + footer_trailer_at, kTrailerTag, 4) == 0;
   }
   bool in_header = true;
-  const auto truncated = [&]() {
-    if (finished) return error(ReplayProblem::Damaged, "damaged: a record runs past the end of the file");
+  // The file ends before the record at `at` does.
+  const auto cut_short = [&](const std::string& name, std::uint64_t at) {
+    if (finished)
+      return damaged(
+          fmt::format("{} at byte {} runs past the end of the file ({} bytes), though the file ends with "
+                      "a footer pointing at a trailer (at byte {})",
+                      name, at, size, footer_trailer_at));
     if (in_header) return error(ReplayProblem::Truncated, "truncated: the file ends inside its header");
     if (frame_times_s_.empty()) return error(ReplayProblem::Truncated, "truncated: no trailer and no complete frame");
     return error(ReplayProblem::Truncated,
                  fmt::format("truncated: no trailer; the last complete frame is at t = {} s (frame {})",
                              frame_times_s_.back(), frame_times_s_.size() - 1));
   };
-  const auto damaged = [&](const std::string& m) { return error(ReplayProblem::Damaged, "damaged: " + m); };
 
   std::size_t frame_length = 0;  // known once the header is read
   const auto read_record = [&](std::uint64_t at) {
-    if (size - at < kRecordHeaderBytes) throw truncated();
+    if (size - at < kRecordHeaderBytes) throw cut_short("the record", at);
     Record r;
     r.offset = at;
     std::memcpy(r.tag, d + at, 4);
     r.seq = load<std::uint32_t>(d + at + 4);
     r.length = load<std::uint32_t>(d + at + 8);
-    const char* what = r.is(kFrameTag)     ? "frame"
-                       : r.is(kEventTag)   ? "event"
-                       : r.is(kHeadTag)    ? "header"
-                       : r.is(kTrailerTag) ? "trailer"
-                                           : "record";
-    const std::string name = r.is(kFrameTag) || r.is(kEventTag) ? fmt::format("{} {}", what, r.seq) : std::string(what);
+    const std::string name = record_name(r.tag, r.seq);
     // A length no writer produces is damage even where it would also run past the end.
     if (r.is(kFrameTag) && frame_length != 0 && r.length != frame_length)
-      throw damaged(fmt::format("{} at byte {} has length {}, not {}", name, at, r.length, frame_length));
+      throw damaged(fmt::format("{} at byte {} has length {}, not the {} bytes of a frame of {} modules", name, at,
+                                r.length, frame_length, header_.modules));
     if (r.is(kEventTag) && r.length > kMaxEventBytes)
-      throw damaged(fmt::format("{} at byte {} has length {}", name, at, r.length));
+      throw damaged(
+          fmt::format("{} at byte {} has length {}, more than the 16 MiB an event may be", name, at, r.length));
     const std::uint64_t body = padded8(r.length);
-    if (body > size - at - kRecordHeaderBytes) throw truncated();
+    if (body > size - at - kRecordHeaderBytes) throw cut_short(name, at);
     r.payload = d + at + kRecordHeaderBytes;
     r.end = at + kRecordHeaderBytes + body;
     const std::uint32_t crc = crc_of(r.payload, body, crc_of(d + at, 12));
@@ -487,8 +694,17 @@ void ReplayReader::parse() {
 
   std::uint64_t at = kPreambleBytes;
   const Record head = read_record(at);
-  if (!head.is(kHeadTag)) throw damaged("the first record is not the header");
-  header_ = parse_header(head.payload, head.length, path_, major);
+  if (!head.is(kHeadTag))
+    throw damaged(
+        fmt::format("the first record (at byte {}) is {}, not the header", at, record_name(head.tag, head.seq)));
+  try {
+    header_ = header_from_json(parse_json(head.payload, head.length), major);
+  } catch (const RuleBroken& e) {
+    // "header field ..." for a field, "the header (...) is ..." for the whole text.
+    const std::string words = e.what();
+    throw damaged(words.rfind("field ", 0) == 0 ? "header " + words
+                                                : fmt::format("the header (record at byte {}) {}", at, words));
+  }
   const auto m = static_cast<std::size_t>(header_.modules);
   frame_length = frame_payload_bytes(m);
   in_header = false;
@@ -497,16 +713,27 @@ void ReplayReader::parse() {
       std::min(static_cast<double>((size - at) / (kRecordHeaderBytes + padded8(frame_length)) + 1), 1e7)));
   frame_times_s_.reserve(frame_payload_offsets_.capacity());
 
+  const auto times_so_far = [&]() {
+    return RecordTimes{frame_times_s_.size(), frame_times_s_.empty() ? 0.0 : frame_times_s_.back(), events_.size(),
+                       events_.empty() ? 0.0 : events_.back().t_s};
+  };
   for (;;) {
-    if (at == size) throw truncated();
+    if (at == size) {
+      if (finished)
+        throw damaged(
+            fmt::format("the records end at the end of the file (byte {}) without the trailer that the "
+                        "footer points at (byte {})",
+                        size, footer_trailer_at));
+      throw cut_short("the record", at);
+    }
     const Record r = read_record(at);
     if (r.is(kFrameTag)) {
       if (r.seq != frame_times_s_.size())
         throw damaged(fmt::format("frame {} at byte {} is out of sequence (expected frame {})", r.seq, at,
                                   frame_times_s_.size()));
       const double t = load<double>(r.payload);
-      if (!finite(t) || (!frame_times_s_.empty() && !(t > frame_times_s_.back())))
-        throw damaged(fmt::format("frame {} at byte {} has time {} s, not after the frame before", r.seq, at, t));
+      if (const std::string problem = time_problem(times_so_far(), t, true); !problem.empty())
+        throw damaged(fmt::format("frame {} at byte {} {}", r.seq, at, problem));
       frame_payload_offsets_.push_back(at + kRecordHeaderBytes);
       frame_times_s_.push_back(t);
     } else if (r.is(kEventTag)) {
@@ -515,16 +742,16 @@ void ReplayReader::parse() {
             fmt::format("event {} at byte {} is out of sequence (expected event {})", r.seq, at, events_.size()));
       ReplayEvent e;
       try {
-        e.data = json::parse(r.payload, r.payload + r.length);
-      } catch (const json::exception&) {
-        throw damaged(fmt::format("event {} at byte {} is not valid JSON", r.seq, at));
+        e.data = parse_json(r.payload, r.length);
+        e.t_s = event_time(e.data);
+      } catch (const RuleBroken& ex) {
+        const std::string words = ex.what();
+        throw damaged(fmt::format("event {} (record at byte {}){}{}", r.seq, at,
+                                  words.rfind("field ", 0) == 0 ? ": " : " ", words));
       }
-      if (!e.data.is_object() || !e.data.contains("type") || !e.data["type"].is_string() || !e.data.contains("t") ||
-          !e.data["t"].is_number())
-        throw damaged(
-            fmt::format("event {} at byte {} is not an object with a string \"type\" and a number \"t\"", r.seq, at));
+      if (const std::string problem = time_problem(times_so_far(), e.t_s, false); !problem.empty())
+        throw damaged(fmt::format("event {} (record at byte {}) {}", r.seq, at, problem));
       e.type = e.data["type"].get<std::string>();
-      e.t_s = e.data["t"].get<double>();
       events_.push_back(std::move(e));
       event_record_offsets_.push_back(at);
     } else if (r.is(kTrailerTag)) {
@@ -532,7 +759,8 @@ void ReplayReader::parse() {
       at = r.end;
       break;
     } else if (r.is(kHeadTag)) {
-      throw damaged(fmt::format("a second header at byte {}", at));
+      throw damaged(
+          fmt::format("a second header at byte {} (the header is the first record, at byte {})", at, kPreambleBytes));
     }
     // Any other tag is a record a later minor version added: its checksum held, so skip it.
     at = r.end;
@@ -540,33 +768,77 @@ void ReplayReader::parse() {
 
   // The footer: the trailer's offset, then the end magic, and nothing after.
   if (size - at < kFooterBytes)
-    throw error(ReplayProblem::Truncated, "truncated: the end marker after the trailer is missing");
+    throw error(ReplayProblem::Truncated,
+                fmt::format("truncated: the file ends inside the footer at byte {} (the trailer's offset and the end "
+                            "marker, 16 bytes; {} are there)",
+                            at, size - at));
   if (size - at > kFooterBytes)
-    throw damaged(fmt::format("{} stray bytes after the trailer", size - at - kFooterBytes));
-  if (std::memcmp(d + at + 8, kEndMagic, 8) != 0 || load<std::uint64_t>(d + at) != trailer_offset_)
-    throw damaged(fmt::format("bad end marker at byte {}", at));
+    throw damaged(
+        fmt::format("{} stray bytes after the footer (the trailer's footer is at byte {}, so the file should "
+                    "end at byte {})",
+                    size - at - kFooterBytes, at, at + kFooterBytes));
+  if (std::memcmp(d + at + 8, kEndMagic, 8) != 0)
+    throw damaged(fmt::format("the end marker at byte {} is not FTREPEND", at + 8));
+  const auto points_at = load<std::uint64_t>(d + at);
+  if (points_at != trailer_offset_) {
+    // Name what the offset points at, so that the message says what is wrong, not only that something is.
+    std::string what;
+    const auto frame_it =
+        std::find(frame_payload_offsets_.begin(), frame_payload_offsets_.end(), points_at + kRecordHeaderBytes);
+    const auto event_it = std::find(event_record_offsets_.begin(), event_record_offsets_.end(), points_at);
+    if (points_at >= size)
+      what = fmt::format("past the end of the file ({} bytes)", size);
+    else if (points_at < kPreambleBytes)
+      what = "inside the preamble";
+    else if (points_at == kPreambleBytes)
+      what = "the header";
+    else if (frame_it != frame_payload_offsets_.end())
+      what = fmt::format("frame {}", frame_it - frame_payload_offsets_.begin());
+    else if (event_it != event_record_offsets_.end())
+      what = fmt::format("event {}", event_it - event_record_offsets_.begin());
+    else
+      what = "not the start of a frame, an event or the header";
+    throw damaged(
+        fmt::format("the footer at byte {} says the trailer is at byte {}, which is {}, not a trailer record "
+                    "(the trailer is at byte {})",
+                    at, points_at, what, trailer_offset_));
+  }
 }
 
 void ReplayReader::parse_trailer(const std::uint8_t* p, std::uint32_t length, std::uint64_t at) {
   const auto damaged = [&](const std::string& m) {
-    return ReplayError(ReplayProblem::Damaged, path_, fmt::format("damaged: trailer at byte {}: {}", at, m));
+    return ReplayError(ReplayProblem::Damaged, path_,
+                       fmt::format("damaged: the trailer (record at byte {}) {}", at, m));
   };
-  if (length < 20) throw damaged("too short");
+  if (length < 20)
+    throw damaged(fmt::format("is {} bytes long, too short for its counts and status length (20 bytes)", length));
   const auto frames = load<std::uint64_t>(p), events = load<std::uint64_t>(p + 8);
   if (frames != frame_times_s_.size() || events != events_.size())
-    throw damaged(fmt::format("it counts {} frames and {} events, the file holds {} and {}", frames, events,
+    throw damaged(fmt::format("counts {} frames and {} events, but the file holds {} and {}", frames, events,
                               frame_times_s_.size(), events_.size()));
   const std::uint64_t index_end = 16 + 8 * (frames + events);
-  if (index_end + 4 > length) throw damaged("too short for its index");
-  for (std::uint64_t i = 0; i < frames; ++i)
-    if (load<std::uint64_t>(p + 16 + 8 * i) != frame_payload_offsets_[i] - kRecordHeaderBytes)
-      throw damaged(fmt::format("its index disagrees with frame {}", i));
-  for (std::uint64_t i = 0; i < events; ++i)
-    if (load<std::uint64_t>(p + 16 + 8 * (frames + i)) != event_record_offsets_[i])
-      throw damaged(fmt::format("its index disagrees with event {}", i));
+  if (index_end + 4 > length)
+    throw damaged(fmt::format("is {} bytes long, too short for an index of {} frames and {} events ({} bytes)", length,
+                              frames, events, index_end + 4));
+  for (std::uint64_t i = 0; i < frames; ++i) {
+    const auto indexed = load<std::uint64_t>(p + 16 + 8 * i);
+    if (indexed != frame_payload_offsets_[i] - kRecordHeaderBytes)
+      throw damaged(fmt::format("has frame {} at byte {} in its index, but it is at byte {}", i, indexed,
+                                frame_payload_offsets_[i] - kRecordHeaderBytes));
+  }
+  for (std::uint64_t i = 0; i < events; ++i) {
+    const auto indexed = load<std::uint64_t>(p + 16 + 8 * (frames + i));
+    if (indexed != event_record_offsets_[i])
+      throw damaged(fmt::format("has event {} at byte {} in its index, but it is at byte {}", i, indexed,
+                                event_record_offsets_[i]));
+  }
   const auto status_length = load<std::uint32_t>(p + index_end);
-  if (index_end + 4 + status_length != length) throw damaged("its status string has the wrong length");
+  if (index_end + 4 + status_length != length)
+    throw damaged(fmt::format("gives its status a length of {} bytes, but {} bytes follow the length", status_length,
+                              length - index_end - 4));
   status_.assign(reinterpret_cast<const char*>(p + index_end + 4), status_length);
+  if (const std::string problem = utf8_problem(status_); !problem.empty())
+    throw damaged("has a final status that is not UTF-8 text: " + problem);
   trailer_offset_ = at;
 }
 

@@ -33,13 +33,15 @@ struct ReplayPayload {
 };
 
 // What a renderer needs to redraw the flight without the scenario; stored as the header's JSON.
+// The rules each field follows (which the writer enforces and the reader requires) are in
+// docs/replay-format.md; the defaults follow them, except duration_s, which a writer must set.
 struct ReplayHeader {
   std::string scenario;  // the scenario's name
   std::uint64_t seed = 0;
-  int level = 0;    // the target assembly's level
-  int modules = 1;  // M; the rotors are R = 4 M, rotor 4 m + (k - 1) being rotor k of module m
+  int level = 0;    // the target assembly's level, 0..scenario::kMaxLevel
+  int modules = 1;  // M, 1..4^kMaxLevel; the rotors are R = 4 M, rotor 4 m + (k - 1) being rotor k of module m
   double record_rate_hz = 50.0;
-  double duration_s = 0.0;  // the scenario's planned duration; the recorded one is the last frame's time
+  double duration_s = 0.0;  // the scenario's planned duration (positive); the recorded one is the last frame's time
   double module_edge_m = 0.4891;
   double submodule_edge_m = 0.24455;
   double rotor_radius_m = 0.0635;
@@ -77,7 +79,7 @@ enum class ReplayProblem {
   Foreign,       // not an ftasim replay (bad magic)
   NewerVersion,  // a major version this code does not read
   Truncated,     // no valid trailer at the end: the writer did not finish
-  Damaged,       // a checksum mismatch or an inconsistent record
+  Damaged,       // a checksum mismatch, an inconsistent record, or a value the format does not allow
 };
 
 // A replay file that cannot be read; what() is one line: "<file>: <problem>".
@@ -94,7 +96,9 @@ class ReplayError : public std::runtime_error {
 // Streams a replay to "<path>.tmp.<pid>" and renames it to <path> in finish(): the target path
 // never holds a half-written replay. Destroyed without finish(), it removes the temporary.
 // I/O failures throw std::runtime_error naming the path; misuse (wrong sizes, time going
-// backwards, writing after finish) throws std::invalid_argument or std::logic_error.
+// backwards, writing after finish) throws std::invalid_argument or std::logic_error. It refuses
+// (std::invalid_argument) whatever ReplayReader would refuse to read: the header, event and
+// status rules of both are the same code.
 class ReplayWriter {
  public:
   ReplayWriter(const std::string& path, const ReplayHeader& header);
@@ -102,14 +106,15 @@ class ReplayWriter {
   ReplayWriter(const ReplayWriter&) = delete;
   ReplayWriter& operator=(const ReplayWriter&) = delete;
 
-  // module_pose is M x 7 (x y z [m], qw qx qy qz), stored as float32; t_s strictly increases from
-  // frame to frame and is not before the last event. Allocates nothing once the index reserved
-  // in the constructor (duration x rate frames) is not outgrown.
+  // module_pose is M x 7 (x y z [m], qw qx qy qz), stored as float32; t_s is finite, at least 0,
+  // strictly increases from frame to frame and is not before the last event. Allocates nothing
+  // once the index reserved in the constructor (duration x rate frames) is not outgrown.
   void write_frame(double t_s, std::span<const double> module_pose, std::span<const std::uint16_t> module_body,
                    std::span<const double> rotor_speed_rad_s, std::span<const std::uint8_t> rotor_flags);
-  // event is a JSON object with a string "type"; its "t" is set to t_s (not before the last frame).
+  // event is a JSON object with a string "type", UTF-8 strings and at most 64 levels of nesting;
+  // its "t" is set to t_s (finite, at least 0, not before the last frame or event).
   void write_event(double t_s, const nlohmann::json& event);
-  // Writes the trailer with the final status ("ok", "crashed", ...) and renames the file into place.
+  // Writes the trailer with the final status ("ok", "crashed", ...; UTF-8) and renames the file into place.
   void finish(const std::string& status);
 
   std::size_t frames_written() const { return frame_offsets_.size(); }
@@ -126,16 +131,17 @@ class ReplayWriter {
   std::uint64_t offset_ = 0;  // bytes written so far
   int modules_ = 0;
   double last_frame_t_s_ = 0.0;
-  double last_t_s_ = 0.0;    // of the last frame or event
-  bool any_record_ = false;  // a frame or an event has been written
+  double last_event_t_s_ = 0.0;
   bool finished_ = false;
   std::vector<std::uint8_t> frame_buffer_;  // one whole frame record, reused
   std::vector<std::uint64_t> frame_offsets_;
   std::vector<std::uint64_t> event_offsets_;
 };
 
-// Opens a replay and validates all of it up front (every checksum, the trailer and its index),
-// so that frame(i) afterwards is a constant-time view into the memory-mapped file.
+// Opens a replay and validates all of it up front (every checksum, the header's fields, the
+// events and the time order of all records, the trailer and its index), so that frame(i)
+// afterwards is a constant-time view into the memory-mapped file. Only regular files are
+// opened (a FIFO or a device is refused before any read could block or never end).
 class ReplayReader {
  public:
   explicit ReplayReader(const std::string& path);  // throws ReplayError

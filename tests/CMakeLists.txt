@@ -19,6 +19,7 @@ gtest_discover_tests(assembly_tests PROPERTIES LABELS "assembly" DISCOVERY_TIMEO
 
 add_executable(engine_tests
   engine/replay_file_test.cpp
+  engine/replay_rules_test.cpp
   engine/rotor_bank_test.cpp
   engine/physics_world_test.cpp
   engine/body_model_test.cpp

@@ -284,6 +284,10 @@ TEST(ReplayFile, FlippedBytesAreReportedAsDamage) {
     spit(bad, b);
     const std::string what = open_error(bad, i < 8 ? ReplayProblem::Foreign : ReplayProblem::Damaged);
     if (::testing::Test::HasFailure()) FAIL() << "flipping byte " << i << ": " << what;
+    // Where: the byte of the record, field or marker concerned.
+    if (i >= 8) {
+      EXPECT_NE(what.find(" byte "), std::string::npos) << "flipping byte " << i << ": " << what;
+    }
   }
   fs::remove_all(x.dir);
 }
@@ -304,7 +308,8 @@ TEST(ReplayFile, ADamagedFrameIsNamedWithItsByte) {
 TEST(ReplayFile, ForeignFilesAreNotReplays) {
   const fs::path d = scratch();
   spit(d / "notes.txt", "hello, this is not a replay at all\n");
-  EXPECT_NE(open_error(d / "notes.txt", ReplayProblem::Foreign).find("not an ftasim replay (bad magic)"),
+  EXPECT_NE(open_error(d / "notes.txt", ReplayProblem::Foreign)
+                .find("not an ftasim replay (bad magic: its first 8 bytes are not FTREPLAY)"),
             std::string::npos);
   spit(d / "empty.ftr", "");
   EXPECT_NE(open_error(d / "empty.ftr", ReplayProblem::Foreign).find("not an ftasim replay"), std::string::npos);
