@@ -8,6 +8,7 @@
 #include <fmt/core.h>
 #include <nlohmann/json.hpp>
 
+#include "engine/printable_text.h"
 #include "engine/replay_file.h"
 #include "tools/cli/commands.h"
 
@@ -15,6 +16,7 @@ namespace ftasim::cli {
 
 namespace {
 
+using engine::printable;
 using nlohmann::json;
 
 struct InfoOptions {
@@ -28,7 +30,8 @@ int replay_info(const InfoOptions& o) {
     reader = std::make_unique<engine::ReplayReader>(o.path);
   } catch (const engine::ReplayError& e) {
     // A bad replay is bad input: one line naming the file, exit 2 (main maps other errors to 1).
-    std::cerr << "ftasim: " << e.what() << '\n';
+    // Escaped: the file's name may hold a newline or a terminal escape sequence.
+    std::cerr << "ftasim: " << printable(e.what()) << '\n';
     return kExitBadInput;
   }
   const engine::ReplayReader& r = *reader;
@@ -53,23 +56,30 @@ int replay_info(const InfoOptions& o) {
     j["events_by_type"] = by_type;
     j["status"] = r.status();
     j["file_size_bytes"] = r.file_size_bytes();
-    std::cout << j.dump(2) << '\n';
+    // ensure_ascii: every character past ASCII is written \uXXXX, so that neither DEL nor a C1
+    // control (U+009B starts an escape sequence on some terminals), which JSON may hold raw,
+    // reaches the terminal; replace: a file name that is not UTF-8 (the one string here the
+    // reader has not checked) is shown with U+FFFD instead of throwing.
+    std::cout << j.dump(2, ' ', true, json::error_handler_t::replace) << '\n';
     return kExitOk;
   }
   std::string events = std::to_string(r.events().size());
   if (!by_type.empty()) {
     events += " (";
     const char* sep = "";
-    for (const auto& [type, n] : by_type) events += fmt::format("{}{} {}", std::exchange(sep, ", "), type, n);
+    for (const auto& [type, n] : by_type)
+      events += fmt::format("{}{} {}", std::exchange(sep, ", "), printable(type), n);
     events += ")";
   }
-  fmt::print("{:<14}{}\n", "replay", o.path);
+  // Every string from the file or the command line escaped: no terminal escape sequence from a
+  // scenario's name, a status or an event type reaches the terminal.
+  fmt::print("{:<14}{}\n", "replay", printable(o.path));
   fmt::print("{:<14}{}.{}\n", "format", engine::kReplayVersionMajor, r.version_minor());
-  fmt::print("{:<14}{}\n{:<14}{}\n{:<14}{}\n", "scenario", h.scenario, "seed", h.seed, "level", h.level);
+  fmt::print("{:<14}{}\n{:<14}{}\n{:<14}{}\n", "scenario", printable(h.scenario), "seed", h.seed, "level", h.level);
   fmt::print("{:<14}{}\n{:<14}{}\n{:<14}{}\n", "modules", h.modules, "rotors", h.rotors(), "frames", r.frame_count());
   fmt::print("{:<14}{} Hz\n", "record rate", h.record_rate_hz);
   fmt::print("{:<14}{} s (scenario {} s)\n", "duration", r.duration_s(), h.duration_s);
-  fmt::print("{:<14}{}\n{:<14}{}\n", "events", events, "status", r.status());
+  fmt::print("{:<14}{}\n{:<14}{}\n", "events", events, "status", printable(r.status()));
   fmt::print("{:<14}{} bytes\n", "file size", r.file_size_bytes());
   return kExitOk;
 }
