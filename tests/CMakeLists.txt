@@ -22,6 +22,7 @@ add_executable(engine_tests
   engine/input_file_test.cpp
   engine/temporary_file_test.cpp
   engine/printable_text_test.cpp
+  engine/replay_rules_test.cpp
   engine/rotor_bank_test.cpp
   engine/physics_world_test.cpp
   engine/body_model_test.cpp
