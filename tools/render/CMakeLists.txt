@@ -20,6 +20,7 @@ add_library(ftasim_render STATIC
   fxaa.cpp
   camera_rig.cpp
   replay_scene.cpp
+  replay_values.cpp
 )
 target_link_libraries(ftasim_render PUBLIC ftasim_engine ftasim_assembly ftasim_render_output fmt::fmt
                       PRIVATE Freetype::Freetype ${EGL_LIBRARY} ${GLES_LIBRARY})

@@ -4,9 +4,11 @@
 #include <algorithm>
 #include <cmath>
 #include <numbers>
+#include <optional>
 #include <stdexcept>
 
 #include "assembly/tetrahedron.h"
+#include "tools/render/replay_values.h"
 
 namespace ftasim::render {
 namespace {
@@ -16,11 +18,17 @@ constexpr float kAzimuthDeg = -60.0f;   // the camera sits at -y, a little towar
 constexpr float kElevationDeg = 24.0f;  // above the horizon
 constexpr float kPi = std::numbers::pi_v<float>;
 
-// The mean of the module centroids of a frame.
-Eigen::Vector3f mean_centroid(const engine::ReplayFrameView& f, int modules) {
+// The mean of the drawn module centroids of a frame (replay_values.h), or nothing when none is drawn.
+std::optional<Eigen::Vector3f> mean_centroid(const engine::ReplayFrameView& f, int modules) {
   Eigen::Vector3f c = Eigen::Vector3f::Zero();
-  for (int m = 0; m < modules; ++m) c += Eigen::Vector3f(f.module_pose[7 * m], f.module_pose[7 * m + 1], f.module_pose[7 * m + 2]);
-  return c / static_cast<float>(modules);
+  int n = 0;
+  for (int m = 0; m < modules; ++m) {
+    if (!module_drawn(f, m)) continue;
+    c += module_position(f, m);
+    ++n;
+  }
+  if (n == 0) return std::nullopt;
+  return Eigen::Vector3f(c / static_cast<float>(n));
 }
 
 }  // namespace
@@ -37,24 +45,35 @@ CameraRig::CameraRig(const engine::ReplayReader& replay, CameraMode mode, double
                      int height_px)
     : replay_(replay), mode_(mode), from_s_(from_s), to_s_(to_s),
       aspect_(static_cast<float>(width_px) / static_cast<float>(height_px)) {
+  // render_command refuses these with one line first; here they must not become NaN framing.
+  if (const auto problem = header_problem(replay.header())) throw std::invalid_argument(replay.path() + ": " + *problem);
+  if (width_px < 1 || height_px < 1 || !std::isfinite(from_s) || !std::isfinite(to_s))
+    throw std::invalid_argument("CameraRig: an image of at least 1 x 1 pixels and finite times are needed");
   const int M = replay.header().modules;
   const float module_radius =
       static_cast<float>(assembly::circumradius_m(replay.header().module_edge_m));
   // At most 400 frames, evenly spread: enough to find the extent, fast on any replay.
   const std::size_t first = replay.frame_at_time(from_s), last = replay.frame_at_time(to_s);
   const std::size_t stride = std::max<std::size_t>(1, (last - first + 1) / 400);
+  // Only drawn modules count: NaN, infinite or far-off centroids would make the box infinite.
+  // With none drawn anywhere the camera frames one module's room about centre_ (sky and ground).
   Eigen::Vector3f lo = Eigen::Vector3f::Constant(1e30f), hi = Eigen::Vector3f::Constant(-1e30f);
   float spread = 0.0f;
+  bool any = false;
   for (std::size_t i = first; i <= last; i += stride) {
     const engine::ReplayFrameView f = replay.frame(i);
-    const Eigen::Vector3f mean = mean_centroid(f, M);
+    const std::optional<Eigen::Vector3f> mean = mean_centroid(f, M);
+    if (!mean) continue;
+    any = true;
     for (int m = 0; m < M; ++m) {
-      const Eigen::Vector3f p(f.module_pose[7 * m], f.module_pose[7 * m + 1], f.module_pose[7 * m + 2]);
+      if (!module_drawn(f, m)) continue;
+      const Eigen::Vector3f p = module_position(f, m);
       lo = lo.cwiseMin(p);
       hi = hi.cwiseMax(p);
-      spread = std::max(spread, (p - mean).norm());
+      spread = std::max(spread, (p - *mean).norm());
     }
   }
+  if (!any) lo = hi = centre_;
   lo.array() -= module_radius;
   hi.array() += module_radius;
   centre_ = 0.5f * (lo + hi);
@@ -79,8 +98,14 @@ Camera CameraRig::at(double t_s) const {
     const double half = 0.25;
     const std::size_t a = replay_.frame_at_time(t_s - half), b = replay_.frame_at_time(t_s + half);
     Eigen::Vector3f sum = Eigen::Vector3f::Zero();
-    for (std::size_t i = a; i <= b; ++i) sum += mean_centroid(replay_.frame(i), replay_.header().modules);
-    target = sum / static_cast<float>(b - a + 1);
+    int n = 0;
+    for (std::size_t i = a; i <= b; ++i) {
+      if (const auto mean = mean_centroid(replay_.frame(i), replay_.header().modules)) {
+        sum += *mean;
+        ++n;
+      }
+    }
+    if (n > 0) target = sum / static_cast<float>(n);  // none drawn nearby: the framed centre
   }
   float azimuth = kAzimuthDeg;
   if (mode_ == CameraMode::Orbit) {

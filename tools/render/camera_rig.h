@@ -14,6 +14,9 @@ CameraMode camera_mode_of(const std::string& name);  // "fixed", "orbit", "follo
 // Framing computed once from the frames between from_s and to_s, so the camera never zooms
 // in and out with the modules' motion: the box that holds every module centroid there (padded by a
 // module's size) for fixed, orbit and top; the largest spread of the modules about their mean for follow.
+// Only modules that are drawn count (module_drawn, replay_values.h); with none drawn at all the
+// camera frames an empty module's room about (0, 0, 1). Throws std::invalid_argument for a
+// header that cannot be drawn (header_problem), an empty image or non-finite times.
 class CameraRig {
  public:
   CameraRig(const engine::ReplayReader& replay, CameraMode mode, double from_s, double to_s, int width_px, int height_px);

@@ -9,6 +9,8 @@
 
 #include "assembly/tetrahedron.h"
 #include "assembly/truss.h"
+#include "engine/printable_text.h"
+#include "tools/render/replay_values.h"
 #include "tools/render/style.h"
 
 namespace ftasim::render {
@@ -43,6 +45,7 @@ ReplayScene::ReplayScene(const engine::ReplayReader& replay, const CameraRig& ri
     : replay_(replay), rig_(rig), options_(options), width_px_(width_px), height_px_(height_px),
       modules_(replay.header().modules) {
   const auto& h = replay.header();
+  if (const auto problem = header_problem(h)) throw std::invalid_argument(replay.path() + ": " + *problem);
   module_radius_m_ = static_cast<float>(assembly::circumradius_m(h.module_edge_m));
   // One module is the level-0 truss: its 24 members (the submodules' edges) about its centroid.
   const assembly::Truss truss = assembly::assembly_truss(h.submodule_edge_m, 0);
@@ -73,15 +76,16 @@ ReplayScene::ReplayScene(const engine::ReplayReader& replay, const CameraRig& ri
     int n = 0;
     if (e.type == "fault" && e.data.contains("module") && e.data["module"].is_number_integer()) {
       const int m = e.data["module"].get<int>();
-      if (m >= 0 && m < modules_) {
-        sum = Eigen::Vector3f(f.module_pose[7 * m], f.module_pose[7 * m + 1], f.module_pose[7 * m + 2]);
+      if (m >= 0 && m < modules_ && module_drawn(f, m)) {
+        sum = module_position(f, m);
         n = 1;
       }
     }
     if (n == 0) {
       for (int m = 0; m < modules_; ++m) {
         if (std::find(bodies.begin(), bodies.end(), static_cast<int>(f.module_body[m])) == bodies.end()) continue;
-        sum += Eigen::Vector3f(f.module_pose[7 * m], f.module_pose[7 * m + 1], f.module_pose[7 * m + 2]);
+        if (!module_drawn(f, m)) continue;  // where it is not known, no flash
+        sum += module_position(f, m);
         ++n;
       }
     }
@@ -93,9 +97,11 @@ ReplayScene::ReplayScene(const engine::ReplayReader& replay, const CameraRig& ri
 void ReplayScene::poses_of(const engine::ReplayFrameView& f, std::vector<Pose>& out) const {
   out.resize(static_cast<std::size_t>(modules_));
   for (int m = 0; m < modules_; ++m) {
-    const float* q = &f.module_pose[7 * m];
-    out[static_cast<std::size_t>(m)].p = Eigen::Vector3f(q[0], q[1], q[2]);
-    out[static_cast<std::size_t>(m)].R = Eigen::Quaternionf(q[3], q[4], q[5], q[6]).normalized().toRotationMatrix();
+    Pose& pose = out[static_cast<std::size_t>(m)];
+    pose.drawn = module_drawn(f, m);
+    // An undrawn module's numbers are never used; these keep them out of any arithmetic anyway.
+    pose.p = pose.drawn ? module_position(f, m) : Eigen::Vector3f::Zero();
+    pose.R = pose.drawn ? module_rotation(f, m) : Eigen::Matrix3f::Identity();
   }
 }
 
@@ -109,6 +115,7 @@ void ReplayScene::build(double t_s, Scene& s) {
   s.ground_half_extent_m = rig_.ground_half_extent_m();
   s.coarse = member_radius_m_ < 1.0f * rig_.pixel_m();  // members under two pixels wide
   poses_of(f, poses_);
+  unknowns_ = unknowns_of(f);
   add_ground(s);
   add_shadows(s);
   add_modules(f, s);
@@ -121,9 +128,31 @@ void ReplayScene::build(double t_s, Scene& s) {
   if (options_.legend) add_legend(s);
 }
 
+ReplayScene::Unknowns ReplayScene::unknowns_of(const engine::ReplayFrameView& f) const {
+  Unknowns u;
+  const double speed_max = replay_.header().rotor_speed_max_rad_s;
+  for (int m = 0; m < modules_; ++m) {
+    if (!poses_[static_cast<std::size_t>(m)].drawn) {
+      ++u.modules_not_drawn;
+      continue;
+    }
+    for (int k = 0; k < 4; ++k) {
+      const auto i = static_cast<std::size_t>(4 * m + k);
+      if (!(f.rotor_flags[i] & engine::kRotorFailed) && !style::rotor_speed_known(f.rotor_speed_rad_s[i], speed_max))
+        ++u.rotor_speeds;
+    }
+  }
+  return u;
+}
+
 float ReplayScene::grid_spacing_m() const {
-  // 1 m, or 10 m where a 1 m grid would draw more than 60 lines across the view's height.
-  return rig_.pixel_m() * static_cast<float>(height_px_) > 60.0f ? 10.0f : 1.0f;
+  // 1 m, or the least power of ten that draws at most 60 lines across the view's height (10 m
+  // for a level-5 assembly's view; more only for views of kilometres, whose grid stays a few
+  // hundred lines and not millions).
+  const float span_m = rig_.pixel_m() * static_cast<float>(height_px_);
+  float spacing = 1.0f;
+  while (span_m > 60.0f * spacing && spacing < 1e9f) spacing *= 10.0f;
+  return spacing;
 }
 
 void ReplayScene::add_ground(Scene& s) const {
@@ -142,8 +171,12 @@ void ReplayScene::add_ground(Scene& s) const {
     c[3] = static_cast<std::uint8_t>(std::lround(c[3] * std::clamp((far_m - d) / (far_m - near_m), 0.0f, 1.0f)));
     return c;
   };
+  // Lines farther than far_m from the target on both axes are faded out all along: skipped
+  // without a look at their pieces (a margin of one spacing keeps every line that could show).
+  const float reach = far_m + spacing;
   for (int i = -n; i <= n; ++i) {
     const float u = static_cast<float>(i) * spacing;
+    if (std::abs(u - centre.x()) > reach && std::abs(u - centre.y()) > reach) continue;
     const Rgba c = (i % 5 == 0) ? style::kGridMajor : style::kGridMinor;
     for (int k = 0; k < pieces; ++k) {
       const float v0 = -extent + k * piece, v1 = v0 + piece;
@@ -163,6 +196,7 @@ void ReplayScene::add_ground(Scene& s) const {
 void ReplayScene::add_shadows(Scene& s) const {
   // A soft blob under each module: where it is over the ground, and how high (it fades with height).
   for (const Pose& p : poses_) {
+    if (!p.drawn) continue;
     const float fade = std::clamp(1.0f - p.p.z() / 12.0f, 0.15f, 1.0f);
     Rgba c = style::kShadow;
     c[3] = static_cast<std::uint8_t>(std::lround(c[3] * fade));
@@ -173,6 +207,7 @@ void ReplayScene::add_shadows(Scene& s) const {
 void ReplayScene::add_modules(const engine::ReplayFrameView& f, Scene& s) const {
   for (int m = 0; m < modules_; ++m) {
     const Pose& p = poses_[static_cast<std::size_t>(m)];
+    if (!p.drawn) continue;
     const Rgba c = style::body_colour(f.module_body[m]);
     for (const auto& [a, b] : members_M_) s.tubes.push_back({p.p + p.R * a, p.p + p.R * b, member_radius_m_, c});
   }
@@ -183,6 +218,7 @@ void ReplayScene::add_rotors(const engine::ReplayFrameView& f, Scene& s) const {
   const float r = static_cast<float>(h.rotor_radius_m);
   for (int m = 0; m < modules_; ++m) {
     const Pose& p = poses_[static_cast<std::size_t>(m)];
+    if (!p.drawn) continue;
     for (int k = 0; k < 4; ++k) {
       const int i = 4 * m + k;
       const Eigen::Vector3f centre = p.p + p.R * hubs_M_[k];
@@ -197,8 +233,9 @@ void ReplayScene::add_rotors(const engine::ReplayFrameView& f, Scene& s) const {
         s.tubes.push_back({centre + lift - 0.9f * r * v, centre + lift + 0.9f * r * v, w, style::kFailedCross});
         continue;
       }
-      const double w = f.rotor_speed_rad_s[i] / h.rotor_speed_max_rad_s;
-      s.disks.push_back({centre, axis, r, style::thrust_colour(w * w)});
+      // An unknown speed is flat grey like the failure's flat red: a signal, not a shade of the ramp.
+      const bool known = style::rotor_speed_known(f.rotor_speed_rad_s[i], h.rotor_speed_max_rad_s);
+      s.disks.push_back({centre, axis, r, style::rotor_colour(f.rotor_speed_rad_s[i], h.rotor_speed_max_rad_s), known});
     }
   }
 }
@@ -223,16 +260,21 @@ void ReplayScene::ports_of(const engine::ReplayFrameView& f, const std::vector<P
   corner.resize(n);
   for (std::size_t i = 0; i < n; ++i) corner[i] = poses[i / 4].p + poses[i / 4].R * corners_M_[i % 4];
   const auto captures = captures_at(f.t_s);
-  // Sweep along x: only corners within the capture distance in x can be neighbours.
-  std::vector<std::uint32_t> order(n);
-  std::iota(order.begin(), order.end(), 0u);
+  // Sweep along x: only corners within the capture distance in x can be neighbours. Only drawn
+  // modules' corners take part (all finite, so the sort's order is strict); the rest stay open.
+  std::vector<std::uint32_t> order;
+  order.reserve(n);
+  for (std::uint32_t i = 0; i < n; ++i) {
+    if (poses[i / 4].drawn) order.push_back(i);
+  }
   std::sort(order.begin(), order.end(), [&](std::uint32_t a, std::uint32_t b) {
     return corner[a].x() < corner[b].x() || (corner[a].x() == corner[b].x() && a < b);
   });
   state.assign(n, PortState::Open);
-  for (std::size_t oi = 0; oi < n; ++oi) {
+  const std::size_t sweep = order.size();
+  for (std::size_t oi = 0; oi < sweep; ++oi) {
     const std::uint32_t i = order[oi];
-    for (std::size_t oj = oi + 1; oj < n && corner[order[oj]].x() - corner[i].x() <= kCapturedJoint_m; ++oj) {
+    for (std::size_t oj = oi + 1; oj < sweep && corner[order[oj]].x() - corner[i].x() <= kCapturedJoint_m; ++oj) {
       const std::uint32_t j = order[oj];
       if (i / 4 == j / 4) continue;
       const float d = (corner[i] - corner[j]).norm();
@@ -281,6 +323,7 @@ int ReplayScene::largest_body_modules(std::size_t frame) const { return body_cou
 void ReplayScene::add_ports(const engine::ReplayFrameView& f, Scene& s) {
   ports_of(f, poses_, port_corners_, port_states_);
   for (std::size_t i = 0; i < port_states_.size(); ++i) {
+    if (!poses_[i / 4].drawn) continue;
     const Rgba c = port_states_[i] == PortState::Latched    ? style::kPortLatched
                    : port_states_[i] == PortState::Captured ? style::kPortCaptured
                                                             : style::kPortOpen;
@@ -292,8 +335,10 @@ void ReplayScene::add_payloads(Scene& s) const {
   for (const engine::ReplayPayload& pl : replay_.header().payloads) {
     if (pl.module < 0 || pl.module >= modules_ || pl.vertex < 1 || pl.vertex > 4) continue;
     const Pose& p = poses_[static_cast<std::size_t>(pl.module)];
-    // A ball whose volume goes with the mass: 4 cm across for 100 g.
-    const float r = 0.02f * static_cast<float>(std::cbrt(std::max(pl.mass_kg, 0.0) / 0.1));
+    if (!p.drawn) continue;
+    // A ball whose volume goes with the mass: 4 cm across for 100 g, never larger than the
+    // module it hangs on (337 kg; a replay may say 1e300 kg).
+    const float r = std::min(0.02f * static_cast<float>(std::cbrt(std::max(pl.mass_kg, 0.0) / 0.1)), module_radius_m_);
     s.spheres.push_back({p.p + p.R * corners_M_[static_cast<std::size_t>(pl.vertex - 1)] * 1.0f, std::max(r, 0.01f),
                          style::kPayload});
   }
@@ -305,21 +350,31 @@ void ReplayScene::add_trails(double t_s, std::size_t frame, Scene& s) {
   if (frame <= first) return;
   const std::size_t stride = std::max<std::size_t>(1, (frame - first) / 40);
   std::vector<Eigen::Vector3f>& before = trail_from_;  // each module's previous sample
+  std::vector<char>& had = trail_drawn_;                 // whether that sample is drawn
   before.resize(static_cast<std::size_t>(modules_));
+  had.resize(static_cast<std::size_t>(modules_));
   const engine::ReplayFrameView start = replay_.frame(first);
   for (int m = 0; m < modules_; ++m) {
-    before[static_cast<std::size_t>(m)] = {start.module_pose[7 * m], start.module_pose[7 * m + 1], start.module_pose[7 * m + 2]};
+    const auto mu = static_cast<std::size_t>(m);
+    had[mu] = module_drawn(start, m);
+    before[mu] = had[mu] ? module_position(start, m) : Eigen::Vector3f::Zero();
   }
   for (std::size_t i = first + stride;; i = std::min(frame, i + stride)) {
     const engine::ReplayFrameView f = replay_.frame(i);
     const float age = static_cast<float>((t_s - replay_.frame_time_s(i)) / style::kTrail_s);
     for (int m = 0; m < modules_; ++m) {
-      const Eigen::Vector3f p(f.module_pose[7 * m], f.module_pose[7 * m + 1], f.module_pose[7 * m + 2]);
-      Rgba c = style::body_colour(f.module_body[m]);
-      c[3] = static_cast<std::uint8_t>(std::lround(200.0f * std::clamp(1.0f - age, 0.0f, 1.0f)));
-      s.lines.push_back({before[static_cast<std::size_t>(m)], c});
-      s.lines.push_back({p, c});
-      before[static_cast<std::size_t>(m)] = p;
+      const auto mu = static_cast<std::size_t>(m);
+      // A segment only between two drawn samples: a trail breaks where the pose is not known.
+      const bool drawn = module_drawn(f, m);
+      const Eigen::Vector3f p = drawn ? module_position(f, m) : Eigen::Vector3f::Zero();
+      if (drawn && had[mu]) {
+        Rgba c = style::body_colour(f.module_body[m]);
+        c[3] = static_cast<std::uint8_t>(std::lround(200.0f * std::clamp(1.0f - age, 0.0f, 1.0f)));
+        s.lines.push_back({before[mu], c});
+        s.lines.push_back({p, c});
+      }
+      before[mu] = p;
+      had[mu] = drawn;
     }
     if (i == frame) break;
   }
@@ -344,13 +399,27 @@ void ReplayScene::add_overlay(std::size_t frame, const engine::ReplayFrameView& 
   int level = 0;
   while ((1 << (2 * (level + 1))) <= largest) ++level;
   const bool at_end = frame + 1 == replay_.frame_count();
-  const std::string status = at_end ? replay_.status() : "flying";
-  const std::vector<std::string> lines = {
+  // Names from the file as one printable line, cut to what an overlay line can hold.
+  const auto shown = [](const std::string& text, std::size_t most) {
+    std::string p = engine::printable(text);
+    if (p.size() > most) p = p.substr(0, most - 3) + "...";
+    return p;
+  };
+  const std::string status = at_end ? shown(replay_.status(), 40) : "flying";
+  std::vector<std::string> lines = {
       fmt::format("t {:.2f} s of {:.2f} s", f.t_s, replay_.duration_s()),
-      fmt::format("{}: level {} reached, largest body {} of {} modules, {} bod{}", replay_.header().scenario, level,
-                  largest, modules_, bodies, bodies == 1 ? "y" : "ies"),
+      fmt::format("{}: level {} reached, largest body {} of {} modules, {} bod{}", shown(replay_.header().scenario, 60),
+                  level, largest, modules_, bodies, bodies == 1 ? "y" : "ies"),
       fmt::format("rotors failed {} of {}   status {}", failed, 4 * modules_, status),
   };
+  // Said only when it happens (a diverged flight's last frames), so other frames are as before.
+  std::string unknown;
+  if (unknowns_.modules_not_drawn > 0)
+    unknown = fmt::format("not drawn: {} of {} modules (pose not finite or beyond {:g} km)", unknowns_.modules_not_drawn,
+                          modules_, kDrawableRange_m / 1000.0f);
+  if (unknowns_.rotor_speeds > 0)
+    unknown += fmt::format("{}rotor speed not finite: {} (grey)", unknown.empty() ? "" : "; ", unknowns_.rotor_speeds);
+  if (!unknown.empty()) lines.push_back(unknown);
   const int pad = size / 2;
   std::string text;
   for (const auto& l : lines) text += (text.empty() ? "" : "\n") + l;
@@ -369,12 +438,14 @@ void ReplayScene::add_legend(Scene& s) const {
     Rgba colour;
     const char* text;
   };
-  const Entry entries[] = {{style::kFailedRotor, "failed rotor (black cross)"},
-                           {style::kPortOpen, "port open"},
-                           {style::kPortCaptured, "port captured (pulled in)"},
-                           {style::kPortLatched, "port latched"},
-                           {style::kPayload, "payload"}};
-  const int rows = 2 + static_cast<int>(std::size(entries));
+  std::vector<Entry> entries = {{style::kFailedRotor, "failed rotor (black cross)"},
+                                {style::kPortOpen, "port open"},
+                                {style::kPortCaptured, "port captured (pulled in)"},
+                                {style::kPortLatched, "port latched"},
+                                {style::kPayload, "payload"}};
+  // Only in frames that show one, so the legend of every other frame is as before.
+  if (unknowns_.rotor_speeds > 0) entries.insert(entries.begin() + 1, {style::kUnknownRotor, "rotor speed not finite"});
+  const int rows = 2 + static_cast<int>(entries.size());
   const int width = 30 * size * 3 / 5 + 3 * swatch;
   const int x0 = width_px_ - width - size, y0 = height_px_ - rows * line - 2 * size;
   s.panels.push_back({x0, y0, width, rows * line + size, style::kOverlayPanel});
@@ -385,7 +456,7 @@ void ReplayScene::add_legend(Scene& s) const {
     s.panels.push_back({x0 + size / 2 + i * bar_w / 20, y0 + line + size / 2, bar_w / 20 + 1, swatch / 2,
                         style::thrust_colour((i + 0.5) / 20.0)});
   }
-  for (std::size_t i = 0; i < std::size(entries); ++i) {
+  for (std::size_t i = 0; i < entries.size(); ++i) {
     const int y = y0 + (3 + static_cast<int>(i)) * line;
     s.panels.push_back({x0 + size / 2, y - swatch + 2, swatch, swatch - 2, entries[i].colour});
     s.labels.push_back({x0 + size / 2 + swatch + size / 2, y, entries[i].text, style::kOverlayText, size});

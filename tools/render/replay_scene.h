@@ -34,7 +34,8 @@ class ReplayScene {
   // The scene at time t_s (drawn from the last frame at or before it).
   void build(double t_s, Scene& out);
 
-  // For tests: the state of each module's four ports at a frame, module-major (4 m + k - 1).
+  // For tests: the state of each module's four ports at a frame, module-major (4 m + k - 1);
+  // Open for the ports of a module that is not drawn.
   std::vector<PortState> port_states(std::size_t frame) const;
   // For tests and the overlay: the largest rigid body's module count at a frame.
   int largest_body_modules(std::size_t frame) const;
@@ -49,6 +50,7 @@ class ReplayScene {
   struct Pose {
     Eigen::Vector3f p;
     Eigen::Matrix3f R;
+    bool drawn = true;  // module_drawn (replay_values.h): false for a NaN, infinite or far-off pose
   };
 
   void poses_of(const engine::ReplayFrameView& f, std::vector<Pose>& out) const;
@@ -71,6 +73,12 @@ class ReplayScene {
   void add_flashes(double t_s, Scene& s) const;
   void add_overlay(std::size_t frame, const engine::ReplayFrameView& f, Scene& s) const;
   void add_legend(Scene& s) const;
+  // What the frame being built leaves out or cannot colour, for the overlay and the legend.
+  struct Unknowns {
+    int modules_not_drawn = 0;  // poses NaN, infinite or beyond kDrawableRange_m (replay_values.h)
+    int rotor_speeds = 0;       // working rotors of drawn modules whose speed has no colour on the ramp
+  };
+  Unknowns unknowns_of(const engine::ReplayFrameView& f) const;
   // Pairs of body ids with a capture in progress at time t_s (capture seen, no latch or release yet).
   std::vector<std::pair<int, int>> captures_at(double t_s) const;
 
@@ -86,8 +94,10 @@ class ReplayScene {
   std::vector<Event> events_;
   std::vector<Pose> poses_;  // this frame's, reused
   std::vector<Eigen::Vector3f> trail_from_;  // reused by add_trails
+  std::vector<char> trail_drawn_;
   std::vector<Eigen::Vector3f> port_corners_;  // reused by add_ports
   std::vector<PortState> port_states_;
+  Unknowns unknowns_;  // of the frame being built
   float member_radius_m_, port_radius_m_;
 };
 

@@ -23,17 +23,34 @@ inline constexpr std::array<Rgba, 10> kBodyColours = {{{31, 119, 180, 255},
                                                        {57, 59, 121, 255}}};
 inline Rgba body_colour(int body_id) { return kBodyColours[static_cast<std::size_t>(body_id) % kBodyColours.size()]; }
 
+// A rotor whose speed is not a number the ramp can place (NaN or infinite in the replay, or a
+// header without a positive maximum speed): flat mid grey, no colour of the ramp or of failure.
+inline constexpr Rgba kUnknownRotor{150, 150, 150, 255};
+
 // Rotor disks by thrust fraction (omega / omega_max)^2 on a viridis-like ramp: dark violet at
 // 0, teal at 0.5, yellow at 1. It holds no red, so a failed rotor's red cannot be mistaken.
+// Fractions beyond 0..1 (infinity included) are clamped; NaN is kUnknownRotor, so the ramp is
+// never indexed out of range.
 inline Rgba thrust_colour(double fraction) {
   static constexpr std::array<std::array<double, 3>, 5> kRamp = {
       {{68, 1, 84}, {59, 82, 139}, {33, 145, 140}, {94, 201, 98}, {253, 231, 37}}};
+  if (std::isnan(fraction)) return kUnknownRotor;
   const double f = std::clamp(fraction, 0.0, 1.0) * 4.0;
   const int i = std::min(3, static_cast<int>(f));
   const double u = f - i;
   Rgba c{0, 0, 0, 255};
   for (int k = 0; k < 3; ++k) c[k] = static_cast<std::uint8_t>(std::lround((1 - u) * kRamp[i][k] + u * kRamp[i + 1][k]));
   return c;
+}
+// Whether a rotor's speed can be placed on the ramp: finite, against a finite positive maximum.
+inline bool rotor_speed_known(double speed_rad_s, double speed_max_rad_s) {
+  return std::isfinite(speed_rad_s) && std::isfinite(speed_max_rad_s) && speed_max_rad_s > 0.0;
+}
+// A working rotor's colour from its speed and the header's maximum speed.
+inline Rgba rotor_colour(double speed_rad_s, double speed_max_rad_s) {
+  if (!rotor_speed_known(speed_rad_s, speed_max_rad_s)) return kUnknownRotor;
+  const double w = speed_rad_s / speed_max_rad_s;
+  return thrust_colour(w * w);  // a finite square, or +infinity (clamped to full thrust)
 }
 inline constexpr Rgba kFailedRotor{230, 25, 25, 255};    // pure strong red disk...
 inline constexpr Rgba kFailedCross{20, 20, 20, 255};     // ...with a black cross over it

@@ -6,6 +6,7 @@
 #include <filesystem>
 #include <memory>
 #include <cstdlib>
+#include <limits>
 #include <set>
 
 #include <gtest/gtest.h>
@@ -21,6 +22,7 @@
 namespace ftasim::render {
 namespace {
 
+using testing::bad_values_replay;
 using testing::level_modules;
 using testing::test_header;
 using testing::write_replay;
@@ -349,6 +351,75 @@ TEST(Renderer, ImpossibleSizesAreRefused) {
   context();
   EXPECT_THROW(Renderer({0, 10, AntiAliasing::None}), RenderError);
   EXPECT_THROW(Renderer({1 << 20, 10, AntiAliasing::None}), RenderError);
+}
+
+
+// A replay's last frame with six modules lost to NaN, infinities, 1e38 and bad quaternions, and
+// rotors at NaN, +-infinite and 1e38 rad/s: drawn in every camera and anti-aliasing mode, the
+// unknown speeds in their flat grey.
+TEST(Renderer, ReplaysOfNaNInfinitiesAndHugeValuesRenderInEveryMode) {
+  context();
+  const std::string path = bad_values_replay();
+  const engine::ReplayReader replay(path);
+  const double t = replay.duration_s();
+  for (const AntiAliasing aa : {AntiAliasing::None, AntiAliasing::Fxaa, AntiAliasing::Msaa4}) {
+    Renderer r({kW, kH, aa});
+    for (const CameraMode mode : {CameraMode::Fixed, CameraMode::Orbit, CameraMode::Follow, CameraMode::Top}) {
+      const CameraRig rig(replay, mode, 0.0, t, kW, kH);
+      SceneOptions options;
+      options.legend = true;
+      ReplayScene builder(replay, rig, options, kW, kH);
+      Scene scene;
+      builder.build(t, scene);
+      std::vector<std::uint8_t> rgb;
+      r.draw(scene, rgb);
+      EXPECT_TRUE(has_content(rgb)) << static_cast<int>(aa) << " " << static_cast<int>(mode);
+    }
+  }
+  // Seen from above without the overlay, module 0's three unknown rotors show their exact grey.
+  constexpr int w = 640, h = 480;
+  const CameraRig rig(replay, CameraMode::Top, t, t, w, h);
+  SceneOptions options;
+  options.overlay = options.trails = options.flashes = false;
+  ReplayScene builder(replay, rig, options, w, h);
+  Scene scene;
+  builder.build(t, scene);
+  Renderer r({w, h, AntiAliasing::None});
+  std::vector<std::uint8_t> rgb;
+  r.draw(scene, rgb);
+  dump("unknown_rotors", rgb, w, h);
+  int grey = 0;
+  for (int y = 0; y < h; ++y)
+    for (int x = 0; x < w; ++x) grey += same_rgb(pixel(rgb, w, x, y), style::kUnknownRotor) ? 1 : 0;
+  EXPECT_GT(grey, 30);
+  std::filesystem::remove(path);
+}
+
+TEST(Renderer, AReplayOfOnlyLostModulesDrawsSkyAndGround) {
+  context();
+  testing::TestFrame f = level_modules({{0, 0, 1}}, std::numeric_limits<double>::quiet_NaN());
+  f.pose[1] = std::numeric_limits<double>::infinity();
+  const std::string path = write_replay("only_lost", test_header(1), f);
+  const engine::ReplayReader replay(path);
+  const CameraRig rig(replay, CameraMode::Fixed, 0.0, replay.duration_s(), kW, kH);
+  ReplayScene builder(replay, rig, {}, kW, kH);
+  Scene scene;
+  builder.build(replay.duration_s(), scene);
+  Renderer r({kW, kH, AntiAliasing::Fxaa});
+  std::vector<std::uint8_t> rgb;
+  r.draw(scene, rgb);
+  dump("only_lost", rgb, kW, kH);
+  // Both the sky and (most of the picture) the ground, in their own colours.
+  int sky = 0, ground = 0;
+  for (int y = 0; y < kH; ++y) {
+    for (int x = 0; x < kW; ++x) {
+      sky += same_rgb(pixel(rgb, kW, x, y), style::kSky) ? 1 : 0;
+      ground += same_rgb(pixel(rgb, kW, x, y), style::kGround) ? 1 : 0;
+    }
+  }
+  EXPECT_GT(sky, 100);
+  EXPECT_GT(ground, kW * kH / 4);
+  std::filesystem::remove(path);
 }
 
 }  // namespace

@@ -1,8 +1,10 @@
-// Tests of tools/render/replay_scene: ports, bodies and event flashes read from a real docking replay.
+// Tests of tools/render/replay_scene: ports, bodies and event flashes read from a real docking replay; replays of NaN, infinities and huge values.
 #include "tools/render/replay_scene.h"
 
 #include <algorithm>
+#include <cmath>
 #include <filesystem>
+#include <limits>
 
 #include <gtest/gtest.h>
 
@@ -127,6 +129,151 @@ TEST(ReplayScene, EveryModulePartIsInItsBatch) {
     EXPECT_LE((t.a - Eigen::Vector3f(0, 0, 1)).norm(), R + 1e-5f);
     EXPECT_LE((t.b - Eigen::Vector3f(0, 0, 1)).norm(), R + 1e-5f);
   }
+  std::filesystem::remove(path);
+}
+
+
+// Every number of a scene finite: what the renderer receives can hold no NaN or infinity,
+// whatever the replay held.
+std::string first_non_finite(const Scene& s) {
+  const auto bad = [](const Eigen::Vector3f& v) { return !v.allFinite(); };
+  if (bad(s.camera.eye) || bad(s.camera.target) || bad(s.camera.up) || !std::isfinite(s.camera.near_m) ||
+      !std::isfinite(s.camera.far_m) || !(s.camera.near_m > 0.0f) || !(s.camera.far_m > s.camera.near_m))
+    return "camera";
+  if (!std::isfinite(s.ground_half_extent_m)) return "ground";
+  for (const Tube& t : s.tubes)
+    if (bad(t.a) || bad(t.b) || !std::isfinite(t.radius_m)) return "tube";
+  for (const auto* disks : {&s.disks, &s.shadows})
+    for (const Disk& d : *disks)
+      if (bad(d.centre) || bad(d.normal) || !std::isfinite(d.radius_m)) return "disk";
+  for (const auto* balls : {&s.spheres, &s.glows})
+    for (const Sphere& b : *balls)
+      if (bad(b.centre) || !std::isfinite(b.radius_m)) return "sphere";
+  for (const LineVertex& l : s.lines)
+    if (bad(l.p)) return "line";
+  return "";
+}
+
+constexpr double kNaN = std::numeric_limits<double>::quiet_NaN();
+constexpr double kInf = std::numeric_limits<double>::infinity();
+using testing::bad_values_replay;
+
+TEST(ReplayScene, NonFiniteAndFarPosesAreLeftOutOfEveryLayer) {
+  const std::string path = bad_values_replay();
+  const engine::ReplayReader r(path);
+  const double t_end = r.duration_s();
+  for (const CameraMode mode : {CameraMode::Fixed, CameraMode::Orbit, CameraMode::Follow, CameraMode::Top}) {
+    for (const auto& [from, to] : {std::pair{0.0, t_end}, std::pair{t_end, t_end}, std::pair{0.5, 0.7}}) {
+      const CameraRig rig(r, mode, from, to, 320, 240);
+      SceneOptions options;
+      options.legend = true;
+      ReplayScene builder(r, rig, options, 320, 240);
+      Scene s;
+      for (const double t : {from, 0.5 * (from + to), to}) {
+        builder.build(t, s);
+        EXPECT_EQ(first_non_finite(s), "") << "camera " << static_cast<int>(mode) << " t " << t;
+      }
+      // The last frame: modules 0 and 5 drawn, whole; nothing of the other six.
+      builder.build(t_end, s);
+      EXPECT_EQ(s.tubes.size(), 2u * 24u);
+      EXPECT_EQ(s.disks.size(), 2u * 4u);
+      EXPECT_EQ(s.shadows.size(), 2u);
+      ASSERT_EQ(s.spheres.size(), 2u * 4u + 1u);  // ports, and the payload of module 5 (not that of module 1)
+      EXPECT_LE(s.spheres.back().radius_m, static_cast<float>(assembly::circumradius_m(r.header().module_edge_m)));
+      // Module 0's rotors: three unknown (flat grey), the 1e38 one at full thrust.
+      for (int k = 0; k < 3; ++k) {
+        EXPECT_EQ(s.disks[static_cast<std::size_t>(k)].colour, style::kUnknownRotor) << k;
+        EXPECT_FALSE(s.disks[static_cast<std::size_t>(k)].lit) << k;
+      }
+      EXPECT_EQ(s.disks[3].colour, style::thrust_colour(1.0));
+      // The flash of the capture is at module 0 alone (module 1 is lost); the fault on module 1 has none.
+      builder.build(0.02 * 32 + 0.1, s);
+      ASSERT_EQ(s.glows.size(), 1u);
+      EXPECT_LT((s.glows[0].centre - Eigen::Vector3f(0, 0, 1)).norm(), 1e-5f);
+      // The overlay says what is missing, the legend what the grey means.
+      builder.build(t_end, s);
+      ASSERT_FALSE(s.labels.empty());
+      EXPECT_NE(s.labels[0].text.find("not drawn: 6 of 8 modules"), std::string::npos) << s.labels[0].text;
+      EXPECT_NE(s.labels[0].text.find("rotor speed not finite: 3"), std::string::npos) << s.labels[0].text;
+      EXPECT_NE(s.labels[0].text.find("status diverged"), std::string::npos) << s.labels[0].text;
+      EXPECT_TRUE(std::any_of(s.labels.begin(), s.labels.end(),
+                              [](const Label& l) { return l.text == "rotor speed not finite"; }));
+      // The calm frames say nothing of it.
+      builder.build(0.2, s);
+      EXPECT_EQ(s.labels[0].text.find("not drawn"), std::string::npos) << s.labels[0].text;
+      EXPECT_FALSE(std::any_of(s.labels.begin(), s.labels.end(),
+                               [](const Label& l) { return l.text == "rotor speed not finite"; }));
+      EXPECT_EQ(s.tubes.size(), 8u * 24u);
+      // Ports of lost modules are open and not drawn; the rest as always.
+      const auto ports = builder.port_states(r.frame_count() - 1);
+      EXPECT_EQ(ports.size(), 32u);
+      EXPECT_EQ(count(ports, PortState::Open), 32);
+    }
+  }
+  std::filesystem::remove(path);
+}
+
+TEST(ReplayScene, TheCameraFramesOnlyTheModulesItDraws) {
+  const std::string path = bad_values_replay();
+  const engine::ReplayReader r(path);
+  // Over the bad frames alone: modules 0 and 5 are all there is, at x = 0 and x = 3.
+  const CameraRig rig(r, CameraMode::Fixed, 0.62, r.duration_s(), 320, 240);
+  const Camera c = rig.at(r.duration_s());
+  EXPECT_NEAR(c.target.x(), 1.5f, 1e-4f);
+  EXPECT_NEAR(c.target.y(), 0.0f, 1e-4f);
+  EXPECT_LT((c.eye - c.target).norm(), 20.0f);  // framed for a few metres, not for 1e38 m
+  std::filesystem::remove(path);
+}
+
+TEST(ReplayScene, AReplayWithNothingToDrawStillHasSkyAndGround) {
+  auto header = testing::test_header(2);
+  testing::TestFrame f = testing::level_modules({{0, 0, 1}, {1, 0, 1}}, kNaN);
+  f.pose[0] = kNaN;
+  f.pose[7 + 2] = kInf;
+  const std::string path = testing::write_replay("all_lost", header, f, 5);
+  const engine::ReplayReader r(path);
+  for (const CameraMode mode : {CameraMode::Fixed, CameraMode::Orbit, CameraMode::Follow, CameraMode::Top}) {
+    const CameraRig rig(r, mode, 0.0, r.duration_s(), 320, 240);
+    ReplayScene builder(r, rig, {}, 320, 240);
+    Scene s;
+    builder.build(r.duration_s(), s);
+    EXPECT_EQ(first_non_finite(s), "");
+    EXPECT_TRUE(s.tubes.empty() && s.disks.empty() && s.spheres.empty() && s.shadows.empty());
+    EXPECT_GE(s.ground_half_extent_m, 10.0f);
+    EXPECT_FALSE(s.lines.empty());  // the grid
+    EXPECT_LT((s.camera.target - Eigen::Vector3f(0, 0, 1)).norm(), 1e-5f);
+    ASSERT_FALSE(s.labels.empty());
+    EXPECT_NE(s.labels[0].text.find("not drawn: 2 of 2 modules"), std::string::npos) << s.labels[0].text;
+  }
+  std::filesystem::remove(path);
+}
+
+TEST(ReplayScene, AFlightKilometresAcrossHasAGridOfAFewHundredLines) {
+  // Two modules 280 km apart (each within the drawable range): a 1 m or 10 m grid would be
+  // tens of millions of line pieces; the spacing grows by powers of ten instead.
+  auto header = testing::test_header(2);
+  const std::string path =
+      testing::write_replay("far_apart", header, testing::level_modules({{-9.9e4, -9.9e4, 1}, {9.9e4, 9.9e4, 1}}, 1400.0));
+  const engine::ReplayReader r(path);
+  const CameraRig rig(r, CameraMode::Fixed, 0.0, r.duration_s(), 320, 240);
+  ReplayScene builder(r, rig, {}, 320, 240);
+  Scene s;
+  builder.build(r.duration_s(), s);
+  EXPECT_EQ(first_non_finite(s), "");
+  EXPECT_LT(s.lines.size(), 100000u);
+  EXPECT_GT(s.lines.size(), 100u);
+  EXPECT_EQ(s.tubes.size(), 48u);
+  ASSERT_GE(s.labels.size(), 2u);
+  EXPECT_NE(s.labels[1].text.find("grid 10000 m"), std::string::npos) << s.labels[1].text;
+  std::filesystem::remove(path);
+}
+
+TEST(ReplayScene, AHeaderThatCannotBeFramedIsRefusedNotDrawn) {
+  auto header = testing::test_header(1);
+  header.module_edge_m = 1e300;  // finite: a replay file may hold it
+  const std::string path = testing::write_replay("huge_module", header, testing::level_modules({{0, 0, 1}}, 1400.0));
+  const engine::ReplayReader r(path);
+  EXPECT_THROW(CameraRig(r, CameraMode::Fixed, 0.0, r.duration_s(), 320, 240), std::invalid_argument);
   std::filesystem::remove(path);
 }
 

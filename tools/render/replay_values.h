@@ -1,0 +1,40 @@
+// Which of a replay's values the renderer draws: NaN, infinities, huge numbers and zero quaternions are left out, never computed with.
+#pragma once
+
+#include <optional>
+#include <string>
+
+#include <Eigen/Core>
+
+#include "engine/replay_file.h"
+
+namespace ftasim::render {
+
+// Positions farther than this from the origin on any axis are not drawn: float32 (the replay's
+// and the GPU's precision) holds a module's 6 mm members to better than a centimetre up to here,
+// and a flight that got farther has diverged. Framing, grid and depth range stay finite with it.
+inline constexpr float kDrawableRange_m = 1e5f;
+
+// Whether module m of frame f is drawn: its centroid finite and within kDrawableRange_m, its
+// quaternion finite and not zero (any other length is normalised). Every layer and the camera's
+// framing use this one test, so a module is either drawn whole or not at all.
+bool module_drawn(const engine::ReplayFrameView& f, int m);
+
+// Module m's centroid in frame f (valid only where module_drawn).
+inline Eigen::Vector3f module_position(const engine::ReplayFrameView& f, int m) {
+  const float* q = &f.module_pose[7 * static_cast<std::size_t>(m)];
+  return {q[0], q[1], q[2]};
+}
+
+// The rotation of module m in frame f (valid only where module_drawn): the quaternion
+// normalised, scaled first where its squared length would overflow or underflow a float
+// (1e38 or 1e-30 components), so any finite non-zero quaternion gives a rotation.
+Eigen::Matrix3f module_rotation(const engine::ReplayFrameView& f, int m);
+
+// Why a replay's header cannot be drawn, in words that follow "<replay>: ", or nothing when it
+// can: the module's edges must be more than 0 and at most 100 m (the submodule's at most the
+// module's), the rotor radius and hubs within 100 m, the rotor axes finite and at most 1000 long.
+// A replay file may hold any finite number there; these are the sizes a camera can frame.
+std::optional<std::string> header_problem(const engine::ReplayHeader& header);
+
+}  // namespace ftasim::render
