@@ -3,6 +3,8 @@
 
 #include <algorithm>
 
+#include <fmt/format.h>
+
 #include <ft2build.h>
 #include FT_FREETYPE_H
 
@@ -16,7 +18,17 @@ int FontAtlas::text_width_px(const std::string& text) const {
   return w;
 }
 
-FontAtlas make_font_atlas(int size_px, const std::string& font_path) {
+FontAtlas make_font_atlas(int size_px, int max_texture_px, const std::string& font_path) {
+  if (size_px < 1 || size_px > 4096) throw RenderError(fmt::format("overlay text of {} px: expected 1 to 4096", size_px));
+  // Cells as wide as the widest glyph, in rows of as many as the GL's texture size takes.
+  const int cell_w = size_px + 2, cell_h = size_px * 2;
+  const int columns = std::clamp(max_texture_px / cell_w, 1, 95);
+  const int rows = (95 + columns - 1) / columns;
+  if (cell_w > max_texture_px || rows * cell_h > max_texture_px) {
+    throw RenderError(fmt::format("overlay text of {} px needs a font texture larger than this OpenGL's "
+                                  "GL_MAX_TEXTURE_SIZE of {} px; render a smaller image",
+                                  size_px, max_texture_px));
+  }
   FT_Library library = nullptr;
   if (FT_Init_FreeType(&library) != 0) throw RenderError("FreeType could not start");
   FT_Face face = nullptr;
@@ -29,17 +41,15 @@ FontAtlas make_font_atlas(int size_px, const std::string& font_path) {
   FontAtlas atlas;
   atlas.size_px = size_px;
   atlas.line_height_px = static_cast<int>(face->size->metrics.height >> 6);
-  // One row of 95 cells, each as wide as the widest glyph: simple, and small (about 95 x 10 x 16 bytes).
-  const int cell_w = size_px + 2, cell_h = size_px * 2;
-  atlas.width = cell_w * 95;
-  atlas.height = cell_h;
+  atlas.width = cell_w * columns;
+  atlas.height = cell_h * rows;
   atlas.coverage.assign(static_cast<std::size_t>(atlas.width) * atlas.height, 0);
   for (int i = 0; i < 95; ++i) {
     if (FT_Load_Char(face, static_cast<FT_ULong>(32 + i), FT_LOAD_RENDER) != 0) continue;
     const FT_GlyphSlot g = face->glyph;
     Glyph& out = atlas.glyphs[static_cast<std::size_t>(i)];
-    out.x = i * cell_w;
-    out.y = 0;
+    out.x = (i % columns) * cell_w;
+    out.y = (i / columns) * cell_h;
     out.width = std::min(static_cast<int>(g->bitmap.width), cell_w);
     out.height = std::min(static_cast<int>(g->bitmap.rows), cell_h);
     out.bearing_x = g->bitmap_left;
@@ -47,7 +57,7 @@ FontAtlas make_font_atlas(int size_px, const std::string& font_path) {
     out.advance = static_cast<int>(g->advance.x >> 6);
     for (int r = 0; r < out.height; ++r) {
       for (int c = 0; c < out.width; ++c) {
-        atlas.coverage[static_cast<std::size_t>(r) * atlas.width + out.x + c] =
+        atlas.coverage[static_cast<std::size_t>(out.y + r) * atlas.width + out.x + c] =
             g->bitmap.buffer[r * g->bitmap.pitch + c];
       }
     }

@@ -32,7 +32,11 @@ struct FontAtlas {
   int text_width_px(const std::string& text) const;
 };
 
-// Throws RenderError naming the font file when it cannot be read (install fonts-dejavu-core).
-FontAtlas make_font_atlas(int size_px, const std::string& font_path = kOverlayFontPath);
+// The 95 cells lie in one row where that row fits in max_texture_px (the GL's
+// GL_MAX_TEXTURE_SIZE), else in as many rows as it takes: at 1280x720 one row of 18 px cells,
+// at a height of 8192 px (182 px text) two rows on llvmpipe's 16384 px limit.
+// Throws RenderError naming the font file when it cannot be read (install fonts-dejavu-core),
+// and when size_px is not 1 to 4096 or the atlas cannot fit in max_texture_px either way.
+FontAtlas make_font_atlas(int size_px, int max_texture_px = 16384, const std::string& font_path = kOverlayFontPath);
 
 }  // namespace ftasim::render

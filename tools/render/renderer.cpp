@@ -311,11 +311,42 @@ void check_framebuffer(const char* what) {
   }
 }
 
+// A pixel coordinate as an index 0..limit: clamped while still a float, so that a label far off
+// the image (or a NaN from a layer's arithmetic, taken as 0) never reaches an out-of-range cast.
+int pixel_index(float v, int limit) {
+  if (!(v > 0.0f)) return 0;
+  return v >= static_cast<float>(limit) ? limit : static_cast<int>(v);
+}
+
 void set_view_proj(GLuint program, const Eigen::Matrix4f& m) {
   glUniformMatrix4fv(glGetUniformLocation(program, "u_view_proj"), 1, GL_FALSE, m.data());  // Eigen: column-major
 }
 
 }  // namespace
+
+GlLimits gl_limits() {
+  GlLimits limits;
+  GLint viewport[2] = {0, 0};
+  glGetIntegerv(GL_MAX_RENDERBUFFER_SIZE, &limits.renderbuffer_px);
+  glGetIntegerv(GL_MAX_VIEWPORT_DIMS, viewport);
+  glGetIntegerv(GL_MAX_TEXTURE_SIZE, &limits.texture_px);
+  limits.viewport_width_px = viewport[0];
+  limits.viewport_height_px = viewport[1];
+  return limits;
+}
+
+std::optional<std::string> image_size_problem(int width_px, int height_px, const GlLimits& limits) {
+  if (width_px < 1 || height_px < 1) return fmt::format("an image of {} x {} pixels is empty", width_px, height_px);
+  if (width_px > limits.renderbuffer_px || height_px > limits.renderbuffer_px) {
+    return fmt::format("this OpenGL draws images of at most {0} x {0} pixels (GL_MAX_RENDERBUFFER_SIZE)",
+                       limits.renderbuffer_px);
+  }
+  if (width_px > limits.viewport_width_px || height_px > limits.viewport_height_px) {
+    return fmt::format("this OpenGL draws images of at most {} x {} pixels (GL_MAX_VIEWPORT_DIMS)",
+                       limits.viewport_width_px, limits.viewport_height_px);
+  }
+  return std::nullopt;
+}
 
 AntiAliasing anti_aliasing_of(const std::string& name) {
   if (name == "fxaa") return AntiAliasing::Fxaa;
@@ -337,6 +368,7 @@ struct Renderer::Gl {
   // MSAA: the scene goes to multisampled renderbuffers, resolved into the final image.
   GLuint msaa_fbo = 0, msaa_colour = 0, msaa_depth = 0;
   std::map<int, std::pair<FontAtlas, GLuint>> fonts;  // by size [px]: atlas and its texture
+  int max_texture_px = 2048;                          // GL_MAX_TEXTURE_SIZE (2048: the least GLES 3.0 allows)
   std::vector<GpuInstance> instances;
   std::vector<GpuLineVertex> line_vertices;
   std::vector<GpuOverlayVertex> overlay_vertices;
@@ -380,7 +412,7 @@ struct Renderer::Gl {
   const std::pair<FontAtlas, GLuint>& font(int size_px) {
     auto it = fonts.find(size_px);
     if (it != fonts.end()) return it->second;
-    FontAtlas atlas = make_font_atlas(size_px);
+    FontAtlas atlas = make_font_atlas(size_px, max_texture_px);
     GLuint texture = 0;
     glGenTextures(1, &texture);
     glBindTexture(GL_TEXTURE_2D, texture);
@@ -397,11 +429,11 @@ struct Renderer::Gl {
 Renderer::Renderer(const RenderOptions& options) : options_(options), gl_(std::make_unique<Gl>()) {
   const int w = options.width_px, h = options.height_px;
   Gl& g = *gl_;
-  GLint max_size = 0;
-  glGetIntegerv(GL_MAX_RENDERBUFFER_SIZE, &max_size);
-  if (w < 1 || h < 1 || w > max_size || h > max_size) {
-    throw RenderError(fmt::format("an image of {} x {} pixels cannot be rendered here (1 to {} each way)", w, h, max_size));
+  const GlLimits limits = gl_limits();
+  if (const std::optional<std::string> problem = image_size_problem(w, h, limits)) {
+    throw RenderError(fmt::format("an image of {} x {} pixels: {}", w, h, *problem));
   }
+  g.max_texture_px = limits.texture_px;
   g.mesh_program = link(kMeshVertex, kMeshFragment, "mesh");
   g.line_program = link(kLineVertex, kFlatFragment, "line");
   g.overlay_program = link(kOverlayVertex, kOverlayFragment, "overlay");
@@ -790,11 +822,11 @@ void Renderer::draw(const Scene& scene, std::vector<std::uint8_t>& rgb) {
     for (std::size_t v = 0; v + 5 < g.overlay_vertices.size(); v += 6) {
       const auto& a = g.overlay_vertices[v].pixel;
       const auto& c = g.overlay_vertices[v + 2].pixel;
-      const int x0 = std::clamp(static_cast<int>(std::floor(std::min(a[0], c[0]))) - 1, 0, w);
-      const int x1 = std::clamp(static_cast<int>(std::ceil(std::max(a[0], c[0]))) + 1, 0, w);
-      const int y0 = std::clamp(static_cast<int>(std::floor(std::min(a[1], c[1]))) - 1, 0, h);
-      const int y1 = std::clamp(static_cast<int>(std::ceil(std::max(a[1], c[1]))) + 1, 0, h);
-      for (int y = y0; y < y1; ++y) std::fill_n(g.keep.begin() + static_cast<long>(y) * w + x0, x1 - x0, 1);
+      const int x0 = pixel_index(std::floor(std::min(a[0], c[0])) - 1.0f, w);
+      const int x1 = pixel_index(std::ceil(std::max(a[0], c[0])) + 1.0f, w);
+      const int y0 = pixel_index(std::floor(std::min(a[1], c[1])) - 1.0f, h);
+      const int y1 = pixel_index(std::ceil(std::max(a[1], c[1])) + 1.0f, h);
+      for (int y = y0; y < y1; ++y) std::fill_n(g.keep.begin() + static_cast<long>(y) * w + x0, std::max(0, x1 - x0), 1);
     }
     fxaa(g.unfiltered, rgb, w, h, g.keep);
   }

@@ -3,6 +3,7 @@
 
 #include <cstdint>
 #include <memory>
+#include <optional>
 #include <string>
 #include <vector>
 
@@ -21,6 +22,18 @@ struct RenderOptions {
   int height_px = 720;
   AntiAliasing anti_aliasing = AntiAliasing::Fxaa;
 };
+
+// What the current GL context can draw into and sample from (each the GL's own query).
+struct GlLimits {
+  int renderbuffer_px = 0;                     // GL_MAX_RENDERBUFFER_SIZE: the image's colour and depth
+  int viewport_width_px = 0, viewport_height_px = 0;  // GL_MAX_VIEWPORT_DIMS
+  int texture_px = 0;                          // GL_MAX_TEXTURE_SIZE: the overlay's font texture
+};
+GlLimits gl_limits();  // needs a current context (EglContext)
+
+// Why an image of width x height cannot be drawn with these limits, in words that follow
+// "--width W --height H: ", or nothing when it can (llvmpipe: 16384 each way; NVIDIA: 32768).
+std::optional<std::string> image_size_problem(int width_px, int height_px, const GlLimits& limits);
 
 // Needs a current GLES 3 context (EglContext) for its whole life. Owns the GL objects; draw()
 // allocates nothing once the instance buffers have grown to the largest scene.

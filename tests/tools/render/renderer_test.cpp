@@ -422,5 +422,15 @@ TEST(Renderer, AReplayOfOnlyLostModulesDrawsSkyAndGround) {
   std::filesystem::remove(path);
 }
 
+TEST(GlLimits, ThisGlDrawsTheDocumentedMaximum) {
+  // docs/rendering.md allows 8192 x 8192: llvmpipe (16384) and NVIDIA (32768) both draw it.
+  context();  // the one context of this program
+  const GlLimits limits = gl_limits();
+  EXPECT_GE(limits.renderbuffer_px, 8192);
+  EXPECT_GE(std::min(limits.viewport_width_px, limits.viewport_height_px), 8192);
+  EXPECT_GE(limits.texture_px, 2048);
+  EXPECT_EQ(image_size_problem(8192, 8192, limits), std::nullopt);
+}
+
 }  // namespace
 }  // namespace ftasim::render
