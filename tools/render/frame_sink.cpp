@@ -13,14 +13,17 @@
 #include <mutex>
 #include <optional>
 #include <thread>
+#include <utility>
 
 #include <fcntl.h>
 #include <signal.h>
 #include <spawn.h>
 #include <sys/stat.h>
 #include <sys/wait.h>
+#include <time.h>
 #include <unistd.h>
 
+#include "engine/temporary_file.h"
 #include "tools/render/fd_write.h"
 #include "tools/render/png_file.h"
 
@@ -36,8 +39,6 @@ FrameSink::~FrameSink() = default;
 namespace {
 
 namespace fs = std::filesystem;
-
-std::string tmp_suffix() { return ".tmp." + std::to_string(::getpid()); }
 
 std::string errno_text(int err) { return std::strerror(err); }
 
@@ -96,11 +97,34 @@ std::string cannot_create_text(const fs::path& target, int err) {
   return "cannot write in folder " + parent.string() + ": " + errno_text(err);
 }
 
-// Creates (or empties) the file at `path`, closed; 0 or an errno.
-int create_empty_file(const std::string& path) {
-  const int fd = ::open(path.c_str(), O_WRONLY | O_CREAT | O_TRUNC | O_CLOEXEC, 0666);
-  if (fd < 0) return errno;
-  return ::close(fd) == 0 ? 0 : errno;
+// Creates (or empties) the temporary file `tmp` for `out_path` and owns it (an flock that
+// lasts while the descriptor is open); the descriptor, open for writing. Nothing is left on failure.
+int create_owned_file(const std::string& out_path, const std::string& tmp) {
+  const int fd = ::open(tmp.c_str(), O_WRONLY | O_CREAT | O_TRUNC | O_CLOEXEC, 0666);
+  if (fd < 0) throw RenderOutputError(out_path, cannot_create_text(out_path, errno));
+  try {
+    engine::own_temporary(fd, tmp);
+  } catch (const std::runtime_error& e) {
+    ::unlink(tmp.c_str());
+    ::close(fd);
+    throw RenderOutputError(out_path, e.what());
+  }
+  return fd;
+}
+
+// A second descriptor of the same open file: it keeps the flock (which belongs to the open file,
+// not the descriptor) after the first is closed, until the rename into place is done.
+int keep_lock(const std::string& out_path, int fd) {
+  const int kept = ::fcntl(fd, F_DUPFD_CLOEXEC, 3);
+  if (kept < 0) throw RenderOutputError(out_path, "cannot hold the temporary: " + errno_text(errno));
+  return kept;
+}
+
+// Removes what killed renders left of this target: "<name>.tmp.<pid>" beside it that no live
+// process owns (engine/temporary_file.h).
+void remove_stale(const fs::path& target) {
+  const fs::path parent = target.parent_path();
+  engine::remove_stale_temporaries(parent.empty() ? "." : parent.string(), {target.filename().string()});
 }
 
 void check_frame(const std::string& out_path, const Image& frame, int width, int height) {
@@ -117,18 +141,25 @@ void check_frame(const std::string& out_path, const Image& frame, int width, int
 class PngFileSink final : public FrameSink {
  public:
   PngFileSink(std::string path, int width, int height)
-      : path_(std::move(path)), tmp_(path_ + tmp_suffix()), width_(width), height_(height) {
+      : path_(std::move(path)), tmp_(engine::temporary_path_for(path_)), width_(width), height_(height) {
     // Opened now so that an unwritable folder fails before any frame is rendered.
-    fd_ = ::open(tmp_.c_str(), O_WRONLY | O_CREAT | O_TRUNC | O_CLOEXEC, 0666);
-    if (fd_ < 0) throw RenderOutputError(path_, cannot_create_text(path_, errno));
+    fd_ = create_owned_file(path_, tmp_);
+    try {
+      lock_fd_ = keep_lock(path_, fd_);
+    } catch (...) {
+      ::unlink(tmp_.c_str());
+      ::close(fd_);
+      throw;
+    }
   }
   ~PngFileSink() override {
     if (fd_ >= 0) ::close(fd_);
-    if (!committed_) ::unlink(tmp_.c_str());
+    if (!committed_) ::unlink(tmp_.c_str());  // before the lock goes: never seen unowned
+    if (lock_fd_ >= 0) ::close(lock_fd_);
   }
 
   void write(const Image& frame) override {
-    if (finished_) throw std::logic_error(path_ + ": frame written after finish()");
+    if (completed_) throw std::logic_error(path_ + ": frame written after finish()");
     if (written_) throw RenderOutputError(path_, "a .png output holds one frame; give DIR/ or x.mp4 for more");
     check_frame(path_, frame, width_, height_);
     const std::vector<std::uint8_t> bytes = encode_png(frame, path_);
@@ -137,23 +168,34 @@ class PngFileSink final : public FrameSink {
     written_ = true;
   }
 
-  void finish() override {
-    if (finished_) return;
-    finished_ = true;
+  void complete() override {
+    if (completed_) return;
+    completed_ = true;
     if (!written_) throw RenderOutputError(path_, "no frame was rendered");
     const int fd = fd_;
     fd_ = -1;
     if (::close(fd) != 0) throw RenderOutputError(path_, "cannot write: " + errno_text(errno));
+    complete_ok_ = true;
+  }
+
+  void finish() override {
+    if (finished_) return;
+    complete();
+    finished_ = true;
+    if (!complete_ok_) throw RenderOutputError(path_, "cannot be completed after an earlier error");
     if (::rename(tmp_.c_str(), path_.c_str()) != 0)
       throw RenderOutputError(path_, "cannot rename into place: " + errno_text(errno));
     committed_ = true;
+    ::close(lock_fd_);
+    lock_fd_ = -1;
   }
 
  private:
   std::string path_, tmp_;
   int width_, height_;
-  int fd_ = -1;
-  bool written_ = false, finished_ = false, committed_ = false;
+  int fd_ = -1;       // written to; closed by complete()
+  int lock_fd_ = -1;  // holds the ownership until the rename
+  bool written_ = false, completed_ = false, complete_ok_ = false, finished_ = false, committed_ = false;
 };
 
 // ---- numbered PNG sequence ------------------------------------------------------------------
@@ -162,22 +204,27 @@ class PngSequenceSink final : public FrameSink {
  public:
   // `dir` has no trailing '/'; `out_path` is what the user gave, for messages.
   PngSequenceSink(std::string out_path, const fs::path& dir, int width, int height)
-      : out_path_(std::move(out_path)), dir_(dir), tmp_dir_(dir.string() + tmp_suffix()), width_(width),
+      : out_path_(std::move(out_path)), dir_(dir), tmp_dir_(engine::temporary_path_for(dir.string())), width_(width),
         height_(height) {
-    std::error_code ec;
-    fs::remove_all(tmp_dir_, ec);  // only a crashed run of a process with this pid can have left one
+    // A leftover of this pid is stale (open_sink removed it unless a live process owns it): mkdir
+    // then fails rather than write into someone else's frames.
     if (::mkdir(tmp_dir_.c_str(), 0777) != 0) throw RenderOutputError(out_path_, cannot_create_text(dir_, errno));
     created_ = true;
-  }
-  ~PngSequenceSink() override {
-    if (created_ && !committed_) {
-      std::error_code ec;
-      fs::remove_all(tmp_dir_, ec);
+    // The folder's own descriptor holds its ownership (an flock works on folders too).
+    dir_fd_ = ::open(tmp_dir_.c_str(), O_RDONLY | O_DIRECTORY | O_CLOEXEC);
+    try {
+      if (dir_fd_ < 0) throw RenderOutputError(out_path_, "cannot open its temporary folder: " + errno_text(errno));
+      engine::own_temporary(dir_fd_, tmp_dir_.string());
+    } catch (const std::exception& e) {
+      release();
+      if (dynamic_cast<const RenderOutputError*>(&e)) throw;
+      throw RenderOutputError(out_path_, e.what());
     }
   }
+  ~PngSequenceSink() override { release(); }
 
   void write(const Image& frame) override {
-    if (finished_) throw std::logic_error(out_path_ + ": frame written after finish()");
+    if (completed_) throw std::logic_error(out_path_ + ": frame written after finish()");
     check_frame(out_path_, frame, width_, height_);
     char name[32];
     std::snprintf(name, sizeof name, "frame_%06d.png", frames_);
@@ -192,23 +239,42 @@ class PngSequenceSink final : public FrameSink {
     ++frames_;
   }
 
+  void complete() override {
+    completed_ = true;
+    if (frames_ == 0) throw RenderOutputError(out_path_, "no frame was rendered");
+  }
+
   void finish() override {
     if (finished_) return;
+    complete();
     finished_ = true;
-    if (frames_ == 0) throw RenderOutputError(out_path_, "no frame was rendered");
     // rename(2) moves the folder in whole, replacing the target if it is an empty folder; one
     // that gained files while rendering makes it fail with ENOTEMPTY, and nothing is mixed.
     if (::rename(tmp_dir_.c_str(), dir_.c_str()) != 0)
       throw RenderOutputError(out_path_, "cannot move the frames into place: " + errno_text(errno));
     committed_ = true;
+    release();
   }
 
  private:
+  // The temporary folder removed unless committed, then its lock given up (in that order, so
+  // that nobody sees it unowned).
+  void release() {
+    if (created_ && !committed_) {
+      std::error_code ec;
+      fs::remove_all(tmp_dir_, ec);
+    }
+    created_ = false;
+    if (dir_fd_ >= 0) ::close(dir_fd_);
+    dir_fd_ = -1;
+  }
+
   std::string out_path_;
   fs::path dir_, tmp_dir_;
   int width_, height_;
   int frames_ = 0;
-  bool created_ = false, finished_ = false, committed_ = false;
+  int dir_fd_ = -1;
+  bool created_ = false, completed_ = false, finished_ = false, committed_ = false;
 };
 
 // ---- MP4 through ffmpeg -----------------------------------------------------------------------
@@ -237,10 +303,13 @@ std::optional<std::string> find_on_path(const std::string& name) {
   return std::nullopt;
 }
 
-// Starts `exe args...` with the given fds as its stdin, stdout and stderr (-1: /dev/null), with
-// SIGPIPE at its default and no signals blocked whatever this process does. No shell is involved,
-// so paths with spaces or quotes pass as they are. Returns the pid, or -1 with errno set.
-pid_t spawn(const std::string& exe, const std::vector<std::string>& args, int stdin_fd, int stdout_fd, int stderr_fd) {
+// Starts `exe args...` with the given fds as its stdin, stdout and stderr (-1: /dev/null), and
+// `fd3` as its descriptor 3 (-1: none), with SIGPIPE at its default and no signals blocked
+// whatever this process does, in a process group of its own: a terminal's Ctrl-C goes to the
+// foreground group, ftasim's, and ftasim stops the child itself. No shell is involved, so paths
+// with spaces or quotes pass as they are. Returns the pid, or -1 with errno set.
+pid_t spawn(const std::string& exe, const std::vector<std::string>& args, int stdin_fd, int stdout_fd, int stderr_fd,
+            int fd3 = -1) {
   std::vector<char*> argv;
   argv.push_back(const_cast<char*>(exe.c_str()));
   for (const std::string& a : args) argv.push_back(const_cast<char*>(a.c_str()));
@@ -256,6 +325,8 @@ pid_t spawn(const std::string& exe, const std::vector<std::string>& args, int st
     else
       posix_spawn_file_actions_addopen(&actions, targets[i], "/dev/null", i == 0 ? O_RDONLY : O_WRONLY, 0);
   }
+  // Last, so that it cannot overwrite a source of the three above; dup2 clears close-on-exec.
+  if (fd3 >= 0) posix_spawn_file_actions_adddup2(&actions, fd3, 3);
   posix_spawnattr_t attr;
   posix_spawnattr_init(&attr);
   sigset_t none, sigpipe_only;
@@ -264,7 +335,8 @@ pid_t spawn(const std::string& exe, const std::vector<std::string>& args, int st
   sigaddset(&sigpipe_only, SIGPIPE);
   posix_spawnattr_setsigmask(&attr, &none);
   posix_spawnattr_setsigdefault(&attr, &sigpipe_only);
-  posix_spawnattr_setflags(&attr, POSIX_SPAWN_SETSIGMASK | POSIX_SPAWN_SETSIGDEF);
+  posix_spawnattr_setpgroup(&attr, 0);  // a new group, led by the child
+  posix_spawnattr_setflags(&attr, POSIX_SPAWN_SETSIGMASK | POSIX_SPAWN_SETSIGDEF | POSIX_SPAWN_SETPGROUP);
   pid_t pid = -1;
   const int err = posix_spawn(&pid, exe.c_str(), &actions, &attr, argv.data(), environ);
   posix_spawn_file_actions_destroy(&actions);
@@ -283,6 +355,21 @@ int wait_for(pid_t pid) {
     if (errno != EINTR) return -1;
   }
   return status;
+}
+
+// As wait_for, but calling `check` every 5 ms while pid runs; `check` may throw, and then pid is
+// still running (the caller stops and reaps it). Without a check, a plain wait.
+int wait_checking(pid_t pid, const std::function<void()>& check) {
+  if (!check) return wait_for(pid);
+  for (;;) {
+    int status = 0;
+    const pid_t done = ::waitpid(pid, &status, WNOHANG);
+    if (done == pid) return status;
+    if (done < 0 && errno != EINTR) return -1;
+    check();
+    const timespec pause{0, 5'000'000};
+    ::nanosleep(&pause, nullptr);
+  }
 }
 
 // Runs `ffmpeg -encoders` once per executable: whether it runs, and whether it has libx264
@@ -345,8 +432,10 @@ std::string last_line_of(int fd) {
 
 class Mp4Sink final : public FrameSink {
  public:
-  Mp4Sink(std::string path, const std::string& ffmpeg, bool has_libx264, int width, int height, double fps)
-      : path_(std::move(path)), tmp_(path_ + tmp_suffix() + ".mp4"), width_(width), height_(height) {
+  Mp4Sink(std::string path, const std::string& ffmpeg, bool has_libx264, int width, int height, double fps,
+          std::function<void()> stop_check)
+      : path_(std::move(path)), tmp_(engine::temporary_path_for(path_)), width_(width), height_(height),
+        stop_check_(std::move(stop_check)) {
     try {
       start(ffmpeg, has_libx264, fps);
     } catch (...) {  // a constructor that throws runs no destructor
@@ -358,7 +447,7 @@ class Mp4Sink final : public FrameSink {
   ~Mp4Sink() override { release(); }
 
   void write(const Image& frame) override {
-    if (finished_) throw std::logic_error(path_ + ": frame written after finish()");
+    if (completed_) throw std::logic_error(path_ + ": frame written after finish()");
     check_frame(path_, frame, width_, height_);
     if (write_fd_ < 0) throw RenderOutputError(path_, "ffmpeg has already failed");
     const int err = write_all_without_sigpipe(write_fd_, frame.rgb.data(), frame.rgb.size());
@@ -374,27 +463,40 @@ class Mp4Sink final : public FrameSink {
     throw RenderOutputError(path_, ffmpeg_failure(status, "cannot send a frame to ffmpeg: " + errno_text(err)));
   }
 
-  void finish() override {
-    if (finished_) return;
-    finished_ = true;
+  void complete() override {
+    if (completed_) return;
+    completed_ = true;
     if (frames_ == 0) throw RenderOutputError(path_, "no frame was rendered");
     if (write_fd_ < 0) throw RenderOutputError(path_, "ffmpeg has already failed");
     ::close(write_fd_);  // end of input: ffmpeg encodes what is left and writes the file
     write_fd_ = -1;
-    const int status = wait_for(pid_);
+    // An interrupt while ffmpeg finishes throws out of here; release() then kills and reaps it.
+    const int status = wait_checking(pid_, stop_check_);
     pid_ = -1;
     if (status < 0 || !WIFEXITED(status) || WEXITSTATUS(status) != 0)
       throw RenderOutputError(path_, ffmpeg_failure(status, "ffmpeg failed"));
+    complete_ok_ = true;
+  }
+
+  void finish() override {
+    if (finished_) return;
+    complete();
+    finished_ = true;
+    if (!complete_ok_) throw RenderOutputError(path_, "cannot be completed after an earlier error");
     if (::rename(tmp_.c_str(), path_.c_str()) != 0)
       throw RenderOutputError(path_, "cannot rename into place: " + errno_text(errno));
     committed_ = true;
+    ::close(owned_fd_);  // ownership kept until the rename was done
+    owned_fd_ = -1;
   }
 
  private:
   void start(const std::string& ffmpeg, bool has_libx264, double fps) {
-    // Created now so that an unwritable folder fails before rendering: ffmpeg opens its output
-    // only once the first frame has arrived.
-    if (const int err = create_empty_file(tmp_); err != 0) throw RenderOutputError(path_, cannot_create_text(path_, err));
+    // Created and owned now so that an unwritable folder fails before rendering (ffmpeg opens its
+    // output only once the first frame has arrived), and so that it is owned from the start:
+    // ffmpeg gets the owning descriptor as its fd 3, so the temporary stays owned while ffmpeg
+    // writes it even if this process is killed; it becomes stale when both have gone.
+    owned_fd_ = create_owned_file(path_, tmp_);
     tmp_created_ = true;
 
     // ffmpeg's stderr goes to an unlinked temporary file: nothing to clean up, it cannot fill a
@@ -424,7 +526,7 @@ class Mp4Sink final : public FrameSink {
     // "file:" and an absolute path: ffmpeg would read "-x.mp4" as an option and "a:b.mp4" as a protocol.
     const std::string output = "file:" + fs::absolute(tmp_).string();
     args.insert(args.end(), {"-pix_fmt", "yuv420p", "-threads", threads, "-f", "mp4", output});
-    pid_ = spawn(ffmpeg, args, frames[0], -1, fileno(log_));
+    pid_ = spawn(ffmpeg, args, frames[0], -1, fileno(log_), owned_fd_);
     const int spawn_err = errno;
     ::close(frames[0]);
     write_fd_ = frames[1];
@@ -442,10 +544,13 @@ class Mp4Sink final : public FrameSink {
       wait_for(pid_);
     }
     if (tmp_created_ && !committed_) ::unlink(tmp_.c_str());
+    if (owned_fd_ >= 0) ::close(owned_fd_);  // after the unlink: never seen unowned
     if (log_) std::fclose(log_);
     write_fd_ = -1;
+    owned_fd_ = -1;
     pid_ = -1;
     log_ = nullptr;
+    tmp_created_ = false;
   }
 
   std::string ffmpeg_failure(int status, const std::string& fallback) const {
@@ -458,11 +563,13 @@ class Mp4Sink final : public FrameSink {
 
   std::string path_, tmp_;
   int width_, height_;
+  std::function<void()> stop_check_;
   std::FILE* log_ = nullptr;
   int write_fd_ = -1;
+  int owned_fd_ = -1;  // the temporary's, holding its flock; ffmpeg's fd 3 shares it
   pid_t pid_ = -1;
   int frames_ = 0;
-  bool tmp_created_ = false, finished_ = false, committed_ = false;
+  bool tmp_created_ = false, completed_ = false, complete_ok_ = false, finished_ = false, committed_ = false;
 };
 
 }  // namespace
@@ -470,6 +577,18 @@ class Mp4Sink final : public FrameSink {
 SinkKind sink_kind_of(const std::string& out_path) {
   if (out_path.empty()) throw RenderOutputError("--out", "no output path given");
   if (ends_with_slash(out_path)) return SinkKind::PngSequence;
+  // A device, FIFO or socket is never replaced by a rename (as root, /dev/null would be).
+  struct stat st {};
+  if (::stat(out_path.c_str(), &st) == 0 && !S_ISREG(st.st_mode) && !S_ISDIR(st.st_mode)) {
+    const char* kind = S_ISCHR(st.st_mode)    ? "a character device"
+                       : S_ISBLK(st.st_mode)  ? "a block device"
+                       : S_ISFIFO(st.st_mode) ? "a FIFO"
+                       : S_ISSOCK(st.st_mode) ? "a socket"
+                                              : "not a regular file";
+    throw RenderOutputError(out_path, std::string("is ") + kind +
+                                          ", not a file or folder: give x.png (one frame), DIR/ (numbered PNGs) or "
+                                          "x.mp4 (video)");
+  }
   std::error_code ec;
   const bool is_folder = fs::is_directory(out_path, ec);
   const std::string ext = lower_extension(out_path);
@@ -483,12 +602,14 @@ SinkKind sink_kind_of(const std::string& out_path) {
   throw RenderOutputError(out_path, "unknown output kind: give x.png (one frame), DIR/ (numbered PNGs) or x.mp4 (video)");
 }
 
-std::unique_ptr<FrameSink> open_sink(const std::string& out_path, int width, int height, double fps) {
+std::unique_ptr<FrameSink> open_sink(const std::string& out_path, int width, int height, double fps,
+                                     std::function<void()> stop_check) {
   const SinkKind kind = sink_kind_of(out_path);
   check_size(out_path, width, height);
   switch (kind) {
     case SinkKind::Png:
       check_parent_folder(out_path, out_path);
+      remove_stale(out_path);
       return std::make_unique<PngFileSink>(out_path, width, height);
     case SinkKind::PngSequence: {
       std::string trimmed = out_path;
@@ -510,6 +631,7 @@ std::unique_ptr<FrameSink> open_sink(const std::string& out_path, int width, int
           throw RenderOutputError(out_path, "folder already holds files; give a new or empty folder "
                                             "(old and new frames are never mixed)");
       }
+      remove_stale(dir);
       return std::make_unique<PngSequenceSink>(out_path, dir, width, height);
     }
     case SinkKind::Mp4: {
@@ -525,7 +647,8 @@ std::unique_ptr<FrameSink> open_sink(const std::string& out_path, int width, int
         throw RenderOutputError(out_path, std::string(ffmpeg ? "ffmpeg on PATH does not run" : "ffmpeg not found on PATH") +
                                               ": install Debian's ffmpeg (apt-get install ffmpeg) or give x.png or "
                                               "DIR/ for PNG output");
-      return std::make_unique<Mp4Sink>(out_path, *ffmpeg, info.has_libx264, width, height, fps);
+      remove_stale(out_path);
+      return std::make_unique<Mp4Sink>(out_path, *ffmpeg, info.has_libx264, width, height, fps, std::move(stop_check));
     }
   }
   throw std::logic_error("open_sink: unknown SinkKind");

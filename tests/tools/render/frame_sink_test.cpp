@@ -1,4 +1,4 @@
-// Tests of tools/render/frame_sink: outputs appear whole on finish() or not at all; errors come before rendering.
+// Tests of tools/render/frame_sink: outputs appear whole on finish() or not at all; errors come before rendering; temporaries owned, ffmpeg apart.
 #include "tools/render/frame_sink.h"
 
 #include <algorithm>
@@ -11,11 +11,14 @@
 #include <map>
 #include <optional>
 
+#include <fcntl.h>
 #include <gtest/gtest.h>
 #include <signal.h>
+#include <sys/file.h>
 #include <sys/wait.h>
 #include <unistd.h>
 
+#include "engine/temporary_file.h"
 #include "tools/render/png_file.h"
 
 namespace ftasim::render {
@@ -394,6 +397,129 @@ TEST(FrameSink, FfmpegDyingMidStreamIsAnError) {
   EXPECT_EQ(sigismember(&mask, SIGPIPE), 0);
   EXPECT_EQ(sigismember(&pending, SIGPIPE), 0);
   EXPECT_TRUE(no_child_processes_left());
+  fs::remove_all(d);
+}
+
+// Whether another open file of `path` can take its flock now: false while a live process owns it.
+bool lock_is_free(const fs::path& path) {
+  const int fd = ::open(path.c_str(), O_RDONLY | O_CLOEXEC | O_NONBLOCK);
+  if (fd < 0) return false;
+  const bool free = ::flock(fd, LOCK_EX | LOCK_NB) == 0;
+  ::close(fd);
+  return free;
+}
+
+// The pids of the processes whose command line mentions `text` (ffmpeg gets the temporary's path).
+std::vector<pid_t> processes_naming(const std::string& text) {
+  std::vector<pid_t> pids;
+  for (const auto& e : fs::directory_iterator("/proc")) {
+    const std::string name = e.path().filename().string();
+    if (name.empty() || !std::all_of(name.begin(), name.end(), [](char c) { return c >= '0' && c <= '9'; })) continue;
+    std::ifstream in(e.path() / "cmdline", std::ios::binary);
+    const std::string cmdline((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+    if (cmdline.find(text) != std::string::npos) pids.push_back(static_cast<pid_t>(std::stol(name)));
+  }
+  return pids;
+}
+
+TEST(FrameSink, EveryTemporaryIsOwnedUntilTheRename) {
+  const fs::path d = fresh_dir("owned");
+  const std::string pid = std::to_string(::getpid());
+  for (const std::string name : {"one.png", "seq", "video.mp4"}) {
+    const fs::path target = d / name;
+    const fs::path tmp = d / (name + ".tmp." + pid);
+    auto sink = open_sink(target.string() + (name == "seq" ? "/" : ""), 64, 48, 10.0);
+    sink->write(test_frame(64, 48, 0));
+    ASSERT_TRUE(fs::exists(tmp)) << ::testing::PrintToString(tree_of(d));
+    EXPECT_FALSE(lock_is_free(tmp)) << name;
+    // What a later render would do: this one is not stale, it stays.
+    EXPECT_EQ(engine::remove_stale_temporaries(d.string(), {name}), 0u);
+    EXPECT_TRUE(fs::exists(tmp));
+    sink->complete();  // the PNG closed, ffmpeg done: still owned until the rename
+    EXPECT_FALSE(lock_is_free(tmp)) << name;
+    sink->finish();
+    EXPECT_FALSE(fs::exists(tmp));
+    EXPECT_TRUE(fs::exists(target));
+  }
+  EXPECT_EQ(tree_of(d), (std::vector<std::string>{"one.png", "seq", "seq/frame_000000.png", "video.mp4"}));
+  EXPECT_TRUE(no_child_processes_left());
+  fs::remove_all(d);
+}
+
+TEST(FrameSink, StaleTemporariesOfTheTargetGoWhenItsSinkOpens) {
+  const fs::path d = fresh_dir("stale");
+  std::ofstream(d / "one.png.tmp.4000001") << "a killed render's";
+  fs::create_directories(d / "seq.tmp.4000002");
+  std::ofstream(d / "seq.tmp.4000002" / "frame_000000.png") << "a killed render's";
+  std::ofstream(d / "video.mp4.tmp.4000003") << "a killed render's";
+  std::ofstream(d / "other.png.tmp.4000004") << "another target's";
+  for (const std::string out : {"one.png", "seq/", "video.mp4"}) {
+    auto sink = open_sink((d / out).string(), 16, 16, 10.0);
+    sink.reset();
+  }
+  EXPECT_EQ(tree_of(d), std::vector<std::string>{"other.png.tmp.4000004"});
+  fs::remove_all(d);
+}
+
+// ffmpeg leads a process group of its own (a terminal's Ctrl-C reaches only ftasim, which stops
+// it), has the owned temporary as its fd 3 (it stays owned while ffmpeg writes it, whatever
+// happens to ftasim), and is gone once the sink is.
+TEST(FrameSink, FfmpegRunsInItsOwnProcessGroupHoldingTheTemporary) {
+  const fs::path d = fresh_dir("ffmpeg_group");
+  const fs::path tmp = d / ("v.mp4.tmp." + std::to_string(::getpid()));
+  {
+    auto sink = open_sink((d / "v.mp4").string(), 64, 48, 10.0);
+    sink->write(test_frame(64, 48, 0));
+    // Its command line shows a moment after posix_spawn returns (the kernel sets it late in exec).
+    std::vector<pid_t> ffmpeg;
+    for (int i = 0; i < 400 && ffmpeg.empty(); ++i) {
+      ffmpeg = processes_naming(tmp.string());
+      if (ffmpeg.empty()) ::usleep(5000);
+    }
+    ASSERT_EQ(ffmpeg.size(), 1u);
+    EXPECT_EQ(::getpgid(ffmpeg[0]), ffmpeg[0]);
+    EXPECT_NE(::getpgid(ffmpeg[0]), ::getpgrp());
+    std::error_code ec;
+    EXPECT_EQ(fs::read_symlink(fs::path("/proc") / std::to_string(ffmpeg[0]) / "fd" / "3", ec), tmp) << ec.message();
+  }
+  EXPECT_TRUE(processes_naming(tmp.string()).empty());
+  EXPECT_TRUE(tree_of(d).empty());
+  EXPECT_TRUE(no_child_processes_left());
+  fs::remove_all(d);
+}
+
+// An interrupt while ffmpeg finishes the video: the stop check's exception leaves complete(),
+// the sink then stops and reaps ffmpeg and removes the temporary.
+TEST(FrameSink, AStopCheckThatThrowsWhileFfmpegFinishesAbandonsTheVideo) {
+  const fs::path d = fresh_dir("stop_while_encoding");
+  fs::create_directories(d / "bin");
+  fs::create_directories(d / "out");
+  const fs::path fake = d / "bin" / "ffmpeg";
+  // Takes its input, then takes its time: as a long video's last frames do.
+  std::ofstream(fake) << "#!/bin/sh\n"
+                         "case \"$*\" in *-encoders*) echo ' V....D libx264              fake'; exit 0;; esac\n"
+                         "/bin/cat > /dev/null\n"
+                         "exec /bin/sleep 30\n";
+  fs::permissions(fake, fs::perms::owner_all);
+  struct Stop {};
+  int checks = 0;
+  bool stopped = false;
+  {
+    const ScopedPath path((d / "bin").string());
+    auto sink = open_sink((d / "out" / "v.mp4").string(), 64, 48, 10.0, [&] {
+      if (++checks == 3) throw Stop{};
+    });
+    for (int i = 0; i < 5; ++i) sink->write(test_frame(64, 48, i));
+    try {
+      sink->complete();
+    } catch (const Stop&) {
+      stopped = true;
+    }
+  }
+  EXPECT_TRUE(stopped);
+  EXPECT_EQ(checks, 3);
+  EXPECT_TRUE(tree_of(d / "out").empty()) << ::testing::PrintToString(tree_of(d / "out"));
+  EXPECT_TRUE(no_child_processes_left());  // the fake was killed and reaped, not left to sleep
   fs::remove_all(d);
 }
 
