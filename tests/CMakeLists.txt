@@ -47,6 +47,7 @@ add_executable(tools_tests
   tools/cli/cli_test.cpp
   tools/cli/replay_command_test.cpp
   tools/cli/render_command_test.cpp
+  tools/cli/render_signal_test.cpp
 )
 target_link_libraries(tools_tests PRIVATE ftasim_tools GTest::gtest_main)
 target_compile_definitions(tools_tests PRIVATE

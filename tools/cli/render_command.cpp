@@ -5,25 +5,36 @@
 #include <iostream>
 #include <memory>
 #include <string>
+#include <tuple>
 
 #include <fmt/core.h>
 
+#include "engine/printable_text.h"
 #include "engine/replay_file.h"
 #include "tools/cli/commands.h"
+#include "tools/cli/interrupt.h"
 #include "tools/render/camera_rig.h"
 #include "tools/render/egl_context.h"
 #include "tools/render/frame_sink.h"
 #include "tools/render/renderer.h"
 #include "tools/render/replay_scene.h"
+#include "tools/render/replay_values.h"
 
 namespace ftasim::cli {
 namespace {
 
+// The ranges docs/rendering.md gives: every value inside renders (8192 x 8192 included, on
+// llvmpipe and on NVIDIA's EGL), every value outside is one line and exit 2.
+constexpr int kMinSide_px = 16, kMaxSide_px = 8192;
+constexpr double kMinFps = 0.1, kMaxFps = 240.0;  // ffmpeg's H.264 and MP4 take all of these
+constexpr long kMaxFrames = 1'000'000;             // frame_000000 .. frame_999999
+
 struct RenderFlags {
   std::string replay;
   std::string out;
-  double time_s = NAN;  // one frame: default the last
-  double from_s = NAN, to_s = NAN;
+  double time_s = 0.0;  // one frame: default the last
+  double from_s = 0.0, to_s = 0.0;
+  bool time_given = false, from_given = false, to_given = false;  // NaN is a value given, not a default
   int width = 1280, height = 720;
   double fps = 30.0;
   std::string camera = "fixed";
@@ -33,15 +44,22 @@ struct RenderFlags {
   bool profile = false;
 };
 
+// One line: file names and flag values are escaped (a newline or a terminal escape in a name
+// stays inside the line).
 int bad(const std::string& message) {
-  std::cerr << "ftasim: " << message << '\n';
+  std::cerr << "ftasim: " << engine::printable(message) << '\n';
   return kExitBadInput;
 }
+
+std::string flag_value(double v) { return fmt::format("{}", v); }  // nan, inf, 1e-09: as given
 
 using Clock = std::chrono::steady_clock;
 double seconds(Clock::duration d) { return std::chrono::duration<double>(d).count(); }
 
 int render(const RenderFlags& o) {
+  // From here SIGINT, SIGTERM and SIGHUP only ask for a stop, acted on between frames: the
+  // temporaries are removed by their owners' destructors and main() exits 128 + the signal.
+  catch_interrupts();
   // Everything that can be wrong with the input is found before the first frame is drawn.
   std::unique_ptr<engine::ReplayReader> replay;
   try {
@@ -50,10 +68,18 @@ int render(const RenderFlags& o) {
     return bad(e.what());
   }
   if (replay->frame_count() == 0) return bad(o.replay + ": the replay holds no frames");
-  if (o.width < 16 || o.width > 8192 || o.height < 16 || o.height > 8192) {
-    return bad(fmt::format("--width {} --height {}: each must be 16 to 8192 pixels", o.width, o.height));
+  if (const auto problem = render::header_problem(replay->header())) return bad(o.replay + ": " + *problem);
+  if (o.width < kMinSide_px || o.width > kMaxSide_px || o.height < kMinSide_px || o.height > kMaxSide_px) {
+    return bad(fmt::format("--width {} --height {}: each must be {} to {} pixels", o.width, o.height, kMinSide_px,
+                           kMaxSide_px));
   }
-  if (!(o.fps > 0.0 && o.fps <= 240.0)) return bad(fmt::format("--fps {}: expected more than 0 and at most 240", o.fps));
+  if (!(o.fps >= kMinFps && o.fps <= kMaxFps))
+    return bad(fmt::format("--fps {}: expected {} to {} frames per second", flag_value(o.fps), kMinFps, kMaxFps));
+  for (const auto& [given, value, flag] : {std::tuple{o.time_given, o.time_s, "--time"},
+                                           std::tuple{o.from_given, o.from_s, "--from"},
+                                           std::tuple{o.to_given, o.to_s, "--to"}}) {
+    if (given && !std::isfinite(value)) return bad(fmt::format("{} {}: expected a time in seconds", flag, flag_value(value)));
+  }
   render::CameraMode camera{};
   render::AntiAliasing aa{};
   try {
@@ -76,20 +102,30 @@ int render(const RenderFlags& o) {
     return bad(e.what());
   }
   const bool single = kind == render::SinkKind::Png;
-  if (single && (!std::isnan(o.from_s) || !std::isnan(o.to_s))) {
+  if (single && (o.from_given || o.to_given)) {
     return bad("--from/--to: a single PNG is one instant; give --time, or an --out of DIR/ or .mp4 for a range");
   }
-  if (!single && !std::isnan(o.time_s)) return bad("--time: only for a single .png output; use --from/--to for a range");
-  const double time = std::isnan(o.time_s) ? t1 : o.time_s;
-  const double from = std::isnan(o.from_s) ? t0 : o.from_s, to = std::isnan(o.to_s) ? t1 : o.to_s;
+  if (!single && o.time_given) return bad("--time: only for a single .png output; use --from/--to for a range");
+  const double time = o.time_given ? o.time_s : t1;
+  const double from = o.from_given ? o.from_s : t0, to = o.to_given ? o.to_s : t1;
   auto outside = [&](double t) { return t < t0 - 1e-9 || t > t1 + 1e-9; };
   if (single && outside(time)) return bad(fmt::format("--time {}: the replay runs from {} s to {} s", time, t0, t1));
   if (!single && (outside(from) || outside(to) || from > to)) {
     return bad(fmt::format("--from {} --to {}: expected {} <= from <= to <= {} (the replay's times)", from, to, t0, t1));
   }
+  // Frames at from, from + 1/fps, ... up to to (the k-th at from + k / fps: no drift); counted
+  // in floating point first, so that a replay of 1e300 s cannot overflow the count.
+  const double span_frames = single ? 0.0 : std::floor((to - from) * o.fps + 1e-9);
+  if (!(span_frames < static_cast<double>(kMaxFrames))) {
+    return bad(fmt::format("--from {} --to {} --fps {}: {:g} frames; at most {} in one render", from, to,
+                           flag_value(o.fps), span_frames + 1.0, kMaxFrames));
+  }
+  const long frames = static_cast<long>(span_frames) + 1;
+
+  stop_if_interrupted();  // nothing written yet
   std::unique_ptr<render::FrameSink> sink;
   try {
-    sink = render::open_sink(o.out, o.width, o.height, o.fps);
+    sink = render::open_sink(o.out, o.width, o.height, o.fps, [] { stop_if_interrupted(); });
   } catch (const render::RenderOutputError& e) {
     return bad(e.what());
   }
@@ -97,6 +133,9 @@ int render(const RenderFlags& o) {
   // Offscreen drawing: an environment without EGL is not bad input (exit 1, with what to install).
   const auto start = Clock::now();
   render::EglContext context(platform);
+  // A size within the documented range that this GL cannot draw is refused like any bad size.
+  if (const auto problem = render::image_size_problem(o.width, o.height, render::gl_limits()))
+    return bad(fmt::format("--width {} --height {}: {}", o.width, o.height, *problem));
   render::Renderer renderer({o.width, o.height, aa});
   const render::CameraRig rig(*replay, camera, single ? time : from, single ? time : to, o.width, o.height);
   render::SceneOptions scene_options;
@@ -106,10 +145,9 @@ int render(const RenderFlags& o) {
   render::Image image{o.width, o.height, {}};
   const auto ready = Clock::now();
 
-  // Frames at from, from + 1/fps, ... up to to (the k-th at from + k / fps: no drift).
-  const long frames = single ? 1 : static_cast<long>(std::floor((to - from) * o.fps + 1e-9)) + 1;
   Clock::duration build{}, draw{}, write{};
   for (long k = 0; k < frames; ++k) {
+    stop_if_interrupted();  // between frames: at most one frame's time after a Ctrl-C
     const double t = single ? time : from + static_cast<double>(k) / o.fps;
     const auto a = Clock::now();
     builder.build(t, scene);
@@ -122,7 +160,14 @@ int render(const RenderFlags& o) {
     draw += c - b;
   }
   const auto c = Clock::now();
-  sink->finish();
+  stop_if_interrupted();
+  sink->complete();  // ffmpeg's last frames: stops early on an interrupt (the stop check above)
+  stop_if_interrupted();
+  {
+    // The rename is quick: a signal now waits until it is done, so the output is whole or absent.
+    const InterruptsHeld held;
+    sink->finish();
+  }
   write += Clock::now() - c;
   const double total = seconds(Clock::now() - start);
   if (o.profile) {
@@ -136,8 +181,8 @@ int render(const RenderFlags& o) {
                1e3 * seconds(draw) / frames, 1e3 * seconds(write) / frames, frames / seconds(build + draw),
                frames / seconds(build + draw + write), total);
   }
-  std::cout << fmt::format("{}: {} frame{} of {} ({}x{})\n", o.out, frames, frames == 1 ? "" : "s", o.replay, o.width,
-                           o.height);
+  std::cout << fmt::format("{}: {} frame{} of {} ({}x{})\n", engine::printable(o.out), frames, frames == 1 ? "" : "s",
+                           engine::printable(o.replay), o.width, o.height);
   return kExitOk;
 }
 
@@ -150,12 +195,14 @@ void add_render_command(CLI::App& app, Action& action) {
   cmd->add_option("replay", o->replay, "the replay file (.ftr) a run wrote")->required();
   cmd->add_option("--out", o->out, "frame.png (one frame), DIR/ (frame_000000.png ...) or video.mp4 (needs ffmpeg)")
       ->required();
-  cmd->add_option("--time", o->time_s, "the instant of a single .png [s]; default the last frame");
-  cmd->add_option("--from", o->from_s, "first instant of a sequence or video [s]; default the first frame");
-  cmd->add_option("--to", o->to_s, "last instant of a sequence or video [s]; default the last frame");
-  cmd->add_option("--width", o->width, "image width [px]")->capture_default_str();
-  cmd->add_option("--height", o->height, "image height [px]")->capture_default_str();
-  cmd->add_option("--fps", o->fps, "frames per second of replay time for a sequence or video")->capture_default_str();
+  CLI::Option* time = cmd->add_option("--time", o->time_s, "the instant of a single .png [s]; default the last frame");
+  CLI::Option* from =
+      cmd->add_option("--from", o->from_s, "first instant of a sequence or video [s]; default the first frame");
+  CLI::Option* to = cmd->add_option("--to", o->to_s, "last instant of a sequence or video [s]; default the last frame");
+  cmd->add_option("--width", o->width, "image width [px], 16 to 8192")->capture_default_str();
+  cmd->add_option("--height", o->height, "image height [px], 16 to 8192")->capture_default_str();
+  cmd->add_option("--fps", o->fps, "frames per second of replay time for a sequence or video, 0.1 to 240")
+      ->capture_default_str();
   cmd->add_option("--camera", o->camera, "fixed, orbit, follow or top; all framed to hold the whole flight")
       ->capture_default_str();
   cmd->add_option("--aa", o->anti_aliasing, "anti-aliasing: fxaa (a post-process), msaa (4 samples) or none")
@@ -164,7 +211,12 @@ void add_render_command(CLI::App& app, Action& action) {
       ->capture_default_str();
   cmd->add_flag("--legend", o->legend, "draw a key to the colours");
   cmd->add_flag("--profile", o->profile, "print where the time went, and frames per second, to stderr");
-  cmd->callback([o, &action] { action = [o] { return render(*o); }; });
+  cmd->callback([o, &action, time, from, to] {
+    o->time_given = time->count() > 0;
+    o->from_given = from->count() > 0;
+    o->to_given = to->count() > 0;
+    action = [o] { return render(*o); };
+  });
 }
 
 }  // namespace ftasim::cli
