@@ -11,11 +11,13 @@
 #include <fmt/core.h>
 #include <nlohmann/json.hpp>
 
+#include "engine/printable_text.h"
 #include "engine/replay_file.h"
 #include "tools/render/camera_rig.h"
 #include "tools/render/egl_context.h"
 #include "tools/render/renderer.h"
 #include "tools/render/replay_scene.h"
+#include "tools/render/replay_values.h"
 
 namespace ftasim::bench {
 namespace {
@@ -42,6 +44,10 @@ int run(const RenderBenchFlags& o) {
   }
   if (replay->frame_count() == 0 || o.frames < 1 || o.width < 16 || o.height < 16 || o.width > 8192 || o.height > 8192) {
     std::cerr << "ftasim: bench render: needs a replay with frames, --frames >= 1 and sizes of 16 to 8192 pixels\n";
+    return cli::kExitBadInput;
+  }
+  if (const auto problem = render::header_problem(replay->header())) {  // as `render` refuses it
+    std::cerr << "ftasim: " << engine::printable(o.replay + ": " + *problem) << '\n';
     return cli::kExitBadInput;
   }
   render::AntiAliasing aa{};

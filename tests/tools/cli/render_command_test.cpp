@@ -223,6 +223,11 @@ TEST(RenderCommand, AReplayWhoseModulesCannotBeFramedIsOneLineAndExitTwo) {
   EXPECT_NE(r.err.find(path + ": module_edge_m 1e+300 cannot be drawn"), std::string::npos) << r.err;
   EXPECT_EQ(lines(r.err), 1) << r.err;
   EXPECT_TRUE(folder_is_empty(d));
+  // `bench render` draws the same scenes: the same refusal.
+  const Result bench = run_ftasim("bench render '" + path + "' --frames 1");
+  EXPECT_EQ(bench.exit_code, 2) << bench.err;
+  EXPECT_NE(bench.err.find(path + ": module_edge_m 1e+300 cannot be drawn"), std::string::npos) << bench.err;
+  EXPECT_EQ(lines(bench.err), 1) << bench.err;
   fs::remove(path);
 }
 
