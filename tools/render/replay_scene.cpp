@@ -34,6 +34,12 @@ Rgba flash_colour(const std::string& type) {
   return style::kFlashFault;
 }
 
+// A time for the overlay: to the hundredth, or in six digits where that would be dozens of
+// digits (a replay may hold frame times up to 1e308 s).
+std::string seconds_text(double t_s) {
+  return std::abs(t_s) < 1e6 ? fmt::format("{:.2f}", t_s) : fmt::format("{:.6g}", t_s);
+}
+
 bool flashes_for(const std::string& type) {
   return type == "capture" || type == "latch" || type == "release" || type == "backed_off" || type == "fault";
 }
@@ -407,7 +413,7 @@ void ReplayScene::add_overlay(std::size_t frame, const engine::ReplayFrameView& 
   };
   const std::string status = at_end ? shown(replay_.status(), 40) : "flying";
   std::vector<std::string> lines = {
-      fmt::format("t {:.2f} s of {:.2f} s", f.t_s, replay_.duration_s()),
+      fmt::format("t {} s of {} s", seconds_text(f.t_s), seconds_text(replay_.duration_s())),
       fmt::format("{}: level {} reached, largest body {} of {} modules, {} bod{}", shown(replay_.header().scenario, 60),
                   level, largest, modules_, bodies, bodies == 1 ? "y" : "ies"),
       fmt::format("rotors failed {} of {}   status {}", failed, 4 * modules_, status),

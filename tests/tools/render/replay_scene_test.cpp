@@ -268,6 +268,32 @@ TEST(ReplayScene, AFlightKilometresAcrossHasAGridOfAFewHundredLines) {
   std::filesystem::remove(path);
 }
 
+TEST(ReplayScene, FrameTimesOfAnySizeFitTheOverlay) {
+  const auto header = testing::test_header(1);
+  const testing::TestFrame f = testing::level_modules({{0, 0, 1}}, 1400.0);
+  const std::filesystem::path p =
+      std::filesystem::temp_directory_path() / ("ftasim_render_long_times_" + std::to_string(::getpid()) + ".ftr");
+  {
+    engine::ReplayWriter w(p.string(), header);
+    w.write_frame(0.0, f.pose, f.body, f.rotor_speed_rad_s, f.flags);
+    w.write_frame(1e300, f.pose, f.body, f.rotor_speed_rad_s, f.flags);
+    w.finish("ok");
+  }
+  const engine::ReplayReader r(p.string());
+  for (const CameraMode mode : {CameraMode::Fixed, CameraMode::Orbit, CameraMode::Follow}) {
+    const CameraRig rig(r, mode, 0.0, 1e300, 320, 240);
+    ReplayScene builder(r, rig, {}, 320, 240);
+    Scene s;
+    builder.build(1e300, s);
+    EXPECT_EQ(first_non_finite(s), "");
+    ASSERT_FALSE(s.labels.empty());
+    EXPECT_EQ(s.labels[0].text.rfind("t 1e+300 s of 1e+300 s\n", 0), 0u) << s.labels[0].text;
+    builder.build(0.0, s);
+    EXPECT_EQ(s.labels[0].text.rfind("t 0.00 s of 1e+300 s\n", 0), 0u) << s.labels[0].text;
+  }
+  std::filesystem::remove(p);
+}
+
 TEST(ReplayScene, AHeaderThatCannotBeFramedIsRefusedNotDrawn) {
   auto header = testing::test_header(1);
   header.module_edge_m = 1e300;  // finite: a replay file may hold it
