@@ -26,6 +26,9 @@ enum class PortState { Open, Captured, Latched };
 // Holds what every frame shares (a module's members, corners and rotors in its own frame, the
 // events with where they happened); build() fills a Scene for one instant. A later overlay
 // (planned paths, member forces, obstacles) is one more add_* layer writing into the same batches.
+// A module whose pose is not drawn (module_drawn, replay_values.h: NaN, infinite, beyond 100 km,
+// a zero quaternion) is left out of every layer; every number put in the Scene is finite.
+// Throws std::invalid_argument for a header that cannot be drawn (header_problem).
 class ReplayScene {
  public:
   ReplayScene(const engine::ReplayReader& replay, const CameraRig& rig, const SceneOptions& options, int width_px,
