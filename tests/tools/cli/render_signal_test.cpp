@@ -30,9 +30,19 @@ using Clock = std::chrono::steady_clock;
 
 // One Tetracopter circling for 400 s at 50 Hz: no render below can finish before it is signalled
 // (12000 frames of 640 x 360 at 30 fps), so every signal lands mid-render.
+// Its 2 MB go when the test program ends.
+struct ScratchFolder {
+  fs::path path;
+  ~ScratchFolder() {
+    std::error_code ec;
+    fs::remove_all(path, ec);
+  }
+};
+
 const std::string& long_replay() {
+  static const ScratchFolder folder{scratch("render_signal_replay")};
   static const std::string path = [] {
-    const fs::path d = scratch("render_signal_replay");
+    const fs::path& d = folder.path;
     const auto header = ftasim::render::testing::test_header(1);
     ftasim::engine::ReplayWriter w((d / "long.ftr").string(), header);
     ftasim::render::testing::TestFrame f = ftasim::render::testing::level_modules({{0, 0, 1}}, 1400.0);
