@@ -54,6 +54,7 @@ add_executable(tools_tests
   tools/cli/interrupt_test.cpp
   tools/cli/replay_command_test.cpp
   tools/cli/render_command_test.cpp
+  tools/cli/render_signal_test.cpp
 )
 target_link_libraries(tools_tests PRIVATE ftasim_tools GTest::gtest_main)
 target_compile_definitions(tools_tests PRIVATE
@@ -71,6 +72,8 @@ add_executable(render_tests
   tools/render/renderer_test.cpp
   tools/render/fxaa_test.cpp
   tools/render/replay_scene_test.cpp
+  tools/render/replay_values_test.cpp
+  tools/render/font_atlas_test.cpp
 )
 target_link_libraries(render_tests PRIVATE ftasim_render ftasim_render_output PNG::PNG GTest::gtest_main)
 target_compile_definitions(render_tests PRIVATE
