@@ -3,16 +3,13 @@
 
 #include <fmt/format.h>
 
-#include <cerrno>
 #include <charconv>
 #include <cmath>
-#include <cstring>
-#include <filesystem>
-#include <fstream>
-#include <sstream>
 #include <system_error>
+#include <utility>
 #include <vector>
 
+#include "engine/input_file.h"
 #include "tools/scenario/yaml_reader.h"
 
 namespace ftasim::scenario {
@@ -166,6 +163,11 @@ class Parser {
     table.file = written_as;
     table.rotors = rotors_;
     if (text.substr(0, 3) == "\xEF\xBB\xBF") text.remove_prefix(3);  // a byte-order mark, as spreadsheets write
+    // Lines end at LF (a CR before it is dropped): a file of CR-only line ends (old Mac
+    // spreadsheets) would be one long line, reported as a header with too many columns.
+    if (const std::size_t cr = text.find('\r'); cr != std::string_view::npos && text.find('\n') == std::string_view::npos &&
+                                                 cr + 1 < text.size())
+      throw ScenarioError(name_, 1, column_of(text, cr), "", "line ends are CR only: use LF or CRLF");
     bool have_header = false;
     std::size_t start = 0;
     while (start < text.size()) {
@@ -205,26 +207,27 @@ class Parser {
 }  // namespace
 
 std::string FileProblem::words(const std::string& path) const {
+  if (path.empty()) return reason;
+  // "cannot open file: ..." names the file before its colon; "is a FIFO, ..." after it.
   // Appended piece by piece: GCC 12 at -O3 gives a false -Wrestrict for "literal" + std::string.
-  std::string out = fmt::format("cannot {} file", step);
-  if (!path.empty()) {
+  std::string out;
+  const std::size_t colon = reason.find(": ");
+  if (reason.rfind("cannot ", 0) == 0 && colon != std::string::npos) {
+    out = reason.substr(0, colon);
     out += ' ';
     out += quote(path);
+    out += reason.substr(colon);
+  } else {
+    out = quote(path);
+    out += ' ';
+    out += reason;
   }
-  out += ": ";
-  out += std::strerror(error);
   return out;
 }
 
-std::optional<FileProblem> read_file_text(const std::string& path, std::string& text) {
-  std::error_code ec;
-  if (std::filesystem::is_directory(path, ec)) return FileProblem{"open", EISDIR};
-  std::ifstream in(path, std::ios::binary);
-  if (!in) return FileProblem{"open", errno};
-  std::ostringstream out;
-  out << in.rdbuf();
-  if (in.bad()) return FileProblem{"read", errno};
-  text = std::move(out).str();
+std::optional<FileProblem> read_file_text(const std::string& path, std::string& text, std::uint64_t max_bytes,
+                                          const char* what) {
+  if (auto problem = engine::read_regular_file(path, text, max_bytes, what)) return FileProblem{std::move(problem->words)};
   return std::nullopt;
 }
 
@@ -235,7 +238,8 @@ RotorCommandTable parse_rotor_commands(std::string_view csv_text, const std::str
 
 RotorCommandTable read_rotor_commands(const std::string& csv_path, const std::string& written_as, std::size_t rotors) {
   std::string text;
-  if (const auto problem = read_file_text(csv_path, text)) throw ScenarioError(csv_path, 0, 0, "", problem->words());
+  if (const auto problem = read_file_text(csv_path, text, engine::kMaxCsvBytes, "a rotor-commands CSV"))
+    throw ScenarioError(csv_path, 0, 0, "", problem->words());
   return parse_rotor_commands(text, csv_path, written_as, rotors);
 }
 

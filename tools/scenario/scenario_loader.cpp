@@ -10,6 +10,7 @@
 #include <tuple>
 
 #include "engine/body_runtime.h"
+#include "engine/input_file.h"
 #include "tools/scenario/rotor_commands_csv.h"
 #include "tools/scenario/yaml_reader.h"
 
@@ -327,7 +328,8 @@ RotorCommandTable read_rotor_commands_key(const Value& key, const std::string& s
                                ? written
                                : (std::filesystem::path(scenario_file).parent_path() / as_written).string();
   std::string text;
-  if (const auto problem = read_file_text(path, text)) key.fail(problem->words(path));
+  if (const auto problem = read_file_text(path, text, engine::kMaxCsvBytes, "a rotor-commands CSV"))
+    key.fail(problem->words(path));
   return parse_rotor_commands(text, path, written, 4 * static_cast<std::size_t>(modules_in(assembly_level)));
 }
 
@@ -421,7 +423,8 @@ Scenario parse_scenario(const std::string& yaml_text, const std::string& source_
 
 Scenario load_scenario(const std::string& path) {
   std::string text;
-  if (const auto problem = read_file_text(path, text)) throw ScenarioError(path, 0, 0, "", problem->words());
+  if (const auto problem = read_file_text(path, text, engine::kMaxScenarioBytes, "a scenario file"))
+    throw ScenarioError(path, 0, 0, "", problem->words());
   return parse_scenario(text, path);
 }
 

@@ -4,14 +4,15 @@
 #include <fmt/format.h>
 #include <gtest/gtest.h>
 
-#include <cerrno>
-
 #include <filesystem>
 #include <fstream>
 #include <string>
 #include <vector>
 
 #include <unistd.h>
+
+#include "engine/input_file.h"
+#include "tests/tools/scenario/odd_files.h"
 
 namespace ftasim::scenario {
 namespace {
@@ -189,33 +190,74 @@ TEST(RotorCommandsCsv, ErrorCarriesItsParts) {
   }
 }
 
+// The message read_rotor_commands gives for the file at `path`, or "(no error)".
+std::string file_error(const std::string& path) {
+  try {
+    read_rotor_commands(path, "as/written.csv", 4);
+  } catch (const ScenarioError& e) {
+    return e.what();
+  }
+  return "(no error)";
+}
+
+// A fresh folder of its own, removed at the end of the test.
+struct Scratch {
+  fs::path path = fs::temp_directory_path() / ("ftasim_csv_test_" + std::to_string(::getpid()));
+  Scratch() {
+    fs::remove_all(path);
+    fs::create_directories(path);
+  }
+  ~Scratch() { fs::remove_all(path); }
+};
+
 TEST(RotorCommandsCsv, MissingFileOrFolder) {
   const std::string missing = (fs::temp_directory_path() / "ftasim_no_such_dir_xyz" / "none.csv").string();
-  try {
-    read_rotor_commands(missing, "none.csv", 4);
-    FAIL() << "no error";
-  } catch (const ScenarioError& e) {
-    EXPECT_EQ(std::string(e.what()), missing + ": cannot open file: No such file or directory");
-    EXPECT_EQ(e.line, 0);
-  }
+  EXPECT_EQ(file_error(missing), missing + ": cannot open file: No such file or directory");
   const std::string folder = fs::temp_directory_path().string();
-  try {
-    read_rotor_commands(folder, "tmp", 4);
-    FAIL() << "no error";
-  } catch (const ScenarioError& e) {
-    EXPECT_EQ(std::string(e.what()), folder + ": cannot open file: Is a directory");
-  }
+  EXPECT_EQ(file_error(folder), folder + ": is a folder, not a file");
+}
+
+TEST(RotorCommandsCsv, DevicesAreRefusedBeforeTheyAreRead) {
+  // /dev/zero and /dev/urandom never end: read, they would fill the memory.
+  EXPECT_EQ(file_error("/dev/zero"), "/dev/zero: is a character device, not a regular file");
+  EXPECT_EQ(file_error("/dev/urandom"), "/dev/urandom: is a character device, not a regular file");
+}
+
+TEST(RotorCommandsCsv, AFifoIsRefusedWithoutBlocking) {
+  Scratch dir;
+  const fs::path fifo = dir.path / "cmds.csv";
+  testing::make_fifo(fifo);
+  EXPECT_EQ(testing::within_seconds(fifo, [&] { return file_error(fifo.string()); }),
+            fifo.string() + ": is a FIFO, not a regular file");
+}
+
+TEST(RotorCommandsCsv, AFileOverTheCapIsRefused) {
+  Scratch dir;
+  const fs::path big = dir.path / "big.csv";
+  testing::make_sparse_file(big, engine::kMaxCsvBytes + (1u << 20));
+  EXPECT_EQ(file_error(big.string()), big.string() + ": is 65.0 MiB, more than the 64.0 MiB a rotor-commands CSV may be");
+  // At the cap it is read (and then judged as a CSV: a file of NUL bytes has no "t" header).
+  testing::make_sparse_file(big, engine::kMaxCsvBytes);
+  EXPECT_EQ(file_error(big.string()).rfind(big.string() + ":1:1: expected a header line", 0), 0u);
 }
 
 TEST(RotorCommandsCsv, FileProblemWords) {
-  EXPECT_EQ((FileProblem{"open", ENOENT}).words(), "cannot open file: No such file or directory");
-  EXPECT_EQ((FileProblem{"read", EIO}).words("a b.csv"), "cannot read file \"a b.csv\": Input/output error");
+  EXPECT_EQ((FileProblem{"cannot open file: No such file or directory"}).words(),
+            "cannot open file: No such file or directory");
+  EXPECT_EQ((FileProblem{"cannot read file: Input/output error"}).words("a b.csv"),
+            "cannot read file \"a b.csv\": Input/output error");
+  EXPECT_EQ((FileProblem{"is a FIFO, not a regular file"}).words("a.csv"), "\"a.csv\" is a FIFO, not a regular file");
   std::string text = "unchanged";
-  const auto problem = read_file_text((fs::temp_directory_path() / "ftasim_no_such_dir_xyz" / "x").string(), text);
+  const auto problem = read_file_text((fs::temp_directory_path() / "ftasim_no_such_dir_xyz" / "x").string(), text,
+                                      engine::kMaxCsvBytes, "a rotor-commands CSV");
   ASSERT_TRUE(problem.has_value());
-  EXPECT_STREQ(problem->step, "open");
-  EXPECT_EQ(problem->error, ENOENT);
+  EXPECT_EQ(problem->reason, "cannot open file: No such file or directory");
   EXPECT_EQ(text, "unchanged");
+}
+
+TEST(RotorCommandsCsv, CrOnlyLineEndsAreRefused) {
+  EXPECT_EQ(error_of("t,w0,w1,w2,w3\r0,1,2,3,4\r"), "cmds.csv:1:14: line ends are CR only: use LF or CRLF");
+  EXPECT_EQ(parse("t,w0,w1,w2,w3\r\n0,1,2,3,4\r\n").t_s.size(), 1u);  // CRLF is fine
 }
 
 }  // namespace

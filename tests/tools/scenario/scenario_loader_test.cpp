@@ -10,7 +10,9 @@
 
 #include <unistd.h>
 
+#include "engine/input_file.h"
 #include "engine/simulation.h"
+#include "tests/tools/scenario/odd_files.h"
 
 #ifndef FTASIM_SOURCE_DIR
 #error "FTASIM_SOURCE_DIR must be defined as the repository root (a string literal)"
@@ -208,8 +210,54 @@ TEST(ScenarioLoader, ADirectoryIsNotAFile) {
     load_scenario(path);
     FAIL() << "no error";
   } catch (const ScenarioError& e) {
-    EXPECT_EQ(std::string(e.what()), path + ": cannot open file: Is a directory");
+    EXPECT_EQ(std::string(e.what()), path + ": is a folder, not a file");
   }
+}
+
+// The one-line message load_scenario gives for the file at `path`, or "(no error)".
+std::string load_error(const std::string& path) {
+  try {
+    load_scenario(path);
+  } catch (const ScenarioError& e) {
+    return e.what();
+  }
+  return "(no error)";
+}
+
+TEST(ScenarioLoader, DevicesAreRefusedBeforeTheyAreRead) {
+  // Read, /dev/zero and /dev/urandom never end (1 GB of memory in 10 s before the check).
+  EXPECT_EQ(load_error("/dev/zero"), "/dev/zero: is a character device, not a regular file");
+  EXPECT_EQ(load_error("/dev/urandom"), "/dev/urandom: is a character device, not a regular file");
+  EXPECT_EQ(load_error("/dev/null"), "/dev/null: is a character device, not a regular file");
+}
+
+TEST(ScenarioLoader, AFifoIsRefusedWithoutBlocking) {
+  const fs::path dir = fs::temp_directory_path() / ("ftasim_loader_fifo_" + std::to_string(::getpid()));
+  fs::remove_all(dir);
+  fs::create_directories(dir);
+  const fs::path fifo = dir / "s.yaml";
+  testing::make_fifo(fifo);
+  EXPECT_EQ(testing::within_seconds(fifo, [&] { return load_error(fifo.string()); }),
+            fifo.string() + ": is a FIFO, not a regular file");
+  // As the rotor commands of a good scenario: refused at the key, the FIFO named.
+  std::ofstream(dir / "t.yaml") << kHead << "sim:\n  rotor_commands: s.yaml\n";
+  EXPECT_EQ(testing::within_seconds(fifo, [&] { return load_error((dir / "t.yaml").string()); }),
+            (dir / "t.yaml").string() + ":3:3: sim.rotor_commands: \"" + fifo.string() + "\" is a FIFO, not a regular file");
+  fs::remove_all(dir);
+}
+
+TEST(ScenarioLoader, AFileOverTheCapIsRefused) {
+  const fs::path dir = fs::temp_directory_path() / ("ftasim_loader_cap_" + std::to_string(::getpid()));
+  fs::remove_all(dir);
+  fs::create_directories(dir);
+  const fs::path big = dir / "big.yaml";
+  testing::make_sparse_file(big, engine::kMaxScenarioBytes + (1u << 20));
+  EXPECT_EQ(load_error(big.string()), big.string() + ": is 65.0 MiB, more than the 64.0 MiB a scenario file may be");
+  std::ofstream(dir / "t.yaml") << kHead << "sim:\n  rotor_commands: big.yaml\n";
+  EXPECT_EQ(load_error((dir / "t.yaml").string()),
+            (dir / "t.yaml").string() + ":3:3: sim.rotor_commands: \"" + big.string() +
+                "\" is 65.0 MiB, more than the 64.0 MiB a rotor-commands CSV may be");
+  fs::remove_all(dir);
 }
 
 TEST(ScenarioLoader, LoadsFromATempFile) {
@@ -940,14 +988,7 @@ class TempDir {
   fs::path path_;
 };
 
-std::string load_error(const fs::path& file) {
-  try {
-    load_scenario(file.string());
-  } catch (const ScenarioError& e) {
-    return e.what();
-  }
-  return "(no error)";
-}
+std::string load_error(const fs::path& file) { return load_error(file.string()); }
 
 TEST(ScenarioLoader, RotorCommandsRelativeToTheScenarioFolder) {
   TempDir dir;
@@ -989,8 +1030,10 @@ TEST(ScenarioLoader, RotorCommandsMissingFileIsReportedAtTheKey) {
   EXPECT_EQ(load_error(file), file.string() + ":3:3: sim.rotor_commands: cannot open file \"" +
                                   (dir.path() / "none.csv").string() + "\": No such file or directory");
   const fs::path folder = dir.write("t.yaml", kHead + "sim:\n  rotor_commands: .\n");
-  EXPECT_EQ(load_error(folder), folder.string() + ":3:3: sim.rotor_commands: cannot open file \"" +
-                                    (dir.path() / ".").string() + "\": Is a directory");
+  EXPECT_EQ(load_error(folder), folder.string() + ":3:3: sim.rotor_commands: \"" + (dir.path() / ".").string() +
+                                    "\" is a folder, not a file");
+  const fs::path device = dir.write("u.yaml", kHead + "sim:\n  rotor_commands: /dev/zero\n");
+  EXPECT_EQ(load_error(device), device.string() + ":3:3: sim.rotor_commands: \"/dev/zero\" is a character device, not a regular file");
 }
 
 TEST(ScenarioLoader, RotorCommandsKeyValues) {
