@@ -338,7 +338,7 @@ void read_sim(MapReader& m, SimSpec& s, const std::string& scenario_file, int as
   const bool has_physics = m.read("physics_rate_hz", s.physics_rate_hz, NumberRule::Positive);
   const bool has_control = m.read("control_rate_hz", s.control_rate_hz, NumberRule::Positive);
   const bool has_record = m.read("record_rate_hz", s.record_rate_hz, NumberRule::Positive);
-  if (const auto seed = m.get("seed")) s.seed = seed->unsigned64();
+  if (const auto seed = m.get("seed")) s.seed = seed->seed();
   const std::optional<Value> rotor_commands = m.get("rotor_commands");
   m.finish();
   for (const auto& [key, rate, has_rate] : {std::tuple{"control_rate_hz", s.control_rate_hz, has_control},

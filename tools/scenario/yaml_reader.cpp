@@ -102,6 +102,16 @@ std::pair<std::size_t, std::size_t> edit_distances(const std::string& a, const s
   return {d[n][m], to_prefix};
 }
 
+// A string value in quotes, cut between UTF-8 characters to keep the message one readable line.
+std::string shown_quoted(const std::string& text) {
+  if (text.size() > 60) {
+    std::size_t cut = 57;
+    while (cut > 0 && (static_cast<unsigned char>(text[cut]) & 0xC0) == 0x80) --cut;
+    return quote(text.substr(0, cut)) + "...";
+  }
+  return quote(text);
+}
+
 }  // namespace
 
 Place place_of(const YAML::Mark& mark) {
@@ -159,20 +169,36 @@ std::string quote(const std::string& text) {
   return out + "\"";
 }
 
+// ---- shown values and seeds ----
+
+std::string shown_plain(std::string_view text) {
+  const std::string s(text);
+  return looks_bare(s) ? s : shown_quoted(s);
+}
+
+std::optional<std::uint64_t> parse_seed_text(std::string_view text) {
+  if (text.empty() || !std::all_of(text.begin(), text.end(), is_digit)) return std::nullopt;
+  std::uint64_t value = 0;
+  const auto [end, error] = std::from_chars(text.data(), text.data() + text.size(), value);
+  if (error != std::errc() || end != text.data() + text.size()) return std::nullopt;  // beyond 2^64 - 1
+  return value;
+}
+
+std::string seed_rule_words() {
+  return fmt::format("an integer from 0 to {}", std::numeric_limits<std::uint64_t>::max());
+}
+
+std::string seed_error_message(std::string_view text) {
+  return "expected " + seed_rule_words() + ", got " + shown_plain(text);
+}
+
 // ---- Value ----
 
 std::string Value::shown() const {
   if (!node_.IsDefined() || node_.IsNull()) return "nothing";
   if (node_.IsSequence()) return "a list";
   if (node_.IsMap()) return "a map";
-  std::string text = node_.Scalar();
-  if (is_plain_scalar(node_) && looks_bare(text)) return text;
-  if (text.size() > 60) {  // keep the message one readable line; cut between UTF-8 characters
-    std::size_t cut = 57;
-    while (cut > 0 && (static_cast<unsigned char>(text[cut]) & 0xC0) == 0x80) --cut;
-    return quote(text.substr(0, cut)) + "...";
-  }
-  return quote(text);
+  return is_plain_scalar(node_) ? shown_plain(node_.Scalar()) : shown_quoted(node_.Scalar());
 }
 
 void Value::fail(const std::string& message) const {
@@ -240,17 +266,12 @@ std::int64_t Value::integer(std::int64_t lo, std::int64_t hi, const std::string&
   return value;
 }
 
-std::uint64_t Value::unsigned64() const {
-  const std::string& text = integer_text();
-  const std::string range = fmt::format("an integer from 0 to {}", std::numeric_limits<std::uint64_t>::max());
-  if (text[0] == '-') {
-    if (std::all_of(text.begin() + 1, text.end(), [](char c) { return c == '0'; })) return 0;  // "-0"
-    expected(range);
-  }
-  std::uint64_t value = 0;
-  const auto [end, error] = std::from_chars(skip_plus(text), text.data() + text.size(), value);
-  if (error != std::errc() || end != text.data() + text.size()) expected(range);
-  return value;
+std::uint64_t Value::seed() const {
+  if (node_.IsScalar() && !is_plain_scalar(node_) && parse_seed_text(node_.Scalar()))
+    fail("expected " + seed_rule_words() + ", got " + shown() + not_plain_note(node_));
+  const std::optional<std::uint64_t> value = is_plain_scalar(node_) ? parse_seed_text(node_.Scalar()) : std::nullopt;
+  if (!value) expected(seed_rule_words());
+  return *value;
 }
 
 std::string Value::text(bool non_empty) const {

@@ -10,6 +10,7 @@
 #include <initializer_list>
 #include <optional>
 #include <string>
+#include <string_view>
 #include <utility>
 #include <vector>
 
@@ -39,6 +40,21 @@ std::string suggest_key(const std::string& unknown, const std::vector<std::strin
 // A string in double quotes with YAML escapes: used both in messages and by the writer.
 std::string quote(const std::string& text);
 
+// Seeds (sim.seed, and the --seed flag of `ftasim run`, which must read them the same way):
+// decimal digits only (no sign, no decimal point, no exponent, no 0x), 0 .. 2^64 - 1. Leading
+// zeros are allowed (007 is 7).
+std::optional<std::uint64_t> parse_seed_text(std::string_view text);
+// "an integer from 0 to 18446744073709551615": what a seed must be, in messages.
+std::string seed_rule_words();
+// The message for text that parse_seed_text refuses: "expected an integer from 0 to
+// 18446744073709551615, got -1" (the text shown as a scenario shows an unquoted value: bare when
+// it reads as a number or a boolean, else in quotes: got "abc").
+std::string seed_error_message(std::string_view text);
+
+// An unquoted value's text as messages show it: bare when it reads as a number or a boolean
+// ("1.50", "-1", "true"), else quoted ("abc" in quotes); cut to one readable line.
+std::string shown_plain(std::string_view text);
+
 class MapReader;
 
 // One value of the file: its node, its key path, and the place to report it at (the key's place
@@ -60,7 +76,7 @@ class Value {
   double number_between(double lo, double hi) const;
   // An integer in lo..hi; `note` says in the range message why those bounds, e.g. "the assembly's level".
   std::int64_t integer(std::int64_t lo, std::int64_t hi, const std::string& note = "") const;
-  std::uint64_t unsigned64() const;  // 0 .. 2^64-1, e.g. a seed
+  std::uint64_t seed() const;  // parse_seed_text's rule and message (sim.seed)
   // Any scalar's text (a name may be written 2); never a list, a map or nothing.
   std::string text(bool non_empty = false) const;
   // One of fixed words; the index into `names`.

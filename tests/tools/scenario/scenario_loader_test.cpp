@@ -396,7 +396,8 @@ TEST(ScenarioLoader, NonFiniteRejected) {
 TEST(ScenarioLoader, IntegersMustBeIntegers) {
   EXPECT_EQ(error_of(kHead + "assembly:\n  level: 1.5\n"), "x.yaml:3:3: assembly.level: expected an integer, got 1.5");
   EXPECT_EQ(error_of(kHead + "assembly:\n  level: 1e0\n"), "x.yaml:3:3: assembly.level: expected an integer, got 1e0");
-  EXPECT_EQ(error_of(kHead + "sim: {seed: 2.0}\n"), "x.yaml:2:7: sim.seed: expected an integer, got 2.0");
+  EXPECT_EQ(error_of(kHead + "sim: {seed: 2.0}\n"),
+            "x.yaml:2:7: sim.seed: expected an integer from 0 to 18446744073709551615, got 2.0");
 }
 
 TEST(ScenarioLoader, BooleansAreNotNumbers) {

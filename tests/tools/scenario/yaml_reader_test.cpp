@@ -85,8 +85,43 @@ TEST(YamlReader, Integers) {
   EXPECT_EQ(error_of([] { value_of("v: 7").integer(3, 3); }), "f.yaml:1:1: v: expected 3, got 7");
   EXPECT_EQ(error_of([] { value_of("v: 7.0").integer(0, 10); }), "f.yaml:1:1: v: expected an integer, got 7.0");
   EXPECT_EQ(error_of([] { value_of("v: seven").integer(0, 10); }), "f.yaml:1:1: v: expected an integer, got \"seven\"");
-  EXPECT_EQ(value_of("v: 18446744073709551615").unsigned64(), 18446744073709551615u);
-  EXPECT_EQ(value_of("v: 0").unsigned64(), 0u);
+}
+
+TEST(YamlReader, SeedsAreDecimalDigitsUpToTwoToTheSixtyFourMinusOne) {
+  EXPECT_EQ(parse_seed_text("0"), 0u);
+  EXPECT_EQ(parse_seed_text("007"), 7u);
+  EXPECT_EQ(parse_seed_text("18446744073709551615"), 18446744073709551615u);
+  for (const char* bad : {"", "0x10", "abc", "-1", "-0", "+5", "1e3", "1.0", "18446744073709551616",
+                          "99999999999999999999999", " 5", "5 ", "١"})
+    EXPECT_EQ(parse_seed_text(bad), std::nullopt) << bad;
+  EXPECT_EQ(seed_error_message("-1"), "expected an integer from 0 to 18446744073709551615, got -1");
+  EXPECT_EQ(seed_error_message("1e3"), "expected an integer from 0 to 18446744073709551615, got 1e3");
+  EXPECT_EQ(seed_error_message("0x10"), "expected an integer from 0 to 18446744073709551615, got 0x10");
+  EXPECT_EQ(seed_error_message("abc"), "expected an integer from 0 to 18446744073709551615, got \"abc\"");
+  EXPECT_EQ(seed_error_message("18446744073709551616"),
+            "expected an integer from 0 to 18446744073709551615, got 18446744073709551616");
+}
+
+TEST(YamlReader, SimSeedAndTheFreeFunctionAgree) {
+  // The --seed flag reads its text with parse_seed_text: the same numbers, the same refusals,
+  // the same words as a seed in a file.
+  for (const std::string text : {"0", "007", "18446744073709551615", "0x10", "abc", "-1", "-0", "+5", "1e3", "2.0",
+                                 "18446744073709551616", "true", ".inf"}) {
+    SCOPED_TRACE(text);
+    const std::optional<std::uint64_t> free = parse_seed_text(text);
+    const std::string error = error_of([&] { value_of("v: " + text).seed(); });
+    if (free) {
+      EXPECT_EQ(value_of("v: " + text).seed(), *free);
+      EXPECT_EQ(error, "(no error)");
+    } else {
+      EXPECT_EQ(error, "f.yaml:1:1: v: " + seed_error_message(text));
+    }
+  }
+  EXPECT_EQ(error_of([] { value_of("v: '12'").seed(); }),
+            "f.yaml:1:1: v: expected an integer from 0 to 18446744073709551615, got \"12\" "
+            "(a quoted string: write the number without quotes)");
+  EXPECT_EQ(error_of([] { value_of("v: [1]").seed(); }),
+            "f.yaml:1:1: v: expected an integer from 0 to 18446744073709551615, got a list");
 }
 
 TEST(YamlReader, TextAndChoices) {
