@@ -39,6 +39,7 @@ gtest_discover_tests(engine_tests PROPERTIES LABELS "engine" DISCOVERY_TIMEOUT 6
 
 add_executable(tools_tests
   tools/scenario/yaml_reader_test.cpp
+  tools/scenario/yaml_text_test.cpp
   tools/scenario/scenario_loader_test.cpp
   tools/scenario/scenario_writer_test.cpp
   tools/scenario/rotor_commands_csv_test.cpp

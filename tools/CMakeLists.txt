@@ -4,6 +4,7 @@ add_subdirectory(render)
 
 add_library(ftasim_tools STATIC
   scenario/yaml_reader.cpp
+  scenario/yaml_text.cpp
   scenario/scenario_loader.cpp
   scenario/scenario_writer.cpp
   scenario/rotor_commands_csv.cpp

@@ -13,9 +13,17 @@
 #include "engine/input_file.h"
 #include "tools/scenario/rotor_commands_csv.h"
 #include "tools/scenario/yaml_reader.h"
+#include "tools/scenario/yaml_text.h"
 
 namespace ftasim::scenario {
 namespace {
+
+// A problem in another file than the scenario (the rotor-commands CSV), with that file's own
+// places: passed on as it is, where the scenario's are turned into character columns.
+class OtherFileError : public ScenarioError {
+ public:
+  explicit OtherFileError(const ScenarioError& e) : ScenarioError(e) {}
+};
 
 using assembly::LatchMode;
 
@@ -330,7 +338,11 @@ RotorCommandTable read_rotor_commands_key(const Value& key, const std::string& s
   std::string text;
   if (const auto problem = read_file_text(path, text, engine::kMaxCsvBytes, "a rotor-commands CSV"))
     key.fail(problem->words(path));
-  return parse_rotor_commands(text, path, written, 4 * static_cast<std::size_t>(modules_in(assembly_level)));
+  try {
+    return parse_rotor_commands(text, path, written, 4 * static_cast<std::size_t>(modules_in(assembly_level)));
+  } catch (const ScenarioError& e) {
+    throw OtherFileError(e);
+  }
 }
 
 void read_sim(MapReader& m, SimSpec& s, const std::string& scenario_file, int assembly_level) {
@@ -402,23 +414,34 @@ Scenario read_root(const YAML::Node& root_node, const std::string& file) {
 }  // namespace
 
 Scenario parse_scenario(const std::string& yaml_text, const std::string& source_name) {
+  check_scenario_text(yaml_text, source_name);
   std::vector<YAML::Node> documents;
   try {
     documents = YAML::LoadAll(yaml_text);
-  } catch (const YAML::Exception& e) {  // syntax: yaml-cpp's own words at its (0-based) mark
-    const Place where = place_of(e.mark);
-    throw ScenarioError(source_name, where.line, where.column, "", e.msg);
+  } catch (const YAML::Exception& e) {
+    throw yaml_syntax_error(e, yaml_text, source_name);
   }
   if (documents.empty())
     throw ScenarioError(source_name, 0, 0, "", fmt::format("the file is empty (it must at least say format: {})", kFormat));
+  const TextPlaces places(yaml_text);
+  // yaml-cpp's marks count bytes; messages count characters, as an editor does.
+  const auto in_characters = [&](const ScenarioError& e) {
+    return ScenarioError(e.file, e.line, e.line > 0 ? places.character_column(e.line, e.column) : 0, e.path, e.message);
+  };
   if (documents.size() > 1) {
     const Place where = place_of(documents[1]);
-    throw ScenarioError(source_name, where.line, where.column, "",
-                        "a second YAML document: a scenario file holds one (remove the \"---\")");
+    throw in_characters(ScenarioError(source_name, where.line, where.column, "",
+                                      "a second YAML document: a scenario file holds one (remove the \"---\")"));
   }
   const YAML::Node& root = documents[0];
-  if (!root.IsMap()) Value(root, "", source_name, place_of(root)).expected("a map of sections at the top of the file");
-  return read_root(root, source_name);
+  try {
+    if (!root.IsMap()) Value(root, "", source_name, place_of(root)).expected("a map of sections at the top of the file");
+    return read_root(root, source_name);
+  } catch (const OtherFileError&) {
+    throw;  // its places are the other file's own
+  } catch (const ScenarioError& e) {
+    throw in_characters(e);
+  }
 }
 
 Scenario load_scenario(const std::string& path) {

@@ -272,8 +272,12 @@ TEST(ScenarioLoader, LoadsFromATempFile) {
 }
 
 TEST(ScenarioLoader, SyntaxErrorAtTheParsersMark) {
-  EXPECT_EQ(error_of("format: ftasim/1\nsim: [1, 2\nx: 3\n"), "x.yaml:3:2: end of sequence flow not found");
-  EXPECT_EQ(error_of("format: ftasim/1\n name: 2\n"), "x.yaml:2:6: illegal map value");
+  // yaml-cpp's words in plain ones (tests/tools/scenario/yaml_text_test.cpp has every kind).
+  EXPECT_EQ(error_of("format: ftasim/1\nsim: [1, 2\nx: 3\n"),
+            "x.yaml:2:6: this [ list is never closed: a \"]\" is missing (or a \",\" between two of its items)");
+  EXPECT_EQ(error_of("format: ftasim/1\n name: 2\n"),
+            "x.yaml:2:6: \"name\" is indented under \"format\" (line 1), which already has a value: is a section header "
+            "missing above it, or is the line indented too far?");
 }
 
 TEST(ScenarioLoader, EmptyFile) {
