@@ -37,22 +37,60 @@ std::string module_count_note(int level) {
   return fmt::format("a level-{} assembly has {} module{}", level, total, total == 1 ? "" : "s");
 }
 
+// Physical ranges (docs/scenarios.md states them): generous enough for anything a researcher
+// might build, from an insect-sized module to a 100 m one, finite and far enough from zero that
+// every derived quantity (mass, inertia, allocation, time step) stays finite and regular in
+// double precision. 1e300 m or 1e-300 m would be read as numbers and give inertias of inf or 0.
+namespace ranges {
+constexpr Range kEdge{0.01, 100.0, "m"};
+constexpr Range kRotorPlace{0.001, 100.0, "m"};  // rotor_radial_m, rotor_plane_gap_m
+constexpr Range kRotorRadius{0.001, 10.0, "m"};
+constexpr Range kThrust{1e-12, 1e3, "N/(rad/s)^2"};
+constexpr Range kReaction{1e-15, 1e3, "N m/(rad/s)^2"};
+constexpr Range kFriction{0.0, 1.0, "N m s/rad"};
+constexpr Range kRotorInertia{0.0, 1e3, "kg m^2"};
+constexpr Range kMotorLag{0.0, 10.0, "s"};
+constexpr Range kSpeedMin{0.0, 1e5, "rad/s"};
+constexpr Range kSpeedMax{1.0, 1e5, "rad/s"};
+constexpr Range kEfficiency{0.01, 1.0};
+constexpr Range kLinearDrag{0.0, 1e4, "N/(m/s)^2"};
+constexpr Range kAngularDrag{0.0, 1e4, "N m/(rad/s)^2"};
+constexpr Range kPartMass{0.0, 1e4, "kg"};
+constexpr double kModuleMinMass_kg = 1e-4;  // the parts together: 0.1 g
+constexpr Range kBatterySize{1e-4, 100.0, "m"};
+constexpr Range kPlateOffset{-100.0, 100.0, "m"};
+constexpr Range kTubeOuter{1e-4, 1.0, "m"};
+constexpr Range kTubeInner{0.0, 1.0, "m"};
+constexpr Range kYoungsModulus{1e5, 1e13, "Pa"};
+constexpr Range kPayloadMass{0.0, 1e4, "kg", true};
+constexpr Range kPosition{-1e4, 1e4, "m"};
+constexpr Range kAttitude{-360.0, 360.0, "degrees"};
+constexpr Range kHeading{-36000.0, 36000.0, "degrees"};  // waypoint yaw: up to 100 turns, written as turns
+constexpr Range kVelocity{-1e3, 1e3, "m/s"};
+constexpr Range kAngularVelocity{-1e3, 1e3, "rad/s"};
+constexpr Range kPhysicsRate{1.0, 1e6, "Hz"};
+constexpr Range kSubRate{1e-3, 1e6, "Hz"};  // control_rate_hz, record_rate_hz (which also divide the physics rate)
+// Steps of a run: Simulation counts them in an int64 and takes time as steps * dt, exact while
+// the count is exactly a double.
+constexpr double kMaxSteps = 9007199254740992.0;  // 2^53
+}  // namespace ranges
+
 void read_geometry(MapReader& m, assembly::GeometrySpec& g) {
-  m.read("submodule_edge_m", g.submodule_edge_m, NumberRule::Positive);
-  m.read("rotor_radial_m", g.rotor_radial_m, NumberRule::Positive);
-  m.read("rotor_plane_gap_m", g.rotor_plane_gap_m, NumberRule::Positive);
+  m.read("submodule_edge_m", g.submodule_edge_m, ranges::kEdge);
+  m.read("rotor_radial_m", g.rotor_radial_m, ranges::kRotorPlace);
+  m.read("rotor_plane_gap_m", g.rotor_plane_gap_m, ranges::kRotorPlace);
 }
 
 void read_rotor(MapReader& m, assembly::RotorSpec& r) {
-  m.read("radius_m", r.radius_m, NumberRule::Positive);
-  m.read("k_thrust_N_per_rad2s2", r.k_thrust_N_per_rad2s2, NumberRule::Positive);
-  m.read("k_drag_Nm_per_rad2s2", r.k_drag_Nm_per_rad2s2, NumberRule::Positive);
-  m.read("k_friction_Nm_s_per_rad", r.k_friction_Nm_s_per_rad, NumberRule::NonNegative);
-  m.read("inertia_kgm2", r.inertia_kgm2, NumberRule::NonNegative);
-  m.read("motor_time_constant_s", r.motor_time_constant_s, NumberRule::NonNegative);
-  const bool has_min = m.read("speed_min_rad_s", r.speed_min_rad_s, NumberRule::NonNegative);
-  const bool has_max = m.read("speed_max_rad_s", r.speed_max_rad_s, NumberRule::Positive);
-  m.read("efficiency", r.efficiency, NumberRule::Fraction);
+  m.read("radius_m", r.radius_m, ranges::kRotorRadius);
+  m.read("k_thrust_N_per_rad2s2", r.k_thrust_N_per_rad2s2, ranges::kThrust);
+  m.read("k_drag_Nm_per_rad2s2", r.k_drag_Nm_per_rad2s2, ranges::kReaction);
+  m.read("k_friction_Nm_s_per_rad", r.k_friction_Nm_s_per_rad, ranges::kFriction);
+  m.read("inertia_kgm2", r.inertia_kgm2, ranges::kRotorInertia);
+  m.read("motor_time_constant_s", r.motor_time_constant_s, ranges::kMotorLag);
+  const bool has_min = m.read("speed_min_rad_s", r.speed_min_rad_s, ranges::kSpeedMin);
+  const bool has_max = m.read("speed_max_rad_s", r.speed_max_rad_s, ranges::kSpeedMax);
+  m.read("efficiency", r.efficiency, ranges::kEfficiency);
   if (const auto spin = m.get("spin")) {
     const std::vector<Value> items = spin->items(4, "integers");
     for (std::size_t k = 0; k < 4; ++k) {
@@ -72,38 +110,37 @@ void read_rotor(MapReader& m, assembly::RotorSpec& r) {
 }
 
 void read_drag(MapReader& m, assembly::DragSpec& d) {
-  m.read("linear_N_per_m2s2", d.linear_N_per_m2s2, NumberRule::NonNegative);
-  m.read("angular_Nm_per_rad2s2", d.angular_Nm_per_rad2s2, NumberRule::NonNegative);
+  m.read("linear_N_per_m2s2", d.linear_N_per_m2s2, ranges::kLinearDrag);
+  m.read("angular_Nm_per_rad2s2", d.angular_Nm_per_rad2s2, ranges::kAngularDrag);
 }
 
 void read_parts(MapReader& m, assembly::PartsSpec& p) {
-  m.read("motor_kg", p.motor_kg, NumberRule::NonNegative);
-  m.read("propeller_kg", p.propeller_kg, NumberRule::NonNegative);
-  m.read("esc_kg", p.esc_kg, NumberRule::NonNegative);
-  m.read("arm_mounts_kg", p.arm_mounts_kg, NumberRule::NonNegative);
-  m.read("tube_kg", p.tube_kg, NumberRule::NonNegative);
-  m.read("connectors_kg", p.connectors_kg, NumberRule::NonNegative);
-  m.read("battery_kg", p.battery_kg, NumberRule::NonNegative);
-  m.read("battery_size_m", p.battery_size_m, NumberRule::Positive);
-  m.read("electronics_kg", p.electronics_kg, NumberRule::NonNegative);
-  m.read("wiring_kg", p.wiring_kg, NumberRule::NonNegative);
-  m.read("plate_offset_m", p.plate_offset_m, NumberRule::Any);
+  for (const auto& [key, mass] : {std::pair{"motor_kg", &p.motor_kg}, std::pair{"propeller_kg", &p.propeller_kg},
+                                   std::pair{"esc_kg", &p.esc_kg}, std::pair{"arm_mounts_kg", &p.arm_mounts_kg},
+                                   std::pair{"tube_kg", &p.tube_kg}, std::pair{"connectors_kg", &p.connectors_kg},
+                                   std::pair{"battery_kg", &p.battery_kg}, std::pair{"electronics_kg", &p.electronics_kg},
+                                   std::pair{"wiring_kg", &p.wiring_kg}})
+    m.read(key, *mass, ranges::kPartMass);
+  m.read("battery_size_m", p.battery_size_m, ranges::kBatterySize);
+  m.read("plate_offset_m", p.plate_offset_m, ranges::kPlateOffset);
   m.finish();
   // Counts as in PHYSICS.md 1b: motors, propellers and ESCs 4 each, 24 tubes.
   const double total = 4 * (p.motor_kg + p.propeller_kg + p.esc_kg) + p.arm_mounts_kg + 24 * p.tube_kg +
                        p.connectors_kg + p.battery_kg + p.electronics_kg + p.wiring_kg;
-  if (!(total > 0.0)) m.fail("the module's parts weigh nothing in total: at least one part mass must be positive");
+  if (!(total >= ranges::kModuleMinMass_kg))
+    m.fail(fmt::format("the module's parts weigh {} kg in total: a module weighs at least {} kg (0.1 g)", number_text(total),
+                       bound_text(ranges::kModuleMinMass_kg)));
 }
 
 void read_latch(MapReader& m, assembly::LatchSpec& l) {
-  m.read("mass_kg", l.mass_kg, NumberRule::NonNegative);
+  m.read("mass_kg", l.mass_kg, ranges::kPartMass);
   m.read("mode", l.mode, {{"auto", LatchMode::Auto}, {"on", LatchMode::On}, {"off", LatchMode::Off}});
 }
 
 void read_tube(MapReader& m, assembly::TubeSpec& t) {
-  const bool has_outer = m.read("outer_diameter_m", t.outer_diameter_m, NumberRule::Positive);
-  const bool has_inner = m.read("inner_diameter_m", t.inner_diameter_m, NumberRule::NonNegative);
-  m.read("youngs_modulus_Pa", t.youngs_modulus_Pa, NumberRule::Positive);
+  const bool has_outer = m.read("outer_diameter_m", t.outer_diameter_m, ranges::kTubeOuter);
+  const bool has_inner = m.read("inner_diameter_m", t.inner_diameter_m, ranges::kTubeInner);
+  m.read("youngs_modulus_Pa", t.youngs_modulus_Pa, ranges::kYoungsModulus);
   m.finish();
   if (!(t.inner_diameter_m < t.outer_diameter_m)) {
     if (has_inner)
@@ -144,14 +181,14 @@ std::vector<Waypoint> read_waypoints(const Value& list, const InitialBody& body)
     w.t_s = t_value.number(NumberRule::NonNegative);
     if (!waypoints.empty() && !(w.t_s > waypoints.back().t_s))
       t_value.expected(fmt::format("a time after the previous waypoint's {} s", number_text(waypoints.back().t_s)));
-    w.position_m = position ? position->numbers<3>() : body.position_m;
-    w.yaw_deg = yaw ? yaw->number() : body.rpy_deg[2];
+    w.position_m = position ? position->numbers<3>(ranges::kPosition) : body.position_m;
+    w.yaw_deg = yaw ? yaw->number_in(ranges::kHeading) : body.rpy_deg[2];
     w.rpy_deg = {0.0, 0.0, body.rpy_deg[2]};
     if (rpy) {
       const std::vector<Value> angles = rpy->items(3, "numbers");
       w.rpy_deg[0] = angles[0].number_between(-90.0, 90.0);  // beyond, the Z-Y-X angles are ambiguous
       w.rpy_deg[1] = angles[1].number_between(-90.0, 90.0);
-      w.rpy_deg[2] = angles[2].number();
+      w.rpy_deg[2] = angles[2].number_in(ranges::kHeading);
     }
     waypoints.push_back(w);
   }
@@ -180,10 +217,10 @@ std::vector<InitialBody> read_initial(MapReader& root, int assembly_level) {
     InitialBody body;
     m.read("level", body.level, 0, assembly_level, "the assembly's level");
     m.read("first_module", body.first_module, 0, total - 1, module_count_note(assembly_level));
-    m.read("position_m", body.position_m);
-    m.read("rpy_deg", body.rpy_deg);
-    m.read("velocity_m_s", body.velocity_m_s);
-    m.read("angular_velocity_rad_s", body.angular_velocity_rad_s);
+    m.read("position_m", body.position_m, ranges::kPosition);
+    m.read("rpy_deg", body.rpy_deg, ranges::kAttitude);
+    m.read("velocity_m_s", body.velocity_m_s, ranges::kVelocity);
+    m.read("angular_velocity_rad_s", body.angular_velocity_rad_s, ranges::kAngularVelocity);
     m.read("guidance", body.guidance, {{"position", Guidance::Position}, {"attitude", Guidance::Attitude}});
     m.read("path", body.path, {{"steps", Path::Steps}, {"linear", Path::Linear}, {"smooth", Path::Smooth}});
     const std::optional<Value> waypoints = m.get("waypoints");  // read below, once the body's keys are known good
@@ -234,7 +271,7 @@ std::vector<Payload> read_payloads(MapReader& root, int assembly_level) {
     for (std::size_t j = 0; j < payloads.size(); ++j)
       if (payloads[j].name == p.name)
         m.fail("name", fmt::format("duplicate payload name {} (first in payloads[{}])", quote(p.name), j));
-    p.mass_kg = (mass ? *mass : m.require("mass_kg")).number(NumberRule::Positive);
+    p.mass_kg = (mass ? *mass : m.require("mass_kg")).number_in(ranges::kPayloadMass);
     p.module = static_cast<int>(
         (module ? *module : m.require("module")).integer(0, total - 1, module_count_note(assembly_level)));
     if (vertex)
@@ -347,9 +384,9 @@ RotorCommandTable read_rotor_commands_key(const Value& key, const std::string& s
 
 void read_sim(MapReader& m, SimSpec& s, const std::string& scenario_file, int assembly_level) {
   m.read("duration_s", s.duration_s, NumberRule::Positive);
-  const bool has_physics = m.read("physics_rate_hz", s.physics_rate_hz, NumberRule::Positive);
-  const bool has_control = m.read("control_rate_hz", s.control_rate_hz, NumberRule::Positive);
-  const bool has_record = m.read("record_rate_hz", s.record_rate_hz, NumberRule::Positive);
+  const bool has_physics = m.read("physics_rate_hz", s.physics_rate_hz, ranges::kPhysicsRate);
+  const bool has_control = m.read("control_rate_hz", s.control_rate_hz, ranges::kSubRate);
+  const bool has_record = m.read("record_rate_hz", s.record_rate_hz, ranges::kSubRate);
   if (const auto seed = m.get("seed")) s.seed = seed->seed();
   const std::optional<Value> rotor_commands = m.get("rotor_commands");
   m.finish();
@@ -362,6 +399,19 @@ void read_sim(MapReader& m, SimSpec& s, const std::string& scenario_file, int as
     if (has_physics)
       m.expected("physics_rate_hz", fmt::format("a whole multiple of {} ({})", key, number_text(rate)));
   }
+  // Simulation runs llround(duration_s * physics_rate_hz) steps (at least one), counted in an
+  // int64, at time steps / physics_rate_hz: a count below one step would still run one, and one
+  // beyond 2^53 is no longer exact (beyond 2^63 it overflows: 1e16 s ran one step and said ok).
+  // With physics_rate_hz in range, the default duration is 10 to 1e7 steps: only a duration_s
+  // the file gives can break these.
+  const double steps = s.duration_s * s.physics_rate_hz;
+  if (steps < 1.0 - 1e-9)
+    m.expected("duration_s", fmt::format("a duration of at least one physics step ({} s at physics_rate_hz {})",
+                                         number_text(1.0 / s.physics_rate_hz), number_text(s.physics_rate_hz)));
+  if (steps > ranges::kMaxSteps)
+    m.expected("duration_s", fmt::format("a duration of at most 2^53 physics steps ({} s at physics_rate_hz {}), so that "
+                                         "the step count and the time stay exact",
+                                         number_text(ranges::kMaxSteps / s.physics_rate_hz), number_text(s.physics_rate_hz)));
   if (rotor_commands) s.rotor_commands = read_rotor_commands_key(*rotor_commands, scenario_file, assembly_level);
 }
 

@@ -8,6 +8,7 @@
 #include <charconv>
 #include <cmath>
 #include <limits>
+#include <string>
 #include <system_error>
 
 namespace ftasim::scenario {
@@ -120,6 +121,29 @@ Place place_of(const YAML::Mark& mark) {
 }
 
 Place place_of(const YAML::Node& node) { return node.IsDefined() ? place_of(node.Mark()) : Place{}; }
+
+std::string bound_text(double value) {
+  std::string plain = fmt::format("{}", value);
+  // The exponent form without "+" and leading zeros: 1e+13 -> 1e13, 1e-05 -> 1e-5.
+  std::string exponent = fmt::format("{:e}", value);
+  const std::size_t e = exponent.find('e');
+  std::string mantissa = exponent.substr(0, e);
+  if (mantissa.find('.') != std::string::npos) {
+    while (mantissa.back() == '0') mantissa.pop_back();
+    if (mantissa.back() == '.') mantissa.pop_back();
+  }
+  int power = 0;
+  std::from_chars(exponent.data() + e + 1 + (exponent[e + 1] == '+' ? 1 : 0), exponent.data() + exponent.size(), power);
+  const std::string compact = fmt::format("{}e{}", mantissa, power);
+  if (std::stod(compact) != value) return plain;  // never a bound that reads back different
+  return plain.size() <= 6 || plain.size() <= compact.size() ? plain : compact;
+}
+
+std::string Range::words() const {
+  const std::string u = *unit ? std::string(" ") + unit : std::string();
+  if (lo_open) return fmt::format("a number greater than {} and at most {}{}", bound_text(lo), bound_text(hi), u);
+  return fmt::format("a number from {} to {}{}", bound_text(lo), bound_text(hi), u);
+}
 
 const char* number_rule_words(NumberRule rule) {
   switch (rule) {
@@ -247,6 +271,13 @@ double Value::number_between(double lo, double hi) const {
   return value;
 }
 
+double Value::number_in(const Range& range) const {
+  const std::string words = range.words();
+  const double value = finite_number(words);
+  if (!range.contains(value)) expected(words);
+  return value;
+}
+
 const std::string& Value::integer_text() const {
   if (!is_plain_scalar(node_)) {
     if (node_.IsScalar() && is_integer_text(node_.Scalar()))
@@ -357,6 +388,12 @@ Value MapReader::require(const std::string& key) {
 bool MapReader::read(const std::string& key, double& out, NumberRule rule) {
   const std::optional<Value> value = get(key);
   if (value) out = value->number(rule);
+  return value.has_value();
+}
+
+bool MapReader::read(const std::string& key, double& out, const Range& range) {
+  const std::optional<Value> value = get(key);
+  if (value) out = value->number_in(range);
   return value.has_value();
 }
 

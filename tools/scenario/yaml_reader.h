@@ -32,6 +32,21 @@ Place place_of(const YAML::Mark& mark);
 enum class NumberRule { Any, Positive, NonNegative, Fraction };  // Fraction: in (0, 1]
 const char* number_rule_words(NumberRule rule);  // "a positive number", ...
 
+// A range of physical values, lo .. hi (lo itself excluded when lo_open), with the unit the
+// message names: "a number from 0.01 to 100 m", "a number greater than 0 and at most 1e4 kg".
+struct Range {
+  double lo = 0;
+  double hi = 0;
+  const char* unit = "";  // "" for a pure number
+  bool lo_open = false;
+  bool contains(double value) const { return (lo_open ? value > lo : value >= lo) && value <= hi; }
+  std::string words() const;
+};
+
+// A bound as messages and docs write it: 0.01, 100, 10000, 1e-12, 1e13 (plain up to 6
+// characters, else the shorter of plain and the exponent form without "+").
+std::string bound_text(double value);
+
 // The known key closest to an unknown one, or "" when none is close enough to be a helpful
 // guess. A key is close when a few edits turn the unknown key into it or into its beginning,
 // so that "k_thrst" suggests "k_thrust_N_per_rad2s2" (units are a suffix people forget).
@@ -74,6 +89,8 @@ class Value {
   double number(NumberRule rule = NumberRule::Any) const;
   // A finite number strictly between lo and hi: "expected a number greater than <lo> and less than <hi>".
   double number_between(double lo, double hi) const;
+  // A finite number in `range`: "expected a number from 0.01 to 100 m, got 1e300".
+  double number_in(const Range& range) const;
   // An integer in lo..hi; `note` says in the range message why those bounds, e.g. "the assembly's level".
   std::int64_t integer(std::int64_t lo, std::int64_t hi, const std::string& note = "") const;
   std::uint64_t seed() const;  // parse_seed_text's rule and message (sim.seed)
@@ -97,6 +114,13 @@ class Value {
     const std::vector<Value> list = items(N, "numbers");
     std::array<double, N> out{};
     for (std::size_t i = 0; i < N; ++i) out[i] = list[i].number(rule);
+    return out;
+  }
+  template <std::size_t N>
+  std::array<double, N> numbers(const Range& range) const {
+    const std::vector<Value> list = items(N, "numbers");
+    std::array<double, N> out{};
+    for (std::size_t i = 0; i < N; ++i) out[i] = list[i].number_in(range);
     return out;
   }
 
@@ -131,12 +155,19 @@ class MapReader {
   // Shorthands: store the value into `out` when present, keep the default otherwise;
   // true when present.
   bool read(const std::string& key, double& out, NumberRule rule = NumberRule::Any);
+  bool read(const std::string& key, double& out, const Range& range);
   bool read(const std::string& key, int& out, int lo, int hi, const std::string& note = "");
   bool read(const std::string& key, std::string& out, bool non_empty = false);
   template <std::size_t N>
   bool read(const std::string& key, std::array<double, N>& out, NumberRule rule = NumberRule::Any) {
     const std::optional<Value> value = get(key);
     if (value) out = value->numbers<N>(rule);
+    return value.has_value();
+  }
+  template <std::size_t N>
+  bool read(const std::string& key, std::array<double, N>& out, const Range& range) {
+    const std::optional<Value> value = get(key);
+    if (value) out = value->numbers<N>(range);
     return value.has_value();
   }
   template <class T>

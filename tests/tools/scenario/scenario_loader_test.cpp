@@ -4,12 +4,17 @@
 #include <fmt/format.h>
 #include <gtest/gtest.h>
 
+#include <Eigen/SVD>
+
+#include <cmath>
 #include <filesystem>
 #include <fstream>
 #include <string>
 
 #include <unistd.h>
 
+#include "assembly/allocation.h"
+#include "engine/body_model.h"
 #include "engine/input_file.h"
 #include "engine/simulation.h"
 #include "tests/tools/scenario/odd_files.h"
@@ -315,12 +320,12 @@ TEST(ScenarioLoader, ErrorCarriesItsParts) {
     FAIL() << "no error";
   } catch (const ScenarioError& e) {
     EXPECT_EQ(std::string(e.what()),
-              "scenarios/x.yaml:4:5: module.rotor.k_thrust_N_per_rad2s2: expected a positive number, got \"abc\"");
+              "scenarios/x.yaml:4:5: module.rotor.k_thrust_N_per_rad2s2: expected a number from 1e-12 to 1000 N/(rad/s)^2, got \"abc\"");
     EXPECT_EQ(e.file, "scenarios/x.yaml");
     EXPECT_EQ(e.line, 4);
     EXPECT_EQ(e.column, 5);
     EXPECT_EQ(e.path, "module.rotor.k_thrust_N_per_rad2s2");
-    EXPECT_EQ(e.message, "expected a positive number, got \"abc\"");
+    EXPECT_EQ(e.message, "expected a number from 1e-12 to 1000 N/(rad/s)^2, got \"abc\"");
   }
 }
 
@@ -377,12 +382,12 @@ TEST(ScenarioLoader, SectionNotAMap) {
 
 TEST(ScenarioLoader, StringWhereANumberIsExpected) {
   EXPECT_EQ(error_of(kHead + "module:\n  rotor:\n    k_thrust_N_per_rad2s2: abc\n"),
-            "x.yaml:4:5: module.rotor.k_thrust_N_per_rad2s2: expected a positive number, got \"abc\"");
+            "x.yaml:4:5: module.rotor.k_thrust_N_per_rad2s2: expected a number from 1e-12 to 1000 N/(rad/s)^2, got \"abc\"");
 }
 
 TEST(ScenarioLoader, QuotedNumberIsAString) {
   EXPECT_EQ(error_of(kHead + "module:\n  rotor:\n    radius_m: \"0.07\"\n"),
-            "x.yaml:4:5: module.rotor.radius_m: expected a positive number, got \"0.07\" "
+            "x.yaml:4:5: module.rotor.radius_m: expected a number from 0.001 to 10 m, got \"0.07\" "
             "(a quoted string: write the number without quotes)");
   EXPECT_EQ(error_of(kHead + "assembly: {level: '1'}\n"),
             "x.yaml:2:12: assembly.level: expected an integer, got \"1\" (a quoted string: write the number without quotes)");
@@ -392,7 +397,7 @@ TEST(ScenarioLoader, NonFiniteRejected) {
   EXPECT_EQ(error_of(kHead + "sim:\n  duration_s: .inf\n"),
             "x.yaml:3:3: sim.duration_s: expected a positive number, got .inf (numbers must be finite)");
   EXPECT_EQ(error_of(kHead + "initial:\n  - position_m: [0, .NaN, 1]\n"),
-            "x.yaml:3:21: initial[0].position_m[1]: expected a number, got .NaN (numbers must be finite)");
+            "x.yaml:3:21: initial[0].position_m[1]: expected a number from -10000 to 10000 m, got .NaN (numbers must be finite)");
   EXPECT_EQ(error_of(kHead + "sim:\n  duration_s: 1e999\n"),
             "x.yaml:3:3: sim.duration_s: expected a positive number, got 1e999 (beyond the range of a double)");
 }
@@ -417,7 +422,7 @@ TEST(ScenarioLoader, FixedLengthLists) {
   EXPECT_EQ(error_of(kHead + "initial:\n  - level: 0\n    position_m: 1\n"),
             "x.yaml:4:5: initial[0].position_m: expected a list of 3 numbers, got 1");
   EXPECT_EQ(error_of(kHead + "initial:\n  - level: 0\n    position_m: [0, x, 1]\n"),
-            "x.yaml:4:21: initial[0].position_m[1]: expected a number, got \"x\"");
+            "x.yaml:4:21: initial[0].position_m[1]: expected a number from -10000 to 10000 m, got \"x\"");
 }
 
 TEST(ScenarioLoader, EmptyValues) {
@@ -437,13 +442,13 @@ TEST(ScenarioLoader, NumbersOutOfRange) {
   EXPECT_EQ(error_of(kHead + "sim:\n  duration_s: -3\n"), "x.yaml:3:3: sim.duration_s: expected a positive number, got -3");
   EXPECT_EQ(error_of(kHead + "sim:\n  duration_s: 0\n"), "x.yaml:3:3: sim.duration_s: expected a positive number, got 0");
   EXPECT_EQ(error_of(kHead + "module:\n  parts: {motor_kg: -0.001}\n"),
-            "x.yaml:3:11: module.parts.motor_kg: expected a non-negative number, got -0.001");
+            "x.yaml:3:11: module.parts.motor_kg: expected a number from 0 to 10000 kg, got -0.001");
   EXPECT_EQ(error_of(kHead + "module:\n  rotor:\n    efficiency: [0.4, 0.4, 1.2, 0.5]\n"),
-            "x.yaml:4:28: module.rotor.efficiency[2]: expected a number greater than 0 and at most 1, got 1.2");
+            "x.yaml:4:28: module.rotor.efficiency[2]: expected a number from 0.01 to 1, got 1.2");
   EXPECT_EQ(error_of(kHead + "module:\n  rotor:\n    efficiency: [0, 0.4, 0.4, 0.5]\n"),
-            "x.yaml:4:18: module.rotor.efficiency[0]: expected a number greater than 0 and at most 1, got 0");
+            "x.yaml:4:18: module.rotor.efficiency[0]: expected a number from 0.01 to 1, got 0");
   EXPECT_EQ(error_of(kHead + "module:\n  parts: {battery_size_m: [0.1, 0, 0.1]}\n"),
-            "x.yaml:3:33: module.parts.battery_size_m[1]: expected a positive number, got 0");
+            "x.yaml:3:33: module.parts.battery_size_m[1]: expected a number from 0.0001 to 100 m, got 0");
 }
 
 TEST(ScenarioLoader, IntegersOutOfRange) {
@@ -494,7 +499,7 @@ TEST(ScenarioLoader, TubeInnerBelowOuter) {
 TEST(ScenarioLoader, PartsMustWeighSomething) {
   EXPECT_EQ(error_of(kHead + "module:\n  parts: {motor_kg: 0, propeller_kg: 0, esc_kg: 0, arm_mounts_kg: 0, tube_kg: 0,"
                              " connectors_kg: 0, battery_kg: 0, electronics_kg: 0, wiring_kg: 0}\n"),
-            "x.yaml:3:3: module.parts: the module's parts weigh nothing in total: at least one part mass must be positive");
+            "x.yaml:3:3: module.parts: the module's parts weigh 0 kg in total: a module weighs at least 0.0001 kg (0.1 g)");
 }
 
 TEST(ScenarioLoader, RatesMustDivideThePhysicsRate) {
@@ -535,13 +540,180 @@ TEST(ScenarioLoader, PayloadRules) {
   EXPECT_EQ(error_of(kHead + "payloads:\n  - {name: a, mass_kg: 1, module: 4}\n"),
             "x.yaml:3:27: payloads[0].module: expected 0 (a level-0 assembly has 1 module), got 4");
   EXPECT_EQ(error_of(kHead + "payloads:\n  - {name: a, mass_kg: 0, module: 0}\n"),
-            "x.yaml:3:15: payloads[0].mass_kg: expected a positive number, got 0");
+            "x.yaml:3:15: payloads[0].mass_kg: expected a number greater than 0 and at most 10000 kg, got 0");
   EXPECT_EQ(error_of(kHead + "payloads:\n  - {name: a, mass_kg: 1, module: 0}\n  - {name: a, mass_kg: 2, module: 0}\n"),
             "x.yaml:4:6: payloads[1].name: duplicate payload name \"a\" (first in payloads[0])");
   EXPECT_EQ(error_of(kHead + "payloads:\n  - {name: \"\", mass_kg: 1, module: 0}\n"),
             "x.yaml:3:6: payloads[0].name: expected a non-empty string, got \"\"");
 }
 
+
+// ---- physical ranges ----
+
+TEST(ScenarioLoader, DurationsAndRatesWhoseStepsDoNotFit) {
+  // 1e16 s at 1000 Hz is beyond 2^63 steps: it ran one step and said ok.
+  EXPECT_EQ(error_of(kHead + "sim:\n  duration_s: 1e16\n"),
+            "x.yaml:3:3: sim.duration_s: expected a duration of at most 2^53 physics steps (9007199254740.992 s at "
+            "physics_rate_hz 1000), so that the step count and the time stay exact, got 1e16");
+  EXPECT_EQ(error_of(kHead + "sim: {duration_s: 1e10, physics_rate_hz: 1e6, control_rate_hz: 1e3}\n"),
+            "x.yaml:2:7: sim.duration_s: expected a duration of at most 2^53 physics steps (9007199254.740992 s at "
+            "physics_rate_hz 1000000), so that the step count and the time stay exact, got 1e10");
+  EXPECT_EQ(parse_scenario(kHead + "sim: {duration_s: 9007199254740}\n", "x.yaml").sim.duration_s, 9007199254740.0);
+  EXPECT_EQ(error_of(kHead + "sim: {duration_s: 9007199254741}\n").substr(0, 50),
+            "x.yaml:2:7: sim.duration_s: expected a duration of");
+  // 1e308 Hz ran one step of 1e-308 s.
+  EXPECT_EQ(error_of(kHead + "sim:\n  physics_rate_hz: 1e308\n"),
+            "x.yaml:3:3: sim.physics_rate_hz: expected a number from 1 to 1e6 Hz, got 1e308");
+  EXPECT_EQ(error_of(kHead + "sim:\n  physics_rate_hz: 0.5\n"),
+            "x.yaml:3:3: sim.physics_rate_hz: expected a number from 1 to 1e6 Hz, got 0.5");
+  EXPECT_EQ(error_of(kHead + "sim:\n  control_rate_hz: 1e-300\n"),
+            "x.yaml:3:3: sim.control_rate_hz: expected a number from 0.001 to 1e6 Hz, got 1e-300");
+  EXPECT_EQ(error_of(kHead + "sim:\n  record_rate_hz: 1e-4\n"),
+            "x.yaml:3:3: sim.record_rate_hz: expected a number from 0.001 to 1e6 Hz, got 1e-4");
+  // Shorter than one physics step.
+  EXPECT_EQ(error_of(kHead + "sim:\n  duration_s: 0.0009\n"),
+            "x.yaml:3:3: sim.duration_s: expected a duration of at least one physics step (0.001 s at physics_rate_hz "
+            "1000), got 0.0009");
+  EXPECT_EQ(error_of(kHead + "sim: {duration_s: 1e-300}\n").substr(0, 63),
+            "x.yaml:2:7: sim.duration_s: expected a duration of at least one");
+  // One step is enough, and it runs exactly one step of simulated time.
+  engine::Simulation one(parse_scenario(kHead + "initial: [{position_m: [0, 0, 1]}]\nsim: {duration_s: 0.001}\n", "x.yaml"));
+  one.step();
+  EXPECT_TRUE(one.finished());
+  EXPECT_EQ(one.steps(), 1);
+  EXPECT_EQ(one.time_s(), 0.001);
+}
+
+// Every module key and its range: the words, the smallest and the largest value taken.
+struct RangeCase {
+  const char* section;
+  const char* key;
+  int items;  // 0: a number; else a list of this many
+  const char* words;
+  const char* lo;
+  const char* hi;
+  const char* too_small;
+  const char* too_large;
+};
+
+const RangeCase kModuleRanges[] = {
+    {"geometry", "submodule_edge_m", 0, "a number from 0.01 to 100 m", "0.01", "100", "1e-300", "1e300"},
+    {"geometry", "rotor_radial_m", 0, "a number from 0.001 to 100 m", "0.001", "100", "1e-300", "1e300"},
+    {"geometry", "rotor_plane_gap_m", 0, "a number from 0.001 to 100 m", "0.001", "100", "0", "101"},
+    {"rotor", "radius_m", 0, "a number from 0.001 to 10 m", "0.001", "10", "0.0009", "11"},
+    {"rotor", "k_thrust_N_per_rad2s2", 0, "a number from 1e-12 to 1000 N/(rad/s)^2", "1e-12", "1000", "1e-300", "1e300"},
+    {"rotor", "k_drag_Nm_per_rad2s2", 0, "a number from 1e-15 to 1000 N m/(rad/s)^2", "1e-15", "1e3", "0", "1e4"},
+    {"rotor", "k_friction_Nm_s_per_rad", 0, "a number from 0 to 1 N m s/rad", "0", "1", "-1e-9", "2"},
+    {"rotor", "inertia_kgm2", 0, "a number from 0 to 1000 kg m^2", "0", "1000", "-1", "1e300"},
+    {"rotor", "motor_time_constant_s", 0, "a number from 0 to 10 s", "0", "10", "-0.1", "1e6"},
+    {"rotor", "speed_min_rad_s", 0, "a number from 0 to 100000 rad/s", "0", "100", "-1", "1e300"},
+    {"rotor", "speed_max_rad_s", 0, "a number from 1 to 100000 rad/s", "200", "1e5", "0.5", "1e300"},
+    {"rotor", "efficiency", 4, "a number from 0.01 to 1", "0.01", "1", "1e-300", "1.01"},
+    {"drag", "linear_N_per_m2s2", 3, "a number from 0 to 10000 N/(m/s)^2", "0", "1e4", "-1", "1e300"},
+    {"drag", "angular_Nm_per_rad2s2", 3, "a number from 0 to 10000 N m/(rad/s)^2", "0", "1e4", "-1", "1e300"},
+    {"parts", "motor_kg", 0, "a number from 0 to 10000 kg", "0", "1e4", "-1", "1e300"},
+    {"parts", "propeller_kg", 0, "a number from 0 to 10000 kg", "0", "1e4", "-1", "1e300"},
+    {"parts", "esc_kg", 0, "a number from 0 to 10000 kg", "0", "1e4", "-1", "1e300"},
+    {"parts", "arm_mounts_kg", 0, "a number from 0 to 10000 kg", "0", "1e4", "-1", "1e300"},
+    {"parts", "tube_kg", 0, "a number from 0 to 10000 kg", "0", "1e4", "-1", "1e300"},
+    {"parts", "connectors_kg", 0, "a number from 0 to 10000 kg", "0", "1e4", "-1", "1e300"},
+    {"parts", "battery_kg", 0, "a number from 0 to 10000 kg", "0", "1e4", "-1", "1e300"},
+    {"parts", "electronics_kg", 0, "a number from 0 to 10000 kg", "0", "1e4", "-1", "1e300"},
+    {"parts", "wiring_kg", 0, "a number from 0 to 10000 kg", "0", "1e4", "-1", "1e300"},
+    {"parts", "battery_size_m", 3, "a number from 0.0001 to 100 m", "0.0001", "100", "1e-300", "1e300"},
+    {"parts", "plate_offset_m", 3, "a number from -100 to 100 m", "-100", "100", "-1e300", "1e300"},
+    {"latch", "mass_kg", 0, "a number from 0 to 10000 kg", "0", "1e4", "-1", "1e300"},
+    {"tube", "outer_diameter_m", 0, "a number from 0.0001 to 1 m", "0.004", "1", "1e-300", "1e300"},
+    {"tube", "inner_diameter_m", 0, "a number from 0 to 1 m", "0", "0.004", "-1", "1e300"},
+    {"tube", "youngs_modulus_Pa", 0, "a number from 100000 to 1e13 Pa", "1e5", "1e13", "1e-300", "1e300"},
+};
+
+TEST(ScenarioLoader, EveryModuleKeyHasAPhysicalRange) {
+  for (const RangeCase& c : kModuleRanges) {
+    SCOPED_TRACE(c.key);
+    const auto file = [&](const char* v) {
+      std::string value = v;
+      if (c.items > 0) {
+        value = "[" + value;
+        for (int i = 1; i < c.items; ++i) value += std::string(", ") + v;
+        value += "]";
+      }
+      return kHead + "module:\n  " + c.section + ":\n    " + c.key + ": " + value + "\n";
+    };
+    // The place: the key's, or the first item's in a list.
+    const std::string at = c.items == 0 ? fmt::format("x.yaml:4:5: module.{}.{}", c.section, c.key)
+                                        : fmt::format("x.yaml:4:{}: module.{}.{}[0]", 5 + std::string(c.key).size() + 3,
+                                                      c.section, c.key);
+    EXPECT_EQ(error_of(file(c.too_small)), at + ": expected " + c.words + ", got " + c.too_small);
+    EXPECT_EQ(error_of(file(c.too_large)), at + ": expected " + c.words + ", got " + c.too_large);
+    EXPECT_EQ(error_of(file(c.lo)), "(no error)");
+    EXPECT_EQ(error_of(file(c.hi)), "(no error)");
+  }
+}
+
+TEST(ScenarioLoader, AModuleWeighsAtLeastATenthOfAGram) {
+  const std::string none = "module:\n  parts: {motor_kg: 0, propeller_kg: 0, esc_kg: 0, arm_mounts_kg: 0, tube_kg: 0,"
+                           " connectors_kg: 0, electronics_kg: 0, wiring_kg: 0, battery_kg: ";
+  EXPECT_EQ(error_of(kHead + none + "1e-300}\n"),
+            "x.yaml:3:3: module.parts: the module's parts weigh 1e-300 kg in total: a module weighs at least 0.0001 kg "
+            "(0.1 g)");
+  EXPECT_EQ(error_of(kHead + none + "0.0001}\n"), "(no error)");
+}
+
+TEST(ScenarioLoader, ModulesAtTheRangesCornersStayFiniteAndRegular) {
+  // The extremes a file may give, together: every derived quantity of the body stays finite,
+  // its mass and inertia positive, its allocation of full rank.
+  const std::string small = "module:\n  geometry: {submodule_edge_m: 0.01, rotor_radial_m: 0.001, rotor_plane_gap_m: 0.001}\n"
+                            "  rotor: {k_thrust_N_per_rad2s2: 1e-12, k_drag_Nm_per_rad2s2: 1e-15, efficiency: [0.01, 0.01, 0.01, 0.01]}\n"
+                            "  parts: {motor_kg: 0, propeller_kg: 0, esc_kg: 0, arm_mounts_kg: 0, tube_kg: 0,"
+                            " connectors_kg: 0, battery_kg: 0.0001, electronics_kg: 0, wiring_kg: 0,"
+                            " battery_size_m: [0.0001, 0.0001, 0.0001]}\n  latch: {mass_kg: 0}\n";
+  const std::string large = "module:\n  geometry: {submodule_edge_m: 100, rotor_radial_m: 100, rotor_plane_gap_m: 100}\n"
+                            "  rotor: {k_thrust_N_per_rad2s2: 1000, k_drag_Nm_per_rad2s2: 1000, speed_max_rad_s: 1e5}\n"
+                            "  parts: {motor_kg: 1e4, propeller_kg: 1e4, esc_kg: 1e4, arm_mounts_kg: 1e4, tube_kg: 1e4,"
+                            " connectors_kg: 1e4, battery_kg: 1e4, electronics_kg: 1e4, wiring_kg: 1e4,"
+                            " battery_size_m: [100, 100, 100], plate_offset_m: [100, -100, 100]}\n  latch: {mass_kg: 1e4}\n";
+  for (const std::string& module : {small, large}) {
+    for (const int level : {0, 6}) {
+      SCOPED_TRACE(fmt::format("level {}: {}", level, module));
+      // Level 6 and a 100 m module: 25.6 km across; its own default start is far up, in range.
+      const Scenario s = parse_scenario(kHead + module + fmt::format("assembly: {{level: {}}}\n", level), "x.yaml");
+      const engine::BodyModel b = engine::compile_body(s, s.initial[0]);
+      EXPECT_TRUE(std::isfinite(b.mass_kg()) && b.mass_kg() > 0);
+      EXPECT_TRUE(b.principal_moments_kgm2.allFinite());
+      EXPECT_GT(b.principal_moments_kgm2.minCoeff(), 0.0);
+      const assembly::Effectiveness e = assembly::effectiveness_matrix(
+          b.rotors, b.mass_G.com_m, s.module.rotor.k_thrust_N_per_rad2s2, s.module.rotor.k_drag_Nm_per_rad2s2);
+      EXPECT_TRUE(e.allFinite());
+      Eigen::JacobiSVD<Eigen::MatrixXd> svd(e);
+      EXPECT_GT(svd.singularValues().minCoeff(), 0.0);
+    }
+  }
+}
+
+TEST(ScenarioLoader, InitialStatesAndPayloadsHavePhysicalRanges) {
+  EXPECT_EQ(error_of(kHead + "initial:\n  - position_m: [0, 0, 1e5]\n"),
+            "x.yaml:3:24: initial[0].position_m[2]: expected a number from -10000 to 10000 m, got 1e5");
+  EXPECT_EQ(error_of(kHead + "initial:\n  - {position_m: [0, 0, 1], velocity_m_s: [1e9, 0, 0]}\n"),
+            "x.yaml:3:44: initial[0].velocity_m_s[0]: expected a number from -1000 to 1000 m/s, got 1e9");
+  EXPECT_EQ(error_of(kHead + "initial:\n  - {position_m: [0, 0, 1], angular_velocity_rad_s: [0, 0, -1001]}\n"),
+            "x.yaml:3:60: initial[0].angular_velocity_rad_s[2]: expected a number from -1000 to 1000 rad/s, got -1001");
+  EXPECT_EQ(error_of(kHead + "initial:\n  - {position_m: [0, 0, 1], rpy_deg: [400, 0, 0]}\n"),
+            "x.yaml:3:39: initial[0].rpy_deg[0]: expected a number from -360 to 360 degrees, got 400");
+  EXPECT_EQ(error_of(kHead + "initial:\n  - {position_m: [0, 0, 1], waypoints: [{t_s: 1, position_m: [0, 1e300, 1]}]}\n"),
+            "x.yaml:3:66: initial[0].waypoints[0].position_m[1]: expected a number from -10000 to 10000 m, got 1e300");
+  EXPECT_EQ(error_of(kHead + "initial:\n  - {position_m: [0, 0, 1], waypoints: [{t_s: 1, yaw_deg: 1e300}]}\n"),
+            "x.yaml:3:50: initial[0].waypoints[0].yaw_deg: expected a number from -36000 to 36000 degrees, got 1e300");
+  EXPECT_EQ(error_of(kHead + "payloads:\n  - {name: a, mass_kg: 1e5, module: 0}\n"),
+            "x.yaml:3:15: payloads[0].mass_kg: expected a number greater than 0 and at most 10000 kg, got 1e5");
+  // The bounds themselves are taken.
+  const Scenario s = parse_scenario(kHead + "initial:\n  - {position_m: [-1e4, 1e4, 1e4], rpy_deg: [-360, 0, 360], "
+                                            "velocity_m_s: [1e3, -1e3, 0], angular_velocity_rad_s: [-1e3, 0, 1e3]}\n"
+                                            "payloads: [{name: a, mass_kg: 1e4, module: 0}]\n",
+                                    "x.yaml");
+  EXPECT_EQ(s.initial[0].position_m, (std::array<double, 3>{-1e4, 1e4, 1e4}));
+  EXPECT_EQ(s.payloads[0].mass_kg, 1e4);
+}
 
 // ---- guidance and waypoints ----
 
@@ -604,9 +776,9 @@ TEST(ScenarioLoader, WaypointValuesOfTheWrongType) {
   EXPECT_EQ(error_of(kHead + "initial:\n  - waypoints: [{t_s: 1, position_m: [1, 2]}]\n"),
             "x.yaml:3:26: initial[0].waypoints[0].position_m: expected a list of 3 numbers, got 2 items");
   EXPECT_EQ(error_of(kHead + "initial:\n  - waypoints: [{t_s: 1, yaw_deg: [90]}]\n"),
-            "x.yaml:3:26: initial[0].waypoints[0].yaw_deg: expected a number, got a list");
+            "x.yaml:3:26: initial[0].waypoints[0].yaw_deg: expected a number from -36000 to 36000 degrees, got a list");
   EXPECT_EQ(error_of(kHead + "initial:\n  - waypoints: [{t_s: 1, rpy_deg: [0, 0, north]}]\n"),
-            "x.yaml:3:42: initial[0].waypoints[0].rpy_deg[2]: expected a number, got \"north\"");
+            "x.yaml:3:42: initial[0].waypoints[0].rpy_deg[2]: expected a number from -36000 to 36000 degrees, got \"north\"");
   EXPECT_EQ(error_of(kHead + "initial:\n  - waypoints: {t_s: 1}\n"),
             "x.yaml:3:5: initial[0].waypoints: expected a list, got a map");
   EXPECT_EQ(error_of(kHead + "initial:\n  - waypoints: [3]\n"),

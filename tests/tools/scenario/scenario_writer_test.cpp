@@ -73,22 +73,23 @@ TEST(ScenarioWriter, WritesEveryDefault) {
 }
 
 TEST(ScenarioWriter, AwkwardValuesRoundTripExactly) {
-  Scenario s = parse_scenario("format: ftasim/1\nassembly: {level: 1}\ninitial: [{first_module: 0}, {first_module: 1}, "
-                              "{first_module: 2}, {first_module: 3}]\n",
+  Scenario s = parse_scenario("format: ftasim/1\nassembly: {level: 1}\ninitial: [{first_module: 0, position_m: [0, 0, 1]}, "
+                              "{first_module: 1, position_m: [2, 0, 1]}, {first_module: 2, position_m: [0, 2, 1]}, "
+                              "{first_module: 3, position_m: [2, 2, 1]}]\n",
                               "dir/odd.yaml");
   s.name = "quote \" backslash \\ tab \t newline \n unicode \xc3\xa9 #not a comment: [x]";
   s.description = "";
   s.module.rotor.k_thrust_N_per_rad2s2 = 0.1 + 0.2;  // 0.30000000000000004
   s.module.rotor.inertia_kgm2 = 5e-324;               // smallest subnormal
   s.module.geometry.submodule_edge_m = 1.0 / 3.0;
-  s.module.parts.plate_offset_m = {-0.0, -1e-300, 1.7976931348623157e308};
+  s.module.parts.plate_offset_m = {-0.0, -1e-300, 99.99999999999999};  // within the documented +-100 m
   s.module.latch.mode = assembly::LatchMode::On;
   s.assembly.representation = Representation::Links;
   s.initial[2].rpy_deg = {180.0, -90.0, 359.99999999999994};
-  s.initial[3].velocity_m_s = {1e21, 2.5e-7, 123456789.125};
+  s.initial[3].velocity_m_s = {999.9999999999999, 2.5e-7, 123.456789125};
   s.payloads = {Payload{"a", 0.1, 3, 1}, Payload{"b", 7.0, 0, 4}};
   s.initial[1].guidance = Guidance::Attitude;
-  s.initial[1].waypoints = {Waypoint{0.0, {0.1, -0.0, 1e-300}, -720.0, {89.99999999999999, -1.0 / 3.0, 1e300}},
+  s.initial[1].waypoints = {Waypoint{0.0, {0.1, -0.0, 1e-300}, -720.0, {89.99999999999999, -1.0 / 3.0, 35999.99999999999}},
                             Waypoint{5e-324, {0, 0, 0}, 0.0, {0, 0, 0}}, Waypoint{1e300, {1, 2, 3}, 4.0, {5, 6, 7}}};
   // The pid controller, so that the loader does not design an LQR from the impossible weights below
   // (it still reads and checks every controller.lqr key).

@@ -77,6 +77,35 @@ TEST(YamlReader, NumberRules) {
             "f.yaml:1:1: v: expected a number greater than 0 and at most 1, got 1.0000001");
 }
 
+TEST(YamlReader, NumbersInARange) {
+  const Range edge{0.01, 100.0, "m"};
+  EXPECT_EQ(value_of("v: 0.01").number_in(edge), 0.01);
+  EXPECT_EQ(value_of("v: 100").number_in(edge), 100.0);
+  EXPECT_EQ(error_of([&] { value_of("v: 1e300").number_in(edge); }), "f.yaml:1:1: v: expected a number from 0.01 to 100 m, got 1e300");
+  EXPECT_EQ(error_of([&] { value_of("v: 1e-300").number_in(edge); }),
+            "f.yaml:1:1: v: expected a number from 0.01 to 100 m, got 1e-300");
+  EXPECT_EQ(error_of([&] { value_of("v: x").number_in(edge); }), "f.yaml:1:1: v: expected a number from 0.01 to 100 m, got \"x\"");
+  const Range mass{0.0, 1e4, "kg", true};
+  EXPECT_EQ(error_of([&] { value_of("v: 0").number_in(mass); }),
+            "f.yaml:1:1: v: expected a number greater than 0 and at most 10000 kg, got 0");
+  EXPECT_EQ(value_of("v: 5e-324").number_in(mass), 5e-324);
+  EXPECT_EQ(error_of([&] { value_of("v: [1, 2e3]").numbers<2>(Range{0.0, 1.0}); }),
+            "f.yaml:1:8: v[1]: expected a number from 0 to 1, got 2e3");
+}
+
+TEST(YamlReader, BoundsAreWrittenShort) {
+  EXPECT_EQ(bound_text(0.01), "0.01");
+  EXPECT_EQ(bound_text(100), "100");
+  EXPECT_EQ(bound_text(1e4), "10000");
+  EXPECT_EQ(bound_text(1e5), "100000");
+  EXPECT_EQ(bound_text(1e6), "1e6");
+  EXPECT_EQ(bound_text(1e-12), "1e-12");
+  EXPECT_EQ(bound_text(1e13), "1e13");
+  EXPECT_EQ(bound_text(-36000), "-36000");
+  EXPECT_EQ(bound_text(0.0001), "0.0001");
+  EXPECT_EQ(bound_text(0.1 + 0.2), "0.30000000000000004");  // never rounded
+}
+
 TEST(YamlReader, Integers) {
   EXPECT_EQ(value_of("v: 7").integer(0, 10), 7);
   EXPECT_EQ(value_of("v: +7").integer(0, 10), 7);
