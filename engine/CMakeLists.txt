@@ -10,6 +10,7 @@ add_library(ftasim_engine STATIC
   body_model.cpp
   docking.cpp
   physics_world.cpp
+  initial_contacts.cpp
   slot_pull_constraint.cpp
   merge.cpp
   pid_controller.cpp

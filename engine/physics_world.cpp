@@ -1,6 +1,7 @@
 // PhysicsWorld: Bullet's btMultiBodyDynamicsWorld set up for flight (no damping, no sleeping, finite ground).
 #include "engine/physics_world.h"
 
+#include <algorithm>
 #include <cassert>
 #include <cstdint>
 #include <unordered_set>
@@ -215,7 +216,7 @@ int PhysicsWorld::add_body(const BodyModel& body, const BodyState& initial, scen
   b.module_shape = std::make_unique<btConvexHullShape>();
   for (const auto& p : assembly::vertex_directions()) b.module_shape->addPoint(bt(body.module_circumradius_m * p), false);
   b.module_shape->recalcLocalAabb();
-  b.module_shape->setMargin(0.002);
+  b.module_shape->setMargin(kModuleColliderMargin_m);
   const Eigen::Matrix3d R_WB = initial.q_WB.toRotationMatrix();
 
   // Principal axes of one link's (or the collapsed body's) inertia, as a proper rotation in B.
@@ -532,6 +533,31 @@ bool PhysicsWorld::touches_ground(int body) const {
       if (m->getContactPoint(c).getDistance() <= 0.001) return true;
   }
   return false;
+}
+
+std::vector<BodyPenetration> PhysicsWorld::body_penetrations() {
+  btMultiBodyDynamicsWorld& world = impl_->world;
+  world.performDiscreteCollisionDetection();
+  // A manifold's distance is between the margin-grown colliders (each hull grown by its margin):
+  // the tetrahedra themselves are that much less deep in each other.
+  std::vector<BodyPenetration> out;
+  btDispatcher* d = world.getDispatcher();
+  for (int i = 0; i < d->getNumManifolds(); ++i) {
+    const btPersistentManifold* m = d->getManifoldByIndexInternal(i);
+    int a = body_of(m->getBody0()), b = body_of(m->getBody1());
+    if (a < 0 || b < 0 || a == b || m->getNumContacts() == 0) continue;
+    if (a > b) std::swap(a, b);
+    double deepest = -1e300;
+    for (int c = 0; c < m->getNumContacts(); ++c) deepest = std::max(deepest, -m->getContactPoint(c).getDistance());
+    const double depth = deepest - 2 * kModuleColliderMargin_m;
+    const auto it = std::find_if(out.begin(), out.end(), [&](const BodyPenetration& p) { return p.body_a == a && p.body_b == b; });
+    if (it == out.end()) out.push_back({a, b, depth});
+    else it->depth_m = std::max(it->depth_m, depth);
+  }
+  std::sort(out.begin(), out.end(), [](const BodyPenetration& x, const BodyPenetration& y) {
+    return std::pair(x.body_a, x.body_b) < std::pair(y.body_a, y.body_b);
+  });
+  return out;
 }
 
 }  // namespace ftasim::engine

@@ -3,6 +3,7 @@
 
 #include <array>
 #include <memory>
+#include <vector>
 
 #include <Eigen/Core>
 #include <Eigen/Geometry>
@@ -64,6 +65,17 @@ struct PullWrench {
   std::array<double, 6> row_bound = {0, 0, 0, 0, 0, 0};
 };
 
+// Bullet's collision margin of each module's tetrahedron: the collider is the tetrahedron grown by
+// this much all round, so that touching shapes meet in the margin (robust contacts).
+inline constexpr double kModuleColliderMargin_m = 0.002;
+
+// How far the colliders of two bodies go into each other: the tetrahedra themselves, without
+// their margins (two bodies sharing a port vertex in their slots: about 0).
+struct BodyPenetration {
+  int body_a = 0, body_b = 0;  // body_a < body_b
+  double depth_m = 0;          // the deepest over the pair's module pairs; negative: apart by that much
+};
+
 struct GroundDef {
   double half_extent_m = 500.0;  // a large finite box: an infinite plane pairs with every collider (PITFALLS.md)
   double friction = 0.8;
@@ -122,6 +134,10 @@ class PhysicsWorld {
   BulletMassReadback readback(int body) const;
   // Whether any body touches the ground (a contact with penetration or touch).
   bool touches_ground(int body) const;
+  // One pass of Bullet's collision detection over the bodies where they are now (no step): for
+  // each pair of different bodies (not the ground) whose colliders come within Bullet's contact
+  // threshold (about 2 cm) of each other, the deepest penetration, in body order.
+  std::vector<BodyPenetration> body_penetrations();
 
  private:
   struct Impl;

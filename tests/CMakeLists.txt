@@ -21,6 +21,7 @@ add_executable(engine_tests
   engine/replay_file_test.cpp
   engine/rotor_bank_test.cpp
   engine/physics_world_test.cpp
+  engine/initial_contacts_test.cpp
   engine/body_model_test.cpp
   engine/merge_test.cpp
   engine/simulation_test.cpp

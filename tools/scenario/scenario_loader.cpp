@@ -10,6 +10,7 @@
 #include <tuple>
 
 #include "engine/body_runtime.h"
+#include "engine/initial_contacts.h"
 #include "engine/input_file.h"
 #include "tools/scenario/rotor_commands_csv.h"
 #include "tools/scenario/yaml_reader.h"
@@ -30,6 +31,11 @@ using assembly::LatchMode;
 int modules_in(int level) { return 1 << (2 * level); }  // 4^level
 
 std::string number_text(double value) { return fmt::format("{}", value); }
+
+// A length for messages: "12.3 mm" below a metre, "5.100 m" from there.
+std::string length_text(double m) {
+  return m < 1.0 ? fmt::format("{:.1f} mm", m * 1000.0) : fmt::format("{:.3f} m", m);
+}
 
 // Why module ids stop where they do, for range messages.
 std::string module_count_note(int level) {
@@ -199,13 +205,24 @@ std::string module_range_text(int lo, int hi) {
   return lo == hi ? fmt::format("module {}", lo) : fmt::format("modules {}..{}", lo, hi);
 }
 
+// Where a body starts when the file does not say: above the origin, its lowest point (in its
+// attitude) 1 m above the ground. From the fractal's geometry, so that it holds at every level
+// and size (a centre at 1 m put assemblies of level 4 and up partly under the ground).
+constexpr double kDefaultClearance_m = 1.0;
+std::array<double, 3> default_position_m(const assembly::ModuleSpec& module, int level, const std::array<double, 3>& rpy_deg) {
+  return {0.0, 0.0, kDefaultClearance_m - engine::lowest_point_below_centre_m(module, level, rpy_deg)};
+}
+
 // The bodies at the start: aligned blocks of modules that together make the assembly once each.
-std::vector<InitialBody> read_initial(MapReader& root, int assembly_level) {
+// `places` gets where each body is reported (its position_m, else its entry).
+std::vector<InitialBody> read_initial(MapReader& root, const assembly::ModuleSpec& module, int assembly_level,
+                                      std::vector<Place>& places) {
   const std::optional<Value> list = root.get("initial");
   if (!list) {
     InitialBody whole;
     whole.level = assembly_level;
-    whole.position_m = {0.0, 0.0, 1.0};
+    whole.position_m = default_position_m(module, assembly_level, whole.rpy_deg);
+    places = {root.place()};
     return {whole};
   }
   const int total = modules_in(assembly_level);
@@ -217,7 +234,7 @@ std::vector<InitialBody> read_initial(MapReader& root, int assembly_level) {
     InitialBody body;
     m.read("level", body.level, 0, assembly_level, "the assembly's level");
     m.read("first_module", body.first_module, 0, total - 1, module_count_note(assembly_level));
-    m.read("position_m", body.position_m, ranges::kPosition);
+    const bool has_position = m.read("position_m", body.position_m, ranges::kPosition);
     m.read("rpy_deg", body.rpy_deg, ranges::kAttitude);
     m.read("velocity_m_s", body.velocity_m_s, ranges::kVelocity);
     m.read("angular_velocity_rad_s", body.angular_velocity_rad_s, ranges::kAngularVelocity);
@@ -242,8 +259,10 @@ std::vector<InitialBody> read_initial(MapReader& root, int assembly_level) {
       m.fail("first_module", fmt::format("{} already {} to initial[{}]", module_range_text(lo, hi),
                                          lo == hi ? "belongs" : "belong", other));
     }
+    if (!has_position) body.position_m = default_position_m(module, body.level, body.rpy_deg);
     if (waypoints) body.waypoints = read_waypoints(*waypoints, body);
     bodies.push_back(body);
+    places.push_back(m.place("position_m"));
   }
   for (int id = 0; id < total; ++id)
     if (owner[static_cast<std::size_t>(id)] < 0)
@@ -438,7 +457,8 @@ Scenario read_root(const YAML::Node& root_node, const std::string& file) {
   root.read("description", s.description);
   root.section("module", [&](MapReader& m) { read_module(m, s.module); });
   root.section("assembly", [&](MapReader& m) { read_assembly(m, s.assembly); });
-  s.initial = read_initial(root, s.assembly.level);
+  std::vector<Place> body_places;
+  s.initial = read_initial(root, s.module, s.assembly.level, body_places);
   s.payloads = read_payloads(root, s.assembly.level);
   root.section("controller", [&](MapReader& m) { read_controller(m, s.controller); });
   root.section("docking", [&](MapReader& m) { read_docking(m, s.docking); });
@@ -458,6 +478,24 @@ Scenario read_root(const YAML::Node& root_node, const std::string& file) {
                                             b, e.what()));
       }
     }
+  // Last, as the simulation would build them: bodies inside the ground or each other would fly
+  // on from there (a body 5 m under the ground flew "ok" under it).
+  const std::vector<engine::InitialOverlap> overlaps = engine::initial_overlaps(s);
+  if (!overlaps.empty()) {
+    const engine::InitialOverlap& o = overlaps.front();
+    const Place where = body_places[static_cast<std::size_t>(o.body)];
+    const std::string allowed = fmt::format("{} mm", engine::kInitialOverlapTolerance_m * 1000.0);
+    const std::string message =
+        o.other == engine::kGround
+            ? fmt::format("starts {} into the ground: its lowest point is at z = {} m, and a body may start touching the "
+                          "ground (z = 0) but not more than {} into it; raise position_m[2] by at least {}",
+                          length_text(o.depth_m), fmt::format("{:.4f}", o.lowest_z_m), allowed,
+                          length_text(o.depth_m - engine::kInitialOverlapTolerance_m))
+            : fmt::format("starts {} inside initial[{}]: bodies may start touching (as in their slots) but not more than "
+                          "{} into each other",
+                          length_text(o.depth_m), o.other, allowed);
+    throw ScenarioError(file, where.line, where.column, fmt::format("initial[{}]", o.body), message);
+  }
   return s;
 }
 

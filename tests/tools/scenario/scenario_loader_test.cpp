@@ -14,7 +14,9 @@
 #include <unistd.h>
 
 #include "assembly/allocation.h"
+#include "assembly/fractal.h"
 #include "engine/body_model.h"
+#include "engine/initial_contacts.h"
 #include "engine/input_file.h"
 #include "engine/simulation.h"
 #include "tests/tools/scenario/odd_files.h"
@@ -44,25 +46,58 @@ fs::path scenarios_dir() { return fs::path(FTASIM_SOURCE_DIR) / "scenarios"; }
 
 // ---- good input ----
 
+// The module's circumradius by its own formula (0.5 sqrt(3/2) times the module's edge, 2a).
+double module_circumradius_m(double submodule_edge_m) { return 0.5 * std::sqrt(1.5) * 2.0 * submodule_edge_m; }
+
 TEST(ScenarioLoader, MinimalFileGivesTheStructDefaults) {
   const Scenario s = parse_scenario(kHead, "some/dir/minimal.yaml");
   Scenario expected;
   expected.source = "some/dir/minimal.yaml";
   expected.name = "minimal";
   expected.initial = {InitialBody{}};
-  expected.initial[0].position_m = {0.0, 0.0, 1.0};
+  // The one Tetracopter's base corners (a third of its circumradius below its centre) 1 m up.
+  ASSERT_EQ(s.initial.size(), 1u);
+  EXPECT_NEAR(s.initial[0].position_m[2], 1.0 + module_circumradius_m(0.24455) / 3.0, 1e-12);
+  expected.initial[0].position_m = {0.0, 0.0, s.initial[0].position_m[2]};
   EXPECT_EQ(s, expected);
   EXPECT_EQ(s.sim.seed, 1u);
   EXPECT_DOUBLE_EQ(s.module.rotor.k_thrust_N_per_rad2s2, 1.716e-6);
   EXPECT_EQ(s.outputs.dir, "out");
 }
 
-TEST(ScenarioLoader, AbsentInitialIsTheWholeAssemblyAtOneMetre) {
-  const Scenario s = parse_scenario(kHead + "assembly: {level: 3}\n", "a.yaml");
-  ASSERT_EQ(s.initial.size(), 1u);
-  EXPECT_EQ(s.initial[0].level, 3);
-  EXPECT_EQ(s.initial[0].first_module, 0);
-  EXPECT_EQ(s.initial[0].position_m, (std::array<double, 3>{0.0, 0.0, 1.0}));
+TEST(ScenarioLoader, AbsentInitialPutsTheWholeAssemblysLowestPointOneMetreUp) {
+  // A centre at 1 m put levels 4 and up partly under the ground (level 4 reaches 1.6 m below
+  // its centre); now every level, and every module size, starts with its lowest point 1 m up.
+  for (const double edge : {0.24455, 0.01, 2.0}) {
+    for (int level = 0; level <= kMaxLevel; ++level) {
+      SCOPED_TRACE(fmt::format("edge {} m, level {}", edge, level));
+      const Scenario s =
+          parse_scenario(kHead + fmt::format("module: {{geometry: {{submodule_edge_m: {}}}}}\nassembly: {{level: {}}}\n",
+                                             edge, level),
+                         "a.yaml");
+      ASSERT_EQ(s.initial.size(), 1u);
+      EXPECT_EQ(s.initial[0].level, level);
+      EXPECT_EQ(s.initial[0].first_module, 0);
+      EXPECT_EQ(s.initial[0].position_m[0], 0.0);
+      EXPECT_EQ(s.initial[0].position_m[1], 0.0);
+      // The base corners of the big tetrahedron: 2^level module circumradii over 3 below the centre.
+      EXPECT_NEAR(s.initial[0].position_m[2], 1.0 + std::ldexp(module_circumradius_m(edge), level) / 3.0, 1e-9);
+      // And so the colliders the simulation builds: their lowest vertex at z = 1.
+      if (level <= 4) {
+        EXPECT_NEAR(engine::initial_overlaps(s, -1e9).at(0).lowest_z_m, 1.0, 1e-9);
+      }
+    }
+  }
+  EXPECT_NEAR(parse_scenario(kHead + "assembly: {level: 4}\n", "a.yaml").initial[0].position_m[2], 2.597394, 1e-6);
+}
+
+TEST(ScenarioLoader, AListedBodyWithoutPositionStartsAsTheWholeAssemblyWould) {
+  // Its own level and attitude: a level-1 body of a level-2 target, and one upside down.
+  const Scenario s = parse_scenario(kHead + "assembly: {level: 1}\ninitial: [{level: 1}]\n", "x.yaml");
+  EXPECT_NEAR(s.initial[0].position_m[2], 1.0 + 2.0 * module_circumradius_m(0.24455) / 3.0, 1e-12);
+  const Scenario flipped = parse_scenario(kHead + "initial: [{rpy_deg: [180, 0, 0]}]\n", "x.yaml");
+  EXPECT_NEAR(flipped.initial[0].position_m[2], 1.0 + module_circumradius_m(0.24455), 1e-12);  // the apex down
+  EXPECT_EQ(flipped.initial[0].position_m[0], 0.0);
 }
 
 TEST(ScenarioLoader, ReadsEveryKindOfValue) {
@@ -86,8 +121,8 @@ assembly: {level: 1, representation: links}
 initial:
   - {level: 0, first_module: 3, position_m: [1, 2, 3], rpy_deg: [10, -20, 30]}
   - {level: 0, first_module: 0, velocity_m_s: [0.5, 0, 0], angular_velocity_rad_s: [0, 0, 0.1]}
-  - {first_module: 1}
-  - {first_module: 2}
+  - {first_module: 1, position_m: [3, 0, 1]}
+  - {first_module: 2, position_m: [-3, 0, 1]}
 payloads:
   - {name: box, mass_kg: 1.25, module: 2, vertex: p1}
   - {name: "two", mass_kg: 0.5, module: 3}
@@ -119,7 +154,9 @@ outputs: {dir: results/run1}
   EXPECT_EQ(s.initial[0].first_module, 3);
   EXPECT_EQ(s.initial[0].rpy_deg, (std::array<double, 3>{10.0, -20.0, 30.0}));
   EXPECT_EQ(s.initial[1].angular_velocity_rad_s, (std::array<double, 3>{0.0, 0.0, 0.1}));
-  EXPECT_EQ(s.initial[2].position_m, (std::array<double, 3>{0.0, 0.0, 0.0}));  // a listed body: origin
+  EXPECT_EQ(s.initial[2].position_m, (std::array<double, 3>{3.0, 0.0, 1.0}));
+  // A listed body without position_m: its lowest point 1 m up (this module's edge is 0.25 m).
+  EXPECT_NEAR(s.initial[1].position_m[2], 1.0 + module_circumradius_m(0.25) / 3.0, 1e-12);
   ASSERT_EQ(s.payloads.size(), 2u);
   EXPECT_EQ(s.payloads[0].name, "box");
   EXPECT_EQ(s.payloads[0].vertex, 1);
@@ -715,6 +752,57 @@ TEST(ScenarioLoader, InitialStatesAndPayloadsHavePhysicalRanges) {
   EXPECT_EQ(s.payloads[0].mass_kg, 1e4);
 }
 
+// ---- where the bodies start ----
+
+TEST(ScenarioLoader, ABodyUnderTheGroundIsRefused) {
+  // It flew "ok" 5 m under the ground.
+  EXPECT_EQ(error_of(kHead + "initial:\n  - position_m: [0, 0, -5]\n"),
+            "x.yaml:3:5: initial[0]: starts 5.100 m into the ground: its lowest point is at z = -5.0998 m, and a body may "
+            "start touching the ground (z = 0) but not more than 1 mm into it; raise position_m[2] by at least 5.099 m");
+  EXPECT_EQ(error_of(kHead + "initial:\n  - {first_module: 0, position_m: [0, 0, 0.05]}\n"),
+            "x.yaml:3:23: initial[0]: starts 49.8 mm into the ground: its lowest point is at z = -0.0498 m, and a body may "
+            "start touching the ground (z = 0) but not more than 1 mm into it; raise position_m[2] by at least 48.8 mm");
+  // Upside down at 0.2 m, the apex is 0.1 m under the ground.
+  EXPECT_EQ(error_of(kHead + "initial:\n  - {position_m: [0, 0, 0.2], rpy_deg: [180, 0, 0]}\n").substr(0, 55),
+            "x.yaml:3:6: initial[0]: starts 99.5 mm into the ground:");
+  // Resting on it, or within 1 mm, is fine.
+  const double rest = module_circumradius_m(0.24455) / 3.0;
+  EXPECT_EQ(error_of(kHead + fmt::format("initial:\n  - position_m: [0, 0, {}]\n", rest)), "(no error)");
+  EXPECT_EQ(error_of(kHead + fmt::format("initial:\n  - position_m: [0, 0, {}]\n", rest - 0.0009)), "(no error)");
+  EXPECT_NE(error_of(kHead + fmt::format("initial:\n  - position_m: [0, 0, {}]\n", rest - 0.0011)), "(no error)");
+}
+
+TEST(ScenarioLoader, BodiesInsideEachOtherAreRefused) {
+  // The later body is named, at its position_m, with the earlier one it is in.
+  const std::string text = kHead + R"(assembly: {level: 1}
+initial:
+  - {first_module: 0, position_m: [0, 0, 1]}
+  - {first_module: 1, position_m: [3, 0, 1]}
+  - {first_module: 2, position_m: [-3, 0, 1]}
+  - {first_module: 3, position_m: [-2.8, 0.1, 1.05]}
+)";
+  // (153.7 mm: Bullet's depth, which tests/engine/initial_contacts_test.cpp holds against the
+  // separating-axis depth of the tetrahedra.)
+  EXPECT_EQ(error_of(text), "x.yaml:7:23: initial[3]: starts 153.7 mm inside initial[2]: bodies may start touching (as in "
+                            "their slots) but not more than 1 mm into each other");
+  // Two bodies left where the default puts each: at the same place, at the second one's entry.
+  EXPECT_EQ(error_of(kHead + "assembly: {level: 1}\ninitial:\n  - {first_module: 0, position_m: [5, 0, 1]}\n"
+                             "  - {first_module: 1}\n  - {first_module: 2}\n  - {first_module: 3, position_m: [-5, 0, 1]}\n")
+                .substr(0, 45),
+            "x.yaml:6:5: initial[2]: starts 345.8 mm insid");  // one tetrahedron in another: its edge over sqrt(2)
+}
+
+TEST(ScenarioLoader, BodiesInTheirSlotsMayStartTouching) {
+  // A 1-assembly as four Tetracopters exactly in their slots: each pair shares a port vertex.
+  const double unit = module_circumradius_m(0.24455) / 2.0;  // the submodule circumradius, the lattice unit
+  std::string text = kHead + "assembly: {level: 1}\ninitial:\n";
+  for (int m = 0; m < 4; ++m) {
+    const Eigen::Vector3d c = Eigen::Vector3d(0, 0, 2) + assembly::module_centre_lattice(assembly::ModuleId{m}, 1).position(unit);
+    text += fmt::format("  - {{first_module: {}, position_m: [{}, {}, {}]}}\n", m, c.x(), c.y(), c.z());
+  }
+  EXPECT_EQ(error_of(text), "(no error)");
+}
+
 // ---- guidance and waypoints ----
 
 TEST(ScenarioLoader, GuidanceAndWaypointsLoadIntoTheirFields) {
@@ -740,9 +828,9 @@ TEST(ScenarioLoader, WaypointDefaultsComeFromTheBody) {
   const Scenario s = parse_scenario(kHead + R"(assembly: {level: 1}
 initial:
   - {first_module: 0, position_m: [1, -2, 3], rpy_deg: [5, -6, 30], waypoints: [{t_s: 1}, {t_s: 2, position_m: [0, 0, 2]}, {t_s: 3, yaw_deg: 10}]}
-  - {first_module: 1, waypoints: []}
-  - {first_module: 2, guidance: position}
-  - {first_module: 3}
+  - {first_module: 1, position_m: [3, 0, 1], waypoints: []}
+  - {first_module: 2, position_m: [-3, 0, 1], guidance: position}
+  - {first_module: 3, position_m: [0, 3, 1]}
 )",
                                     "x.yaml");
   const InitialBody& b = s.initial[0];
@@ -824,9 +912,9 @@ TEST(ScenarioLoader, PathIsStepsLinearOrSmooth) {
   const Scenario s = parse_scenario(kHead + R"(assembly: {level: 1}
 initial:
   - {first_module: 0, path: linear, waypoints: [{t_s: 5, position_m: [0.5, 0, 1]}]}
-  - {first_module: 1, path: steps}
-  - {first_module: 2, guidance: attitude, path: linear}
-  - {first_module: 3, path: smooth}
+  - {first_module: 1, position_m: [3, 0, 1], path: steps}
+  - {first_module: 2, position_m: [-3, 0, 1], guidance: attitude, path: linear}
+  - {first_module: 3, position_m: [0, 3, 1], path: smooth}
 )",
                                     "x.yaml");
   EXPECT_EQ(s.initial[0].path, Path::Linear);

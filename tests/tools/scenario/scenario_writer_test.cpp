@@ -53,11 +53,15 @@ TEST(ScenarioWriter, FirstLineNamesTheSource) {
 }
 
 TEST(ScenarioWriter, WritesEveryDefault) {
-  const std::string text = resolved_yaml(parse_scenario("format: ftasim/1\n", "m.yaml"));
+  const Scenario s = parse_scenario("format: ftasim/1\n", "m.yaml");
+  const std::string text = resolved_yaml(s);
+  // The default start, written to the last digit (its lowest point 1 m up: tests/tools/scenario/scenario_loader_test.cpp).
+  const std::string position = fmt::format("    position_m: [0, 0, {}]\n", s.initial[0].position_m[2]);
+  EXPECT_NE(text.find(position), std::string::npos) << position << "\nin\n" << text;
   for (const char* line : {"format: ftasim/1\n", "name: \"m\"\n", "    k_thrust_N_per_rad2s2: 1.716e-06\n",
                            "    k_drag_Nm_per_rad2s2: 2.4024e-08\n", "    efficiency: [0.38, 0.38, 0.38, 0.56]\n",
                            "    spin: [1, -1, 1, -1]\n", "    mode: auto\n", "    youngs_modulus_Pa: 150000000000\n",
-                           "  representation: collapsed\n", "  - level: 0\n", "    position_m: [0, 0, 1]\n",
+                           "  representation: collapsed\n", "  - level: 0\n",
                            "payloads: []\n", "  seed: 1\n", "  dir: \"out\"\n", "    guidance: position\n",
                            "    waypoints: []\n", "controller:\n  type: pid\n  pid:\n    position_kp_per_s2: 2\n",
                            "    max_tilt_deg: 30\n", "    rate_ki_per_s2: 5\n",
@@ -197,8 +201,8 @@ TEST(ScenarioWriter, DockingKeysRoundTrip) {
 TEST(ScenarioWriter, PathRoundTrips) {
   const Scenario loaded = parse_scenario(
       "format: ftasim/1\nassembly: {level: 1}\ninitial:\n  - {first_module: 0, path: linear, waypoints: [{t_s: 5}]}\n"
-      "  - {first_module: 1, guidance: attitude, path: smooth}\n  - {first_module: 2, path: steps}\n"
-      "  - {first_module: 3}\n",
+      "  - {first_module: 1, position_m: [3, 0, 1], guidance: attitude, path: smooth}\n"
+      "  - {first_module: 2, position_m: [-3, 0, 1], path: steps}\n  - {first_module: 3, position_m: [0, 3, 1]}\n",
       "p.yaml");
   const std::string text = resolved_yaml(loaded);
   for (const char* line : {"    guidance: position\n    path: linear\n    waypoints:\n",
