@@ -69,7 +69,9 @@ constexpr Range kTubeOuter{1e-4, 1.0, "m"};
 constexpr Range kTubeInner{0.0, 1.0, "m"};
 constexpr Range kYoungsModulus{1e5, 1e13, "Pa"};
 constexpr Range kPayloadMass{0.0, 1e4, "kg", true};
-constexpr Range kPosition{-1e4, 1e4, "m"};
+// Each coordinate within 5 km: a start anywhere in that cube (8.7 km from the origin at most)
+// stays inside the 10 km at which Simulation calls a run diverged.
+constexpr Range kPosition{-5000.0, 5000.0, "m"};
 constexpr Range kAttitude{-360.0, 360.0, "degrees"};
 constexpr Range kHeading{-36000.0, 36000.0, "degrees"};  // waypoint yaw: up to 100 turns, written as turns
 constexpr Range kVelocity{-1e3, 1e3, "m/s"};

@@ -434,7 +434,7 @@ TEST(ScenarioLoader, NonFiniteRejected) {
   EXPECT_EQ(error_of(kHead + "sim:\n  duration_s: .inf\n"),
             "x.yaml:3:3: sim.duration_s: expected a positive number, got .inf (numbers must be finite)");
   EXPECT_EQ(error_of(kHead + "initial:\n  - position_m: [0, .NaN, 1]\n"),
-            "x.yaml:3:21: initial[0].position_m[1]: expected a number from -10000 to 10000 m, got .NaN (numbers must be finite)");
+            "x.yaml:3:21: initial[0].position_m[1]: expected a number from -5000 to 5000 m, got .NaN (numbers must be finite)");
   EXPECT_EQ(error_of(kHead + "sim:\n  duration_s: 1e999\n"),
             "x.yaml:3:3: sim.duration_s: expected a positive number, got 1e999 (beyond the range of a double)");
 }
@@ -459,7 +459,7 @@ TEST(ScenarioLoader, FixedLengthLists) {
   EXPECT_EQ(error_of(kHead + "initial:\n  - level: 0\n    position_m: 1\n"),
             "x.yaml:4:5: initial[0].position_m: expected a list of 3 numbers, got 1");
   EXPECT_EQ(error_of(kHead + "initial:\n  - level: 0\n    position_m: [0, x, 1]\n"),
-            "x.yaml:4:21: initial[0].position_m[1]: expected a number from -10000 to 10000 m, got \"x\"");
+            "x.yaml:4:21: initial[0].position_m[1]: expected a number from -5000 to 5000 m, got \"x\"");
 }
 
 TEST(ScenarioLoader, EmptyValues) {
@@ -729,8 +729,8 @@ TEST(ScenarioLoader, ModulesAtTheRangesCornersStayFiniteAndRegular) {
 }
 
 TEST(ScenarioLoader, InitialStatesAndPayloadsHavePhysicalRanges) {
-  EXPECT_EQ(error_of(kHead + "initial:\n  - position_m: [0, 0, 1e5]\n"),
-            "x.yaml:3:24: initial[0].position_m[2]: expected a number from -10000 to 10000 m, got 1e5");
+  EXPECT_EQ(error_of(kHead + "initial:\n  - position_m: [0, 0, 5001]\n"),
+            "x.yaml:3:24: initial[0].position_m[2]: expected a number from -5000 to 5000 m, got 5001");
   EXPECT_EQ(error_of(kHead + "initial:\n  - {position_m: [0, 0, 1], velocity_m_s: [1e9, 0, 0]}\n"),
             "x.yaml:3:44: initial[0].velocity_m_s[0]: expected a number from -1000 to 1000 m/s, got 1e9");
   EXPECT_EQ(error_of(kHead + "initial:\n  - {position_m: [0, 0, 1], angular_velocity_rad_s: [0, 0, -1001]}\n"),
@@ -738,17 +738,17 @@ TEST(ScenarioLoader, InitialStatesAndPayloadsHavePhysicalRanges) {
   EXPECT_EQ(error_of(kHead + "initial:\n  - {position_m: [0, 0, 1], rpy_deg: [400, 0, 0]}\n"),
             "x.yaml:3:39: initial[0].rpy_deg[0]: expected a number from -360 to 360 degrees, got 400");
   EXPECT_EQ(error_of(kHead + "initial:\n  - {position_m: [0, 0, 1], waypoints: [{t_s: 1, position_m: [0, 1e300, 1]}]}\n"),
-            "x.yaml:3:66: initial[0].waypoints[0].position_m[1]: expected a number from -10000 to 10000 m, got 1e300");
+            "x.yaml:3:66: initial[0].waypoints[0].position_m[1]: expected a number from -5000 to 5000 m, got 1e300");
   EXPECT_EQ(error_of(kHead + "initial:\n  - {position_m: [0, 0, 1], waypoints: [{t_s: 1, yaw_deg: 1e300}]}\n"),
             "x.yaml:3:50: initial[0].waypoints[0].yaw_deg: expected a number from -36000 to 36000 degrees, got 1e300");
   EXPECT_EQ(error_of(kHead + "payloads:\n  - {name: a, mass_kg: 1e5, module: 0}\n"),
             "x.yaml:3:15: payloads[0].mass_kg: expected a number greater than 0 and at most 10000 kg, got 1e5");
   // The bounds themselves are taken.
-  const Scenario s = parse_scenario(kHead + "initial:\n  - {position_m: [-1e4, 1e4, 1e4], rpy_deg: [-360, 0, 360], "
+  const Scenario s = parse_scenario(kHead + "initial:\n  - {position_m: [-5000, 5000, 5000], rpy_deg: [-360, 0, 360], "
                                             "velocity_m_s: [1e3, -1e3, 0], angular_velocity_rad_s: [-1e3, 0, 1e3]}\n"
                                             "payloads: [{name: a, mass_kg: 1e4, module: 0}]\n",
                                     "x.yaml");
-  EXPECT_EQ(s.initial[0].position_m, (std::array<double, 3>{-1e4, 1e4, 1e4}));
+  EXPECT_EQ(s.initial[0].position_m, (std::array<double, 3>{-5000.0, 5000.0, 5000.0}));
   EXPECT_EQ(s.payloads[0].mass_kg, 1e4);
 }
 
