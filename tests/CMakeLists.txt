@@ -25,6 +25,7 @@ add_executable(engine_tests
   engine/replay_rules_test.cpp
   engine/rotor_bank_test.cpp
   engine/physics_world_test.cpp
+  engine/initial_contacts_test.cpp
   engine/body_model_test.cpp
   engine/merge_test.cpp
   engine/simulation_test.cpp
@@ -43,6 +44,7 @@ gtest_discover_tests(engine_tests PROPERTIES LABELS "engine" DISCOVERY_TIMEOUT 6
 
 add_executable(tools_tests
   tools/scenario/yaml_reader_test.cpp
+  tools/scenario/yaml_text_test.cpp
   tools/scenario/scenario_loader_test.cpp
   tools/scenario/scenario_writer_test.cpp
   tools/scenario/rotor_commands_csv_test.cpp

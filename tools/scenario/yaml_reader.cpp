@@ -8,6 +8,7 @@
 #include <charconv>
 #include <cmath>
 #include <limits>
+#include <string>
 #include <system_error>
 
 namespace ftasim::scenario {
@@ -102,6 +103,16 @@ std::pair<std::size_t, std::size_t> edit_distances(const std::string& a, const s
   return {d[n][m], to_prefix};
 }
 
+// A string value in quotes, cut between UTF-8 characters to keep the message one readable line.
+std::string shown_quoted(const std::string& text) {
+  if (text.size() > 60) {
+    std::size_t cut = 57;
+    while (cut > 0 && (static_cast<unsigned char>(text[cut]) & 0xC0) == 0x80) --cut;
+    return quote(text.substr(0, cut)) + "...";
+  }
+  return quote(text);
+}
+
 }  // namespace
 
 Place place_of(const YAML::Mark& mark) {
@@ -110,6 +121,29 @@ Place place_of(const YAML::Mark& mark) {
 }
 
 Place place_of(const YAML::Node& node) { return node.IsDefined() ? place_of(node.Mark()) : Place{}; }
+
+std::string bound_text(double value) {
+  std::string plain = fmt::format("{}", value);
+  // The exponent form without "+" and leading zeros: 1e+13 -> 1e13, 1e-05 -> 1e-5.
+  std::string exponent = fmt::format("{:e}", value);
+  const std::size_t e = exponent.find('e');
+  std::string mantissa = exponent.substr(0, e);
+  if (mantissa.find('.') != std::string::npos) {
+    while (mantissa.back() == '0') mantissa.pop_back();
+    if (mantissa.back() == '.') mantissa.pop_back();
+  }
+  int power = 0;
+  std::from_chars(exponent.data() + e + 1 + (exponent[e + 1] == '+' ? 1 : 0), exponent.data() + exponent.size(), power);
+  const std::string compact = fmt::format("{}e{}", mantissa, power);
+  if (std::stod(compact) != value) return plain;  // never a bound that reads back different
+  return plain.size() <= 6 || plain.size() <= compact.size() ? plain : compact;
+}
+
+std::string Range::words() const {
+  const std::string u = *unit ? std::string(" ") + unit : std::string();
+  if (lo_open) return fmt::format("a number greater than {} and at most {}{}", bound_text(lo), bound_text(hi), u);
+  return fmt::format("a number from {} to {}{}", bound_text(lo), bound_text(hi), u);
+}
 
 const char* number_rule_words(NumberRule rule) {
   switch (rule) {
@@ -159,20 +193,36 @@ std::string quote(const std::string& text) {
   return out + "\"";
 }
 
+// ---- shown values and seeds ----
+
+std::string shown_plain(std::string_view text) {
+  const std::string s(text);
+  return looks_bare(s) ? s : shown_quoted(s);
+}
+
+std::optional<std::uint64_t> parse_seed_text(std::string_view text) {
+  if (text.empty() || !std::all_of(text.begin(), text.end(), is_digit)) return std::nullopt;
+  std::uint64_t value = 0;
+  const auto [end, error] = std::from_chars(text.data(), text.data() + text.size(), value);
+  if (error != std::errc() || end != text.data() + text.size()) return std::nullopt;  // beyond 2^64 - 1
+  return value;
+}
+
+std::string seed_rule_words() {
+  return fmt::format("an integer from 0 to {}", std::numeric_limits<std::uint64_t>::max());
+}
+
+std::string seed_error_message(std::string_view text) {
+  return "expected " + seed_rule_words() + ", got " + shown_plain(text);
+}
+
 // ---- Value ----
 
 std::string Value::shown() const {
   if (!node_.IsDefined() || node_.IsNull()) return "nothing";
   if (node_.IsSequence()) return "a list";
   if (node_.IsMap()) return "a map";
-  std::string text = node_.Scalar();
-  if (is_plain_scalar(node_) && looks_bare(text)) return text;
-  if (text.size() > 60) {  // keep the message one readable line; cut between UTF-8 characters
-    std::size_t cut = 57;
-    while (cut > 0 && (static_cast<unsigned char>(text[cut]) & 0xC0) == 0x80) --cut;
-    return quote(text.substr(0, cut)) + "...";
-  }
-  return quote(text);
+  return is_plain_scalar(node_) ? shown_plain(node_.Scalar()) : shown_quoted(node_.Scalar());
 }
 
 void Value::fail(const std::string& message) const {
@@ -221,6 +271,13 @@ double Value::number_between(double lo, double hi) const {
   return value;
 }
 
+double Value::number_in(const Range& range) const {
+  const std::string words = range.words();
+  const double value = finite_number(words);
+  if (!range.contains(value)) expected(words);
+  return value;
+}
+
 const std::string& Value::integer_text() const {
   if (!is_plain_scalar(node_)) {
     if (node_.IsScalar() && is_integer_text(node_.Scalar()))
@@ -240,17 +297,12 @@ std::int64_t Value::integer(std::int64_t lo, std::int64_t hi, const std::string&
   return value;
 }
 
-std::uint64_t Value::unsigned64() const {
-  const std::string& text = integer_text();
-  const std::string range = fmt::format("an integer from 0 to {}", std::numeric_limits<std::uint64_t>::max());
-  if (text[0] == '-') {
-    if (std::all_of(text.begin() + 1, text.end(), [](char c) { return c == '0'; })) return 0;  // "-0"
-    expected(range);
-  }
-  std::uint64_t value = 0;
-  const auto [end, error] = std::from_chars(skip_plus(text), text.data() + text.size(), value);
-  if (error != std::errc() || end != text.data() + text.size()) expected(range);
-  return value;
+std::uint64_t Value::seed() const {
+  if (node_.IsScalar() && !is_plain_scalar(node_) && parse_seed_text(node_.Scalar()))
+    fail("expected " + seed_rule_words() + ", got " + shown() + not_plain_note(node_));
+  const std::optional<std::uint64_t> value = is_plain_scalar(node_) ? parse_seed_text(node_.Scalar()) : std::nullopt;
+  if (!value) expected(seed_rule_words());
+  return *value;
 }
 
 std::string Value::text(bool non_empty) const {
@@ -336,6 +388,12 @@ Value MapReader::require(const std::string& key) {
 bool MapReader::read(const std::string& key, double& out, NumberRule rule) {
   const std::optional<Value> value = get(key);
   if (value) out = value->number(rule);
+  return value.has_value();
+}
+
+bool MapReader::read(const std::string& key, double& out, const Range& range) {
+  const std::optional<Value> value = get(key);
+  if (value) out = value->number_in(range);
   return value.has_value();
 }
 

@@ -77,6 +77,35 @@ TEST(YamlReader, NumberRules) {
             "f.yaml:1:1: v: expected a number greater than 0 and at most 1, got 1.0000001");
 }
 
+TEST(YamlReader, NumbersInARange) {
+  const Range edge{0.01, 100.0, "m"};
+  EXPECT_EQ(value_of("v: 0.01").number_in(edge), 0.01);
+  EXPECT_EQ(value_of("v: 100").number_in(edge), 100.0);
+  EXPECT_EQ(error_of([&] { value_of("v: 1e300").number_in(edge); }), "f.yaml:1:1: v: expected a number from 0.01 to 100 m, got 1e300");
+  EXPECT_EQ(error_of([&] { value_of("v: 1e-300").number_in(edge); }),
+            "f.yaml:1:1: v: expected a number from 0.01 to 100 m, got 1e-300");
+  EXPECT_EQ(error_of([&] { value_of("v: x").number_in(edge); }), "f.yaml:1:1: v: expected a number from 0.01 to 100 m, got \"x\"");
+  const Range mass{0.0, 1e4, "kg", true};
+  EXPECT_EQ(error_of([&] { value_of("v: 0").number_in(mass); }),
+            "f.yaml:1:1: v: expected a number greater than 0 and at most 10000 kg, got 0");
+  EXPECT_EQ(value_of("v: 5e-324").number_in(mass), 5e-324);
+  EXPECT_EQ(error_of([&] { value_of("v: [1, 2e3]").numbers<2>(Range{0.0, 1.0}); }),
+            "f.yaml:1:8: v[1]: expected a number from 0 to 1, got 2e3");
+}
+
+TEST(YamlReader, BoundsAreWrittenShort) {
+  EXPECT_EQ(bound_text(0.01), "0.01");
+  EXPECT_EQ(bound_text(100), "100");
+  EXPECT_EQ(bound_text(1e4), "10000");
+  EXPECT_EQ(bound_text(1e5), "100000");
+  EXPECT_EQ(bound_text(1e6), "1e6");
+  EXPECT_EQ(bound_text(1e-12), "1e-12");
+  EXPECT_EQ(bound_text(1e13), "1e13");
+  EXPECT_EQ(bound_text(-36000), "-36000");
+  EXPECT_EQ(bound_text(0.0001), "0.0001");
+  EXPECT_EQ(bound_text(0.1 + 0.2), "0.30000000000000004");  // never rounded
+}
+
 TEST(YamlReader, Integers) {
   EXPECT_EQ(value_of("v: 7").integer(0, 10), 7);
   EXPECT_EQ(value_of("v: +7").integer(0, 10), 7);
@@ -85,8 +114,43 @@ TEST(YamlReader, Integers) {
   EXPECT_EQ(error_of([] { value_of("v: 7").integer(3, 3); }), "f.yaml:1:1: v: expected 3, got 7");
   EXPECT_EQ(error_of([] { value_of("v: 7.0").integer(0, 10); }), "f.yaml:1:1: v: expected an integer, got 7.0");
   EXPECT_EQ(error_of([] { value_of("v: seven").integer(0, 10); }), "f.yaml:1:1: v: expected an integer, got \"seven\"");
-  EXPECT_EQ(value_of("v: 18446744073709551615").unsigned64(), 18446744073709551615u);
-  EXPECT_EQ(value_of("v: 0").unsigned64(), 0u);
+}
+
+TEST(YamlReader, SeedsAreDecimalDigitsUpToTwoToTheSixtyFourMinusOne) {
+  EXPECT_EQ(parse_seed_text("0"), 0u);
+  EXPECT_EQ(parse_seed_text("007"), 7u);
+  EXPECT_EQ(parse_seed_text("18446744073709551615"), 18446744073709551615u);
+  for (const char* bad : {"", "0x10", "abc", "-1", "-0", "+5", "1e3", "1.0", "18446744073709551616",
+                          "99999999999999999999999", " 5", "5 ", "١"})
+    EXPECT_EQ(parse_seed_text(bad), std::nullopt) << bad;
+  EXPECT_EQ(seed_error_message("-1"), "expected an integer from 0 to 18446744073709551615, got -1");
+  EXPECT_EQ(seed_error_message("1e3"), "expected an integer from 0 to 18446744073709551615, got 1e3");
+  EXPECT_EQ(seed_error_message("0x10"), "expected an integer from 0 to 18446744073709551615, got 0x10");
+  EXPECT_EQ(seed_error_message("abc"), "expected an integer from 0 to 18446744073709551615, got \"abc\"");
+  EXPECT_EQ(seed_error_message("18446744073709551616"),
+            "expected an integer from 0 to 18446744073709551615, got 18446744073709551616");
+}
+
+TEST(YamlReader, SimSeedAndTheFreeFunctionAgree) {
+  // The --seed flag reads its text with parse_seed_text: the same numbers, the same refusals,
+  // the same words as a seed in a file.
+  for (const std::string text : {"0", "007", "18446744073709551615", "0x10", "abc", "-1", "-0", "+5", "1e3", "2.0",
+                                 "18446744073709551616", "true", ".inf"}) {
+    SCOPED_TRACE(text);
+    const std::optional<std::uint64_t> free = parse_seed_text(text);
+    const std::string error = error_of([&] { value_of("v: " + text).seed(); });
+    if (free) {
+      EXPECT_EQ(value_of("v: " + text).seed(), *free);
+      EXPECT_EQ(error, "(no error)");
+    } else {
+      EXPECT_EQ(error, "f.yaml:1:1: v: " + seed_error_message(text));
+    }
+  }
+  EXPECT_EQ(error_of([] { value_of("v: '12'").seed(); }),
+            "f.yaml:1:1: v: expected an integer from 0 to 18446744073709551615, got \"12\" "
+            "(a quoted string: write the number without quotes)");
+  EXPECT_EQ(error_of([] { value_of("v: [1]").seed(); }),
+            "f.yaml:1:1: v: expected an integer from 0 to 18446744073709551615, got a list");
 }
 
 TEST(YamlReader, TextAndChoices) {
