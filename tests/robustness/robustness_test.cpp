@@ -33,7 +33,8 @@ enum class Verb { Run, Analyze, ReplayInfo, Render };
 
 struct Outcome {
   int status = 0;
-  bool interrupted_by_suite = false;
+  bool interrupted_by_suite = false;  // a valid mutant that flew too long, stopped with SIGINT
+  int signal_sent = 0;                // a signal the case itself sent: 128 + it is a clean stop
   std::string err;
 };
 
@@ -79,6 +80,8 @@ void check(const std::string& label, Verb verb, const Outcome& o, const fs::path
   const int code = WEXITSTATUS(o.status);
   if (o.interrupted_by_suite) {
     EXPECT_EQ(code, 130) << o.err;
+  } else if (o.signal_sent != 0 && code != 0) {
+    EXPECT_EQ(code, 128 + o.signal_sent) << o.err;
   } else {
     const std::set<int> allowed = verb == Verb::Render ? std::set<int>{0, 1, 2} : std::set<int>{0, 2};
     EXPECT_TRUE(allowed.count(code)) << "exit " << code << ": " << o.err;
@@ -292,6 +295,8 @@ TEST(Robustness, ExtremeScenarioValuesAreRefused) {
       {"module: {geometry: {submodule_edge_m: 1e300}}", "module.geometry.submodule_edge_m"},
       {"module: {geometry: {submodule_edge_m: 1e-300}}", "module.geometry.submodule_edge_m"},
       {"name: \"caf\xe9\"", "invalid UTF-8"},
+      {"initial: [{level: 0, position_m: [0, 0, 1], waypoints: [{t_s: 0.5, position_m: [1e308, 0, 1]}]}]",
+       "initial[0].waypoints[0].position_m[0]"},
   };
   for (const auto& [body, expected] : cases) {
     std::ofstream(w.dir / "s.yaml", std::ios::binary) << "format: ftasim/1\n" << body << "\n";
@@ -303,16 +308,18 @@ TEST(Robustness, ExtremeScenarioValuesAreRefused) {
   }
 }
 
-// A run that diverges (NaN in its last frame) renders, as PNG and as MP4.
-TEST(Robustness, ADivergedRunRenders) {
+// The most extreme flight a scenario can ask for (1000 m/s, tumbled by its drag until it is out
+// of control) renders, as PNG, MP4 and a sequence; replays with NaN and infinities are drawn in
+// the renderer's own tests.
+TEST(Robustness, ARunThatEndsOutOfControlRenders) {
   Work w("diverged");
-  std::ofstream(w.dir / "s.yaml") << "format: ftasim/1\nname: diverged\n"
-                                     "initial: [{level: 0, position_m: [0, 0, 1], waypoints: [{t_s: 0.2, position_m: [1e300, 0, 1]}]}]\n"
+  std::ofstream(w.dir / "s.yaml") << "format: ftasim/1\nname: tumbling\n"
+                                     "initial: [{level: 0, position_m: [0, 0, 1], velocity_m_s: [1000, 0, 0]}]\n"
                                      "sim: {duration_s: 2}\n";
   const fs::path out = w.dir / "out";
   const Result r = run_ftasim("run '" + (w.dir / "s.yaml").string() + "' --out '" + out.string() + "'");
   ASSERT_EQ(r.exit_code, 0) << r.err;
-  ASSERT_NE(slurp(out / "summary.json").find("\"diverged\""), std::string::npos) << slurp(out / "summary.json");
+  ASSERT_NE(slurp(out / "summary.json").find("\"lost_control\""), std::string::npos) << slurp(out / "summary.json");
   for (const char* target : {"f.png", "f.mp4", "frames/"}) {
     const fs::path o = w.dir / target;
     check(std::string("render diverged to ") + target, Verb::Render,
@@ -335,6 +342,7 @@ TEST(Robustness, SignalsDuringRunAndRender) {
       child.signal(s);
       Outcome o;
       o.status = child.wait(20s);
+      o.signal_sent = s;
       o.err = child.err();
       check("run, signal " + std::to_string(s) + " after " + std::to_string(delay.count()) + " ms", Verb::Run, o, w.dir,
             out);
@@ -354,6 +362,7 @@ TEST(Robustness, SignalsDuringRunAndRender) {
         child.signal(s);
         Outcome outcome;
         outcome.status = child.wait(30s);
+        outcome.signal_sent = s;
         outcome.err = child.err();
         const std::string label = std::string("render ") + target + ", signal " + std::to_string(s) + " after " +
                                   std::to_string(delay.count()) + " ms";

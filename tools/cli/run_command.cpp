@@ -31,7 +31,7 @@ namespace {
 struct RunOptions {
   std::string scenario_path;
   std::optional<std::string> out_dir;
-  std::optional<std::uint64_t> seed;
+  std::optional<std::string> seed;  // read by the rules of sim.seed (scenario::parse_seed_text)
   bool profile = false;
 };
 
@@ -83,8 +83,13 @@ nlohmann::json model_summary(const scenario::Scenario& s) {
 
 int run(const RunOptions& o) {
   catch_interrupts();  // from here a signal stops the run at the next step, leaving the folder as it was
+  std::optional<std::uint64_t> seed;
+  if (o.seed && !(seed = scenario::parse_seed_text(*o.seed))) {
+    std::cerr << engine::printable("ftasim: --seed: " + scenario::seed_error_message(*o.seed)) << '\n';
+    return kExitBadInput;
+  }
   scenario::Scenario s = scenario::load_scenario(o.scenario_path);
-  if (o.seed) s.sim.seed = *o.seed;
+  if (seed) s.sim.seed = *seed;
   const std::string dir = o.out_dir.value_or(s.outputs.dir);
   if (const auto problem = output::output_folder_problem(dir)) {
     const std::string flag = o.out_dir ? "--out" : s.source + ": outputs.dir";
@@ -126,7 +131,7 @@ int run(const RunOptions& o) {
     const InterruptsHeld held;  // the renames that commit the run are not cut short
     summary = recorder.finish(sim);
   }
-  fmt::print("status {} after {} s: position error {:.4f} m, max tilt {:.2f} deg\n", summary["status"].get<std::string>(),
+  fmt::print("status {} after {:.9g} s: position error {:.4f} m, max tilt {:.2f} deg\n", summary["status"].get<std::string>(),
              sim.time_s(), summary["final_position_error_m"].get<double>(), summary["max_tilt_deg"].get<double>());
   fmt::print("outputs in {}/: summary.json timeseries.csv events.jsonl replay.ftr scenario.resolved.yaml model.json\n",
              engine::printable(dir));
@@ -142,8 +147,8 @@ void add_run_command(CLI::App& app, Action& action) {
   cmd->add_option("scenario", options->scenario_path, "scenario file (YAML, format ftasim/1)")->required();
   cmd->add_option("--out", options->out_dir, "output folder (default: the scenario's outputs.dir)");
   cmd->add_flag("--profile", options->profile, "print the time spent in each stage of the step");
-  cmd->add_option("--seed", options->seed, "random seed, overrides sim.seed")
-      ->check(CLI::NonNegativeNumber);  // CLI11 would wrap "-3" into a huge unsigned value
+  // Taken as text: CLI11's own conversion wraps "-3", takes "0x10" and clamps 2^64.
+  cmd->add_option("--seed", options->seed, "random seed (0 to 2^64-1), overrides sim.seed");
   cmd->callback([&action, options] { action = [options] { return run(*options); }; });
 }
 

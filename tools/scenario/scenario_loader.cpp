@@ -10,6 +10,7 @@
 #include <tuple>
 
 #include "engine/body_runtime.h"
+#include "engine/printable_text.h"
 #include "engine/initial_contacts.h"
 #include "engine/input_file.h"
 #include "tools/scenario/rotor_commands_csv.h"
@@ -441,7 +442,8 @@ void read_outputs(MapReader& m, OutputsSpec& o) { m.read("dir", o.dir, true); }
 Scenario read_root(const YAML::Node& root_node, const std::string& file) {
   Scenario s;
   s.source = file;
-  s.name = std::filesystem::path(file).stem().string();
+  // A file name may hold any bytes; the name goes into JSON outputs and the replay, which are UTF-8.
+  s.name = engine::printable(std::filesystem::path(file).stem().string());
   MapReader root(Value(root_node, "", file, place_of(root_node)));
   // The format first: a file of another version should not be judged by this one's keys.
   const std::optional<Value> format = root.get("format");

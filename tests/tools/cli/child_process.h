@@ -29,11 +29,13 @@ class Child {
     for (std::string& a : copy) argv.push_back(a.data());
     argv.push_back(nullptr);
     const std::string out_path = (dir / "child.out").string(), err_path = (dir / "child.err").string();
+    // Emptied here, not in the child: a test that polls them must never read an earlier child's.
+    for (const std::string& p : {out_path, err_path}) ::close(::open(p.c_str(), O_WRONLY | O_CREAT | O_TRUNC, 0644));
     pid_ = ::fork();
     if (pid_ == 0) {
       if (::chdir(FTASIM_SOURCE_DIR) != 0) ::_exit(126);
-      const int out = ::open(out_path.c_str(), O_WRONLY | O_CREAT | O_TRUNC, 0644);
-      const int err = ::open(err_path.c_str(), O_WRONLY | O_CREAT | O_TRUNC, 0644);
+      const int out = ::open(out_path.c_str(), O_WRONLY | O_APPEND);
+      const int err = ::open(err_path.c_str(), O_WRONLY | O_APPEND);
       ::dup2(out, 1);
       ::dup2(err, 2);
       ::execv(argv[0], argv.data());

@@ -177,7 +177,11 @@ TEST(RenderCommand, BadFlagsAndPathsAreOneLineAndExitTwoAndWriteNothing) {
 
 // A Tetracopter sent to a waypoint at 1e308 m: the run ends "diverged" (exit 0) with NaN in its
 // last frames. Its replay renders to PNG (the last frame: nothing finite to draw) and to MP4.
-TEST(RenderCommand, ADivergedRunRendersToPngAndMp4) {
+// The waypoint at 1e308 m that once made a diverged run with NaN in its replay is refused at load
+// now (positions are limited to 5 km); the NaN replays are written directly in the scene and
+// renderer tests. The most extreme flight a scenario can still ask for: 1000 m/s into the air,
+// tumbled by its drag until the run ends out of control.
+TEST(RenderCommand, ARunThatEndsOutOfControlRendersToPngAndMp4) {
   const fs::path d = scratch("render_diverged");
   std::ofstream(d / "diverge.yaml") << "format: ftasim/1\n"
                                        "assembly: {level: 0}\n"
@@ -185,12 +189,12 @@ TEST(RenderCommand, ADivergedRunRendersToPngAndMp4) {
                                        "  - level: 0\n"
                                        "    first_module: 0\n"
                                        "    position_m: [0, 0, 1]\n"
-                                       "    waypoints: [{t_s: 0.5, position_m: [1e308, 0, 1]}]\n"
+                                       "    velocity_m_s: [1000, 0, 0]\n"
                                        "sim: {duration_s: 2}\n";
   const fs::path run = d / "run";
   const Result r = run_ftasim("run '" + (d / "diverge.yaml").string() + "' --out '" + run.string() + "'");
   ASSERT_EQ(r.exit_code, 0) << r.err;
-  ASSERT_NE(slurp(run / "summary.json").find("\"diverged\""), std::string::npos) << slurp(run / "summary.json");
+  ASSERT_NE(slurp(run / "summary.json").find("\"lost_control\""), std::string::npos) << slurp(run / "summary.json");
   const std::string replay_path = (run / "replay.ftr").string();
   const fs::path out = d / "out";
   fs::create_directories(out);
@@ -204,7 +208,7 @@ TEST(RenderCommand, ADivergedRunRendersToPngAndMp4) {
     EXPECT_EQ(rr.exit_code, 0) << args << "\n" << rr.err;
     EXPECT_EQ(rr.err, "") << args;
   }
-  EXPECT_EQ(tree_of(out).size(), 4u + 6u) << ::testing::PrintToString(tree_of(out));  // no temporaries
+  EXPECT_EQ(tree_of(out).size(), 4u + 1u) << ::testing::PrintToString(tree_of(out));  // no temporaries
   for (const char* png : {"last.png", "last_legend.png", "frames/frame_000000.png"}) {
     const ftasim::render::Image img = ftasim::render::read_png((out / png).string());
     EXPECT_TRUE(is_a_picture(img)) << png;

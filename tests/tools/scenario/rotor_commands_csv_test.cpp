@@ -235,7 +235,7 @@ TEST(RotorCommandsCsv, AFileOverTheCapIsRefused) {
   Scratch dir;
   const fs::path big = dir.path / "big.csv";
   testing::make_sparse_file(big, engine::kMaxCsvBytes + (1u << 20));
-  EXPECT_EQ(file_error(big.string()), big.string() + ": is 65.0 MiB, more than the 64.0 MiB a rotor-commands CSV may be");
+  EXPECT_EQ(file_error(big.string()), big.string() + ": is 68157440 bytes (65.0 MiB), more than the 67108864 bytes (64.0 MiB) a rotor-commands CSV may be");
   // At the cap it is read (and then judged as a CSV: a file of NUL bytes has no "t" header).
   testing::make_sparse_file(big, engine::kMaxCsvBytes);
   EXPECT_EQ(file_error(big.string()).rfind(big.string() + ":1:1: expected a header line", 0), 0u);

@@ -294,11 +294,11 @@ TEST(ScenarioLoader, AFileOverTheCapIsRefused) {
   fs::create_directories(dir);
   const fs::path big = dir / "big.yaml";
   testing::make_sparse_file(big, engine::kMaxScenarioBytes + (1u << 20));
-  EXPECT_EQ(load_error(big.string()), big.string() + ": is 65.0 MiB, more than the 64.0 MiB a scenario file may be");
+  EXPECT_EQ(load_error(big.string()), big.string() + ": is 68157440 bytes (65.0 MiB), more than the 67108864 bytes (64.0 MiB) a scenario file may be");
   std::ofstream(dir / "t.yaml") << kHead << "sim:\n  rotor_commands: big.yaml\n";
   EXPECT_EQ(load_error((dir / "t.yaml").string()),
             (dir / "t.yaml").string() + ":3:3: sim.rotor_commands: \"" + big.string() +
-                "\" is 65.0 MiB, more than the 64.0 MiB a rotor-commands CSV may be");
+                "\" is 68157440 bytes (65.0 MiB), more than the 67108864 bytes (64.0 MiB) a rotor-commands CSV may be");
   fs::remove_all(dir);
 }
 
