@@ -153,7 +153,13 @@ EglContext::~EglContext() {
   if (display_ == nullptr) return;
   eglMakeCurrent(display_, EGL_NO_SURFACE, EGL_NO_SURFACE, EGL_NO_CONTEXT);
   eglDestroyContext(display_, context_);
+#if defined(__SANITIZE_ADDRESS__)
+  // Under AddressSanitizer (make sanitize) the display stays initialised: eglTerminate unloads
+  // Mesa's driver, and LeakSanitizer can then no longer name the module of the blocks the driver
+  // keeps for the process's life, nor suppress them (tools/sanitize/lsan.supp).
+#else
   eglTerminate(display_);
+#endif
 }
 
 }  // namespace ftasim::render
