@@ -1,5 +1,7 @@
 // Tests of `ftasim run`'s outputs as a whole: signals, stale temporaries, folders never mixed, bad output folders, progress.
 #include <algorithm>
+#include <cerrno>
+#include <cstring>
 #include <csignal>
 #include <filesystem>
 #include <fstream>
@@ -151,7 +153,8 @@ TEST(RunCommand, AProgressLineOnATerminalAndNothingExtraOtherwise) {
               out = (d / "out").string();
   char* argv[] = {binary.data(), verb.data(), path.data(), flag.data(), out.data(), nullptr};
   const pid_t pid = ::forkpty(&master, nullptr, nullptr, nullptr);
-  ASSERT_GE(pid, 0);
+  // A chroot without /dev/pts (the fresh-machine test's) has no pseudo-terminals to test with.
+  if (pid < 0) GTEST_SKIP() << "no pseudo-terminal: " << std::strerror(errno);
   if (pid == 0) {
     ::execv(argv[0], argv);
     ::_exit(127);
