@@ -138,6 +138,13 @@ void check_frame(const std::string& out_path, const Image& frame, int width, int
 
 // ---- one PNG --------------------------------------------------------------------------------
 
+// The last step of a one-file sink: its completed temporary renamed onto the target.
+void rename_into_place(const std::string& tmp, const std::string& path, bool completed) {
+  if (!completed) throw RenderOutputError(path, "cannot be completed after an earlier error");
+  if (::rename(tmp.c_str(), path.c_str()) != 0)
+    throw RenderOutputError(path, "cannot rename into place: " + errno_text(errno));
+}
+
 class PngFileSink final : public FrameSink {
  public:
   PngFileSink(std::string path, int width, int height)
@@ -182,9 +189,7 @@ class PngFileSink final : public FrameSink {
     if (finished_) return;
     complete();
     finished_ = true;
-    if (!complete_ok_) throw RenderOutputError(path_, "cannot be completed after an earlier error");
-    if (::rename(tmp_.c_str(), path_.c_str()) != 0)
-      throw RenderOutputError(path_, "cannot rename into place: " + errno_text(errno));
+    rename_into_place(tmp_, path_, complete_ok_);
     committed_ = true;
     ::close(lock_fd_);
     lock_fd_ = -1;
@@ -482,9 +487,7 @@ class Mp4Sink final : public FrameSink {
     if (finished_) return;
     complete();
     finished_ = true;
-    if (!complete_ok_) throw RenderOutputError(path_, "cannot be completed after an earlier error");
-    if (::rename(tmp_.c_str(), path_.c_str()) != 0)
-      throw RenderOutputError(path_, "cannot rename into place: " + errno_text(errno));
+    rename_into_place(tmp_, path_, complete_ok_);
     committed_ = true;
     ::close(owned_fd_);  // ownership kept until the rename was done
     owned_fd_ = -1;
