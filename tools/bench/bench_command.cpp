@@ -1,5 +1,6 @@
 // `ftasim bench hover|free|merge`: scene-level flight timings of ftasim and of the MuJoCo baseline of the same scene, and merge timings.
 #include <algorithm>
+#include <cmath>
 #include <iostream>
 #include <memory>
 #include <optional>
@@ -183,8 +184,20 @@ int bench_merge(const BenchOptions& o) {
   return kExitOk;
 }
 
+// A benchmark's simulated time: finite, positive and at most an hour. CLI11's PositiveNumber lets
+// NaN through and prints the whole of DBL_MAX when it refuses; this says the range in one line.
+constexpr double kMaxBenchSeconds = 3600.0;
+const CLI::Validator kBenchSeconds(
+    [](std::string& text) -> std::string {
+      double value = 0.0;
+      if (CLI::detail::lexical_cast(text, value) && std::isfinite(value) && value > 0.0 && value <= kMaxBenchSeconds)
+        return {};
+      return fmt::format("expected a simulated time above 0 and at most {} s, got {}", kMaxBenchSeconds, text);
+    },
+    "SECONDS");
+
 void add_shared_flags(CLI::App& verb, BenchOptions& o) {
-  verb.add_option("--seconds", o.seconds, "simulated time (default 5)")->check(CLI::PositiveNumber);
+  verb.add_option("--seconds", o.seconds, "simulated time, above 0 and at most 3600 s (default 5)")->check(kBenchSeconds);
   verb.add_option("--repeat", o.repeat, "run each simulator this many times and report the fastest (default 1)")
       ->check(CLI::Range(1, 100));
   verb.add_flag("--json", o.json, "print one JSON object instead of a table");

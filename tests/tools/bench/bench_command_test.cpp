@@ -91,6 +91,14 @@ TEST(BenchCommand, BadFlagsAreBadInput) {
   }
   const Result r = ftasim("bench free --modules 48");
   EXPECT_NE(r.err.find("power of 4"), std::string::npos) << r.err;
+  // Simulated times that are not numbers, not finite or beyond an hour: one short line, exit 2.
+  for (const char* seconds : {"nan", "inf", "-1", "1e300", "3600.5", "abc"}) {
+    const Result bad = ftasim(std::string("bench hover --level 0 --no-mujoco --seconds ") + seconds);
+    EXPECT_EQ(bad.exit_code, 2) << seconds << ": " << bad.err;
+    EXPECT_EQ(ftasim::testing::lines(bad.err), 1) << bad.err;
+    EXPECT_NE(bad.err.find("expected a simulated time above 0 and at most 3600 s, got"), std::string::npos) << bad.err;
+    EXPECT_LT(bad.err.size(), 200u) << bad.err;
+  }
 }
 
 }  // namespace
