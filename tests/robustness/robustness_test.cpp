@@ -277,6 +277,11 @@ TEST(Robustness, FlagValues) {
     check(label, Verb::Render, run_case(args, w.dir, 60s), w.dir, png);
     fs::remove(png);
   }
+  for (const std::string& seconds : {"nan", "inf", "-1", "1e300", "0"}) {
+    const Outcome o = run_case({"bench", "hover", "--level", "0", "--no-mujoco", "--seconds", seconds}, w.dir);
+    check("bench --seconds " + seconds, Verb::Analyze, o, w.dir, {});
+    EXPECT_EQ(WEXITSTATUS(o.status), 2) << "bench --seconds " << seconds << " accepted";
+  }
   for (const std::string& level : {"-1", "7", "99999999999", "abc", "nan", "1.5"}) {
     const Outcome o = run_case({"analyze", "inertia", "--level", level, "--json"}, w.dir);
     check("analyze --level " + level, Verb::Analyze, o, w.dir, {});
