@@ -33,6 +33,12 @@ class Child {
     for (const std::string& p : {out_path, err_path}) ::close(::open(p.c_str(), O_WRONLY | O_CREAT | O_TRUNC, 0644));
     pid_ = ::fork();
     if (pid_ == 0) {
+      // The child starts as ftasim would from a shell: interrupt signals at their defaults and
+      // unblocked, whatever the test program set for itself.
+      for (const int s : {SIGINT, SIGTERM, SIGHUP, SIGPIPE}) ::signal(s, SIG_DFL);
+      sigset_t none;
+      sigemptyset(&none);
+      ::sigprocmask(SIG_SETMASK, &none, nullptr);
       if (::chdir(FTASIM_SOURCE_DIR) != 0) ::_exit(126);
       const int out = ::open(out_path.c_str(), O_WRONLY | O_APPEND);
       const int err = ::open(err_path.c_str(), O_WRONLY | O_APPEND);
