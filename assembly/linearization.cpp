@@ -1,5 +1,6 @@
 // Analytic hover linearisation: hover speeds from the allocator, A from kinematics and gravity, B from the rotor sensitivities.
 #include "assembly/linearization.h"
+#include "assembly/gravity.h"
 
 #include <algorithm>
 #include <array>
@@ -18,7 +19,6 @@ namespace ftasim::assembly {
 
 namespace {
 
-constexpr double kGravity_m_s2 = 9.80665;
 // Fixed-point passes on the friction torque: each pass shrinks the error by about
 // k_F / (2 k_D w0) (0.02 with the defaults), so a dozen reach rounding.
 constexpr int kFrictionPasses = 30;

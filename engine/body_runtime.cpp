@@ -1,5 +1,6 @@
 // The per-body steps of the flight loop: guidance, control with allocation, rotor and drag loads.
 #include "engine/body_runtime.h"
+#include "assembly/gravity.h"
 
 #include <algorithm>
 #include <cmath>
@@ -11,7 +12,7 @@ namespace ftasim::engine {
 
 namespace {
 constexpr double kRadToDeg = 180.0 / std::numbers::pi;
-constexpr double kGravity = 9.80665;
+constexpr double kGravity = assembly::kGravity_m_s2;
 
 Eigen::Vector3d vec(const std::array<double, 3>& a) { return Eigen::Vector3d(a[0], a[1], a[2]); }
 }  // namespace

@@ -1,5 +1,6 @@
 // Finite-difference linearisation of the engine's rigid-body dynamics (rotor bank, drag, gravity, Newton-Euler).
 #include "engine/linearize.h"
+#include "assembly/gravity.h"
 
 #include <algorithm>
 #include <cmath>
@@ -11,7 +12,7 @@
 namespace ftasim::engine {
 
 namespace {
-constexpr double kGravity_m_s2 = 9.80665;
+using assembly::kGravity_m_s2;
 using assembly::StateMatrix;
 using assembly::StateVector;
 }  // namespace

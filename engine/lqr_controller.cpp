@@ -1,5 +1,6 @@
 // LQR on the wrench-input hover model: Hamiltonian Schur solution of the CARE, Newton-Kleinman polish, heading-frame error state.
 #include "engine/lqr_controller.h"
+#include "assembly/gravity.h"
 
 #include <algorithm>
 #include <cmath>
@@ -18,7 +19,7 @@ namespace ftasim::engine {
 
 namespace {
 
-constexpr double kGravity_m_s2 = 9.80665;
+using assembly::kGravity_m_s2;
 constexpr double kDegToRad = std::numbers::pi / 180.0;
 constexpr int kNewtonSteps = 4;
 

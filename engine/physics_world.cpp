@@ -1,5 +1,6 @@
 // PhysicsWorld: Bullet's btMultiBodyDynamicsWorld set up for flight (no damping, no sleeping, finite ground).
 #include "engine/physics_world.h"
+#include "assembly/gravity.h"
 
 #include <algorithm>
 #include <cassert>
@@ -184,7 +185,7 @@ struct PhysicsWorld::Impl {
 
 PhysicsWorld::PhysicsWorld(double dt_s, const GroundDef& ground) : impl_(std::make_unique<Impl>(dt_s)) {
   auto& w = impl_->world;
-  w.setGravity(btVector3(0, 0, -9.80665));
+  w.setGravity(btVector3(0, 0, -assembly::kGravity_m_s2));
   // Keep the solver's order fixed: determinism across runs (PITFALLS.md).
   w.getSolverInfo().m_solverMode &= ~SOLVER_RANDMIZE_ORDER;
   // The pulls (SlotPullConstraint, the only non-contact constraints) are six coupled rows: a

@@ -1,5 +1,6 @@
 // The cascaded controller: geometric attitude error on SO(3), gains scaled by the body's mass and inertia.
 #include "engine/pid_controller.h"
+#include "assembly/gravity.h"
 
 #include <Eigen/Geometry>
 #include <algorithm>
@@ -9,7 +10,7 @@
 namespace ftasim::engine {
 
 namespace {
-constexpr double kGravity = 9.80665;
+constexpr double kGravity = assembly::kGravity_m_s2;
 Eigen::Vector3d vee(const Eigen::Matrix3d& m) { return Eigen::Vector3d(m(2, 1), m(0, 2), m(1, 0)); }
 }  // namespace
 

@@ -1,5 +1,6 @@
 // RunRecorder: streaming the run's outputs to temporaries and committing them together.
 #include "engine/recorder.h"
+#include "assembly/gravity.h"
 
 #include <algorithm>
 #include <cmath>
@@ -15,7 +16,7 @@ namespace ftasim::engine {
 
 namespace {
 constexpr double kRadToDeg = 180.0 / std::numbers::pi;
-constexpr double kGravity = 9.80665;
+constexpr double kGravity = assembly::kGravity_m_s2;
 
 // Z-Y-X Euler angles (roll, pitch, yaw) of world-from-body R, degrees.
 Eigen::Vector3d rpy_deg(const Eigen::Matrix3d& R) {

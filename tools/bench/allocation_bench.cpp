@@ -6,6 +6,7 @@
 #include <benchmark/benchmark.h>
 
 #include "assembly/allocation.h"
+#include "assembly/gravity.h"
 #include "assembly/assembly_mass.h"
 #include "assembly/rotor_set.h"
 
@@ -32,7 +33,7 @@ Scene make_scene(int level) {
   s.lower.assign(n, spec.rotor.speed_min_rad_s * spec.rotor.speed_min_rad_s);
   s.upper.assign(n, spec.rotor.speed_max_rad_s * spec.rotor.speed_max_rad_s);
   s.hover.assign(n, 0.0);
-  const double weight_N = mass.total.mass_kg * 9.80665;
+  const double weight_N = mass.total.mass_kg * ftasim::assembly::kGravity_m_s2;
   Allocator alloc(s.b);
   alloc.allocate(Eigen::Vector4d(weight_N, 0, 0, 0), s.lower, s.upper, std::vector<double>(n, 0.0), s.hover);
 

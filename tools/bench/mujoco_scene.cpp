@@ -1,5 +1,6 @@
 // The MuJoCo baseline scene: MJCF from the engine's body models, and the engine's closed loop around mj_step.
 #include "tools/bench/mujoco_scene.h"
+#include "assembly/gravity.h"
 
 #include <algorithm>
 #include <chrono>
@@ -18,7 +19,7 @@ namespace ftasim::bench {
 
 namespace {
 using Clock = std::chrono::steady_clock;
-constexpr double kGravity = 9.80665;
+constexpr double kGravity = assembly::kGravity_m_s2;
 constexpr double kGroundHalfExtent_m = 500.0;  // ftasim's GroundDef default
 
 }  // namespace
