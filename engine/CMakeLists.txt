@@ -1,10 +1,19 @@
-# ftasim_engine: how an assembly moves: Bullet world, rotor and motor models, control, recording.
-add_library(ftasim_engine STATIC
+# ftasim_replay: a leaf with no physics: the replay file format and the file handling every reader
+# and writer of ftasim shares (regular-file input, owned temporaries, staged outputs, printable
+# text). The renderer links it, not the engine, and so never links Bullet.
+# The replay file: JSON in its header and events, zlib's crc32 for its checksums.
+find_package(ZLIB REQUIRED)
+add_library(ftasim_replay STATIC
   replay_file.cpp
   staged_file.cpp
   temporary_file.cpp
   input_file.cpp
   printable_text.cpp
+)
+target_link_libraries(ftasim_replay PUBLIC nlohmann_json::nlohmann_json ZLIB::ZLIB PRIVATE fmt::fmt)
+
+# ftasim_engine: how an assembly moves: Bullet world, rotor and motor models, control, recording.
+add_library(ftasim_engine STATIC
   rotor_bank.cpp
   drag.cpp
   body_model.cpp
@@ -20,7 +29,4 @@ add_library(ftasim_engine STATIC
   simulation.cpp
   recorder.cpp
 )
-target_link_libraries(ftasim_engine PUBLIC ftasim_assembly PkgConfig::BULLET TBB::tbb PRIVATE fmt::fmt)
-# The replay file: JSON in its header and events, zlib's crc32 for its checksums.
-find_package(ZLIB REQUIRED)
-target_link_libraries(ftasim_engine PUBLIC nlohmann_json::nlohmann_json ZLIB::ZLIB)
+target_link_libraries(ftasim_engine PUBLIC ftasim_replay ftasim_assembly PkgConfig::BULLET TBB::tbb PRIVATE fmt::fmt)

@@ -5,7 +5,7 @@ add_library(ftasim_render_output STATIC
   png_file.cpp
 )
 # libpng stays inside png_file.cpp; ffmpeg is a program run at render time, not a library.
-target_link_libraries(ftasim_render_output PRIVATE PNG::PNG)
+target_link_libraries(ftasim_render_output PUBLIC ftasim_replay PRIVATE PNG::PNG)
 
 # ftasim_render: replays drawn offscreen with OpenGL ES 3 through EGL (Mesa's llvmpipe here, a
 # vendor's EGL where there is one). GLES 3.0 needs no function loader: libGLESv2 exports it all.
@@ -22,5 +22,5 @@ add_library(ftasim_render STATIC
   replay_scene.cpp
   replay_values.cpp
 )
-target_link_libraries(ftasim_render PUBLIC ftasim_engine ftasim_assembly ftasim_render_output fmt::fmt
-                      PRIVATE Freetype::Freetype ${EGL_LIBRARY} ${GLES_LIBRARY})
+target_link_libraries(ftasim_render PUBLIC ftasim_replay ftasim_assembly ftasim_render_output fmt::fmt
+                      PRIVATE TBB::tbb Freetype::Freetype ${EGL_LIBRARY} ${GLES_LIBRARY})
