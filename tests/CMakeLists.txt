@@ -127,3 +127,10 @@ target_compile_definitions(robustness_tests PRIVATE
   FTASIM_BINARY="$<TARGET_FILE:ftasim>")
 add_dependencies(robustness_tests ftasim)
 gtest_discover_tests(robustness_tests PROPERTIES LABELS "robustness" DISCOVERY_TIMEOUT 60)
+
+# Every scenario's outputs, byte for byte, against the SHA-256 fixture
+# (tests/tools/scenario_output_hashes.json): a refactor keeps them unless its commit says why not.
+add_test(NAME scenario_output_hashes
+  COMMAND python3 ${CMAKE_CURRENT_SOURCE_DIR}/tools/scenario_output_hashes_test.py $<TARGET_FILE:ftasim>
+          ${PROJECT_SOURCE_DIR} ${CMAKE_BINARY_DIR}/scenario_hashes)
+set_tests_properties(scenario_output_hashes PROPERTIES LABELS scenarios TIMEOUT 600)
