@@ -49,7 +49,6 @@ add_executable(tools_tests
   tools/scenario/scenario_writer_test.cpp
   tools/scenario/rotor_commands_csv_test.cpp
   tools/scenario/docking_scenarios_test.cpp
-  tools/output/atomic_file_test.cpp
   tools/cli/cli_test.cpp
   tools/cli/run_command_test.cpp
   tools/cli/run_progress_test.cpp

@@ -8,7 +8,6 @@ add_library(ftasim_tools STATIC
   scenario/scenario_loader.cpp
   scenario/scenario_writer.cpp
   scenario/rotor_commands_csv.cpp
-  output/atomic_file.cpp
   output/output_folder.cpp
   cli/interrupt.cpp
   cli/run_progress.cpp
