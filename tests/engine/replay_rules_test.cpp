@@ -19,6 +19,7 @@
 #include <sys/un.h>
 #include <unistd.h>
 
+#include "tests/bound_socket.h"
 #include "tests/engine/replay_parts.h"
 
 namespace {
@@ -701,15 +702,11 @@ TEST(ReplayReaderInput, OnlyRegularFilesAreOpenedAndNothingBlocks) {
   EXPECT_EQ(refusal_within_seconds((d / "none.ftr").string()),
             (d / "none.ftr").string() + ": cannot open file: No such file or directory");
   const std::string socket_path = (d / "sock.ftr").string();
-  const int s = ::socket(AF_UNIX, SOCK_STREAM, 0);
-  ASSERT_GE(s, 0);
-  sockaddr_un addr{};
-  addr.sun_family = AF_UNIX;
-  ASSERT_LT(socket_path.size(), sizeof addr.sun_path);
-  std::memcpy(addr.sun_path, socket_path.c_str(), socket_path.size() + 1);
-  ASSERT_EQ(::bind(s, reinterpret_cast<const sockaddr*>(&addr), sizeof addr), 0);
-  EXPECT_EQ(refusal_within_seconds(socket_path), socket_path + ": is a socket, not a regular file");
-  ::close(s);
+  {
+    const ftasim::testing::BoundSocket socket(socket_path);
+    ASSERT_TRUE(socket.ok());
+    EXPECT_EQ(refusal_within_seconds(socket_path), socket_path + ": is a socket, not a regular file");
+  }
   fs::remove_all(d);
 }
 

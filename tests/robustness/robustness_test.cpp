@@ -11,11 +11,10 @@
 #include <string>
 #include <vector>
 
-#include <sys/socket.h>
 #include <sys/stat.h>
-#include <sys/un.h>
 
 #include "engine/recorder.h"
+#include "tests/bound_socket.h"
 #include "tests/robustness/mutants.h"
 #include "tests/tools/cli/child_process.h"
 #include "tests/tools/cli/run_ftasim.h"
@@ -85,9 +84,13 @@ void check(const std::string& label, Verb verb, const Outcome& o, const fs::path
   } else {
     const std::set<int> allowed = verb == Verb::Render ? std::set<int>{0, 1, 2} : std::set<int>{0, 2};
     EXPECT_TRUE(allowed.count(code)) << "exit " << code << ": " << o.err;
-    if (code == 1) EXPECT_NE(o.err.find("EGL"), std::string::npos) << "exit 1 is for a missing EGL only: " << o.err;
+    if (code == 1) {
+      EXPECT_NE(o.err.find("EGL"), std::string::npos) << "exit 1 is for a missing EGL only: " << o.err;
+    }
   }
-  if (code != 0) EXPECT_EQ(lines(o.err), 1) << "exit " << code << " with: " << o.err;
+  if (code != 0) {
+    EXPECT_EQ(lines(o.err), 1) << "exit " << code << " with: " << o.err;
+  }
   for (const std::string& t : internal_texts()) EXPECT_EQ(o.err.find(t), std::string::npos) << "internal: " << o.err;
   for (const char c : o.err)
     EXPECT_FALSE((static_cast<unsigned char>(c) < 0x20 && c != '\n') || c == 0x7f) << "raw control char: " << o.err;
@@ -217,11 +220,8 @@ TEST(Robustness, SpecialFilesAreRefusedWithoutBlocking) {
   const fs::path fifo = w.dir / "fifo";
   ASSERT_EQ(::mkfifo(fifo.c_str(), 0600), 0);
   const fs::path sock = w.dir / "sock";
-  const int s = ::socket(AF_UNIX, SOCK_STREAM, 0);
-  sockaddr_un addr{};
-  addr.sun_family = AF_UNIX;
-  std::snprintf(addr.sun_path, sizeof addr.sun_path, "%s", sock.c_str());
-  ASSERT_EQ(::bind(s, reinterpret_cast<sockaddr*>(&addr), sizeof addr), 0);
+  const ftasim::testing::BoundSocket socket(sock.string());
+  ASSERT_TRUE(socket.ok());
   const std::vector<std::string> specials = {fifo.string(), sock.string(), "/dev/zero", "/dev/urandom", "/dev/null",
                                              w.dir.string()};
   for (const std::string& special : specials) {
@@ -239,7 +239,6 @@ TEST(Robustness, SpecialFilesAreRefusedWithoutBlocking) {
     refused("render " + special, Verb::Render, {"render", special, "--out", (w.dir / "f.png").string()}, w.dir / "f.png");
     refused("analyze " + special, Verb::Analyze, {"analyze", "inertia", "--scenario", special}, {});
   }
-  ::close(s);
 }
 
 // Flag values a careless or hostile user types.
@@ -247,7 +246,7 @@ TEST(Robustness, FlagValues) {
   Work w("flags");
   const fs::path out = w.dir / "out";
   const std::string scenario = "scenarios/hover_tetracopter.yaml";
-  for (const std::string& seed : {"abc", "-1", "0x10", "18446744073709551616", "1e3", "", " 1", "1 ", "+1", "nan"}) {
+  for (const std::string seed : {"abc", "-1", "0x10", "18446744073709551616", "1e3", "", " 1", "1 ", "+1", "nan"}) {
     const Outcome o = run_case({"run", scenario, "--out", out.string(), "--seed", seed}, w.dir);
     check("--seed '" + seed + "'", Verb::Run, o, w.dir, out);
     EXPECT_EQ(WEXITSTATUS(o.status), 2) << "--seed '" << seed << "' accepted";
@@ -277,12 +276,12 @@ TEST(Robustness, FlagValues) {
     check(label, Verb::Render, run_case(args, w.dir, 60s), w.dir, png);
     fs::remove(png);
   }
-  for (const std::string& seconds : {"nan", "inf", "-1", "1e300", "0"}) {
+  for (const std::string seconds : {"nan", "inf", "-1", "1e300", "0"}) {
     const Outcome o = run_case({"bench", "hover", "--level", "0", "--no-mujoco", "--seconds", seconds}, w.dir);
     check("bench --seconds " + seconds, Verb::Analyze, o, w.dir, {});
     EXPECT_EQ(WEXITSTATUS(o.status), 2) << "bench --seconds " << seconds << " accepted";
   }
-  for (const std::string& level : {"-1", "7", "99999999999", "abc", "nan", "1.5"}) {
+  for (const std::string level : {"-1", "7", "99999999999", "abc", "nan", "1.5"}) {
     const Outcome o = run_case({"analyze", "inertia", "--level", level, "--json"}, w.dir);
     check("analyze --level " + level, Verb::Analyze, o, w.dir, {});
     EXPECT_EQ(WEXITSTATUS(o.status), 2);

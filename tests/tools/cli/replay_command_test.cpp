@@ -14,6 +14,7 @@
 #include <nlohmann/json.hpp>
 
 #include "tests/engine/replay_parts.h"
+#include "tests/bound_socket.h"
 #include "tests/tools/cli/run_ftasim.h"
 #include <fcntl.h>
 #include <signal.h>
@@ -165,13 +166,8 @@ TEST(ReplayCommand, FilesThatAreNotRegularAreRefusedAtOnce) {
   const std::string fifo = (d / "pipe.ftr").string();
   ASSERT_EQ(::mkfifo(fifo.c_str(), 0600), 0);
   const std::string socket_path = (d / "sock.ftr").string();
-  const int s = ::socket(AF_UNIX, SOCK_STREAM, 0);
-  ASSERT_GE(s, 0);
-  sockaddr_un addr{};
-  addr.sun_family = AF_UNIX;
-  ASSERT_LT(socket_path.size(), sizeof addr.sun_path);
-  std::memcpy(addr.sun_path, socket_path.c_str(), socket_path.size() + 1);
-  ASSERT_EQ(::bind(s, reinterpret_cast<const sockaddr*>(&addr), sizeof addr), 0);
+  const ftasim::testing::BoundSocket socket(socket_path);
+  ASSERT_TRUE(socket.ok());
   const std::vector<std::pair<std::string, std::string>> cases = {
       {fifo, "is a FIFO, not a regular file"},
       {"/dev/zero", "is a character device, not a regular file"},
@@ -187,7 +183,6 @@ TEST(ReplayCommand, FilesThatAreNotRegularAreRefusedAtOnce) {
       EXPECT_EQ(r.err, "ftasim: " + path + ": " + problem + "\n");
     }
   }
-  ::close(s);
   fs::remove_all(d);
 }
 
