@@ -26,6 +26,8 @@ add_library(ftasim_engine STATIC
   lqr_controller.cpp
   linearize.cpp
   body_runtime.cpp
+  demand.cpp
+  event_json.cpp
   simulation.cpp
   recorder.cpp
 )

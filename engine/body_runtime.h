@@ -8,6 +8,7 @@
 #include <Eigen/Core>
 
 #include "assembly/allocation.h"
+#include "engine/body_id.h"
 #include "engine/body_model.h"
 #include "engine/lqr_controller.h"
 #include "engine/physics_world.h"
@@ -20,9 +21,8 @@ namespace ftasim::engine {
 // One body while it flies: its model, where its rotors sit in the bank, its controller and the
 // allocation workspaces (sized once, so the step allocates nothing).
 struct BodyRuntime {
-  // Stable for the body's life, never reused: the initial bodies are 0 .. B-1 (their index in
-  // `initial`), each merge makes a new body with the next id. What outputs call the body id.
-  int id = 0;
+  // Stable for the body's life, never reused (engine/body_id.h).
+  BodyId id;
   BodyModel model;
   const scenario::InitialBody* spec = nullptr;
   int world_index = 0;

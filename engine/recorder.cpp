@@ -10,6 +10,7 @@
 #include <fmt/core.h>
 
 #include "assembly/module_geometry.h"
+#include "engine/event_json.h"
 #include "engine/temporary_file.h"
 
 namespace ftasim::engine {
@@ -145,7 +146,7 @@ void RunRecorder::record(const Simulation& sim) {
     const Setpoint& sp = body.setpoint;
     row_.clear();
     fmt::format_to(std::back_inserter(row_), "{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{}\n",
-                   t, body.id, p.x(), p.y(), p.z(), rpy.x(), rpy.y(), rpy.z(), s.velocity_W.x(), s.velocity_W.y(),
+                   t, body.id.value, p.x(), p.y(), p.z(), rpy.x(), rpy.y(), rpy.z(), s.velocity_W.x(), s.velocity_W.y(),
                    s.velocity_W.z(), omega_B.x(), omega_B.y(), omega_B.z(), sp.position_W.x(), sp.position_W.y(),
                    sp.position_W.z(), sp.yaw_rad * kRadToDeg, body.wrench_cmd[0], thrust_max,
                    body.model.mass_kg() * kGravity, w_min, w_sum / static_cast<double>(n), w_max,
@@ -167,10 +168,11 @@ void RunRecorder::record(const Simulation& sim) {
 }
 
 void RunRecorder::events(Simulation& sim) {
-  for (const std::string& e : sim.take_events()) {
-    events_->write(e + "\n");
-    const nlohmann::json j = nlohmann::json::parse(e);
-    replay_->write_event(j.at("t").get<double>(), j);
+  for (const Event& e : sim.take_events()) {
+    const std::string line = event_json(e);
+    events_->write(line + "\n");
+    // The replay stores events as JSON values: the same line parsed (numbers round-trip exactly).
+    replay_->write_event(event_time_s(e), nlohmann::json::parse(line));
   }
 }
 
@@ -182,7 +184,7 @@ nlohmann::json run_summary(const Simulation& sim) {
   j["seed"] = s.sim.seed;
   j["duration_s"] = sim.time_s();
   j["steps"] = sim.steps();
-  j["status"] = sim.status();
+  j["status"] = status_name(sim.status());
   j["final_position_error_m"] = sim.position_error_m();
   j["max_tilt_deg"] = sim.max_tilt_deg();
   j["rotor_energy_J"] = sim.rotors().shaft_energy_J();
@@ -213,7 +215,7 @@ nlohmann::json RunRecorder::finish(Simulation& sim) {
   fs::remove(dir_ + "/summary.json", ec);
   if (ec) throw std::runtime_error(dir_ + "/summary.json: cannot replace: " + ec.message());
   std::vector<std::string> written = {"timeseries.csv", "events.jsonl", "replay.ftr", "summary.json"};
-  replay_->finish(sim.status());
+  replay_->finish(std::string(status_name(sim.status())));
   timeseries_->commit();
   events_->commit();
   for (auto& f : whole_files_) {

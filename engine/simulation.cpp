@@ -14,6 +14,7 @@
 
 #include "assembly/fractal.h"
 #include "assembly/module_geometry.h"
+#include "engine/demand.h"
 #include "engine/drag.h"
 #include "engine/merge.h"
 
@@ -29,15 +30,19 @@ Simulation::Simulation(const scenario::Scenario& scenario)
   const double control_dt = dt_s_ * static_cast<double>(control_every_);
   for (const auto& init : scenario_.initial) {
     BodyModel model = compile_body(scenario_, init);
-    const int world_index = world_.add_body(model, initial_state(model, init), scenario_.assembly.representation);
+    const BodyState start = initial_state(model, init);
+    FTASIM_DEMAND(start.com_W.allFinite() && start.velocity_W.allFinite() && start.omega_W.allFinite() &&
+                      std::abs(start.q_WB.squaredNorm() - 1.0) < 1e-12,
+                  "a body starts in a finite state with a unit quaternion (the loader's ranges)");
+    const int world_index = world_.add_body(model, start, scenario_.assembly.representation);
     bodies_.push_back(make_body_runtime(scenario_, init, std::move(model), world_index, rotors_, control_dt));
-    bodies_.back().id = next_body_id_++;
+    bodies_.back().id = next_body_id_;
+    ++next_body_id_.value;
     module_count_ += static_cast<int>(bodies_.back().model.modules.size());
   }
   states_.resize(bodies_.size());
   find_docking_candidates();
-  events_.push_back(fmt::format(R"({{"type":"start","t":0,"bodies":{},"modules":{},"rotors":{}}})", bodies_.size(),
-                                module_count_, rotors_.size()));
+  events_.emplace_back(event::Start{0.0, bodies_.size(), static_cast<std::size_t>(module_count_), rotors_.size()});
   // Start with the rotors at the speeds that hold the body's weight, as a flight starts from
   // hover: the first control step then only corrects, it does not spin up from rest.
   sense();
@@ -81,15 +86,21 @@ void Simulation::step() {
 }
 
 void Simulation::sense() {
-  for (std::size_t b = 0; b < bodies_.size(); ++b) states_[b] = world_.state(bodies_[b].world_index);
+  for (std::size_t b = 0; b < bodies_.size(); ++b) {
+    states_[b] = world_.state(bodies_[b].world_index);
+    // A non-finite state is the flight's own outcome (monitor: diverged); a finite attitude that
+    // is not a unit quaternion is ftasim's bug (Bullet renormalises every step).
+    const Eigen::Quaterniond& q = states_[b].q_WB;
+    FTASIM_DEMAND(!q.coeffs().allFinite() || std::abs(q.squaredNorm() - 1.0) < 1e-9,
+                  "every body's attitude is a unit quaternion");
+  }
 }
 
 void Simulation::guide() {
   const double t = time_s();
   for (std::size_t bi = 0; bi < bodies_.size(); ++bi)
     if (guide_body(bodies_[bi], t))  // one event as each waypoint takes over, the first one included
-      events_.push_back(fmt::format(R"({{"type":"waypoint","t":{},"body":{},"waypoint":{}}})", t, bodies_[bi].id,
-                                    bodies_[bi].waypoint));
+      events_.emplace_back(event::Waypoint{t, bodies_[bi].id, bodies_[bi].waypoint});
   // A body backing off after a failed capture heads for its stand-off point, straight out from
   // its slot along the slot axis, moving with the receiving body (aiming one capture gap beyond
   // it, so that it gets there in finite time). Once there it flies back in along a straight line
@@ -198,34 +209,34 @@ void Simulation::apply_loads() {
 void Simulation::integrate() {
   world_.step();
   ++steps_;
-  if (steps_ >= total_steps_) stop("ok", -1, "the planned duration was reached");
+  if (steps_ >= total_steps_) stop(RunStatus::Ok, -1, "the planned duration was reached");
 }
 
-void Simulation::stop(const std::string& status, int body, const std::string& why) {
+void Simulation::stop(RunStatus status, int body, std::string why) {
   if (done_) return;
   status_ = status;
   done_ = true;
-  // The last event of every run: why it ended (body -1 when no body caused it).
-  events_.push_back(fmt::format(R"({{"type":"end","t":{},"status":"{}","body":{},"why":"{}"}})", time_s(), status,
-                                body < 0 ? -1 : bodies_[static_cast<std::size_t>(body)].id, why));
+  // The last event of every run: why it ended (no body when none caused it).
+  events_.emplace_back(
+      event::End{time_s(), status, body < 0 ? kNoBody : bodies_[static_cast<std::size_t>(body)].id, std::move(why)});
 }
 
 void Simulation::monitor() {
-  for (std::size_t bi = 0; bi < bodies_.size() && status_ == "ok"; ++bi) {
+  for (std::size_t bi = 0; bi < bodies_.size() && status_ == RunStatus::Ok; ++bi) {
     const BodyState& s = states_[bi];
     const int b = static_cast<int>(bi);
     if (!s.com_W.allFinite() || !s.velocity_W.allFinite() || s.com_W.norm() > 1e4) {
-      stop("diverged", b, "the state left the finite range");
+      stop(RunStatus::Diverged, b, "the state left the finite range");
       return;
     }
     const double tilt = tilt_deg(s.q_WB);
     max_tilt_deg_ = std::max(max_tilt_deg_, tilt);
     if (world_.touches_ground(bodies_[bi].world_index)) {
-      stop("crashed", b, fmt::format("ground contact at {:.2f} m/s", s.velocity_W.norm()));
+      stop(RunStatus::Crashed, b, fmt::format("ground contact at {:.2f} m/s", s.velocity_W.norm()));
       return;
     }
     if (tilt > 90.0) {
-      stop("lost_control", b, fmt::format("tilt {:.0f} deg", tilt));
+      stop(RunStatus::LostControl, b, fmt::format("tilt {:.0f} deg", tilt));
       return;
     }
   }
@@ -257,20 +268,16 @@ void Simulation::module_poses(std::span<double> pose7, std::span<std::uint16_t> 
       out[4] = s.q_WB.x();
       out[5] = s.q_WB.y();
       out[6] = s.q_WB.z();
-      body_of_module[id] = static_cast<std::uint16_t>(b.id);
+      body_of_module[id] = static_cast<std::uint16_t>(b.id.value);
     }
   }
 }
 
-std::vector<std::string> Simulation::take_events() {
-  std::vector<std::string> out;
+std::vector<Event> Simulation::take_events() {
+  std::vector<Event> out;
   out.swap(events_);
   return out;
 }
-
-namespace {
-std::string vec_json(const Eigen::Vector3d& v) { return fmt::format("[{},{},{}]", v.x(), v.y(), v.z()); }
-}  // namespace
 
 void Simulation::find_docking_candidates() {
   // Candidates come from the target assembly's ports (one pass over them, not over all pairs
@@ -305,14 +312,8 @@ void Simulation::find_docking_candidates() {
   }
 }
 
-std::string Simulation::body_list_json(std::initializer_list<int> bodies) const {
-  std::string out = "[";
-  for (const int b : bodies) {
-    if (out.size() > 1) out += ',';
-    out += std::to_string(bodies_[static_cast<std::size_t>(b)].id);
-  }
-  out += ']';
-  return out;
+std::array<BodyId, 2> Simulation::pair_ids(int receiving, int arriving) const {
+  return {bodies_[static_cast<std::size_t>(receiving)].id, bodies_[static_cast<std::size_t>(arriving)].id};
 }
 
 void Simulation::dock() {
@@ -356,16 +357,14 @@ void Simulation::dock() {
         d.retry_since_s = std::numeric_limits<double>::quiet_NaN();
         world_.set_pair_collision(a.world_index, b.world_index, false);
         d.colliding = false;
-        events_.push_back(fmt::format(
-            R"({{"type":"capture","t":{},"bodies":{},"gap_m":{},"lateral_m":{},"attitude_deg":{},"closing_speed_m_s":{}}})", t,
-            body_list_json({receiving, arriving}), m.axial_gap_m, m.lateral_m, m.attitude_deg, m.closing_speed_m_s));
+        events_.emplace_back(event::Capture{t, pair_ids(receiving, arriving), m.axial_gap_m, m.lateral_m, m.attitude_deg,
+                                         m.closing_speed_m_s});
         break;
       case LatchEvent::Released:
         // The pair stays without collisions until the body has backed off: released where the
         // pull let the two overlap, Bullet would push them apart at once.
         ++captures_failed_;
-        events_.push_back(fmt::format(R"({{"type":"release","t":{},"bodies":{},"why":"{}","gap_m":{}}})", t,
-                                      body_list_json({receiving, arriving}), step.reason, m.axial_gap_m));
+        events_.emplace_back(event::Release{t, pair_ids(receiving, arriving), step.reason, m.axial_gap_m});
         break;
       case LatchEvent::BackedOff:  // still active: retrying from here
         world_.set_pair_collision(a.world_index, b.world_index, true);
@@ -374,12 +373,10 @@ void Simulation::dock() {
         d.retry_since_s = t;                     // ... approached from here at the approach speed
         d.retry_from_W = body_position_W(arriving);
         d.retry_target_W.reset();
-        events_.push_back(fmt::format(R"({{"type":"backed_off","t":{},"bodies":{},"gap_m":{}}})", t,
-                                      body_list_json({receiving, arriving}), m.axial_gap_m));
+        events_.emplace_back(event::BackedOff{t, pair_ids(receiving, arriving), m.axial_gap_m});
         break;
       case LatchEvent::Latched:
-        events_.push_back(fmt::format(R"({{"type":"latch","t":{},"bodies":{},"gap_m":{},"lateral_m":{},"attitude_deg":{}}})",
-                                      t, body_list_json({receiving, arriving}), m.axial_gap_m, m.lateral_m, m.attitude_deg));
+        events_.emplace_back(event::Latch{t, pair_ids(receiving, arriving), m.axial_gap_m, m.lateral_m, m.attitude_deg});
         merge(k);
         return;  // the body list changed: the other pairs are watched again from the next step
     }
@@ -393,10 +390,13 @@ void Simulation::merge(std::size_t docking_index) {
   const int arriving = d.pair.arriving == 0 ? d.body_a : d.body_b;
   const BodyRuntime& a = bodies_[receiving];
   const BodyRuntime& b = bodies_[arriving];
-  const std::string ids_before = body_list_json({receiving, arriving});  // before the list changes
+  const std::array<BodyId, 2> ids_before = pair_ids(receiving, arriving);  // before the list changes
   // Bullet's own states at this instant, just before the merge.
   const BodyState sa = world_.state(a.world_index), sb = world_.state(b.world_index);
   const MergeResult r = merge_bodies(scenario_, a.model, sa, b.model, sb);
+  FTASIM_DEMAND(r.state.com_W.allFinite() && r.state.velocity_W.allFinite() && r.state.omega_W.allFinite() &&
+                    std::abs(r.state.q_WB.squaredNorm() - 1.0) < 1e-9,
+                "a merge of two finite bodies gives a finite body with a unit quaternion");
   world_.remove_body(a.world_index);
   world_.remove_body(b.world_index);
   const int world_index = world_.add_body(r.model, r.state, scenario_.assembly.representation);
@@ -430,7 +430,8 @@ void Simulation::merge(std::size_t docking_index) {
     if (i == drop) continue;
     if (i == keep) {
       BodyRuntime m = make_body_runtime(scenario_, merged_specs_.back(), r.model, world_index, bank, control_dt);
-      m.id = next_body_id_++;
+      m.id = next_body_id_;
+      ++next_body_id_.value;
       m.waypoint = waypoint;
       m.setpoint_set = false;
       bodies.push_back(std::move(m));
@@ -484,21 +485,12 @@ void Simulation::merge(std::size_t docking_index) {
   ++merges_;
   merge_wall_s_.push_back(std::chrono::duration<double>(std::chrono::steady_clock::now() - started).count());
 
-  std::string ports = "[", modules = "[";
-  for (const assembly::Port& p : r.closed_ports)
-    ports += fmt::format(R"({}{{"level":{},"modules":[{},{}],"vertices":[{},{}]}})", ports.size() > 1 ? "," : "", p.level,
-                         p.module_a.value, p.module_b.value, p.vertex_a + 1, p.vertex_b + 1);
-  for (const assembly::ModuleId m : r.model.modules) {
-    if (modules.size() > 1) modules += ',';
-    modules += std::to_string(m.value);
-  }
   const double mass = r.model.mass_kg();
-  events_.push_back(fmt::format(
-      R"({{"type":"merge","t":{},"bodies":{},"body":{},"level":{},"ports":{}],"modules":{}],"correction_m":{},"correction_deg":{},"linear_momentum_before":{},"linear_momentum_after":{},"angular_momentum_before":{},"angular_momentum_after":{}}})",
-      time_s(), ids_before, bodies_[static_cast<std::size_t>(keep)].id, r.model.level, ports, modules, r.correction_m, r.correction_deg,
-      vec_json(r.linear_momentum_before_kgm_s), vec_json(linear_momentum_kgm_s(mass, after)),
-      vec_json(r.angular_momentum_before_kgm2_s),
-      vec_json(angular_momentum_kgm2_s(mass, r.model.mass_G.inertia_kgm2, after))));
+  events_.emplace_back(event::Merge{time_s(), ids_before, bodies_[static_cast<std::size_t>(keep)].id, r.model.level,
+                                 r.closed_ports, r.model.modules, r.correction_m, r.correction_deg,
+                                 r.linear_momentum_before_kgm_s, linear_momentum_kgm_s(mass, after),
+                                 r.angular_momentum_before_kgm2_s,
+                                 angular_momentum_kgm2_s(mass, r.model.mass_G.inertia_kgm2, after)});
 }
 
 bool Simulation::assembled() const {

@@ -16,10 +16,12 @@
 #include "engine/body_model.h"
 #include "engine/body_runtime.h"
 #include "engine/docking.h"
+#include "engine/events.h"
 #include "engine/physics_world.h"
 #include "engine/lqr_controller.h"
 #include "engine/pid_controller.h"
 #include "engine/rotor_bank.h"
+#include "engine/run_status.h"
 #include "engine/scenario.h"
 #include "engine/stage_profile.h"
 
@@ -37,7 +39,7 @@ class Simulation {
 
   int body_count() const { return static_cast<int>(bodies_.size()); }
   // Body b (an index among the bodies flying now) and its stable id (BodyRuntime::id).
-  int body_id(int b) const { return bodies_[b].id; }
+  BodyId body_id(int b) const { return bodies_[b].id; }
   const BodyRuntime& body(int b) const { return bodies_[b]; }
   BodyState body_state(int b) const { return world_.state(bodies_[b].world_index); }
   // The body's geometric centre (what positions in scenario files and waypoints refer to).
@@ -52,14 +54,14 @@ class Simulation {
   // body each belongs to.
   void module_poses(std::span<double> pose7, std::span<std::uint16_t> body_of_module) const;
 
-  // "ok" or why the run stopped early: "crashed", "diverged", "lost_control".
-  const std::string& status() const { return status_; }
+  // Ok, or why the run stopped early.
+  RunStatus status() const { return status_; }
   double max_tilt_deg() const { return max_tilt_deg_; }
   // Distance of each body's geometric centre from its setpoint (the altitude difference only in
   // attitude guidance, which does not hold x and y), largest over bodies.
   double position_error_m() const;
-  // Events since the last call, one JSON object each (time order).
-  std::vector<std::string> take_events();
+  // Events since the last call, in time order (the recorder serialises them: event_json).
+  std::vector<Event> take_events();
 
   // Docking so far: merges done, captures released without a latch.
   int merges() const { return merges_; }
@@ -104,10 +106,10 @@ class Simulation {
   void dock();         // the latch pairs: capture, release, back-off, latch and merge
   void merge(std::size_t docking_index);
   void find_docking_candidates();
-  std::string body_list_json(std::initializer_list<int> bodies) const;
+  std::array<BodyId, 2> pair_ids(int receiving, int arriving) const;
   void integrate();
   void monitor();
-  void stop(const std::string& status, int body, const std::string& why);
+  void stop(RunStatus status, int body, std::string why);
 
   scenario::Scenario scenario_;
   double dt_s_;
@@ -119,15 +121,15 @@ class Simulation {
   std::vector<BodyState> states_;
   int module_count_ = 0;
   bool done_ = false;
-  std::string status_ = "ok";
+  RunStatus status_ = RunStatus::Ok;
   double max_tilt_deg_ = 0.0;
-  std::vector<std::string> events_;
+  std::vector<Event> events_;
   StageProfile profile_;
   std::vector<Docking> docking_;
   std::deque<scenario::InitialBody> merged_specs_;  // the scripts of merged bodies (stable addresses)
   int merges_ = 0, captures_failed_ = 0;
   int active_pairs_ = 0;  // pairs for which Docking::active(): the others are looked at on control steps
-  int next_body_id_ = 0;  // BodyRuntime::id of the next body made
+  BodyId next_body_id_{0};  // BodyRuntime::id of the next body made
   std::vector<double> merge_wall_s_;
 };
 

@@ -29,6 +29,8 @@ add_executable(engine_tests
   engine/body_model_test.cpp
   engine/merge_test.cpp
   engine/simulation_test.cpp
+  engine/event_json_test.cpp
+  engine/demand_test.cpp
   engine/simulation_docking_test.cpp
   engine/simulation_lqr_spec_test.cpp
   engine/body_runtime_test.cpp

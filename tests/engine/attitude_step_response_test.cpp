@@ -145,7 +145,7 @@ StepResponse measure(int level, Case c) {
     t_prev = t;
     roll_prev = roll;
   }
-  r.status = sim.status();
+  r.status = std::string(status_name(sim.status()));
   return r;
 }
 

@@ -267,7 +267,7 @@ Approach fly_approach(Path path) {
     a.final_error_m = (p - Eigen::Vector3d(0.5, 0.0, 3.0)).norm();
     a.overshoot_m = std::max(a.overshoot_m, p.x() - 0.5);
   }
-  EXPECT_EQ(sim.status(), "ok");
+  EXPECT_EQ(sim.status(), engine::RunStatus::Ok);
   return a;
 }
 

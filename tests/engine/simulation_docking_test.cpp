@@ -1,4 +1,5 @@
 // Tests of docking in engine/simulation: capture, latch and merge in flight, momentum and poses across merges, failure cases.
+#include "engine/event_json.h"
 #include "engine/simulation.h"
 
 #include <cmath>
@@ -66,7 +67,7 @@ scenario::Scenario level1_docking(int arrivals, double approach_s = 5.0) {
 }
 
 std::vector<nlohmann::json> events_of(Simulation& sim, const std::string& type, std::vector<nlohmann::json>& all) {
-  for (const std::string& e : sim.take_events()) all.push_back(nlohmann::json::parse(e));
+  for (const Event& e : sim.take_events()) all.push_back(nlohmann::json::parse(event_json(e)));
   std::vector<nlohmann::json> out;
   for (const auto& e : all)
     if (e["type"] == type) out.push_back(e);
@@ -111,7 +112,7 @@ TEST(SimulationDocking, FourTetracoptersBecomeAHoveringOneAssembly) {
     EXPECT_LT(rel(vec(m["angular_momentum_after"]), vec(m["angular_momentum_before"])), 1e-9);
     EXPECT_EQ(m["ports"].size(), static_cast<std::size_t>(merges_seen)) << "the k-th arrival closes k ports";
   }
-  ASSERT_EQ(sim.status(), "ok");
+  ASSERT_EQ(sim.status(), engine::RunStatus::Ok);
   events_of(sim, "", all);
   EXPECT_EQ(types(all), (std::vector<std::string>{"capture", "latch", "merge", "capture", "latch", "merge", "capture",
                                                   "latch", "merge"}));
@@ -162,7 +163,7 @@ TEST(SimulationDocking, SameScenarioGivesIdenticalEventLogs) {
     std::string out;
     while (!sim.finished()) {
       sim.step();
-      for (const std::string& e : sim.take_events()) out += e + "\n";
+      for (const Event& e : sim.take_events()) out += event_json(e) + "\n";
     }
     return out;
   };

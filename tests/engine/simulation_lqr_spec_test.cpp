@@ -70,7 +70,7 @@ TEST(SimulationLqrSpec, ChangedWeightsStillHoldTheSetpoint) {
   s.initial[0].waypoints = {scenario::Waypoint{0.0, {0.2, -0.1, 2.2}, 10.0, {}}};
   Simulation sim(s);
   while (!sim.finished()) sim.step();
-  ASSERT_EQ(sim.status(), "ok");
+  ASSERT_EQ(sim.status(), engine::RunStatus::Ok);
   EXPECT_LT(sim.position_error_m(), 0.01);
 }
 

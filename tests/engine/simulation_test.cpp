@@ -1,4 +1,5 @@
 // Tests of engine/simulation: hover against the closed form, position hold, waypoints and determinism.
+#include "engine/event_json.h"
 #include "engine/simulation.h"
 
 #include <cmath>
@@ -32,7 +33,7 @@ TEST(Simulation, TetracopterHoversAtTheClosedFormSpeed) {
   // 2, 4, equal speeds balance every moment, so w0 = sqrt(m g / (k_T sum eta_j)).
   Simulation sim(hover(0, 3.0));
   run(sim);
-  ASSERT_EQ(sim.status(), "ok");
+  ASSERT_EQ(sim.status(), engine::RunStatus::Ok);
   const scenario::Scenario& s = sim.scenario();
   const double m = 0.740, eta_sum = 0.38 * 3 + 0.56;
   const double w0 = std::sqrt(m * kG / (s.module.rotor.k_thrust_N_per_rad2s2 * eta_sum));
@@ -53,7 +54,7 @@ TEST(Simulation, AssembliesHoverWithTheirWeight) {
   for (int level = 1; level <= 2; ++level) {
     Simulation sim(hover(level, 2.0));
     run(sim);
-    ASSERT_EQ(sim.status(), "ok");
+    ASSERT_EQ(sim.status(), engine::RunStatus::Ok);
     const double mass = assembly::assembly_mass(sim.scenario().module, level).total.mass_kg;
     double thrust = 0;
     const auto& r = sim.scenario().module.rotor;
@@ -72,7 +73,7 @@ TEST(Simulation, PositionHoldSettlesWithinOneCentimetre) {
   s.initial[0].waypoints = {scenario::Waypoint{0.0, {0.0, 0.0, 3.0}, 30.0, {}}};
   Simulation sim(s);
   run(sim);
-  ASSERT_EQ(sim.status(), "ok");
+  ASSERT_EQ(sim.status(), engine::RunStatus::Ok);
   EXPECT_LT(sim.position_error_m(), 0.01);
   const Eigen::Matrix3d R = sim.body_state(0).q_WB.toRotationMatrix();
   EXPECT_NEAR(std::atan2(R(1, 0), R(0, 0)) * 180.0 / M_PI, 30.0, 0.5);  // yaw reached
@@ -85,7 +86,7 @@ TEST(Simulation, LqrHoldsPositionToo) {
     s.initial[0].waypoints = {scenario::Waypoint{0.0, {0.3, -0.2, 3.3}, 20.0, {}}};
     Simulation sim(s);
     run(sim);
-    ASSERT_EQ(sim.status(), "ok") << "level " << level;
+    ASSERT_EQ(sim.status(), engine::RunStatus::Ok) << "level " << level;
     EXPECT_LT(sim.position_error_m(), 0.01) << "level " << level;
   }
 }
@@ -122,8 +123,8 @@ double representation_gap_m(double physics_rate_hz) {
     links.step();
     worst = std::max(worst, (collapsed.body_position_W(0) - links.body_position_W(0)).norm());
   }
-  EXPECT_EQ(collapsed.status(), "ok");
-  EXPECT_EQ(links.status(), "ok");
+  EXPECT_EQ(collapsed.status(), engine::RunStatus::Ok);
+  EXPECT_EQ(links.status(), engine::RunStatus::Ok);
   return worst;
 }
 
@@ -144,8 +145,8 @@ TEST(Simulation, EachWaypointIsReportedOnceWhenItTakesOver) {
   Simulation sim(s);
   run(sim);
   std::vector<std::string> waypoints;
-  for (const auto& e : sim.take_events())
-    if (e.find("\"waypoint\"") != std::string::npos) waypoints.push_back(e);
+  for (const Event& ev : sim.take_events())
+    if (std::holds_alternative<event::Waypoint>(ev)) waypoints.push_back(event_json(ev));
   ASSERT_EQ(waypoints.size(), 3u);
   EXPECT_NE(waypoints[0].find("\"t\":0,"), std::string::npos) << waypoints[0];
   EXPECT_NE(waypoints[1].find("\"t\":1,"), std::string::npos) << waypoints[1];
@@ -155,8 +156,8 @@ TEST(Simulation, EachWaypointIsReportedOnceWhenItTakesOver) {
   Simulation later(s);
   run(later);
   std::size_t n = 0;
-  for (const auto& e : later.take_events())
-    if (e.find("\"type\":\"waypoint\"") != std::string::npos) {
+  for (const Event& ev : later.take_events())
+    if (const std::string e = event_json(ev); e.find("\"type\":\"waypoint\"") != std::string::npos) {
       EXPECT_EQ(n == 0, e.find("\"t\":1,") != std::string::npos) << e;
       ++n;
     }
@@ -169,12 +170,15 @@ TEST(Simulation, ADropFromLowHoverCrashes) {
   s.initial[0].waypoints = {scenario::Waypoint{0.0, {0.0, 0.0, -2.0}, 0.0, {}}};  // commanded into the ground
   Simulation sim(s);
   run(sim);
-  EXPECT_EQ(sim.status(), "crashed");
+  EXPECT_EQ(sim.status(), engine::RunStatus::Crashed);
   EXPECT_LT(sim.time_s(), 3.0);
   const auto events = sim.take_events();
   ASSERT_FALSE(events.empty());
-  EXPECT_NE(events.back().find("\"type\":\"end\""), std::string::npos);
-  EXPECT_NE(events.back().find("\"crashed\""), std::string::npos);
+  const auto* end = std::get_if<event::End>(&events.back());
+  ASSERT_NE(end, nullptr) << event_json(events.back());
+  EXPECT_EQ(end->status, RunStatus::Crashed);
+  EXPECT_EQ(end->body, BodyId{0});
+  EXPECT_NE(event_json(events.back()).find("\"status\":\"crashed\""), std::string::npos);
 }
 
 }  // namespace

@@ -157,7 +157,7 @@ int bench_merge(const BenchOptions& o) {
   for (int k = 0; k < o.repeat; ++k) {
     engine::Simulation sim(scene);
     while (!sim.finished() && sim.merges() < 3) sim.step();
-    status = sim.status();
+    status = std::string(engine::status_name(sim.status()));
     bodies_left = sim.body_count();
     const auto& walls = sim.merge_wall_s();
     if (best.empty()) best = walls;

@@ -115,7 +115,7 @@ FlightTiming time_ftasim(const scenario::Scenario& scene, engine::StageProfile* 
   t.sim_s = sim.time_s();
   t.build_s = std::chrono::duration<double>(start - built).count();
   t.wall_s = std::chrono::duration<double>(end - start).count();
-  t.status = sim.status();
+  t.status = std::string(engine::status_name(sim.status()));
   t.position_error_m = sim.position_error_m();
   if (profile) *profile = sim.profile();
   return t;

@@ -170,7 +170,7 @@ void expect_same_flight(const scenario::Scenario& scene) {
   run(mj);
   run(sim);
   ASSERT_EQ(mj.status(), "ok");
-  ASSERT_EQ(sim.status(), "ok");
+  ASSERT_EQ(sim.status(), engine::RunStatus::Ok);
   ASSERT_EQ(mj.steps(), sim.steps());
   const Eigen::Vector3d a = mj.body_position_W(0), b = sim.body_position_W(0);
   EXPECT_LT((a - b).norm(), 1e-3) << "mujoco " << a.transpose() << ", ftasim " << b.transpose();

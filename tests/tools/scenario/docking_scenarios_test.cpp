@@ -9,6 +9,7 @@
 #include <nlohmann/json.hpp>
 
 #include "assembly/assembly_mass.h"
+#include "engine/event_json.h"
 #include "engine/body_runtime.h"
 #include "engine/simulation.h"
 #include "tools/scenario/scenario_loader.h"
@@ -29,8 +30,8 @@ Flown fly(engine::Simulation& sim) {
   const auto v = [](const nlohmann::json& j) { return Eigen::Vector3d(j[0], j[1], j[2]); };
   while (!sim.finished()) {
     sim.step();
-    for (const std::string& text : sim.take_events()) {
-      const nlohmann::json e = nlohmann::json::parse(text);
+    for (const engine::Event& ev : sim.take_events()) {
+      const nlohmann::json e = nlohmann::json::parse(engine::event_json(ev));
       if (e["type"] != "merge") continue;
       ++f.merge_events;
       const Eigen::Vector3d l0 = v(e["linear_momentum_before"]), l1 = v(e["linear_momentum_after"]);
@@ -50,7 +51,7 @@ void expect_assembled_and_hovering(const std::string& file, int level,
   scenario.assembly.representation = representation;
   engine::Simulation sim(scenario);
   const Flown f = fly(sim);
-  ASSERT_EQ(sim.status(), "ok");
+  ASSERT_EQ(sim.status(), engine::RunStatus::Ok);
   const int modules = 1 << (2 * level);
   EXPECT_EQ(f.merges, modules - 1);  // one body from `modules` free ones
   EXPECT_EQ(f.merge_events, f.merges);
@@ -84,7 +85,7 @@ TEST(DockingScenarios, DockLevel2AsLinks) { expect_assembled_and_hovering("dock_
 TEST(DockingScenarios, DockPairLatchesOnePort) {
   engine::Simulation sim(load_scenario((fs::path(FTASIM_SOURCE_DIR) / "scenarios" / "dock_pair.yaml").string()));
   const Flown f = fly(sim);
-  ASSERT_EQ(sim.status(), "ok");
+  ASSERT_EQ(sim.status(), engine::RunStatus::Ok);
   EXPECT_EQ(f.merges, 1);
   EXPECT_LT(f.worst_linear_rel, 1e-9);
   EXPECT_LT(f.worst_angular_rel, 1e-9);
@@ -100,15 +101,15 @@ TEST(DockingScenarios, DockRetryFailsOnceThenLatches) {
   std::vector<std::string> sequence;
   while (!sim.finished()) {
     sim.step();
-    for (const std::string& text : sim.take_events()) {
-      const nlohmann::json e = nlohmann::json::parse(text);
+    for (const engine::Event& ev : sim.take_events()) {
+      const nlohmann::json e = nlohmann::json::parse(engine::event_json(ev));
       if (e["type"] == "release") {
         EXPECT_EQ(e["why"], "timeout");
       }
       if (e["type"] != "waypoint" && e["type"] != "start" && e["type"] != "end") sequence.push_back(e["type"]);
     }
   }
-  ASSERT_EQ(sim.status(), "ok");
+  ASSERT_EQ(sim.status(), engine::RunStatus::Ok);
   EXPECT_EQ(sequence, (std::vector<std::string>{"capture", "release", "backed_off", "capture", "latch", "merge"}));
   EXPECT_EQ(sim.captures_failed(), 1);
   EXPECT_EQ(sim.merges(), 1);

@@ -1,0 +1,86 @@
+// The events of a run as typed values (start, waypoint, docking, end), serialised only by the recorder.
+#pragma once
+
+#include <array>
+#include <cstddef>
+#include <string>
+#include <string_view>
+#include <variant>
+#include <vector>
+
+#include <Eigen/Core>
+
+#include "assembly/fractal.h"
+#include "assembly/ids.h"
+#include "engine/body_id.h"
+#include "engine/run_status.h"
+
+namespace ftasim::engine {
+
+// One struct per event type of events.jsonl (docs/outputs.md lists their keys); `t_s` is the
+// simulated time. Docking events name the pair as {receiving, arriving}.
+namespace event {
+
+struct Start {
+  double t_s = 0;
+  std::size_t bodies = 0, modules = 0, rotors = 0;
+};
+// A waypoint of a body's path takes over (the first one included).
+struct Waypoint {
+  double t_s = 0;
+  BodyId body;
+  std::size_t waypoint = 0;
+};
+struct Capture {
+  double t_s = 0;
+  std::array<BodyId, 2> bodies;
+  double gap_m = 0, lateral_m = 0, attitude_deg = 0, closing_speed_m_s = 0;
+};
+// A capture that did not close; `why` is one of LatchPair's reasons ("timeout", "gap_opened").
+struct Release {
+  double t_s = 0;
+  std::array<BodyId, 2> bodies;
+  std::string_view why;
+  double gap_m = 0;
+};
+struct BackedOff {
+  double t_s = 0;
+  std::array<BodyId, 2> bodies;
+  double gap_m = 0;
+};
+struct Latch {
+  double t_s = 0;
+  std::array<BodyId, 2> bodies;
+  double gap_m = 0, lateral_m = 0, attitude_deg = 0;
+};
+// The two bodies became `body`; momenta world frame, angular about the world origin.
+struct Merge {
+  double t_s = 0;
+  std::array<BodyId, 2> bodies;
+  BodyId body;
+  int level = 0;
+  std::vector<assembly::Port> ports;       // the ports the merge closed
+  std::vector<assembly::ModuleId> modules;  // the merged body's
+  double correction_m = 0, correction_deg = 0;
+  Eigen::Vector3d linear_momentum_before = Eigen::Vector3d::Zero(), linear_momentum_after = Eigen::Vector3d::Zero();
+  Eigen::Vector3d angular_momentum_before = Eigen::Vector3d::Zero(), angular_momentum_after = Eigen::Vector3d::Zero();
+};
+// The last event of every run: why it ended; `body` kNoBody when no body caused it.
+struct End {
+  double t_s = 0;
+  RunStatus status = RunStatus::Ok;
+  BodyId body;
+  std::string why;
+};
+
+}  // namespace event
+
+using Event = std::variant<event::Start, event::Waypoint, event::Capture, event::Release, event::BackedOff,
+                           event::Latch, event::Merge, event::End>;
+
+// The event's simulated time, s.
+double event_time_s(const Event& e);
+// Its name in the outputs ("start", "waypoint", "capture", ...).
+std::string_view event_type(const Event& e);
+
+}  // namespace ftasim::engine
