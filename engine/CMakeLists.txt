@@ -1,10 +1,11 @@
 # ftasim_replay: a leaf with no physics: the replay file format and the file handling every reader
-# and writer of ftasim shares (regular-file input, owned temporaries, staged outputs, printable
-# text). The renderer links it, not the engine, and so never links Bullet.
+# and writer of ftasim shares (regular-file input, owned temporaries and their one atomic commit,
+# staged outputs, printable text). The renderer links it, not the engine, and so never links Bullet.
 # The replay file: JSON in its header and events, zlib's crc32 for its checksums.
 find_package(ZLIB REQUIRED)
 add_library(ftasim_replay STATIC
   replay_file.cpp
+  atomic_output.cpp
   staged_file.cpp
   temporary_file.cpp
   input_file.cpp

@@ -1,9 +1,9 @@
 // The replay file (.ftr): its writer, streaming to a temporary, and its reader, validating everything up front.
 #include "engine/replay_file.h"
+#include "engine/atomic_output.h"
 #include "engine/input_file.h"
 #include "engine/printable_text.h"
 #include "engine/scenario.h"
-#include "engine/temporary_file.h"
 
 #include <algorithm>
 #include <bit>
@@ -404,35 +404,31 @@ ReplayWriter::ReplayWriter(const std::string& path, const ReplayHeader& header)
   if (target.has_parent_path()) fs::create_directories(target.parent_path(), ec);
   if (ec) throw std::runtime_error(path + ": cannot create folder: " + ec.message());
   if (fs::is_directory(target, ec)) throw std::runtime_error(path + ": cannot write: a folder of that name exists");
-  tmp_path_ = temporary_path_for(path);
-  file_ = create_owned_temporary(tmp_path_, path);
+  output_.emplace(path, AtomicOutput::Kind::File);
+  file_ = output_->open_stream();
 
-  frame_buffer_.assign(padded8(frame_payload_bytes(static_cast<std::size_t>(modules_))), 0);
-  const double expected_frames = header.duration_s * header.record_rate_hz + 2;
-  frame_offsets_.reserve(static_cast<std::size_t>(std::min(expected_frames, 1e7)));
+  try {  // a constructor that throws runs no destructor: the stream is closed here
+    frame_buffer_.assign(padded8(frame_payload_bytes(static_cast<std::size_t>(modules_))), 0);
+    const double expected_frames = header.duration_s * header.record_rate_hz + 2;
+    frame_offsets_.reserve(static_cast<std::size_t>(std::min(expected_frames, 1e7)));
 
-  std::uint8_t preamble[kPreambleBytes] = {};
-  std::memcpy(preamble, kMagic, 8);
-  store<std::uint16_t>(preamble + 8, kReplayVersionMajor);
-  store<std::uint16_t>(preamble + 10, kReplayVersionMinor);
-  store<std::uint32_t>(preamble + 12, crc_of(preamble, 12));
-  try {
+    std::uint8_t preamble[kPreambleBytes] = {};
+    std::memcpy(preamble, kMagic, 8);
+    store<std::uint16_t>(preamble + 8, kReplayVersionMajor);
+    store<std::uint16_t>(preamble + 10, kReplayVersionMinor);
+    store<std::uint32_t>(preamble + 12, crc_of(preamble, 12));
     put(preamble, sizeof preamble);
     write_record(kHeadTag, 0, bytes_of(text.data()), text.size());
   } catch (...) {
-    std::fclose(file_);
+    if (file_) std::fclose(file_);  // output_, a member, removes the temporary as it goes
     file_ = nullptr;
-    fs::remove(tmp_path_, ec);
     throw;
   }
 }
 
 ReplayWriter::~ReplayWriter() {
   if (file_) std::fclose(file_);
-  if (!finished_ && !tmp_path_.empty()) {
-    std::error_code ignored;
-    fs::remove(tmp_path_, ignored);
-  }
+  // output_ goes next, and removes the temporary unless finish() committed it.
 }
 
 void ReplayWriter::check_open(const char* what) const {
@@ -557,9 +553,7 @@ void ReplayWriter::finish(const std::string& status) {
   const bool closed = std::fclose(file_) == 0;
   file_ = nullptr;
   if (!flushed || !closed) throw std::runtime_error(path_ + ": cannot write: " + why);
-  std::error_code ec;
-  fs::rename(tmp_path_, path_, ec);
-  if (ec) throw std::runtime_error(path_ + ": cannot rename into place: " + ec.message());
+  output_->commit();
   finished_ = true;
 }
 

@@ -5,12 +5,15 @@
 #include <cstddef>
 #include <cstdint>
 #include <cstdio>
+#include <optional>
 #include <span>
 #include <stdexcept>
 #include <string>
 #include <vector>
 
 #include <nlohmann/json.hpp>
+
+#include "engine/atomic_output.h"
 
 namespace ftasim::engine {
 
@@ -126,7 +129,7 @@ class ReplayWriter {
   void check_open(const char* what) const;
 
   std::string path_;
-  std::string tmp_path_;
+  std::optional<AtomicOutput> output_;  // the temporary, made once the header is checked
   std::FILE* file_ = nullptr;
   std::uint64_t offset_ = 0;  // bytes written so far
   int modules_ = 0;

@@ -1,27 +1,20 @@
-// StagedFile: temporary-then-rename output files.
+// StagedFile: a buffered stream over an AtomicOutput.
 #include "engine/staged_file.h"
 
 #include <cerrno>
 #include <cstring>
-#include <filesystem>
 #include <stdexcept>
-
-#include <unistd.h>
-
-#include "engine/temporary_file.h"
 
 namespace ftasim::engine {
 
-StagedFile::StagedFile(std::string path) : path_(std::move(path)) {
-  tmp_path_ = temporary_path_for(path_);
-  file_ = create_owned_temporary(tmp_path_, path_);  // locked while open: a later run can tell it is not stale
+// Owned while it lives: a later run can tell the temporary from a killed run's.
+StagedFile::StagedFile(std::string path) : path_(std::move(path)), output_(path_, AtomicOutput::Kind::File) {
+  file_ = output_.open_stream();
 }
 
 StagedFile::~StagedFile() {
-  if (file_) {
-    std::fclose(file_);
-    std::remove(tmp_path_.c_str());
-  }
+  if (file_) std::fclose(file_);
+  // output_ goes next, and removes the temporary unless committed.
 }
 
 void StagedFile::write(std::string_view text) {
@@ -35,15 +28,12 @@ void StagedFile::commit() {
   const bool flushed = std::fflush(file_) == 0;
   const bool closed = std::fclose(file_) == 0;
   file_ = nullptr;
-  if (!flushed || !closed) {
-    std::remove(tmp_path_.c_str());
-    throw std::runtime_error(path_ + ": cannot write: " + std::strerror(errno));
-  }
-  std::error_code ec;
-  std::filesystem::rename(tmp_path_, path_, ec);
-  if (ec) {
-    std::remove(tmp_path_.c_str());
-    throw std::runtime_error(path_ + ": cannot rename into place: " + ec.message());
+  try {
+    if (!flushed || !closed) throw std::runtime_error(path_ + ": cannot write: " + std::strerror(errno));
+    output_.commit();
+  } catch (...) {
+    output_.discard();  // the temporary goes at once, as the caller may not destroy this soon
+    throw;
   }
 }
 

@@ -3,9 +3,8 @@
 
 #include <algorithm>
 #include <cerrno>
-#include <cstring>
 #include <filesystem>
-#include <stdexcept>
+#include <system_error>
 
 #include <fcntl.h>
 #include <sys/file.h>
@@ -35,28 +34,8 @@ void own_temporary(int fd, const std::string& path) {
   // A fresh temporary (its name holds our pid) is never locked by anyone else: wait-free.
   while (::flock(fd, LOCK_EX | LOCK_NB) != 0) {
     if (errno == EINTR) continue;
-    throw std::runtime_error(path + ": cannot lock the temporary: " + std::strerror(errno));
+    throw std::system_error(errno, std::generic_category(), path + ": cannot lock the temporary");
   }
-}
-
-std::FILE* create_owned_temporary(const std::string& tmp_path, const std::string& target) {
-  const int fd = ::open(tmp_path.c_str(), O_WRONLY | O_CREAT | O_TRUNC | O_CLOEXEC, 0666);
-  if (fd < 0) throw std::runtime_error(target + ": cannot write: " + std::strerror(errno));
-  std::FILE* file = ::fdopen(fd, "wb");
-  if (!file) {
-    const int error = errno;
-    ::close(fd);
-    std::remove(tmp_path.c_str());
-    throw std::runtime_error(target + ": cannot write: " + std::strerror(error));
-  }
-  try {
-    own_temporary(fd, tmp_path);
-  } catch (...) {
-    std::fclose(file);
-    std::remove(tmp_path.c_str());
-    throw;
-  }
-  return file;
 }
 
 std::size_t remove_stale_temporaries(const std::string& dir, const std::vector<std::string>& target_names) {

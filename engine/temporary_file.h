@@ -2,7 +2,6 @@
 #pragma once
 
 #include <cstddef>
-#include <cstdio>
 #include <string>
 #include <vector>
 
@@ -13,12 +12,10 @@ std::string temporary_path_for(const std::string& target);
 
 // Marks the open temporary `fd` (a file or a folder) as owned by this process for as long as
 // the descriptor stays open: an exclusive flock, which the kernel releases however the process
-// ends (SIGKILL included). Throws std::runtime_error naming `path` when it cannot.
+// ends (SIGKILL included). Throws std::system_error "<path>: cannot lock the temporary: <reason>"
+// when it cannot (its code is the errno). Outputs make and own their temporaries through
+// AtomicOutput (engine/atomic_output.h), which calls this.
 void own_temporary(int fd, const std::string& path);
-
-// Creates (or truncates) the temporary file `tmp_path`, owned as above, open for writing; throws
-// std::runtime_error "<target>: cannot write: <reason>" (nothing is left behind then).
-std::FILE* create_owned_temporary(const std::string& tmp_path, const std::string& target);
 
 // Removes, in folder `dir`, the temporaries "<name>.tmp.<digits>" of the given target names
 // (plain names, no folder) that no live process owns: what a killed run or render left behind.

@@ -21,6 +21,8 @@ add_executable(engine_tests
   engine/replay_file_test.cpp
   engine/input_file_test.cpp
   engine/temporary_file_test.cpp
+  engine/atomic_output_test.cpp
+  engine/staged_file_test.cpp
   engine/printable_text_test.cpp
   engine/replay_rules_test.cpp
   engine/rotor_bank_test.cpp

@@ -6,6 +6,7 @@
 #include <csignal>
 #include <filesystem>
 #include <fstream>
+#include <system_error>
 
 #include <fcntl.h>
 #include <sys/wait.h>
@@ -15,6 +16,15 @@ namespace ftasim::engine {
 namespace {
 
 namespace fs = std::filesystem;
+
+// The temporary of `target`, created and owned as AtomicOutput does it (engine/atomic_output.h),
+// but left in place when the descriptor closes: what a killed owner leaves.
+int create_owned(const std::string& target) {
+  const std::string tmp = temporary_path_for(target);
+  const int fd = ::open(tmp.c_str(), O_WRONLY | O_CREAT | O_TRUNC | O_CLOEXEC, 0666);
+  if (fd >= 0) own_temporary(fd, tmp);
+  return fd;
+}
 
 fs::path scratch(const std::string& name) {
   const fs::path d = fs::temp_directory_path() / ("ftasim_temporary_" + name + "_" + std::to_string(::getpid()));
@@ -30,11 +40,11 @@ TEST(TemporaryFile, IsNamedForItsTargetAndThisProcess) {
 TEST(TemporaryFile, AnOwnedTemporaryIsKeptAndAClosedOneIsRemoved) {
   const fs::path d = scratch("owned");
   const std::string target = (d / "summary.json").string();
-  std::FILE* owned = create_owned_temporary(temporary_path_for(target), target);
-  ASSERT_NE(owned, nullptr);
+  const int owned = create_owned(target);
+  ASSERT_GE(owned, 0);
   EXPECT_EQ(remove_stale_temporaries(d.string(), {"summary.json"}), 0u);
   EXPECT_TRUE(fs::exists(temporary_path_for(target)));
-  std::fclose(owned);  // the owner lets go: the lock goes with the descriptor
+  ::close(owned);  // the owner lets go: the lock goes with the descriptor
   EXPECT_EQ(remove_stale_temporaries(d.string(), {"summary.json"}), 1u);
   EXPECT_FALSE(fs::exists(temporary_path_for(target)));
   fs::remove_all(d);
@@ -64,10 +74,8 @@ TEST(TemporaryFile, WhatAKilledOwnerLeftIsStale) {
   const pid_t child = ::fork();
   ASSERT_GE(child, 0);
   if (child == 0) {  // the owner: makes its temporary, says so, and waits to be killed
-    std::FILE* f = create_owned_temporary(temporary_path_for(target), target);
-    std::fputs("partial", f);
-    std::fflush(f);
-    const char c = f ? '1' : '0';
+    const int fd = create_owned(target);
+    const char c = fd >= 0 && ::write(fd, "partial", 7) == 7 ? '1' : '0';
     (void)!::write(ready[1], &c, 1);
     for (;;) ::pause();
   }
@@ -89,12 +97,13 @@ TEST(TemporaryFile, WhatAKilledOwnerLeftIsStale) {
   fs::remove_all(d);
 }
 
-TEST(TemporaryFile, AnUnwritableTemporaryIsOneErrorNamingTheTarget) {
+TEST(TemporaryFile, AFailedLockIsOneErrorNamingTheTemporary) {
   try {
-    create_owned_temporary("/nonexistent-folder/x.tmp.1", "/nonexistent-folder/x");
+    own_temporary(-1, "out/replay.ftr.tmp.1");  // flock on no descriptor: EBADF
     FAIL() << "no error";
-  } catch (const std::runtime_error& e) {
-    EXPECT_EQ(std::string(e.what()), "/nonexistent-folder/x: cannot write: No such file or directory");
+  } catch (const std::system_error& e) {
+    EXPECT_EQ(std::string(e.what()), "out/replay.ftr.tmp.1: cannot lock the temporary: Bad file descriptor");
+    EXPECT_EQ(e.code().value(), EBADF);
   }
 }
 
