@@ -23,6 +23,7 @@
 #include <time.h>
 #include <unistd.h>
 
+#include "engine/atomic_output.h"
 #include "engine/temporary_file.h"
 #include "tools/render/fd_write.h"
 #include "tools/render/png_file.h"
@@ -97,27 +98,40 @@ std::string cannot_create_text(const fs::path& target, int err) {
   return "cannot write in folder " + parent.string() + ": " + errno_text(err);
 }
 
-// Creates (or empties) the temporary file `tmp` for `out_path` and owns it (an flock that
-// lasts while the descriptor is open); the descriptor, open for writing. Nothing is left on failure.
-int create_owned_file(const std::string& out_path, const std::string& tmp) {
-  const int fd = ::open(tmp.c_str(), O_WRONLY | O_CREAT | O_TRUNC | O_CLOEXEC, 0666);
-  if (fd < 0) throw RenderOutputError(out_path, cannot_create_text(out_path, errno));
-  try {
-    engine::own_temporary(fd, tmp);
-  } catch (const std::runtime_error& e) {
-    ::unlink(tmp.c_str());
-    ::close(fd);
-    throw RenderOutputError(out_path, e.what());
+// A failure of engine::AtomicOutput before the commit, in the renderer's words for `out_path`.
+[[noreturn]] void throw_render_error(const std::string& out_path, const engine::AtomicOutputError& e) {
+  using Step = engine::AtomicOutputError::Step;
+  switch (e.step()) {
+    case Step::Create:
+      throw RenderOutputError(out_path, cannot_create_text(e.target(), e.error()));
+    case Step::Open:
+      throw RenderOutputError(out_path, "cannot open its temporary folder: " + errno_text(e.error()));
+    case Step::Duplicate:
+      throw RenderOutputError(out_path, "cannot hold the temporary: " + errno_text(e.error()));
+    case Step::Lock:
+    case Step::Commit:
+      break;
   }
-  return fd;
+  throw RenderOutputError(out_path, e.what());
 }
 
-// A second descriptor of the same open file: it keeps the flock (which belongs to the open file,
-// not the descriptor) after the first is closed, until the rename into place is done.
-int keep_lock(const std::string& out_path, int fd) {
-  const int kept = ::fcntl(fd, F_DUPFD_CLOEXEC, 3);
-  if (kept < 0) throw RenderOutputError(out_path, "cannot hold the temporary: " + errno_text(errno));
-  return kept;
+// The temporary of `target` (a file, or a sequence's folder) for `out_path`, made and owned by
+// engine::AtomicOutput (an flock held until the commit or the removal). Nothing is left on failure.
+engine::AtomicOutput create_owned(const std::string& out_path, const fs::path& target, engine::AtomicOutput::Kind kind) {
+  try {
+    return engine::AtomicOutput(target.string(), kind);
+  } catch (const engine::AtomicOutputError& e) {
+    throw_render_error(out_path, e);
+  }
+}
+
+// A descriptor of the owned temporary file to write and close, the lock staying with `out`.
+int writer_for(const std::string& out_path, const engine::AtomicOutput& out) {
+  try {
+    return out.duplicate_fd();
+  } catch (const engine::AtomicOutputError& e) {
+    throw_render_error(out_path, e);
+  }
 }
 
 // Removes what killed renders left of this target: "<name>.tmp.<pid>" beside it that no live
@@ -138,31 +152,25 @@ void check_frame(const std::string& out_path, const Image& frame, int width, int
 
 // ---- one PNG --------------------------------------------------------------------------------
 
-// The last step of a one-file sink: its completed temporary renamed onto the target.
-void rename_into_place(const std::string& tmp, const std::string& path, bool completed) {
+// The last step of a one-file sink: its completed temporary committed onto the target.
+void commit_into_place(engine::AtomicOutput& out, const std::string& path, bool completed) {
   if (!completed) throw RenderOutputError(path, "cannot be completed after an earlier error");
-  if (::rename(tmp.c_str(), path.c_str()) != 0)
-    throw RenderOutputError(path, "cannot rename into place: " + errno_text(errno));
+  try {
+    out.commit();
+  } catch (const engine::AtomicOutputError& e) {
+    throw RenderOutputError(path, "cannot rename into place: " + errno_text(e.error()));
+  }
 }
 
 class PngFileSink final : public FrameSink {
  public:
+  // Made now so that an unwritable folder fails before any frame is rendered.
   PngFileSink(std::string path, int width, int height)
-      : path_(std::move(path)), tmp_(engine::temporary_path_for(path_)), width_(width), height_(height) {
-    // Opened now so that an unwritable folder fails before any frame is rendered.
-    fd_ = create_owned_file(path_, tmp_);
-    try {
-      lock_fd_ = keep_lock(path_, fd_);
-    } catch (...) {
-      ::unlink(tmp_.c_str());
-      ::close(fd_);
-      throw;
-    }
-  }
+      : path_(std::move(path)), out_(create_owned(path_, path_, engine::AtomicOutput::Kind::File)), width_(width),
+        height_(height), fd_(writer_for(path_, out_)) {}
   ~PngFileSink() override {
     if (fd_ >= 0) ::close(fd_);
-    if (!committed_) ::unlink(tmp_.c_str());  // before the lock goes: never seen unowned
-    if (lock_fd_ >= 0) ::close(lock_fd_);
+    // out_ goes next: the temporary removed unless committed, then the lock given up.
   }
 
   void write(const Image& frame) override {
@@ -189,18 +197,15 @@ class PngFileSink final : public FrameSink {
     if (finished_) return;
     complete();
     finished_ = true;
-    rename_into_place(tmp_, path_, complete_ok_);
-    committed_ = true;
-    ::close(lock_fd_);
-    lock_fd_ = -1;
+    commit_into_place(out_, path_, complete_ok_);
   }
 
  private:
-  std::string path_, tmp_;
+  std::string path_;
+  engine::AtomicOutput out_;  // holds the ownership until the commit
   int width_, height_;
-  int fd_ = -1;       // written to; closed by complete()
-  int lock_fd_ = -1;  // holds the ownership until the rename
-  bool written_ = false, completed_ = false, complete_ok_ = false, finished_ = false, committed_ = false;
+  int fd_ = -1;  // written to (a duplicate of out_'s); closed by complete()
+  bool written_ = false, completed_ = false, complete_ok_ = false, finished_ = false;
 };
 
 // ---- numbered PNG sequence ------------------------------------------------------------------
@@ -208,25 +213,11 @@ class PngFileSink final : public FrameSink {
 class PngSequenceSink final : public FrameSink {
  public:
   // `dir` has no trailing '/'; `out_path` is what the user gave, for messages.
+  // A leftover folder of this pid is stale (open_sink removed it unless a live process owns it):
+  // making the folder then fails rather than write into someone else's frames.
   PngSequenceSink(std::string out_path, const fs::path& dir, int width, int height)
-      : out_path_(std::move(out_path)), dir_(dir), tmp_dir_(engine::temporary_path_for(dir.string())), width_(width),
-        height_(height) {
-    // A leftover of this pid is stale (open_sink removed it unless a live process owns it): mkdir
-    // then fails rather than write into someone else's frames.
-    if (::mkdir(tmp_dir_.c_str(), 0777) != 0) throw RenderOutputError(out_path_, cannot_create_text(dir_, errno));
-    created_ = true;
-    // The folder's own descriptor holds its ownership (an flock works on folders too).
-    dir_fd_ = ::open(tmp_dir_.c_str(), O_RDONLY | O_DIRECTORY | O_CLOEXEC);
-    try {
-      if (dir_fd_ < 0) throw RenderOutputError(out_path_, "cannot open its temporary folder: " + errno_text(errno));
-      engine::own_temporary(dir_fd_, tmp_dir_.string());
-    } catch (const std::exception& e) {
-      release();
-      if (dynamic_cast<const RenderOutputError*>(&e)) throw;
-      throw RenderOutputError(out_path_, e.what());
-    }
-  }
-  ~PngSequenceSink() override { release(); }
+      : out_path_(std::move(out_path)), out_(create_owned(out_path_, dir, engine::AtomicOutput::Kind::Folder)),
+        tmp_dir_(out_.temporary()), width_(width), height_(height) {}
 
   void write(const Image& frame) override {
     if (completed_) throw std::logic_error(out_path_ + ": frame written after finish()");
@@ -253,33 +244,22 @@ class PngSequenceSink final : public FrameSink {
     if (finished_) return;
     complete();
     finished_ = true;
-    // rename(2) moves the folder in whole, replacing the target if it is an empty folder; one
-    // that gained files while rendering makes it fail with ENOTEMPTY, and nothing is mixed.
-    if (::rename(tmp_dir_.c_str(), dir_.c_str()) != 0)
-      throw RenderOutputError(out_path_, "cannot move the frames into place: " + errno_text(errno));
-    committed_ = true;
-    release();
+    // The folder moves in whole, replacing the target if it is an empty folder; one that gained
+    // files while rendering makes it fail with ENOTEMPTY, and nothing is mixed.
+    try {
+      out_.commit();
+    } catch (const engine::AtomicOutputError& e) {
+      throw RenderOutputError(out_path_, "cannot move the frames into place: " + errno_text(e.error()));
+    }
   }
 
  private:
-  // The temporary folder removed unless committed, then its lock given up (in that order, so
-  // that nobody sees it unowned).
-  void release() {
-    if (created_ && !committed_) {
-      std::error_code ec;
-      fs::remove_all(tmp_dir_, ec);
-    }
-    created_ = false;
-    if (dir_fd_ >= 0) ::close(dir_fd_);
-    dir_fd_ = -1;
-  }
-
   std::string out_path_;
-  fs::path dir_, tmp_dir_;
+  engine::AtomicOutput out_;  // the temporary folder, owned until the commit, removed unless committed
+  fs::path tmp_dir_;
   int width_, height_;
   int frames_ = 0;
-  int dir_fd_ = -1;
-  bool created_ = false, completed_ = false, finished_ = false, committed_ = false;
+  bool completed_ = false, finished_ = false;
 };
 
 // ---- MP4 through ffmpeg -----------------------------------------------------------------------
@@ -439,8 +419,7 @@ class Mp4Sink final : public FrameSink {
  public:
   Mp4Sink(std::string path, const std::string& ffmpeg, bool has_libx264, int width, int height, double fps,
           std::function<void()> stop_check)
-      : path_(std::move(path)), tmp_(engine::temporary_path_for(path_)), width_(width), height_(height),
-        stop_check_(std::move(stop_check)) {
+      : path_(std::move(path)), width_(width), height_(height), stop_check_(std::move(stop_check)) {
     try {
       start(ffmpeg, has_libx264, fps);
     } catch (...) {  // a constructor that throws runs no destructor
@@ -487,10 +466,7 @@ class Mp4Sink final : public FrameSink {
     if (finished_) return;
     complete();
     finished_ = true;
-    rename_into_place(tmp_, path_, complete_ok_);
-    committed_ = true;
-    ::close(owned_fd_);  // ownership kept until the rename was done
-    owned_fd_ = -1;
+    commit_into_place(*out_, path_, complete_ok_);  // ownership kept until the rename was done
   }
 
  private:
@@ -499,8 +475,7 @@ class Mp4Sink final : public FrameSink {
     // output only once the first frame has arrived), and so that it is owned from the start:
     // ffmpeg gets the owning descriptor as its fd 3, so the temporary stays owned while ffmpeg
     // writes it even if this process is killed; it becomes stale when both have gone.
-    owned_fd_ = create_owned_file(path_, tmp_);
-    tmp_created_ = true;
+    out_.emplace(create_owned(path_, path_, engine::AtomicOutput::Kind::File));
 
     // ffmpeg's stderr goes to an unlinked temporary file: nothing to clean up, it cannot fill a
     // pipe and stall ffmpeg, and its last line is the reason of a failure.
@@ -527,9 +502,9 @@ class Mp4Sink final : public FrameSink {
       args.insert(args.end(), {"-c:v", "mpeg4", "-q:v", "3"});  // MPEG-4 part 2 has no CRF; q 3 is near-transparent
     }
     // "file:" and an absolute path: ffmpeg would read "-x.mp4" as an option and "a:b.mp4" as a protocol.
-    const std::string output = "file:" + fs::absolute(tmp_).string();
+    const std::string output = "file:" + fs::absolute(out_->temporary()).string();
     args.insert(args.end(), {"-pix_fmt", "yuv420p", "-threads", threads, "-f", "mp4", output});
-    pid_ = spawn(ffmpeg, args, frames[0], -1, fileno(log_), owned_fd_);
+    pid_ = spawn(ffmpeg, args, frames[0], -1, fileno(log_), out_->fd());
     const int spawn_err = errno;
     ::close(frames[0]);
     write_fd_ = frames[1];
@@ -546,14 +521,11 @@ class Mp4Sink final : public FrameSink {
       ::kill(pid_, SIGKILL);
       wait_for(pid_);
     }
-    if (tmp_created_ && !committed_) ::unlink(tmp_.c_str());
-    if (owned_fd_ >= 0) ::close(owned_fd_);  // after the unlink: never seen unowned
+    out_.reset();  // after ffmpeg: removed unless committed, then the lock given up
     if (log_) std::fclose(log_);
     write_fd_ = -1;
-    owned_fd_ = -1;
     pid_ = -1;
     log_ = nullptr;
-    tmp_created_ = false;
   }
 
   std::string ffmpeg_failure(int status, const std::string& fallback) const {
@@ -564,15 +536,15 @@ class Mp4Sink final : public FrameSink {
     return fallback;
   }
 
-  std::string path_, tmp_;
+  std::string path_;
   int width_, height_;
   std::function<void()> stop_check_;
   std::FILE* log_ = nullptr;
   int write_fd_ = -1;
-  int owned_fd_ = -1;  // the temporary's, holding its flock; ffmpeg's fd 3 shares it
+  std::optional<engine::AtomicOutput> out_;  // the temporary, its fd holding the flock; ffmpeg's fd 3 shares it
   pid_t pid_ = -1;
   int frames_ = 0;
-  bool tmp_created_ = false, completed_ = false, complete_ok_ = false, finished_ = false, committed_ = false;
+  bool completed_ = false, complete_ok_ = false, finished_ = false;
 };
 
 }  // namespace

@@ -7,10 +7,10 @@
 #include <cstring>
 #include <filesystem>
 
-#include <fcntl.h>
 #include <png.h>
 #include <unistd.h>
 
+#include "engine/atomic_output.h"
 #include "tools/render/fd_write.h"
 
 namespace ftasim::render {
@@ -151,20 +151,21 @@ void write_png(const std::string& path, const Image& image) {
   const std::vector<std::uint8_t> bytes = encode_png(image, path);
   std::error_code ec;
   if (std::filesystem::is_directory(path, ec)) throw RenderOutputError(path, "cannot write: a folder of that name exists");
-  const std::string tmp = path + ".tmp." + std::to_string(::getpid());
-  const int fd = ::open(tmp.c_str(), O_WRONLY | O_CREAT | O_TRUNC | O_CLOEXEC, 0666);
-  if (fd < 0) {
+  try {
+    engine::AtomicOutput out(path, engine::AtomicOutput::Kind::File);
+    // Written on a duplicate so that its close, which reports delayed write errors, is checked
+    // while `out` keeps the temporary owned.
+    const int fd = out.duplicate_fd();
+    int err = write_all(fd, bytes.data(), bytes.size());
+    if (::close(fd) != 0 && err == 0) err = errno;
+    if (err != 0) throw RenderOutputError(path, std::string("cannot write: ") + std::strerror(err));  // `out` removes it
+    out.commit();
+  } catch (const engine::AtomicOutputError& e) {
     const std::filesystem::path parent = std::filesystem::path(path).parent_path();
-    if (errno == ENOENT && !parent.empty() && !std::filesystem::exists(parent, ec))
+    if (e.step() == engine::AtomicOutputError::Step::Create && e.error() == ENOENT && !parent.empty() &&
+        !std::filesystem::exists(parent, ec))
       throw RenderOutputError(path, "folder " + parent.string() + " does not exist");
-    throw RenderOutputError(path, std::string("cannot write: ") + std::strerror(errno));
-  }
-  int err = write_all(fd, bytes.data(), bytes.size());
-  if (::close(fd) != 0 && err == 0) err = errno;
-  if (err == 0 && ::rename(tmp.c_str(), path.c_str()) != 0) err = errno;
-  if (err != 0) {
-    ::unlink(tmp.c_str());
-    throw RenderOutputError(path, std::string("cannot write: ") + std::strerror(err));
+    throw RenderOutputError(path, std::string("cannot write: ") + std::strerror(e.error()));
   }
 }
 
