@@ -3,6 +3,7 @@
 
 #include <memory>
 #include <string>
+#include <string_view>
 #include <vector>
 
 #include <nlohmann/json.hpp>
@@ -20,6 +21,9 @@ const std::vector<std::string>& timeseries_columns();
 // them together and removes those it did not write this time, so that a folder never holds files
 // of two runs; a later version that adds an output adds its name here.
 const std::vector<std::string>& run_output_names();
+// The one of them written only on request (`ftasim run --profile`): the run's wall times, kept out
+// of the other outputs so that those are the same on every machine.
+inline constexpr std::string_view kProfileOutputName = "profile.json";
 
 class RunRecorder {
  public:

@@ -1,4 +1,4 @@
-// Per-stage wall-clock counters of the step, printed by `ftasim run --profile` (never written to outputs).
+// Per-stage wall-clock counters of the step, for `ftasim run --profile` (profile.json only, never the run's other outputs).
 #pragma once
 
 #include <array>
@@ -10,6 +10,7 @@ namespace ftasim::engine {
 
 // Rotors: the motor lag and the rotor and drag loads, in one pass over each body's rotors.
 // Dock: the latch pairs (capture, release, latch) and the merges, between two steps.
+// Record: the step's events and frame written to the outputs, timed by `ftasim run` around its recorder.
 enum class Stage { Sense, Guide, Control, Rotors, Integrate, Monitor, Dock, Record, Count };
 
 constexpr std::array<std::string_view, static_cast<std::size_t>(Stage::Count)> kStageNames = {
@@ -21,6 +22,13 @@ class StageProfile {
   void add(Stage s, Clock::duration d) {
     ns_[static_cast<std::size_t>(s)] += std::chrono::duration_cast<std::chrono::nanoseconds>(d).count();
     ++calls_[static_cast<std::size_t>(s)];
+  }
+  // Another profile's counts, stage by stage (the recording, timed outside the simulation).
+  void add(const StageProfile& o) {
+    for (std::size_t i = 0; i < ns_.size(); ++i) {
+      ns_[i] += o.ns_[i];
+      calls_[i] += o.calls_[i];
+    }
   }
   std::int64_t total_ns(Stage s) const { return ns_[static_cast<std::size_t>(s)]; }
   std::int64_t calls(Stage s) const { return calls_[static_cast<std::size_t>(s)]; }

@@ -51,6 +51,7 @@ add_executable(tools_tests
   tools/scenario/docking_scenarios_test.cpp
   tools/cli/cli_test.cpp
   tools/cli/run_command_test.cpp
+  tools/cli/run_profile_test.cpp
   tools/cli/run_progress_test.cpp
   tools/cli/interrupt_test.cpp
   tools/cli/replay_command_test.cpp

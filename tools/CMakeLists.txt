@@ -13,6 +13,7 @@ add_library(ftasim_tools STATIC
   cli/run_progress.cpp
   cli/analyze_command.cpp
   cli/run_command.cpp
+  cli/run_profile.cpp
   cli/replay_command.cpp
   cli/render_command.cpp
   bench/bench_command.cpp
@@ -20,6 +21,9 @@ add_library(ftasim_tools STATIC
   bench/mujoco_scene.cpp
   bench/render_bench.cpp
 )
+# profile.json names the version and build type of the binary that timed the run.
+set_source_files_properties(cli/run_profile.cpp PROPERTIES COMPILE_DEFINITIONS
+  "FTASIM_VERSION=\"${PROJECT_VERSION}\";FTASIM_BUILD_TYPE=\"$<CONFIG>\"")
 target_link_libraries(ftasim_tools PUBLIC ftasim_engine ftasim_assembly ftasim_render yaml-cpp CLI11::CLI11 nlohmann_json::nlohmann_json fmt::fmt)
 # MuJoCo 2.2.2, the baseline of `ftasim bench`; its headers stay inside tools/bench/mujoco_scene.cpp
 # (an imported target: they are system headers, so its warnings stay out of ours).

@@ -99,8 +99,11 @@ void check(const std::string& label, Verb verb, const Outcome& o, const fs::path
   if (code != 0) {
     EXPECT_FALSE(fs::exists(out)) << "wrote " << out << " though it failed: " << o.err;
   } else if (verb == Verb::Run) {
-    for (const std::string& name : ftasim::engine::run_output_names())
-      EXPECT_TRUE(fs::exists(out / name)) << "a completed run without " << name;
+    for (const std::string& name : ftasim::engine::run_output_names()) {
+      if (name != ftasim::engine::kProfileOutputName) {  // written with --profile only
+        EXPECT_TRUE(fs::exists(out / name)) << "a completed run without " << name;
+      }
+    }
   } else if (verb == Verb::Render) {
     EXPECT_TRUE(fs::exists(out));
   }

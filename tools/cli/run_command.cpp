@@ -1,5 +1,4 @@
 // `ftasim run SCENARIO`: loads and validates a scenario, flies it and writes the run's outputs.
-#include <algorithm>
 #include <chrono>
 #include <filesystem>
 #include <iostream>
@@ -16,6 +15,7 @@
 #include "engine/printable_text.h"
 #include "tools/cli/commands.h"
 #include "tools/cli/interrupt.h"
+#include "tools/cli/run_profile.h"
 #include "tools/cli/run_progress.h"
 #include "tools/output/json_eigen.h"
 #include "tools/output/output_folder.h"
@@ -34,25 +34,6 @@ struct RunOptions {
   std::optional<std::string> seed;  // read by the rules of sim.seed (scenario::parse_seed_text)
   bool profile = false;
 };
-
-void print_profile(const engine::Simulation& sim, double wall_s) {
-  const auto& p = sim.profile();
-  fmt::print("\nstage profile ({} steps, {:.3f} s wall, {:.1f} x real time):\n", sim.steps(), wall_s,
-             sim.time_s() / wall_s);
-  std::int64_t total = 0;
-  for (std::size_t i = 0; i < engine::kStageNames.size(); ++i) total += p.total_ns(static_cast<engine::Stage>(i));
-  for (std::size_t i = 0; i < engine::kStageNames.size(); ++i) {
-    const auto s = static_cast<engine::Stage>(i);
-    if (p.calls(s) == 0) continue;
-    fmt::print("  {:<10} {:>10} calls {:>12.3f} ms {:>9.2f} us/call {:>6.1f} %\n", engine::kStageNames[i], p.calls(s),
-               p.total_ns(s) * 1e-6, p.total_ns(s) * 1e-3 / static_cast<double>(p.calls(s)),
-               100.0 * static_cast<double>(p.total_ns(s)) / static_cast<double>(total));
-  }
-  const auto& merges = sim.merge_wall_s();
-  if (!merges.empty())
-    fmt::print("  merges: {}, the largest {:.3f} ms (inside dock)\n", merges.size(),
-               1e3 * *std::max_element(merges.begin(), merges.end()));
-}
 
 // What the scenario compiles to: the target assembly with its payloads, as the engine will fly it.
 nlohmann::json model_summary(const scenario::Scenario& s) {
@@ -113,18 +94,30 @@ int run(const RunOptions& o) {
   recorder.record(sim);
   recorder.events(sim);
   RunProgress progress(s.sim.duration_s);
+  engine::StageProfile recording;  // the record stage: the simulation times only its own stages
   while (!sim.finished()) {
     stop_if_interrupted();
     sim.step();
-    // Events first: they are stamped at the step's start (or its end), the frame at its end.
-    recorder.events(sim);
-    if (sim.record_due() || sim.finished()) {
-      recorder.record(sim);
-      progress.update(sim.time_s());
+    const bool due = sim.record_due() || sim.finished();
+    {
+      const engine::StageTimer timer(recording, engine::Stage::Record);
+      // Events first: they are stamped at the step's start (or its end), the frame at its end.
+      recorder.events(sim);
+      if (due) recorder.record(sim);
     }
+    if (due) progress.update(sim.time_s());
   }
   progress.clear();
   const double wall_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+  // The clock's readings go to profile.json alone, and only once the run is complete.
+  nlohmann::json profile;
+  if (o.profile) {
+    engine::StageProfile stages = sim.profile();
+    stages.add(recording);
+    profile = run_profile(sim, stages, wall_s);
+    recorder.add_file(std::string(engine::kProfileOutputName),
+                      profile.dump(2, ' ', false, nlohmann::json::error_handler_t::replace) + "\n");
+  }
   stop_if_interrupted();
   nlohmann::json summary;
   {
@@ -133,9 +126,9 @@ int run(const RunOptions& o) {
   }
   fmt::print("status {} after {:.9g} s: position error {:.4f} m, max tilt {:.2f} deg\n", summary["status"].get<std::string>(),
              sim.time_s(), summary["final_position_error_m"].get<double>(), summary["max_tilt_deg"].get<double>());
-  fmt::print("outputs in {}/: summary.json timeseries.csv events.jsonl replay.ftr scenario.resolved.yaml model.json\n",
-             engine::printable(dir));
-  if (o.profile) print_profile(sim, wall_s);
+  fmt::print("outputs in {}/: summary.json timeseries.csv events.jsonl replay.ftr scenario.resolved.yaml model.json{}\n",
+             engine::printable(dir), o.profile ? " profile.json" : "");
+  if (o.profile) fmt::print("{}", profile_table(profile));
   return kExitOk;
 }
 
@@ -146,7 +139,8 @@ void add_run_command(CLI::App& app, Action& action) {
   CLI::App* cmd = app.add_subcommand("run", "run a scenario file and write its outputs");
   cmd->add_option("scenario", options->scenario_path, "scenario file (YAML, format ftasim/1)")->required();
   cmd->add_option("--out", options->out_dir, "output folder (default: the scenario's outputs.dir)");
-  cmd->add_flag("--profile", options->profile, "print the time spent in each stage of the step");
+  cmd->add_flag("--profile", options->profile,
+                "write the run's wall times to profile.json and print the time spent in each stage");
   // Taken as text: CLI11's own conversion wraps "-3", takes "0x10" and clamps 2^64.
   cmd->add_option("--seed", options->seed, "random seed (0 to 2^64-1), overrides sim.seed");
   cmd->callback([&action, options] { action = [options] { return run(*options); }; });

@@ -71,7 +71,7 @@ TEST(RunCommand, SigintAndSigtermStopTheRunRemoveItsTemporariesAndTheFolderItMad
 TEST(RunCommand, AnInterruptedRunLeavesAnEarlierRunsOutputsUntouched) {
   const fs::path d = scratch("run_keep");
   const fs::path out = d / "out";
-  ASSERT_EQ(run_ftasim("run scenarios/hover_tetracopter.yaml --out '" + out.string() + "' --seed 7").exit_code, 0);
+  ASSERT_EQ(run_ftasim("run scenarios/hover_tetracopter.yaml --out '" + out.string() + "' --seed 7 --profile").exit_code, 0);
   std::ofstream(out / "notes.txt") << "the user's own file";
   const auto before = contents_of(out);
   ASSERT_EQ(before.size(), ftasim::engine::run_output_names().size() + 1);
@@ -100,9 +100,10 @@ TEST(RunCommand, AfterSigkillTheNextRunRemovesTheStaleTemporaries) {
 TEST(RunCommand, ACompletedRunReplacesEveryOutputOfTheRunBefore) {
   const fs::path d = scratch("run_replace");
   const fs::path out = d / "out";
-  ASSERT_EQ(run_ftasim("run scenarios/hover_tetracopter.yaml --out '" + out.string() + "' --seed 1").exit_code, 0);
+  // --profile: every output name is written, profile.json too.
+  ASSERT_EQ(run_ftasim("run scenarios/hover_tetracopter.yaml --out '" + out.string() + "' --seed 1 --profile").exit_code, 0);
   const auto first = contents_of(out);
-  ASSERT_EQ(run_ftasim("run scenarios/default.yaml --out '" + out.string() + "' --seed 2").exit_code, 0);
+  ASSERT_EQ(run_ftasim("run scenarios/default.yaml --out '" + out.string() + "' --seed 2 --profile").exit_code, 0);
   const auto second = contents_of(out);
   for (const std::string& name : ftasim::engine::run_output_names()) {
     ASSERT_TRUE(second.count(name)) << name;
