@@ -18,6 +18,10 @@
 
 namespace ftasim::engine {
 
+// Where a body is: in the air, resting on the ground (started there or landed), or crashed (lying
+// on the ground, its rotors stopped, out of the flight for good).
+enum class BodyPhase { Flying, Resting, Crashed };
+
 // One body while it flies: its model, where its rotors sit in the bank, its controller and the
 // allocation workspaces (sized once, so the step allocates nothing).
 struct BodyRuntime {
@@ -38,6 +42,12 @@ struct BodyRuntime {
   std::size_t waypoint = kNoWaypoint;  // index of the waypoint in force, none before the first
   bool setpoint_set = false;           // `setpoint` holds the target of `waypoint`
   Setpoint setpoint;
+  BodyPhase phase = BodyPhase::Flying;
+  bool idling = false;  // resting with its rotors at idle and its controller reset
+  double rest_z_m = 0;  // the height of its geometric centre when it came to rest
+  // The state after the last step in which the ground did not push it: a touchdown's approach
+  // speed is measured from it (after the solver's first push the body has already slowed).
+  BodyState approach;
 
   std::size_t rotor_count() const { return rotor_end - rotor_begin; }
 };

@@ -30,6 +30,9 @@ std::string_view event_type(const Event& e) {
                         [](const event::BackedOff&) { return std::string_view("backed_off"); },
                         [](const event::Latch&) { return std::string_view("latch"); },
                         [](const event::Merge&) { return std::string_view("merge"); },
+                        [](const event::Landed&) { return std::string_view("landed"); },
+                        [](const event::Crashed&) { return std::string_view("crashed"); },
+                        [](const event::TookOff&) { return std::string_view("took_off"); },
                         [](const event::End&) { return std::string_view("end"); },
                     },
                     e);
@@ -77,6 +80,17 @@ std::string event_json(const Event& e) {
                 m.t_s, pair_json(m.bodies), m.body.value, m.level, ports, modules, m.correction_m, m.correction_deg,
                 vec_json(m.linear_momentum_before), vec_json(m.linear_momentum_after), vec_json(m.angular_momentum_before),
                 vec_json(m.angular_momentum_after));
+          },
+          [](const event::Landed& l) {
+            return fmt::format(R"({{"type":"landed","t":{},"body":{},"speed_m_s":{},"tilt_deg":{}}})", l.t_s,
+                               l.body.value, l.speed_m_s, l.tilt_deg);
+          },
+          [](const event::Crashed& c) {
+            return fmt::format(R"({{"type":"crashed","t":{},"body":{},"speed_m_s":{},"tilt_deg":{}}})", c.t_s,
+                               c.body.value, c.speed_m_s, c.tilt_deg);
+          },
+          [](const event::TookOff& o) {
+            return fmt::format(R"({{"type":"took_off","t":{},"body":{}}})", o.t_s, o.body.value);
           },
           [](const event::End& e) {
             // `why` is the engine's own words (never a file's): no character needs escaping.

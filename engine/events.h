@@ -65,6 +65,23 @@ struct Merge {
   Eigen::Vector3d linear_momentum_before = Eigen::Vector3d::Zero(), linear_momentum_after = Eigen::Vector3d::Zero();
   Eigen::Vector3d angular_momentum_before = Eigen::Vector3d::Zero(), angular_momentum_after = Eigen::Vector3d::Zero();
 };
+// A body touched the ground gently enough (landed) or not (crashed): the touching point's approach
+// speed just before the contact, and the body's tilt then.
+struct Landed {
+  double t_s = 0;
+  BodyId body;
+  double speed_m_s = 0, tilt_deg = 0;
+};
+struct Crashed {
+  double t_s = 0;
+  BodyId body;
+  double speed_m_s = 0, tilt_deg = 0;
+};
+// A resting body left the ground.
+struct TookOff {
+  double t_s = 0;
+  BodyId body;
+};
 // The last event of every run: why it ended; `body` kNoBody when no body caused it.
 struct End {
   double t_s = 0;
@@ -76,7 +93,7 @@ struct End {
 }  // namespace event
 
 using Event = std::variant<event::Start, event::Waypoint, event::Capture, event::Release, event::BackedOff,
-                           event::Latch, event::Merge, event::End>;
+                           event::Latch, event::Merge, event::Landed, event::Crashed, event::TookOff, event::End>;
 
 // The event's simulated time, s.
 double event_time_s(const Event& e);

@@ -25,6 +25,10 @@ double lowest_point_below_centre_m(const assembly::ModuleSpec& module, int level
   return lowest;
 }
 
+double resting_centre_height_m(const assembly::ModuleSpec& module, int level, const std::array<double, 3>& rpy_deg) {
+  return kModuleColliderMargin_m - lowest_point_below_centre_m(module, level, rpy_deg);
+}
+
 std::vector<InitialOverlap> initial_overlaps(const scenario::Scenario& scenario, double tolerance_m) {
   const std::size_t n = scenario.initial.size();
   std::vector<BodyModel> models;

@@ -40,4 +40,8 @@ std::vector<InitialOverlap> initial_overlaps(const scenario::Scenario& scenario,
 // geometry (assembly/), without compiling the body.
 double lowest_point_below_centre_m(const assembly::ModuleSpec& module, int level, const std::array<double, 3>& rpy_deg);
 
+// The height of a body's geometric centre when it rests on the ground at attitude rpy_deg: its
+// lowest collider (the tetrahedron grown by Bullet's margin) just touching z = 0.
+double resting_centre_height_m(const assembly::ModuleSpec& module, int level, const std::array<double, 3>& rpy_deg);
+
 }  // namespace ftasim::engine

@@ -5,6 +5,7 @@
 #include <algorithm>
 #include <cassert>
 #include <cstdint>
+#include <limits>
 #include <unordered_set>
 #include <utility>
 #include <vector>
@@ -126,6 +127,12 @@ struct PhysicsWorld::Impl {
     std::vector<Eigen::Vector3d> module_com_B;  // each module's com relative to the body com
   };
   std::vector<Body> bodies;  // by index; a removed body keeps its slot with no multibody
+  // By body index, from one pass over the manifolds after each step (a pass per body would cost
+  // bodies x manifolds per step with many modules resting on the ground); `grounded` lists the
+  // entries set, to clear them before the next pass.
+  std::vector<GroundContact> ground_contacts;
+  std::vector<int> grounded;
+  void find_ground_contacts();
   struct Pull {
     std::unique_ptr<SlotPullConstraint> constraint;  // null once removed
     int arriving = -1, receiving = -1;
@@ -482,6 +489,39 @@ void PhysicsWorld::apply_to_module(int body, int module, const Eigen::Vector3d& 
 void PhysicsWorld::step() {
   // Exactly one internal step per call: forces are cleared once per call, not per substep.
   impl_->world.stepSimulation(impl_->dt_s, 0, impl_->dt_s);
+  impl_->find_ground_contacts();
+}
+
+void PhysicsWorld::Impl::find_ground_contacts() {
+  for (const int b : grounded) ground_contacts[static_cast<std::size_t>(b)] = GroundContact{};
+  grounded.clear();
+  ground_contacts.resize(bodies.size());  // grows only when a body was added (at a merge)
+  btDispatcher* d = world.getDispatcher();
+  for (int i = 0; i < d->getNumManifolds(); ++i) {
+    const btPersistentManifold* m = d->getManifoldByIndexInternal(i);
+    const bool ground_first = m->getBody0() == ground.get();
+    if (!ground_first && m->getBody1() != ground.get()) continue;
+    const int body = body_of(ground_first ? m->getBody1() : m->getBody0());
+    if (body < 0 || m->getNumContacts() == 0) continue;
+    GroundContact& g = ground_contacts[static_cast<std::size_t>(body)];
+    if (!g.touching && !g.pushed) grounded.push_back(body);
+    for (int c = 0; c < m->getNumContacts(); ++c) {
+      const btManifoldPoint& p = m->getContactPoint(c);
+      g.pushed = g.pushed || p.getAppliedImpulse() > 0.0;
+      if (p.getDistance() <= 0.001) g.touching = true;
+      if (p.getDistance() < g.distance_m) {
+        g.distance_m = p.getDistance();
+        g.point_W = eig(ground_first ? p.getPositionWorldOnB() : p.getPositionWorldOnA());
+      }
+    }
+    if (!g.touching && !g.pushed) grounded.pop_back();  // a manifold only within Bullet's breaking threshold
+  }
+}
+
+GroundContact PhysicsWorld::ground_contact(int body) const {
+  impl_->live(body);
+  const auto i = static_cast<std::size_t>(body);
+  return i < impl_->ground_contacts.size() ? impl_->ground_contacts[i] : GroundContact{};
 }
 
 BulletMassReadback PhysicsWorld::readback(int body) const {
@@ -519,21 +559,6 @@ BulletMassReadback PhysicsWorld::readback(int body) const {
   r.links = mb.getNumLinks();
   r.collider_children = b.links ? static_cast<int>(b.link_shapes.size()) : b.compound->getNumChildShapes();
   return r;
-}
-
-bool PhysicsWorld::touches_ground(int body) const {
-  const btCollisionObject* collider = impl_->live(body).collider.get();
-  const btCollisionObject* ground = impl_->ground.get();
-  btDispatcher* d = impl_->world.getDispatcher();
-  for (int i = 0; i < d->getNumManifolds(); ++i) {
-    const btPersistentManifold* m = d->getManifoldByIndexInternal(i);
-    const bool pair = (m->getBody0() == collider && m->getBody1() == ground) ||
-                      (m->getBody0() == ground && m->getBody1() == collider);
-    if (!pair) continue;
-    for (int c = 0; c < m->getNumContacts(); ++c)
-      if (m->getContactPoint(c).getDistance() <= 0.001) return true;
-  }
-  return false;
 }
 
 std::vector<BodyPenetration> PhysicsWorld::body_penetrations() {

@@ -2,6 +2,7 @@
 #pragma once
 
 #include <array>
+#include <limits>
 #include <memory>
 #include <vector>
 
@@ -76,6 +77,18 @@ struct BodyPenetration {
   double depth_m = 0;          // the deepest over the pair's module pairs; negative: apart by that much
 };
 
+// A body's contact with the ground, as the last step() left it (the manifolds Bullet's collision
+// detection made at the start of that step, over every collider of the body).
+struct GroundContact {
+  bool touching = false;  // a contact point within 1 mm of the ground, or into it
+  // The nearest contact point's distance (negative: into the ground); +inf without one.
+  double distance_m = std::numeric_limits<double>::infinity();
+  // The solver pushed the body off the ground during the step (speculative contacts included:
+  // Bullet brakes a body that would reach the ground within the step before it touches).
+  bool pushed = false;
+  Eigen::Vector3d point_W = Eigen::Vector3d::Zero();  // the deepest contact point on the body
+};
+
 struct GroundDef {
   double half_extent_m = 500.0;  // a large finite box: an infinite plane pairs with every collider (PITFALLS.md)
   double friction = 0.8;
@@ -132,8 +145,9 @@ class PhysicsWorld {
   // One Bullet step of dt: gravity, applied forces, contacts.
   void step();
   BulletMassReadback readback(int body) const;
-  // Whether any body touches the ground (a contact with penetration or touch).
-  bool touches_ground(int body) const;
+  // Whether any collider of the body touches the ground (a contact with penetration or touch).
+  bool touches_ground(int body) const { return ground_contact(body).touching; }
+  GroundContact ground_contact(int body) const;
   // One pass of Bullet's collision detection over the bodies where they are now (no step): for
   // each pair of different bodies (not the ground) whose colliders come within Bullet's contact
   // threshold (about 2 cm) of each other, the deepest penetration, in body order.

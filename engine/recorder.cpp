@@ -201,6 +201,9 @@ nlohmann::json run_summary(const Simulation& sim) {
   j["max_slot_attitude_error_deg"] = slots.max_attitude_error_deg;
   j["merges"] = sim.merges();
   j["captures_failed"] = sim.captures_failed();
+  // Take-off and landing: bodies that crashed during the run, bodies resting on the ground at its end.
+  j["bodies_crashed"] = sim.bodies_crashed();
+  j["bodies_landed"] = sim.bodies_landed();
   return j;
 }
 

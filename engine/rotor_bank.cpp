@@ -42,6 +42,7 @@ std::size_t RotorBank::add_body(std::span<const assembly::Rotor> rotors, const E
     command_.push_back(0.0);
     accel_.push_back(0.0);
     failed_.push_back(0);
+    stopped_.push_back(0);
     rotor_id_.push_back(r.id.value);
   }
   return first;
@@ -67,6 +68,7 @@ void RotorBank::take_state(const RotorBank& old) {
     if (id > max_id || old_index[static_cast<std::size_t>(id)] < 0) continue;
     const auto j = static_cast<std::size_t>(old_index[static_cast<std::size_t>(id)]);
     if (old.failed_[j]) set_failed(i, true);
+    if (old.stopped_[j]) stop(i);
     speed_[i] = old.speed_[j];
     speed_sq_[i] = old.speed_sq_[j];
     accel_[i] = old.accel_[j];
@@ -79,9 +81,16 @@ void RotorBank::take_state(const RotorBank& old) {
 void RotorBank::set_failed(std::size_t i, bool failed) {
   ++bounds_version_;
   failed_[i] = failed ? 1 : 0;
-  lower_[i] = failed ? 0.0 : w_min_[i];
-  upper_[i] = failed ? 0.0 : w_max_[i];
+  const bool off = failed || stopped_[i];
+  lower_[i] = off ? 0.0 : w_min_[i];
+  upper_[i] = off ? 0.0 : w_max_[i];
   set_command(i, command_[i]);  // the command stays within the new bounds
+}
+
+void RotorBank::stop(std::size_t i) {
+  ++bounds_version_;
+  stopped_[i] = 1;
+  lower_[i] = upper_[i] = command_[i] = 0.0;
 }
 
 void RotorBank::prepare_lag(double dt_s) {

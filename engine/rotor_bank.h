@@ -66,8 +66,12 @@ class RotorBank {
   std::span<const double> upper_rad_s() const { return upper_; }
   std::span<const std::uint8_t> failed() const { return failed_; }
   void set_failed(std::size_t i, bool failed);
+  // The rotor of a crashed body: disarmed for good (bounds [0, 0], command 0, spinning down through
+  // the motor lag), not a fault: failed() stays as it was.
+  void stop(std::size_t i);
+  std::span<const std::uint8_t> stopped() const { return stopped_; }
   // After a merge rebuilt the bank (bodies in a new order): every rotor takes over the speed,
-  // command, acceleration and failure of the rotor with the same flat id in `old`, and the
+  // command, acceleration, failure and stop of the rotor with the same flat id in `old`, and the
   // shaft energy so far carries over. Rotors not in `old` keep what they have.
   void take_state(const RotorBank& old);
   double max_speed_rad_s(std::size_t i) const { return w_max_[i]; }
@@ -88,7 +92,7 @@ class RotorBank {
   std::vector<double> keep_;  // exp(-dt / tau) for keep_dt_s_
   double keep_dt_s_ = -1.0;
   void prepare_lag(double dt_s);
-  std::vector<std::uint8_t> failed_;
+  std::vector<std::uint8_t> failed_, stopped_;
   std::vector<std::int32_t> rotor_id_;
   double shaft_energy_J_ = 0.0;
   std::uint64_t bounds_version_ = 0;

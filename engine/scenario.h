@@ -30,6 +30,9 @@ struct Waypoint {
   std::array<double, 3> position_m = {0.0, 0.0, 0.0};  // geometric centre (position guidance; its z also in attitude guidance)
   double yaw_deg = 0.0;                                // heading (position guidance)
   std::array<double, 3> rpy_deg = {0.0, 0.0, 0.0};     // attitude (attitude guidance)
+  // From t_s on, the reference descends straight down from position_m at half of
+  // sim.landing_speed_m_s until the body has landed; then its rotors idle.
+  bool land = false;
 
   bool operator==(const Waypoint&) const = default;
 };
@@ -61,6 +64,9 @@ struct InitialBody {
   std::array<double, 3> angular_velocity_rad_s = {0.0, 0.0, 0.0};  // body frame
   Guidance guidance = Guidance::Position;
   Path path = Path::Steps;
+  // Resting on the ground at the start, rotors idle (the loader puts position_m[2] where its
+  // lowest collider touches: resting_centre_height_m).
+  bool on_ground = false;
   // Empty once loaded only if the file gave none: then the body holds its starting position and yaw.
   std::vector<Waypoint> waypoints;
 
@@ -175,6 +181,11 @@ struct SimSpec {
   double record_rate_hz = 50.0;    // physics rate is an integer multiple of it
   std::uint64_t seed = 1;
   RotorCommandTable rotor_commands;  // `rotor_commands: FILE`; when given, no controller runs
+  // A ground contact slower than landing_speed_m_s (the touching point's approach speed) with the
+  // body tilted less than landing_tilt_deg is a landing; anything harder is a crash of that body.
+  double landing_speed_m_s = 0.5;
+  double landing_tilt_deg = 15.0;
+  bool stop_on_crash = false;  // end the run at the first crash (else when no body flies any more)
 
   bool operator==(const SimSpec&) const = default;
 };

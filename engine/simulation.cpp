@@ -36,6 +36,10 @@ Simulation::Simulation(const scenario::Scenario& scenario)
                   "a body starts in a finite state with a unit quaternion (the loader's ranges)");
     const int world_index = world_.add_body(model, start, scenario_.assembly.representation);
     bodies_.push_back(make_body_runtime(scenario_, init, std::move(model), world_index, rotors_, control_dt));
+    if (init.on_ground) {
+      bodies_.back().phase = BodyPhase::Resting;
+      bodies_.back().rest_z_m = init.position_m[2];
+    }
     bodies_.back().id = next_body_id_;
     ++next_body_id_.value;
     module_count_ += static_cast<int>(bodies_.back().model.modules.size());
@@ -46,6 +50,7 @@ Simulation::Simulation(const scenario::Scenario& scenario)
   // Start with the rotors at the speeds that hold the body's weight, as a flight starts from
   // hover: the first control step then only corrects, it does not spin up from rest.
   sense();
+  for (std::size_t b = 0; b < bodies_.size(); ++b) bodies_[b].approach = states_[b];
   guide();
   control();
   rotors_.hold_commands();
@@ -101,6 +106,18 @@ void Simulation::guide() {
   for (std::size_t bi = 0; bi < bodies_.size(); ++bi)
     if (guide_body(bodies_[bi], t))  // one event as each waypoint takes over, the first one included
       events_.emplace_back(event::Waypoint{t, bodies_[bi].id, bodies_[bi].waypoint});
+  // A landing waypoint: from its t_s the reference descends straight down at half the landing
+  // speed (a touchdown well inside the landing envelope), until the body rests and idles.
+  const double descent_m_s = 0.5 * scenario_.sim.landing_speed_m_s;
+  for (BodyRuntime& b : bodies_) {
+    if (b.waypoint == BodyRuntime::kNoWaypoint) continue;
+    const scenario::Waypoint& w = b.spec->waypoints[b.waypoint];
+    if (!w.land || t < w.t_s) continue;
+    // Down, it stays where it rests (the reference no longer sinks into the ground).
+    const double z = b.phase == BodyPhase::Resting ? b.rest_z_m : w.position_m[2] - descent_m_s * (t - w.t_s);
+    b.setpoint.position_W = Eigen::Vector3d(w.position_m[0], w.position_m[1], z);
+    b.setpoint.velocity_W = Eigen::Vector3d(0.0, 0.0, b.phase == BodyPhase::Resting ? 0.0 : -descent_m_s);
+  }
   // A body backing off after a failed capture heads for its stand-off point, straight out from
   // its slot along the slot axis, moving with the receiving body (aiming one capture gap beyond
   // it, so that it gets there in finite time). Once there it flies back in along a straight line
@@ -148,7 +165,36 @@ void Simulation::control() {
       rotors_.set_command(i, table.speed_rad_s[row * table.rotors + static_cast<std::size_t>(rotors_.rotor_id()[i])]);
     return;
   }
-  for (std::size_t bi = 0; bi < bodies_.size(); ++bi) control_body(bodies_[bi], states_[bi], rotors_);
+  for (std::size_t bi = 0; bi < bodies_.size(); ++bi) {
+    BodyRuntime& b = bodies_[bi];
+    if (b.phase == BodyPhase::Crashed) continue;  // its rotors are stopped
+    if (idles(b)) {
+      if (!b.idling) {  // the integrators would wind up against the ground
+        if (b.pid) b.pid->reset();
+        if (b.lqr) b.lqr->reset();
+        b.idling = true;
+        b.wrench_cmd.setZero();
+        b.saturated = false;
+      }
+      for (std::size_t i = b.rotor_begin; i < b.rotor_end; ++i) rotors_.set_command(i, rotors_.lower_rad_s()[i]);
+      continue;
+    }
+    b.idling = false;
+    control_body(b, states_[bi], rotors_);
+  }
+}
+
+bool Simulation::idles(const BodyRuntime& b) const {
+  if (b.phase != BodyPhase::Resting) return false;
+  // On a landing waypoint, or with the reference not (yet) above where it rests: a take-off
+  // starts once the reference rises 1 cm above that.
+  if (b.waypoint != BodyRuntime::kNoWaypoint && b.spec->waypoints[b.waypoint].land) return true;
+  return b.setpoint.position_W.z() <= b.rest_z_m + 0.01;
+}
+
+int Simulation::bodies_landed() const {
+  return static_cast<int>(std::count_if(bodies_.begin(), bodies_.end(),
+                                        [](const BodyRuntime& b) { return b.phase == BodyPhase::Resting; }));
 }
 
 void Simulation::apply_loads() {
@@ -209,7 +255,8 @@ void Simulation::apply_loads() {
 void Simulation::integrate() {
   world_.step();
   ++steps_;
-  if (steps_ >= total_steps_) stop(RunStatus::Ok, -1, "the planned duration was reached");
+  if (steps_ >= total_steps_)
+    stop(bodies_crashed_ > 0 ? RunStatus::Crashed : RunStatus::Ok, -1, "the planned duration was reached");
 }
 
 void Simulation::stop(RunStatus status, int body, std::string why) {
@@ -222,24 +269,71 @@ void Simulation::stop(RunStatus status, int body, std::string why) {
 }
 
 void Simulation::monitor() {
-  for (std::size_t bi = 0; bi < bodies_.size() && status_ == RunStatus::Ok; ++bi) {
+  const auto& sim = scenario_.sim;
+  for (std::size_t bi = 0; bi < bodies_.size() && !done_; ++bi) {
     const BodyState& s = states_[bi];
     const int b = static_cast<int>(bi);
+    BodyRuntime& body = bodies_[bi];
     if (!s.com_W.allFinite() || !s.velocity_W.allFinite() || s.com_W.norm() > 1e4) {
       stop(RunStatus::Diverged, b, "the state left the finite range");
       return;
     }
+    if (body.phase == BodyPhase::Crashed) continue;
+    // Every collider of the body counts (a links body touches with any module).
+    const GroundContact ground = world_.ground_contact(body.world_index);
+    // A flying body meets the ground when the solver first pushes it (Bullet brakes a body that
+    // would pass the ground within the step) or it is there; resting ends only once it is clear.
+    if (body.phase == BodyPhase::Flying && (ground.pushed || ground.distance_m <= 0.0)) {
+      // The touching point's downward speed before the ground pushed (BodyRuntime::approach).
+      const BodyState& a = body.approach;
+      const double speed = std::max(0.0, -(a.velocity_W + a.omega_W.cross(ground.point_W - s.com_W)).z());
+      const double tilt = tilt_deg(a.q_WB);
+      if (speed <= sim.landing_speed_m_s && tilt <= sim.landing_tilt_deg) {
+        body.phase = BodyPhase::Resting;
+        body.rest_z_m = body_position_W(b).z();
+        events_.emplace_back(event::Landed{time_s(), body.id, speed, tilt});
+      } else {
+        crash(b, speed, tilt);
+        continue;
+      }
+    } else if (body.phase == BodyPhase::Resting && !ground.touching && !ground.pushed) {
+      body.phase = BodyPhase::Flying;
+      events_.emplace_back(event::TookOff{time_s(), body.id});
+    }
+    if (!ground.pushed) body.approach = s;
     const double tilt = tilt_deg(s.q_WB);
     max_tilt_deg_ = std::max(max_tilt_deg_, tilt);
-    if (world_.touches_ground(bodies_[bi].world_index)) {
-      stop(RunStatus::Crashed, b, fmt::format("ground contact at {:.2f} m/s", s.velocity_W.norm()));
-      return;
-    }
     if (tilt > 90.0) {
       stop(RunStatus::LostControl, b, fmt::format("tilt {:.0f} deg", tilt));
       return;
     }
   }
+}
+
+void Simulation::crash(int b, double speed_m_s, double tilt_deg) {
+  BodyRuntime& body = bodies_[static_cast<std::size_t>(b)];
+  body.phase = BodyPhase::Crashed;
+  ++bodies_crashed_;
+  for (std::size_t i = body.rotor_begin; i < body.rotor_end; ++i) rotors_.stop(i);
+  body.wrench_cmd.setZero();
+  body.saturated = false;
+  events_.emplace_back(event::Crashed{time_s(), body.id, speed_m_s, tilt_deg});
+  // Its docking pairs go: a crashed body docks no more (a capture's pull, its collisions off).
+  std::vector<Docking> kept;
+  for (Docking& d : docking_) {
+    if (d.body_a != b && d.body_b != b) {
+      kept.push_back(std::move(d));
+      continue;
+    }
+    if (d.pull >= 0 && world_.has_pull(d.pull)) world_.remove_pull(d.pull);
+    if (!d.colliding) world_.set_pair_collision(bodies_[d.body_a].world_index, bodies_[d.body_b].world_index, true);
+  }
+  docking_ = std::move(kept);
+  active_pairs_ = static_cast<int>(std::count_if(docking_.begin(), docking_.end(), [](const Docking& d) { return d.active(); }));
+  const bool any_flying = std::any_of(bodies_.begin(), bodies_.end(),
+                                      [](const BodyRuntime& o) { return o.phase != BodyPhase::Crashed; });
+  if (scenario_.sim.stop_on_crash || !any_flying)
+    stop(RunStatus::Crashed, b, fmt::format("ground contact at {:.2f} m/s", speed_m_s));
 }
 
 double Simulation::position_error_m() const {
@@ -288,7 +382,9 @@ void Simulation::find_docking_candidates() {
   const int target = scenario_.assembly.level;
   std::vector<int> body_of_module(static_cast<std::size_t>(assembly::modules_in_level(target)), -1);
   for (std::size_t bi = 0; bi < bodies_.size(); ++bi)
-    for (const assembly::ModuleId m : bodies_[bi].model.modules) body_of_module[static_cast<std::size_t>(m.value)] = static_cast<int>(bi);
+    if (bodies_[bi].phase != BodyPhase::Crashed)
+      for (const assembly::ModuleId m : bodies_[bi].model.modules)
+        body_of_module[static_cast<std::size_t>(m.value)] = static_cast<int>(bi);
   std::set<std::pair<int, int>> pairs;
   for (const assembly::Port& port : assembly::assembly_ports(target)) {
     const int a = body_of_module[static_cast<std::size_t>(port.module_a.value)];
@@ -434,6 +530,9 @@ void Simulation::merge(std::size_t docking_index) {
       ++next_body_id_.value;
       m.waypoint = waypoint;
       m.setpoint_set = false;
+      m.phase = a.phase;  // the receiving body's: the arriving one flew in (a crashed one docks no more)
+      m.idling = a.idling;
+      m.rest_z_m = a.rest_z_m;
       bodies.push_back(std::move(m));
       continue;
     }
@@ -450,6 +549,7 @@ void Simulation::merge(std::size_t docking_index) {
   // Bullet's own state of the new body, just after: what the momentum check reads.
   states_[static_cast<std::size_t>(keep)] = world_.state(world_index);
   const BodyState& after = states_[static_cast<std::size_t>(keep)];
+  bodies_[static_cast<std::size_t>(keep)].approach = after;
   guide_body(bodies_[static_cast<std::size_t>(keep)], time_s());
 
   // Watch the pairs again: indices above `drop` moved down by one; pairs of the two merged

@@ -63,6 +63,10 @@ class Simulation {
   // Events since the last call, in time order (the recorder serialises them: event_json).
   std::vector<Event> take_events();
 
+  // Bodies that crashed so far, and bodies resting on the ground now.
+  int bodies_crashed() const { return bodies_crashed_; }
+  int bodies_landed() const;
+
   // Docking so far: merges done, captures released without a latch.
   int merges() const { return merges_; }
   int captures_failed() const { return captures_failed_; }
@@ -110,6 +114,11 @@ class Simulation {
   void integrate();
   void monitor();
   void stop(RunStatus status, int body, std::string why);
+  // The body hit the ground too hard: it lies there with its rotors stopped, its docking pairs
+  // dropped; the run ends if sim.stop_on_crash or no body flies any more.
+  void crash(int body, double speed_m_s, double tilt_deg);
+  // Resting with nowhere higher to go: the rotors idle and the controller waits.
+  bool idles(const BodyRuntime& b) const;
 
   scenario::Scenario scenario_;
   double dt_s_;
@@ -127,7 +136,7 @@ class Simulation {
   StageProfile profile_;
   std::vector<Docking> docking_;
   std::deque<scenario::InitialBody> merged_specs_;  // the scripts of merged bodies (stable addresses)
-  int merges_ = 0, captures_failed_ = 0;
+  int merges_ = 0, captures_failed_ = 0, bodies_crashed_ = 0;
   int active_pairs_ = 0;  // pairs for which Docking::active(): the others are looked at on control steps
   BodyId next_body_id_{0};  // BodyRuntime::id of the next body made
   std::vector<double> merge_wall_s_;

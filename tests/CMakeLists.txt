@@ -32,6 +32,7 @@ add_executable(engine_tests
   engine/merge_test.cpp
   engine/simulation_test.cpp
   engine/event_json_test.cpp
+  engine/simulation_ground_test.cpp
   engine/demand_test.cpp
   engine/simulation_docking_test.cpp
   engine/simulation_lqr_spec_test.cpp

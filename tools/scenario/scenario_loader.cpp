@@ -77,6 +77,8 @@ constexpr Range kAttitude{-360.0, 360.0, "degrees"};
 constexpr Range kHeading{-36000.0, 36000.0, "degrees"};  // waypoint yaw: up to 100 turns, written as turns
 constexpr Range kVelocity{-1e3, 1e3, "m/s"};
 constexpr Range kAngularVelocity{-1e3, 1e3, "rad/s"};
+constexpr Range kLandingSpeed{1e-3, 100.0, "m/s"};
+constexpr Range kLandingTilt{0.0, 90.0, "degrees"};
 constexpr Range kPhysicsRate{1.0, 1e6, "Hz"};
 constexpr Range kSubRate{1e-3, 1e6, "Hz"};  // control_rate_hz, record_rate_hz (which also divide the physics rate)
 // Steps of a run: Simulation counts them in an int64 and takes time as steps * dt, exact while
@@ -183,9 +185,10 @@ std::vector<Waypoint> read_waypoints(const Value& list, const InitialBody& body)
     MapReader m(item);
     // Every key looked up before any is read, so that a misspelt key is reported first.
     const std::optional<Value> t = m.get("t_s"), position = m.get("position_m"), yaw = m.get("yaw_deg"),
-                               rpy = m.get("rpy_deg");
+                               rpy = m.get("rpy_deg"), land = m.get("land");
     m.finish();
     Waypoint w;
+    if (land) w.land = land->choice<bool>({{"true", true}, {"false", false}});
     const Value t_value = t ? *t : m.require("t_s");
     w.t_s = t_value.number(NumberRule::NonNegative);
     if (!waypoints.empty() && !(w.t_s > waypoints.back().t_s))
@@ -216,6 +219,30 @@ std::array<double, 3> default_position_m(const assembly::ModuleSpec& module, int
   return {0.0, 0.0, kDefaultClearance_m - engine::lowest_point_below_centre_m(module, level, rpy_deg)};
 }
 
+// A body's position_m: as given, or the default start. On the ground, its height is where its
+// lowest collider touches: position_m may then be [x, y], and a z it gives must be that height
+// (as the resolved file writes it), so that no number in the file is silently replaced.
+std::array<double, 3> start_position_m(const std::optional<Value>& position, const assembly::ModuleSpec& module,
+                                       const InitialBody& body) {
+  if (!body.on_ground)
+    return position ? position->numbers<3>(ranges::kPosition) : default_position_m(module, body.level, body.rpy_deg);
+  const double rest_z = engine::resting_centre_height_m(module, body.level, body.rpy_deg);
+  if (!position) return {0.0, 0.0, rest_z};
+  const bool two = position->node().IsSequence() && position->node().size() == 2;
+  if (two) {
+    const std::array<double, 2> xy = position->numbers<2>(ranges::kPosition);
+    return {xy[0], xy[1], rest_z};
+  }
+  const std::vector<Value> items = position->items();
+  if (items.size() != 3) position->expected("a list of 2 numbers [x, y] (on_ground: true) or 3");
+  const std::array<double, 3> p = position->numbers<3>(ranges::kPosition);
+  if (std::abs(p[2] - rest_z) > 1e-3)
+    items[2].fail(fmt::format("with on_ground: true the body rests with its centre at z = {} m (its lowest collider on "
+                              "the ground); give position_m as [x, y]",
+                              number_text(rest_z)));
+  return {p[0], p[1], rest_z};
+}
+
 // The bodies at the start: aligned blocks of modules that together make the assembly once each.
 // `places` gets where each body is reported (its position_m, else its entry).
 std::vector<InitialBody> read_initial(MapReader& root, const assembly::ModuleSpec& module, int assembly_level,
@@ -237,7 +264,8 @@ std::vector<InitialBody> read_initial(MapReader& root, const assembly::ModuleSpe
     InitialBody body;
     m.read("level", body.level, 0, assembly_level, "the assembly's level");
     m.read("first_module", body.first_module, 0, total - 1, module_count_note(assembly_level));
-    const bool has_position = m.read("position_m", body.position_m, ranges::kPosition);
+    const std::optional<Value> position = m.get("position_m");
+    m.read("on_ground", body.on_ground, {{"true", true}, {"false", false}});
     m.read("rpy_deg", body.rpy_deg, ranges::kAttitude);
     m.read("velocity_m_s", body.velocity_m_s, ranges::kVelocity);
     m.read("angular_velocity_rad_s", body.angular_velocity_rad_s, ranges::kAngularVelocity);
@@ -262,7 +290,7 @@ std::vector<InitialBody> read_initial(MapReader& root, const assembly::ModuleSpe
       m.fail("first_module", fmt::format("{} already {} to initial[{}]", module_range_text(lo, hi),
                                          lo == hi ? "belongs" : "belong", other));
     }
-    if (!has_position) body.position_m = default_position_m(module, body.level, body.rpy_deg);
+    body.position_m = start_position_m(position, module, body);
     if (waypoints) body.waypoints = read_waypoints(*waypoints, body);
     bodies.push_back(body);
     places.push_back(m.place("position_m"));
@@ -410,6 +438,9 @@ void read_sim(MapReader& m, SimSpec& s, const std::string& scenario_file, int as
   const bool has_control = m.read("control_rate_hz", s.control_rate_hz, ranges::kSubRate);
   const bool has_record = m.read("record_rate_hz", s.record_rate_hz, ranges::kSubRate);
   if (const auto seed = m.get("seed")) s.seed = seed->seed();
+  m.read("landing_speed_m_s", s.landing_speed_m_s, ranges::kLandingSpeed);
+  m.read("landing_tilt_deg", s.landing_tilt_deg, ranges::kLandingTilt);
+  m.read("stop_on_crash", s.stop_on_crash, {{"true", true}, {"false", false}});
   const std::optional<Value> rotor_commands = m.get("rotor_commands");
   m.finish();
   for (const auto& [key, rate, has_rate] : {std::tuple{"control_rate_hz", s.control_rate_hz, has_control},

@@ -186,6 +186,7 @@ std::string resolved_yaml(const Scenario& s) {
     o.list(2, "rpy_deg", b.rpy_deg);
     o.list(2, "velocity_m_s", b.velocity_m_s);
     o.list(2, "angular_velocity_rad_s", b.angular_velocity_rad_s);
+    o.word(2, "on_ground", b.on_ground ? "true" : "false");
     o.word(2, "guidance", guidance_word(b.guidance));
     o.word(2, "path", path_word(b.path));
     o.line(2, b.waypoints.empty() ? "waypoints: []" : "waypoints:");
@@ -194,6 +195,7 @@ std::string resolved_yaml(const Scenario& s) {
       o.list(4, "position_m", w.position_m);
       o.number(4, "yaw_deg", w.yaw_deg);
       o.list(4, "rpy_deg", w.rpy_deg);
+      o.word(4, "land", w.land ? "true" : "false");
     }
   }
   o.line(0, s.payloads.empty() ? "payloads: []" : "payloads:");
@@ -211,6 +213,9 @@ std::string resolved_yaml(const Scenario& s) {
   o.number(1, "control_rate_hz", s.sim.control_rate_hz);
   o.number(1, "record_rate_hz", s.sim.record_rate_hz);
   o.integer(1, "seed", s.sim.seed);
+  o.number(1, "landing_speed_m_s", s.sim.landing_speed_m_s);
+  o.number(1, "landing_tilt_deg", s.sim.landing_tilt_deg);
+  o.word(1, "stop_on_crash", s.sim.stop_on_crash ? "true" : "false");
   if (s.sim.rotor_commands.file.empty())
     o.line(1, "# rotor_commands: none (the controller flies)");
   else
