@@ -9,8 +9,8 @@
 
 #include "assembly/allocation.h"
 #include "engine/body_model.h"
+#include "engine/body_state.h"
 #include "engine/lqr_controller.h"
-#include "engine/physics_world.h"
 #include "engine/pid_controller.h"
 #include "engine/rotor_bank.h"
 #include "engine/scenario.h"

@@ -252,10 +252,10 @@ SlotPullDef slot_pull_def(const DockingPair& pair, const BodyModel& a, const Bod
   // In the slot the two frames B coincide in attitude and the arriving G sits at slot_offset_m
   // from the receiving G; each com is at mass_G.com_m from its own G.
   def.slot_com_B = pair.slot_offset_m + arr.mass_G.com_m - rec.mass_G.com_m;
-  def.force_N = spec.pull_force_N;
-  def.torque_Nm = spec.pull_torque_Nm;
-  def.frequency_rad_s = spec.pull_frequency_rad_s;
-  def.damping_ratio = spec.pull_damping_ratio;
+  def.law.force_N = spec.pull_force_N;
+  def.law.torque_Nm = spec.pull_torque_Nm;
+  def.law.frequency_rad_s = spec.pull_frequency_rad_s;
+  def.law.damping_ratio = spec.pull_damping_ratio;
   return def;
 }
 

@@ -10,8 +10,9 @@
 
 #include "assembly/fractal.h"
 #include "engine/body_model.h"
-#include "engine/physics_world.h"
+#include "engine/body_state.h"
 #include "engine/scenario.h"
+#include "engine/slot_pull.h"
 
 namespace ftasim::engine {
 

@@ -6,7 +6,7 @@
 #include <Eigen/Core>
 
 #include "assembly/module_spec.h"
-#include "engine/rotor_bank.h"
+#include "engine/body_state.h"
 
 namespace ftasim::engine {
 

@@ -7,7 +7,7 @@
 
 #include "assembly/fractal.h"
 #include "engine/body_model.h"
-#include "engine/physics_world.h"
+#include "engine/body_state.h"
 #include "engine/scenario.h"
 
 namespace ftasim::engine {

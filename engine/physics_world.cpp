@@ -402,10 +402,9 @@ int PhysicsWorld::add_pull(int arriving, int receiving, const SlotPullDef& pull)
   // base_offset_B. The arriving com and its slot point, and frame B, in those base frames.
   const Eigen::Vector3d pivot_in_A = a.base_axes_B.transpose() * -a.base_offset_B;
   const Eigen::Vector3d pivot_in_B = r.base_axes_B.transpose() * (pull.slot_com_B - r.base_offset_B);
-  const SlotPullLaw law{pull.force_N, pull.torque_Nm, pull.frequency_rad_s, pull.damping_ratio};
   Impl::Pull p;
   p.constraint = std::make_unique<SlotPullConstraint>(a.multibody.get(), r.multibody.get(), bt(pivot_in_A),
-                                                      bt(pivot_in_B), bt(a.q_base_B), bt(r.q_base_B), law);
+                                                      bt(pivot_in_B), bt(a.q_base_B), bt(r.q_base_B), pull.law);
   p.arriving = arriving;
   p.receiving = receiving;
   impl_->world.addMultiBodyConstraint(p.constraint.get());

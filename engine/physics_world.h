@@ -9,17 +9,10 @@
 #include <Eigen/Geometry>
 
 #include "engine/body_model.h"
+#include "engine/body_state.h"
+#include "engine/slot_pull.h"
 
 namespace ftasim::engine {
-
-// Pose and velocity of a body: com position, attitude of frame B (world from B), velocities in
-// the world frame.
-struct BodyState {
-  Eigen::Vector3d com_W = Eigen::Vector3d::Zero();
-  Eigen::Quaterniond q_WB = Eigen::Quaterniond::Identity();
-  Eigen::Vector3d velocity_W = Eigen::Vector3d::Zero();
-  Eigen::Vector3d omega_W = Eigen::Vector3d::Zero();
-};
 
 // What Bullet itself holds for a body, read back from its own objects (for cross-checks).
 // The composite of the base and every link (each its mass, diagonal inertia and world pose).
@@ -37,21 +30,6 @@ struct WorldCounts {
   int collision_objects = 0;   // the ground and every live body's colliders
   int overlapping_pairs = 0;   // broadphase pairs
   int multibody_constraints = 0;
-};
-
-// The soft pull of a capture as a Bullet constraint (engine/slot_pull_constraint.h): it draws
-// the arriving body's com onto the point of the receiving body where that com belongs in the
-// slot, and turns the arriving body's frame B onto the receiving body's (every module of the
-// assembly has the same attitude), the relative motion following a spring-damper of natural
-// frequency frequency_rad_s and damping ratio damping_ratio, |force| <= force_N and |torque| <=
-// torque_Nm. The force acts at the arriving com on both bodies, opposite, the torques opposite:
-// the pair's linear and angular momentum are kept.
-struct SlotPullDef {
-  Eigen::Vector3d slot_com_B = Eigen::Vector3d::Zero();  // the arriving com's slot point: receiving frame B, from its com
-  double force_N = 0;
-  double torque_Nm = 0;
-  double frequency_rad_s = 0;
-  double damping_ratio = 0;
 };
 
 // What a pull applied to the arriving body over one step (world frame): the force at its com

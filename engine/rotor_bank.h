@@ -11,15 +11,9 @@
 
 #include "assembly/module_spec.h"
 #include "assembly/rotor_set.h"
+#include "engine/body_state.h"
 
 namespace ftasim::engine {
-
-// Force and torque on a body in its own frame B (the assembly frame: origin at the body's
-// centre of mass, axes the world's at zero attitude).
-struct Wrench {
-  Eigen::Vector3d force_B = Eigen::Vector3d::Zero();
-  Eigen::Vector3d torque_B = Eigen::Vector3d::Zero();
-};
 
 // Rotors ordered by body, each body's rotors contiguous; `rotor_id` maps back to the flat id.
 // Plain arrays so that the per-step loops vectorise and touch memory once.

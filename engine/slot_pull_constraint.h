@@ -6,15 +6,9 @@
 #include <BulletDynamics/Featherstone/btMultiBody.h>
 #include <BulletDynamics/Featherstone/btMultiBodyConstraint.h>
 
-namespace ftasim::engine {
+#include "engine/slot_pull.h"
 
-// The pull's law and bounds (DockingSpec's pull_* keys, which hold the defaults).
-struct SlotPullLaw {
-  double force_N = 0;          // |F| on the arriving body never exceeds this
-  double torque_Nm = 0;        // |T| likewise
-  double frequency_rad_s = 0;  // natural frequency of the relative motion
-  double damping_ratio = 0;
-};
+namespace ftasim::engine {
 
 // A soft six-degree-of-freedom constraint between the bases of two multibodies (arriving A and
 // receiving B, link -1 on both: a body's modules are links on fixed joints, so its base carries

@@ -9,7 +9,7 @@
 #include <Eigen/Core>
 
 #include "engine/body_model.h"
-#include "engine/physics_world.h"
+#include "engine/body_state.h"
 #include "engine/rotor_bank.h"
 #include "engine/scenario.h"
 #include "tools/bench/hover_bench.h"
