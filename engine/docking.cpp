@@ -12,6 +12,7 @@
 
 #include "assembly/ids.h"
 #include "assembly/tetrahedron.h"
+#include "engine/rotation_vector.h"
 
 namespace ftasim::engine {
 namespace {
@@ -44,15 +45,6 @@ SlotKinematics slot_kinematics(const DockingPair& pair, const BodyModel& arr, co
 
 // The rotation angle of a unit quaternion, in [0, pi].
 double angle_of(const Eigen::Quaterniond& q) { return 2.0 * std::atan2(q.vec().norm(), std::abs(q.w())); }
-
-// Rotation vector of a unit quaternion, the short way round.
-Eigen::Vector3d rotation_vector(Eigen::Quaterniond q) {
-  q.normalize();
-  if (q.w() < 0) q.coeffs() = -q.coeffs();
-  const double s = q.vec().norm();
-  if (s < 1e-300) return Eigen::Vector3d::Zero();
-  return (2.0 * std::atan2(s, q.w()) / s) * q.vec();
-}
 
 Eigen::Vector3d clamped(const Eigen::Vector3d& v, double bound) {
   const double n = v.norm();
@@ -232,7 +224,8 @@ CouplingWrench coupling_wrench(const DockingPair& pair, const BodyModel& a, cons
   const Eigen::Vector3d force =
       clamped(-mu * (w * w * (k.g_W - k.slot_W) + 2.0 * z * w * k.v_rel_W), spec.pull_force_N);
   // The slot attitude is the receiving body's; theta turns it onto the arriving body's (world).
-  const Eigen::Vector3d theta = rotation_vector(sa.q_WB * sr.q_WB.conjugate());
+  // Normalised first, as this wrench always did (outputs depend on the last bits).
+  const Eigen::Vector3d theta = rotation_vector((sa.q_WB * sr.q_WB.conjugate()).normalized());
   const Eigen::Vector3d torque =
       clamped(-J * (w * w * theta + 2.0 * z * w * (sa.omega_W - sr.omega_W)), spec.pull_torque_Nm);
   CouplingWrench out;

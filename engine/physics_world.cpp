@@ -20,18 +20,12 @@
 
 #include "assembly/module_geometry.h"
 #include "assembly/tetrahedron.h"
+#include "engine/bt_eigen.h"
 #include "engine/slot_pull_constraint.h"
-
-static_assert(sizeof(btScalar) == 8, "ftasim needs Bullet's double-precision build (pkg-config bullet-float64)");
 
 namespace ftasim::engine {
 
 namespace {
-btVector3 bt(const Eigen::Vector3d& v) { return btVector3(v.x(), v.y(), v.z()); }
-Eigen::Vector3d eig(const btVector3& v) { return Eigen::Vector3d(v.x(), v.y(), v.z()); }
-btQuaternion bt(const Eigen::Quaterniond& q) { return btQuaternion(q.x(), q.y(), q.z(), q.w()); }
-Eigen::Quaterniond eig(const btQuaternion& q) { return Eigen::Quaterniond(q.w(), q.x(), q.y(), q.z()); }
-
 constexpr int kGroundGroup = 1;
 constexpr int kBodyGroup = 2;
 constexpr int kPullSweepsPerIteration = 5;

@@ -6,19 +6,13 @@
 
 #include <BulletDynamics/Featherstone/btMultiBodyLinkCollider.h>
 
+#include "engine/bt_eigen.h"
+#include "engine/rotation_vector.h"
+
 namespace ftasim::engine {
 namespace {
 
 constexpr int kRows = 6;
-
-// Rotation vector of a unit quaternion, the short way round.
-btVector3 rotation_vector(btQuaternion q) {
-  if (q.getW() < 0) q = -q;
-  const btVector3 v(q.getX(), q.getY(), q.getZ());
-  const btScalar s = v.length();
-  if (s < btScalar(1e-300)) return btVector3(0, 0, 0);
-  return v * (btScalar(2) * std::atan2(s, q.getW()) / s);
-}
 
 // An orthonormal frame whose first axis is `along` (when it has a direction; else `fallback`,
 // itself a unit vector): the main row and its two cross rows.
@@ -83,7 +77,7 @@ void SlotPullConstraint::createConstraintRows(btMultiBodyConstraintArray& rows, 
                           (m_bodyB->getBaseVel() + w_B.cross(p_W - m_bodyB->getBasePos()));
   const btVector3 w_rel = w_A - w_B;
   const btVector3 e = p_W - slot_W;
-  const btVector3 theta = rotation_vector(q_A * q_B.inverse());  // from B's frame to A's, world
+  const btVector3 theta = bt(rotation_vector(eig(q_A * q_B.inverse())));  // from B's frame to A's, world
   // One backward Euler step of the spring-damper from here: the relative velocities to end with.
   const btScalar w = law_.frequency_rad_s, z = law_.damping_ratio;
   const btScalar den = 1 + 2 * z * w * h + w * w * h * h;

@@ -37,6 +37,7 @@ add_executable(engine_tests
   engine/lqr_controller_test.cpp
   engine/attitude_step_response_test.cpp
   engine/docking_test.cpp
+  engine/rotation_vector_test.cpp
   engine/slot_pull_constraint_test.cpp
 )
 target_link_libraries(engine_tests PRIVATE ftasim_engine fmt::fmt GTest::gtest_main)
