@@ -12,15 +12,17 @@ add_library(ftasim_replay STATIC
 )
 target_link_libraries(ftasim_replay PUBLIC nlohmann_json::nlohmann_json ZLIB::ZLIB PRIVATE fmt::fmt)
 
-# ftasim_engine: how an assembly moves: Bullet world, rotor and motor models, control, recording.
+# The Bullet adapter (engine/bullet/: ftasim_bullet), which the engine links.
+add_subdirectory(bullet)
+
+# ftasim_engine: how an assembly moves: rotor and motor models, control, docking, recording, with
+# Bullet as the integrator behind the adapter (no Bullet include folder for these sources).
 add_library(ftasim_engine STATIC
   rotor_bank.cpp
   drag.cpp
   body_model.cpp
   docking.cpp
-  physics_world.cpp
   initial_contacts.cpp
-  slot_pull_constraint.cpp
   merge.cpp
   pid_controller.cpp
   lqr_controller.cpp
@@ -29,4 +31,4 @@ add_library(ftasim_engine STATIC
   simulation.cpp
   recorder.cpp
 )
-target_link_libraries(ftasim_engine PUBLIC ftasim_replay ftasim_assembly PkgConfig::BULLET TBB::tbb PRIVATE fmt::fmt)
+target_link_libraries(ftasim_engine PUBLIC ftasim_replay ftasim_assembly ftasim_bullet TBB::tbb PRIVATE fmt::fmt)

@@ -9,7 +9,7 @@
 #include "assembly/tetrahedron.h"
 #include "engine/body_model.h"
 #include "engine/body_runtime.h"
-#include "engine/physics_world.h"
+#include "engine/bullet/physics_world.h"
 
 namespace ftasim::engine {
 

@@ -117,7 +117,7 @@ struct ControllerSpec {
 };
 
 // How a capture's pull is made: a soft six-row Bullet constraint between the pair
-// (engine/slot_pull_constraint.h), or the engine's own spring-damper wrench applied as forces
+// (engine/bullet/slot_pull_constraint.h), or the engine's own spring-damper wrench applied as forces
 // (engine/docking.h coupling_wrench). The same law and bounds either way.
 enum class PullModel { Constraint, Wrench };
 

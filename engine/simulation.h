@@ -16,7 +16,7 @@
 #include "engine/body_model.h"
 #include "engine/body_runtime.h"
 #include "engine/docking.h"
-#include "engine/physics_world.h"
+#include "engine/bullet/physics_world.h"
 #include "engine/lqr_controller.h"
 #include "engine/pid_controller.h"
 #include "engine/rotor_bank.h"

@@ -24,7 +24,6 @@ add_executable(engine_tests
   engine/printable_text_test.cpp
   engine/replay_rules_test.cpp
   engine/rotor_bank_test.cpp
-  engine/physics_world_test.cpp
   engine/initial_contacts_test.cpp
   engine/body_model_test.cpp
   engine/merge_test.cpp
@@ -38,10 +37,18 @@ add_executable(engine_tests
   engine/attitude_step_response_test.cpp
   engine/docking_test.cpp
   engine/rotation_vector_test.cpp
-  engine/slot_pull_constraint_test.cpp
 )
 target_link_libraries(engine_tests PRIVATE ftasim_engine fmt::fmt GTest::gtest_main)
 gtest_discover_tests(engine_tests PROPERTIES LABELS "engine" DISCOVERY_TIMEOUT 60)
+
+# The Bullet adapter's own suite (tests/engine/bullet/), the one test folder that may include
+# Bullet's headers (the constraint's header is Bullet's types); labelled with the engine's.
+add_executable(bullet_tests
+  engine/bullet/physics_world_test.cpp
+  engine/bullet/slot_pull_constraint_test.cpp
+)
+target_link_libraries(bullet_tests PRIVATE ftasim_engine PkgConfig::BULLET fmt::fmt GTest::gtest_main)
+gtest_discover_tests(bullet_tests PROPERTIES LABELS "engine" DISCOVERY_TIMEOUT 60)
 
 add_executable(tools_tests
   tools/scenario/yaml_reader_test.cpp

@@ -13,7 +13,7 @@
 #include "engine/body_model.h"
 #include "engine/drag.h"
 #include "engine/linearize.h"
-#include "engine/physics_world.h"
+#include "engine/bullet/physics_world.h"
 #include "engine/rotor_bank.h"
 
 namespace ftasim::engine {

@@ -11,7 +11,7 @@
 
 #include "assembly/assembly_mass.h"
 #include "assembly/module_geometry.h"
-#include "engine/physics_world.h"
+#include "engine/bullet/physics_world.h"
 
 #include "tests/engine/test_scenarios.h"
 

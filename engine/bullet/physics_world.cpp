@@ -1,5 +1,5 @@
 // PhysicsWorld: Bullet's btMultiBodyDynamicsWorld set up for flight (no damping, no sleeping, finite ground).
-#include "engine/physics_world.h"
+#include "engine/bullet/physics_world.h"
 #include "assembly/gravity.h"
 
 #include <algorithm>
@@ -20,8 +20,8 @@
 
 #include "assembly/module_geometry.h"
 #include "assembly/tetrahedron.h"
-#include "engine/bt_eigen.h"
-#include "engine/slot_pull_constraint.h"
+#include "engine/bullet/bt_eigen.h"
+#include "engine/bullet/slot_pull_constraint.h"
 
 namespace ftasim::engine {
 
@@ -186,7 +186,7 @@ PhysicsWorld::PhysicsWorld(double dt_s, const GroundDef& ground) : impl_(std::ma
   // force at the arriving com turns the receiving body, which the angular rows feel. Bullet's
   // 10 Gauss-Seidel sweeps leave a few per cent of each step's target unmet, which softens the
   // law (a 1 mm gap closed 1.5 % of it off the law); 5 inner sweeps per sweep meet it to 1e-5
-  // (tests/engine/slot_pull_constraint_test.cpp). Contacts keep Bullet's own iterations.
+  // (tests/engine/bullet/slot_pull_constraint_test.cpp). Contacts keep Bullet's own iterations.
   w.getSolverInfo().m_numNonContactInnerIterations = kPullSweepsPerIteration;
   w.getPairCache()->setOverlapFilterCallback(&impl_->filter);
   impl_->ground_shape = std::make_unique<btBoxShape>(btVector3(ground.half_extent_m, ground.half_extent_m, 0.5));

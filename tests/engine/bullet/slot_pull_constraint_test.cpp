@@ -1,5 +1,5 @@
-// Tests of engine/slot_pull_constraint through PhysicsWorld: bounds per row and in norm, closing like the wrench, momentum, step independence, removal.
-#include "engine/slot_pull_constraint.h"
+// Tests of engine/bullet/slot_pull_constraint through PhysicsWorld: bounds per row and in norm, closing like the wrench, momentum, step independence, removal.
+#include "engine/bullet/slot_pull_constraint.h"
 
 #include <array>
 #include <cmath>
@@ -12,7 +12,7 @@
 
 #include "engine/docking.h"
 #include "engine/merge.h"
-#include "engine/physics_world.h"
+#include "engine/bullet/physics_world.h"
 
 namespace ftasim::engine {
 namespace {

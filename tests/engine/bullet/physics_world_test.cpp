@@ -1,5 +1,5 @@
-// Tests of engine/physics_world: free fall, torque-free rotation, Bullet's mass properties against assembly/, removal and pair filtering.
-#include "engine/physics_world.h"
+// Tests of engine/bullet/physics_world: free fall, torque-free rotation, Bullet's mass properties against assembly/, removal and pair filtering.
+#include "engine/bullet/physics_world.h"
 
 #include <cmath>
 

@@ -1,12 +1,12 @@
 // SlotPullConstraint: six rows per step from the spring-damper law, each with its own impulse bound.
-#include "engine/slot_pull_constraint.h"
+#include "engine/bullet/slot_pull_constraint.h"
 
 #include <cmath>
 #include <cstddef>
 
 #include <BulletDynamics/Featherstone/btMultiBodyLinkCollider.h>
 
-#include "engine/bt_eigen.h"
+#include "engine/bullet/bt_eigen.h"
 #include "engine/rotation_vector.h"
 
 namespace ftasim::engine {
