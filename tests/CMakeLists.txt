@@ -141,3 +141,16 @@ add_test(NAME scenario_output_hashes
   COMMAND python3 ${CMAKE_CURRENT_SOURCE_DIR}/tools/scenario_output_hashes_test.py $<TARGET_FILE:ftasim>
           ${PROJECT_SOURCE_DIR} ${CMAKE_BINARY_DIR}/scenario_hashes)
 set_tests_properties(scenario_output_hashes PROPERTIES LABELS scenarios TIMEOUT 600)
+
+# Who may include whom (docs/architecture.md, "Libraries"): Bullet only in the adapter, assembly/
+# without Bullet, TBB, OMPL or EGL, the renderer on the replay leaf alone; and, from the compile
+# commands, no source outside the adapter compiled with Bullet's include folder. The folders and
+# sources come from the targets, so the check follows the CMake files.
+add_test(NAME include_boundaries
+  COMMAND python3 ${CMAKE_CURRENT_SOURCE_DIR}/include_boundaries_test.py ${PROJECT_SOURCE_DIR}
+          --compile-commands ${CMAKE_BINARY_DIR}/compile_commands.json
+          "--bullet-includes=$<JOIN:${BULLET_INCLUDE_DIRS},,>"
+          --adapter-dir $<TARGET_PROPERTY:ftasim_bullet,SOURCE_DIR>
+          --replay-dir $<TARGET_PROPERTY:ftasim_replay,SOURCE_DIR>
+          "--replay-sources=$<JOIN:$<TARGET_PROPERTY:ftasim_replay,SOURCES>,,>")
+set_tests_properties(include_boundaries PROPERTIES LABELS engine TIMEOUT 60)
