@@ -26,7 +26,6 @@ add_executable(engine_tests
   engine/printable_text_test.cpp
   engine/replay_rules_test.cpp
   engine/rotor_bank_test.cpp
-  engine/physics_world_test.cpp
   engine/initial_contacts_test.cpp
   engine/body_model_test.cpp
   engine/merge_test.cpp
@@ -42,10 +41,19 @@ add_executable(engine_tests
   engine/lqr_controller_test.cpp
   engine/attitude_step_response_test.cpp
   engine/docking_test.cpp
-  engine/slot_pull_constraint_test.cpp
+  engine/rotation_vector_test.cpp
 )
 target_link_libraries(engine_tests PRIVATE ftasim_engine fmt::fmt GTest::gtest_main)
 gtest_discover_tests(engine_tests PROPERTIES LABELS "engine" DISCOVERY_TIMEOUT 60)
+
+# The Bullet adapter's own suite (tests/engine/bullet/), the one test folder that may include
+# Bullet's headers (the constraint's header is Bullet's types); labelled with the engine's.
+add_executable(bullet_tests
+  engine/bullet/physics_world_test.cpp
+  engine/bullet/slot_pull_constraint_test.cpp
+)
+target_link_libraries(bullet_tests PRIVATE ftasim_engine PkgConfig::BULLET fmt::fmt GTest::gtest_main)
+gtest_discover_tests(bullet_tests PROPERTIES LABELS "engine" DISCOVERY_TIMEOUT 60)
 
 add_executable(tools_tests
   tools/scenario/yaml_reader_test.cpp
@@ -139,3 +147,16 @@ add_test(NAME scenario_output_hashes
   COMMAND python3 ${CMAKE_CURRENT_SOURCE_DIR}/tools/scenario_output_hashes_test.py $<TARGET_FILE:ftasim>
           ${PROJECT_SOURCE_DIR} ${CMAKE_BINARY_DIR}/scenario_hashes)
 set_tests_properties(scenario_output_hashes PROPERTIES LABELS scenarios TIMEOUT 600)
+
+# Who may include whom (docs/architecture.md, "Libraries"): Bullet only in the adapter, assembly/
+# without Bullet, TBB, OMPL or EGL, the renderer on the replay leaf alone; and, from the compile
+# commands, no source outside the adapter compiled with Bullet's include folder. The folders and
+# sources come from the targets, so the check follows the CMake files.
+add_test(NAME include_boundaries
+  COMMAND python3 ${CMAKE_CURRENT_SOURCE_DIR}/include_boundaries_test.py ${PROJECT_SOURCE_DIR}
+          --compile-commands ${CMAKE_BINARY_DIR}/compile_commands.json
+          "--bullet-includes=$<JOIN:${BULLET_INCLUDE_DIRS},,>"
+          --adapter-dir $<TARGET_PROPERTY:ftasim_bullet,SOURCE_DIR>
+          --replay-dir $<TARGET_PROPERTY:ftasim_replay,SOURCE_DIR>
+          "--replay-sources=$<JOIN:$<TARGET_PROPERTY:ftasim_replay,SOURCES>,,>")
+set_tests_properties(include_boundaries PROPERTIES LABELS engine TIMEOUT 60)

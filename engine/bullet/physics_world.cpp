@@ -1,5 +1,5 @@
 // PhysicsWorld: Bullet's btMultiBodyDynamicsWorld set up for flight (no damping, no sleeping, finite ground).
-#include "engine/physics_world.h"
+#include "engine/bullet/physics_world.h"
 #include "assembly/gravity.h"
 
 #include <algorithm>
@@ -21,18 +21,12 @@
 
 #include "assembly/module_geometry.h"
 #include "assembly/tetrahedron.h"
-#include "engine/slot_pull_constraint.h"
-
-static_assert(sizeof(btScalar) == 8, "ftasim needs Bullet's double-precision build (pkg-config bullet-float64)");
+#include "engine/bullet/bt_eigen.h"
+#include "engine/bullet/slot_pull_constraint.h"
 
 namespace ftasim::engine {
 
 namespace {
-btVector3 bt(const Eigen::Vector3d& v) { return btVector3(v.x(), v.y(), v.z()); }
-Eigen::Vector3d eig(const btVector3& v) { return Eigen::Vector3d(v.x(), v.y(), v.z()); }
-btQuaternion bt(const Eigen::Quaterniond& q) { return btQuaternion(q.x(), q.y(), q.z(), q.w()); }
-Eigen::Quaterniond eig(const btQuaternion& q) { return Eigen::Quaterniond(q.w(), q.x(), q.y(), q.z()); }
-
 constexpr int kGroundGroup = 1;
 constexpr int kBodyGroup = 2;
 constexpr int kPullSweepsPerIteration = 5;
@@ -199,7 +193,7 @@ PhysicsWorld::PhysicsWorld(double dt_s, const GroundDef& ground) : impl_(std::ma
   // force at the arriving com turns the receiving body, which the angular rows feel. Bullet's
   // 10 Gauss-Seidel sweeps leave a few per cent of each step's target unmet, which softens the
   // law (a 1 mm gap closed 1.5 % of it off the law); 5 inner sweeps per sweep meet it to 1e-5
-  // (tests/engine/slot_pull_constraint_test.cpp). Contacts keep Bullet's own iterations.
+  // (tests/engine/bullet/slot_pull_constraint_test.cpp). Contacts keep Bullet's own iterations.
   w.getSolverInfo().m_numNonContactInnerIterations = kPullSweepsPerIteration;
   w.getPairCache()->setOverlapFilterCallback(&impl_->filter);
   impl_->ground_shape = std::make_unique<btBoxShape>(btVector3(ground.half_extent_m, ground.half_extent_m, 0.5));
@@ -409,10 +403,9 @@ int PhysicsWorld::add_pull(int arriving, int receiving, const SlotPullDef& pull)
   // base_offset_B. The arriving com and its slot point, and frame B, in those base frames.
   const Eigen::Vector3d pivot_in_A = a.base_axes_B.transpose() * -a.base_offset_B;
   const Eigen::Vector3d pivot_in_B = r.base_axes_B.transpose() * (pull.slot_com_B - r.base_offset_B);
-  const SlotPullLaw law{pull.force_N, pull.torque_Nm, pull.frequency_rad_s, pull.damping_ratio};
   Impl::Pull p;
   p.constraint = std::make_unique<SlotPullConstraint>(a.multibody.get(), r.multibody.get(), bt(pivot_in_A),
-                                                      bt(pivot_in_B), bt(a.q_base_B), bt(r.q_base_B), law);
+                                                      bt(pivot_in_B), bt(a.q_base_B), bt(r.q_base_B), pull.law);
   p.arriving = arriving;
   p.receiving = receiving;
   impl_->world.addMultiBodyConstraint(p.constraint.get());
