@@ -339,6 +339,7 @@ void Simulation::crash(int b, double speed_m_s, double tilt_deg) {
 double Simulation::position_error_m() const {
   double worst = 0.0;
   for (int b = 0; b < body_count(); ++b) {
+    if (bodies_[b].phase == BodyPhase::Crashed) continue;  // it lies where it fell, whatever its reference
     const Eigen::Vector3d error = body_position_W(b) - bodies_[b].setpoint.position_W;
     // Attitude guidance holds the altitude only: x and y drift by design.
     const bool altitude_only = bodies_[b].setpoint.guidance == scenario::Guidance::Attitude;

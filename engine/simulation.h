@@ -58,7 +58,7 @@ class Simulation {
   RunStatus status() const { return status_; }
   double max_tilt_deg() const { return max_tilt_deg_; }
   // Distance of each body's geometric centre from its setpoint (the altitude difference only in
-  // attitude guidance, which does not hold x and y), largest over bodies.
+  // attitude guidance, which does not hold x and y), largest over the bodies that did not crash.
   double position_error_m() const;
   // Events since the last call, in time order (the recorder serialises them: event_json).
   std::vector<Event> take_events();

@@ -59,6 +59,7 @@ add_executable(tools_tests
   tools/scenario/yaml_reader_test.cpp
   tools/scenario/yaml_text_test.cpp
   tools/scenario/scenario_loader_test.cpp
+  tools/scenario/scenario_loader_ground_test.cpp
   tools/scenario/scenario_writer_test.cpp
   tools/scenario/rotor_commands_csv_test.cpp
   tools/scenario/docking_scenarios_test.cpp
@@ -118,13 +119,14 @@ add_test(NAME plot_script
 set_tests_properties(plot_script PROPERTIES LABELS tools TIMEOUT 300)
 
 # One test per file of scenarios/ (globbed, so a new file is covered): `ftasim run` must exit 0
-# with "status": "ok" and final_position_error_m below 0.05 m (tests/tools/scenario_runs_test.py).
+# and end as tests/tools/scenario_expectations.json says (default: "status": "ok", no crash,
+# final_position_error_m below 0.05 m; tests/tools/scenario_runs_test.py).
 file(GLOB _scenario_files CONFIGURE_DEPENDS ${PROJECT_SOURCE_DIR}/scenarios/*.yaml)
 foreach(_scenario IN LISTS _scenario_files)
   get_filename_component(_name ${_scenario} NAME_WE)
   add_test(NAME scenario_run.${_name}
     COMMAND python3 ${CMAKE_CURRENT_SOURCE_DIR}/tools/scenario_runs_test.py $<TARGET_FILE:ftasim> ${_scenario}
-            ${CMAKE_BINARY_DIR}/scenario_runs/${_name})
+            ${CMAKE_BINARY_DIR}/scenario_runs/${_name} ${CMAKE_CURRENT_SOURCE_DIR}/tools/scenario_expectations.json)
   set_tests_properties(scenario_run.${_name} PROPERTIES LABELS scenarios TIMEOUT 300)
 endforeach()
 

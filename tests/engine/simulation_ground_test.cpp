@@ -160,7 +160,9 @@ TEST(SimulationGround, ABodyTakesOffFliesAndLandsWhereItIsTold) {
   std::vector<Event> events;
   while (!sim.finished()) {
     sim.step();
-    if (sim.time_s() < 1.0) ASSERT_EQ(sim.body(0).phase, BodyPhase::Resting) << sim.time_s();
+    if (sim.time_s() < 1.0) {
+      ASSERT_EQ(sim.body(0).phase, BodyPhase::Resting) << sim.time_s();
+    }
     for (Event& e : sim.take_events()) events.push_back(std::move(e));
   }
   EXPECT_EQ(sim.status(), RunStatus::Ok);

@@ -1,11 +1,13 @@
 #!/usr/bin/env python3
-"""ctest scenario.<name>: `ftasim run` flies one file of scenarios/ to a settled end.
+"""ctest scenario_run.<name>: `ftasim run` flies one file of scenarios/ to the end it is meant to have.
 
-    python3 tests/tools/scenario_runs_test.py FTASIM SCENARIO OUT_DIR
+    python3 tests/tools/scenario_runs_test.py FTASIM SCENARIO OUT_DIR EXPECTATIONS_JSON
 
-Runs `FTASIM run SCENARIO --out OUT_DIR` and checks that it exits 0, that OUT_DIR/summary.json
-says "status": "ok", and that final_position_error_m is below 0.05 m. Prints the run's wall time
-and the summary's figures. Standard library only.
+Runs `FTASIM run SCENARIO --out OUT_DIR`, checks that it exits 0 and that OUT_DIR/summary.json
+holds what EXPECTATIONS_JSON (tests/tools/scenario_expectations.json) says for that file: its own
+entry, else the default (status "ok", no body crashed, final_position_error_m below 0.05 m).
+Every entry must name a file beside SCENARIO, so that a renamed scenario cannot leave a stale
+expectation behind. Prints the run's wall time and the figures checked. Standard library only.
 """
 
 import json
@@ -16,14 +18,41 @@ import subprocess
 import sys
 import time
 
-MAX_FINAL_ERROR_M = 0.05
+
+def check(summary, expected):
+    """The failures of summary.json against one expectation entry."""
+    failures = []
+    for key, want in expected.items():
+        if key == "max_final_position_error_m":
+            if want is None:
+                continue
+            error = summary.get("final_position_error_m")
+            if not isinstance(error, (int, float)) or isinstance(error, bool) or not math.isfinite(error):
+                failures.append(f"final_position_error_m is {json.dumps(error)}, expected a finite number")
+            elif not error < want:
+                failures.append(f"final_position_error_m is {error:.6g} m, expected below {want} m")
+            continue
+        if key not in summary:
+            failures.append(f"summary.json has no key {json.dumps(key)} (expected {json.dumps(want)})")
+        elif summary[key] != want or isinstance(summary[key], bool) != isinstance(want, bool):
+            failures.append(f"{key} is {json.dumps(summary[key])}, expected {json.dumps(want)}")
+    return failures
 
 
 def main(argv):
-    if len(argv) != 4:
-        print("usage: scenario_runs_test.py FTASIM SCENARIO OUT_DIR", file=sys.stderr)
+    if len(argv) != 5:
+        print("usage: scenario_runs_test.py FTASIM SCENARIO OUT_DIR EXPECTATIONS_JSON", file=sys.stderr)
         return 2
-    ftasim, scenario, out = argv[1:]
+    ftasim, scenario, out, expectations_path = argv[1:]
+    with open(expectations_path, encoding="utf-8") as f:
+        expectations = json.load(f)
+    folder = os.path.dirname(os.path.abspath(scenario))
+    stale = [name for name in expectations["scenarios"] if not os.path.isfile(os.path.join(folder, name))]
+    if stale:
+        print(f"FAIL: {expectations_path} names scenarios that do not exist: {', '.join(stale)}", file=sys.stderr)
+        return 1
+    expected = expectations["scenarios"].get(os.path.basename(scenario), expectations["default"])
+
     shutil.rmtree(out, ignore_errors=True)  # a stale summary must not pass for this run's
     start = time.monotonic()
     result = subprocess.run([ftasim, "run", scenario, "--out", out], capture_output=True, text=True)
@@ -39,19 +68,13 @@ def main(argv):
     except (OSError, ValueError) as e:
         print(f"FAIL: cannot read {path}: {e}", file=sys.stderr)
         return 1
-    failures = []
-    status = summary.get("status")
-    if status != "ok":
-        failures.append(f'"status": {json.dumps(status)}, expected "ok"')
-    error = summary.get("final_position_error_m")
-    if not isinstance(error, (int, float)) or isinstance(error, bool) or not math.isfinite(error):
-        failures.append(f"final_position_error_m is {json.dumps(error)}, expected a finite number")
-    elif not error < MAX_FINAL_ERROR_M:
-        failures.append(f"final_position_error_m is {error:.6g} m, expected below {MAX_FINAL_ERROR_M} m")
-    else:
-        print(f"status ok, final_position_error_m {error:.3g} m")
+    failures = check(summary, expected)
     for message in failures:
         print(f"FAIL: {message}", file=sys.stderr)
+    if not failures:
+        print("as expected: " + ", ".join(f"{k} {json.dumps(summary.get(k, v))}" for k, v in expected.items()
+                                          if k != "max_final_position_error_m")
+              + f", final_position_error_m {summary['final_position_error_m']:.3g} m")
     return 1 if failures else 0
 
 
