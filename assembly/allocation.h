@@ -108,6 +108,17 @@ class Allocator {
   bool warm_start_;
   bool has_previous_ = false;
 
+ public:
+  // What one allocation leaves for the next (the warm start): the state's field list visits it.
+  template <class V>
+  void visit_state(V& v) const {
+    v(has_previous_);
+    v(status_);
+    v(f_);
+  }
+
+ private:
+
   // Per-call workspaces, sized in the constructor.
   Eigen::VectorXd f_;        // current iterate
   Eigen::VectorXd trial_;    // candidate iterate

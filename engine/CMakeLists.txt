@@ -31,6 +31,7 @@ add_library(ftasim_engine STATIC
   body_runtime.cpp
   demand.cpp
   event_json.cpp
+  step_executor.cpp
   simulation.cpp
   recorder.cpp
 )

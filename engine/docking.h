@@ -111,6 +111,17 @@ class LatchPair {
   int captures() const { return captures_; }
   int failed_captures() const { return failed_captures_; }
   std::string_view last_release_reason() const { return last_release_reason_; }
+  template <class V>
+  void visit_state(V& v) const {
+    v(state_);
+    v(backing_off_);
+    v(capture_time_s_);
+    v(hold_start_s_);
+    v(latch_time_s_);
+    v(captures_);
+    v(failed_captures_);
+    v(last_release_reason_);
+  }
 
  private:
   LatchStep release(std::string_view reason);

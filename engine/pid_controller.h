@@ -37,6 +37,12 @@ class CascadedPid {
   CascadedPid(const scenario::PidSpec& gains, double mass_kg, const Eigen::Matrix3d& inertia_B, double dt_s);
   Eigen::Vector4d update(const ControlState& s, const Setpoint& sp);
   void reset();
+  // The integrators: what the state's field list visits.
+  template <class V>
+  void visit_state(V& v) const {
+    v(position_integral_);
+    v(rate_integral_);
+  }
 
  private:
   scenario::PidSpec g_;

@@ -110,19 +110,19 @@ inline Lanes load_as(Lanes, const std::vector<double>& a, std::size_t i) { retur
 inline void store_to(std::vector<double>& a, std::size_t i, double v) { a[i] = v; }
 inline void store_to(std::vector<double>& a, std::size_t i, Lanes v) { store_lanes(a.data() + i, v); }
 
-// A rotor range's wrench sums, lane by lane (partial_sums.h).
-struct WrenchSums {
-  Lanes fx{}, fy{}, fz{}, tx{}, ty{}, tz{}, hx{}, hy{}, hz{};
-
-  Wrench total(const Eigen::Vector3d& omega_B) const {
-    // The gyroscopic terms -omega x (h_i a_i) sum to -omega x (sum h_i a_i): one cross product.
-    const Eigen::Vector3d h(lanes_total(hx), lanes_total(hy), lanes_total(hz));
-    return Wrench{Eigen::Vector3d(lanes_total(fx), lanes_total(fy), lanes_total(fz)),
-                  Eigen::Vector3d(lanes_total(tx), lanes_total(ty), lanes_total(tz)) - omega_B.cross(h)};
-  }
-};
-
 }  // namespace
+
+void RotorSums::add(const RotorSums& o) {
+  fx += o.fx, fy += o.fy, fz += o.fz, tx += o.tx, ty += o.ty, tz += o.tz;
+  hx += o.hx, hy += o.hy, hz += o.hz, power_W += o.power_W;
+}
+
+Wrench RotorSums::total(const Eigen::Vector3d& omega_B) const {
+  // The gyroscopic terms -omega x (h_i a_i) sum to -omega x (sum h_i a_i): one cross product.
+  const Eigen::Vector3d h(lanes_total(hx), lanes_total(hy), lanes_total(hz));
+  return Wrench{Eigen::Vector3d(lanes_total(fx), lanes_total(fy), lanes_total(fz)),
+                Eigen::Vector3d(lanes_total(tx), lanes_total(ty), lanes_total(tz)) - omega_B.cross(h)};
+}
 
 // The per-rotor arithmetic, written once for a single rotor (V = double, added into lane l) and
 // for four rotors at once (V = Lanes, i the first of them).
@@ -156,15 +156,15 @@ struct RotorBank::Kernel {
     const V axial = -(react + spin_inertia * a);
     const V h = spin_inertia * w;
     const V ax = load_as(V{}, r.axis_x_, i), ay = load_as(V{}, r.axis_y_, i), az = load_as(V{}, r.axis_z_, i);
-    add(&WrenchSums::fx, thrust * ax);
-    add(&WrenchSums::fy, thrust * ay);
-    add(&WrenchSums::fz, thrust * az);
-    add(&WrenchSums::tx, thrust * load_as(V{}, r.arm_x_, i) + axial * ax);
-    add(&WrenchSums::ty, thrust * load_as(V{}, r.arm_y_, i) + axial * ay);
-    add(&WrenchSums::tz, thrust * load_as(V{}, r.arm_z_, i) + axial * az);
-    add(&WrenchSums::hx, h * ax);
-    add(&WrenchSums::hy, h * ay);
-    add(&WrenchSums::hz, h * az);
+    add(&RotorSums::fx, thrust * ax);
+    add(&RotorSums::fy, thrust * ay);
+    add(&RotorSums::fz, thrust * az);
+    add(&RotorSums::tx, thrust * load_as(V{}, r.arm_x_, i) + axial * ax);
+    add(&RotorSums::ty, thrust * load_as(V{}, r.arm_y_, i) + axial * ay);
+    add(&RotorSums::tz, thrust * load_as(V{}, r.arm_z_, i) + axial * az);
+    add(&RotorSums::hx, h * ax);
+    add(&RotorSums::hy, h * ay);
+    add(&RotorSums::hz, h * az);
   }
 };
 
@@ -189,44 +189,48 @@ void RotorBank::update_motors(double dt_s) {
 }
 
 Wrench RotorBank::advance(std::size_t begin, std::size_t end, double dt_s, const Eigen::Vector3d& omega_B) {
-  // update_motors and body_wrench fused: the same arithmetic as the two in turn, one pass.
   prepare_lag(dt_s);
+  const RotorSums sums = advance_sums(begin, end, dt_s);
+  add_shaft_energy(sums.energy_J(dt_s));
+  return sums.total(omega_B);
+}
+
+RotorSums RotorBank::advance_sums(std::size_t begin, std::size_t end, double dt_s) {
+  // update_motors and body_wrench fused: the same arithmetic as the two in turn, one pass.
   const double inv_dt = 1.0 / dt_s;
-  WrenchSums sums;
-  Lanes power_W{};
+  RotorSums sums;
   for_each_block(
       begin, end,
       [&](std::size_t i) {
         Lanes w2, a;
         const Lanes w = Kernel::lag(*this, i, inv_dt, w2, a);
         const Lanes react = Kernel::reaction(*this, i, w, w2);
-        power_W += load_lanes(spin_.data() + i) * react * w;
-        Kernel::wrench(*this, i, w, w2, a, react, [&](Lanes WrenchSums::*sum, Lanes v) { sums.*sum += v; });
+        sums.power_W += load_lanes(spin_.data() + i) * react * w;
+        Kernel::wrench(*this, i, w, w2, a, react, [&](Lanes RotorSums::*sum, Lanes v) { sums.*sum += v; });
       },
       [&](std::size_t i, std::size_t l) {
         double w2, a;
         const double w = Kernel::lag(*this, i, inv_dt, w2, a);
         const double react = Kernel::reaction(*this, i, w, w2);
-        power_W[l] += spin_[i] * react * w;
-        Kernel::wrench(*this, i, w, w2, a, react, [&](Lanes WrenchSums::*sum, double v) { (sums.*sum)[l] += v; });
+        sums.power_W[l] += spin_[i] * react * w;
+        Kernel::wrench(*this, i, w, w2, a, react, [&](Lanes RotorSums::*sum, double v) { (sums.*sum)[l] += v; });
       });
-  shaft_energy_J_ += lanes_total(power_W) * dt_s;
-  return sums.total(omega_B);
+  return sums;
 }
 
 Wrench RotorBank::body_wrench(std::size_t begin, std::size_t end, const Eigen::Vector3d& omega_B) const {
-  WrenchSums sums;
+  RotorSums sums;
   for_each_block(
       begin, end,
       [&](std::size_t i) {
         const Lanes w = load_lanes(speed_.data() + i), w2 = load_lanes(speed_sq_.data() + i);
         Kernel::wrench(*this, i, w, w2, load_lanes(accel_.data() + i), Kernel::reaction(*this, i, w, w2),
-                       [&](Lanes WrenchSums::*sum, Lanes v) { sums.*sum += v; });
+                       [&](Lanes RotorSums::*sum, Lanes v) { sums.*sum += v; });
       },
       [&](std::size_t i, std::size_t l) {
         const double w = speed_[i], w2 = speed_sq_[i];
         Kernel::wrench(*this, i, w, w2, accel_[i], Kernel::reaction(*this, i, w, w2),
-                       [&](Lanes WrenchSums::*sum, double v) { (sums.*sum)[l] += v; });
+                       [&](Lanes RotorSums::*sum, double v) { (sums.*sum)[l] += v; });
       });
   return sums.total(omega_B);
 }

@@ -10,10 +10,21 @@
 #include <Eigen/Geometry>
 
 #include "assembly/module_spec.h"
+#include "engine/partial_sums.h"
 #include "assembly/rotor_set.h"
 #include "engine/body_state.h"
 
 namespace ftasim::engine {
+
+// The lane sums of a rotor range's wrench and shaft power (partial_sums.h), before they are added
+// up: ranges of one body computed apart (in parallel) are combined lane by lane in a fixed order.
+struct RotorSums {
+  Lanes fx{}, fy{}, fz{}, tx{}, ty{}, tz{}, hx{}, hy{}, hz{}, power_W{};
+  void add(const RotorSums& o);
+  // The wrench on a body turning at omega_B (the gyroscopic terms need it once, for the sum).
+  Wrench total(const Eigen::Vector3d& omega_B) const;
+  double energy_J(double dt_s) const { return lanes_total(power_W) * dt_s; }
+};
 
 // Rotors ordered by body, each body's rotors contiguous; `rotor_id` maps back to the flat id.
 // Plain arrays so that the per-step loops vectorise and touch memory once.
@@ -41,6 +52,12 @@ class RotorBank {
   // pass over the arrays (the step's hot loop: each rotor's data is read once). Call it once per
   // step for every range of a partition of the bank, instead of update_motors.
   Wrench advance(std::size_t begin, std::size_t end, double dt_s, const Eigen::Vector3d& omega_B);
+  // advance's work on [begin, end) without the total and without adding to shaft_energy_J():
+  // disjoint ranges may run at once on different threads, once prepare(dt_s) has run. advance
+  // is exactly advance_sums, total and add_shaft_energy(energy_J) in turn.
+  RotorSums advance_sums(std::size_t begin, std::size_t end, double dt_s);
+  void prepare(double dt_s) { prepare_lag(dt_s); }
+  void add_shaft_energy(double energy_J) { shaft_energy_J_ += energy_J; }
 
   // The bearing-friction torque sum -s k_F w a of rotors [begin, end): linear in w, so the
   // allocation (in w^2) leaves it out and the controller adds it back as a feedforward.
@@ -72,6 +89,20 @@ class RotorBank {
   // Changes whenever a rotor's bounds change, so that users can cache what depends on them.
   std::uint64_t bounds_version() const { return bounds_version_; }
   double shaft_energy_J() const { return shaft_energy_J_; }
+  // Everything that changes while stepping (the constants are the Model's).
+  template <class V>
+  void visit_state(V& v) const {
+    v(rotor_id_);
+    v(speed_);
+    v(speed_sq_);
+    v(command_);
+    v(accel_);
+    v(lower_);
+    v(upper_);
+    v(failed_);
+    v(stopped_);
+    v(shaft_energy_J_);
+  }
 
  private:
   struct Kernel;  // the per-rotor wrench terms shared by advance() and body_wrench()

@@ -16,17 +16,19 @@
 #include "assembly/module_geometry.h"
 #include "engine/demand.h"
 #include "engine/drag.h"
+#include "engine/state_hash.h"
 #include "engine/merge.h"
 
 namespace ftasim::engine {
 
-Simulation::Simulation(const scenario::Scenario& scenario)
+Simulation::Simulation(const scenario::Scenario& scenario, int threads)
     : scenario_(scenario),
       dt_s_(1.0 / scenario.sim.physics_rate_hz),
       control_every_(std::llround(scenario.sim.physics_rate_hz / scenario.sim.control_rate_hz)),
       record_every_(std::llround(scenario.sim.physics_rate_hz / scenario.sim.record_rate_hz)),
       total_steps_(std::llround(scenario.sim.duration_s * scenario.sim.physics_rate_hz)),
-      world_(1.0 / scenario.sim.physics_rate_hz) {
+      world_(1.0 / scenario.sim.physics_rate_hz),
+      executor_(threads) {
   const double control_dt = dt_s_ * static_cast<double>(control_every_);
   for (const auto& init : scenario_.initial) {
     BodyModel model = compile_body(scenario_, init);
@@ -46,6 +48,7 @@ Simulation::Simulation(const scenario::Scenario& scenario)
   }
   states_.resize(bodies_.size());
   find_docking_candidates();
+  plan_parallel_work();
   events_.emplace_back(event::Start{0.0, bodies_.size(), static_cast<std::size_t>(module_count_), rotors_.size()});
   // Start with the rotors at the speeds that hold the body's weight, as a flight starts from
   // hover: the first control step then only corrects, it does not spin up from rest.
@@ -90,21 +93,46 @@ void Simulation::step() {
   dock();
 }
 
+void Simulation::plan_parallel_work() {
+  const std::size_t n = bodies_.size();
+  rotor_blocks_.clear();
+  first_block_.assign(n, 0);
+  energy_slot_.assign(n + 1, 0);
+  for (std::size_t b = 0; b < n; ++b) {
+    const BodyRuntime& body = bodies_[b];
+    const bool links = world_.has_links(body.world_index);
+    energy_slot_[b + 1] = energy_slot_[b] + (links ? body.model.modules.size() : 1);
+    first_block_[b] = rotor_blocks_.size();
+    if (links || body.rotor_count() <= kRotorBlock) continue;
+    for (std::size_t i = body.rotor_begin; i < body.rotor_end; i += kRotorBlock)
+      rotor_blocks_.push_back({b, i, std::min(i + kRotorBlock, body.rotor_end)});
+  }
+  block_sums_.resize(rotor_blocks_.size());
+  energy_J_.assign(energy_slot_[n], 0.0);
+  took_over_.assign(n, 0);
+  tilt_deg_.assign(n, 0.0);
+  near_slot_.assign(docking_.size(), 0);
+  rotors_.prepare(dt_s_);  // the lag factors, once: advance_sums then runs on many threads at once
+}
+
 void Simulation::sense() {
-  for (std::size_t b = 0; b < bodies_.size(); ++b) {
+  profile_.note_threads(Stage::Sense, executor_.for_each(bodies_.size(), kLightGrain, [&](std::size_t b) {
     states_[b] = world_.state(bodies_[b].world_index);
     // A non-finite state is the flight's own outcome (monitor: diverged); a finite attitude that
     // is not a unit quaternion is ftasim's bug (Bullet renormalises every step).
     const Eigen::Quaterniond& q = states_[b].q_WB;
     FTASIM_DEMAND(!q.coeffs().allFinite() || std::abs(q.squaredNorm() - 1.0) < 1e-9,
                   "every body's attitude is a unit quaternion");
-  }
+  }));
 }
 
 void Simulation::guide() {
   const double t = time_s();
+  profile_.note_threads(Stage::Guide, executor_.for_each(bodies_.size(), kLightGrain, [&](std::size_t bi) {
+    took_over_[bi] = guide_body(bodies_[bi], t) ? 1 : 0;
+  }));
   for (std::size_t bi = 0; bi < bodies_.size(); ++bi)
-    if (guide_body(bodies_[bi], t))  // one event as each waypoint takes over, the first one included
+    if (took_over_[bi])  // one event as each waypoint takes over, the first one included
       events_.emplace_back(event::Waypoint{t, bodies_[bi].id, bodies_[bi].waypoint});
   // A landing waypoint: from its t_s the reference descends straight down at half the landing
   // speed (a touchdown well inside the landing envelope), until the body rests and idles.
@@ -165,9 +193,10 @@ void Simulation::control() {
       rotors_.set_command(i, table.speed_rad_s[row * table.rotors + static_cast<std::size_t>(rotors_.rotor_id()[i])]);
     return;
   }
-  for (std::size_t bi = 0; bi < bodies_.size(); ++bi) {
+  // Each body's controller and allocation write its own runtime and its own rotors' commands.
+  profile_.note_threads(Stage::Control, executor_.for_each(bodies_.size(), 1, [&](std::size_t bi) {
     BodyRuntime& b = bodies_[bi];
-    if (b.phase == BodyPhase::Crashed) continue;  // its rotors are stopped
+    if (b.phase == BodyPhase::Crashed) return;  // its rotors are stopped
     if (idles(b)) {
       if (!b.idling) {  // the integrators would wind up against the ground
         if (b.pid) b.pid->reset();
@@ -177,11 +206,11 @@ void Simulation::control() {
         b.saturated = false;
       }
       for (std::size_t i = b.rotor_begin; i < b.rotor_end; ++i) rotors_.set_command(i, rotors_.lower_rad_s()[i]);
-      continue;
+      return;
     }
     b.idling = false;
     control_body(b, states_[bi], rotors_);
-  }
+  }));
 }
 
 bool Simulation::idles(const BodyRuntime& b) const {
@@ -198,14 +227,34 @@ int Simulation::bodies_landed() const {
 }
 
 void Simulation::apply_loads() {
-  for (std::size_t bi = 0; bi < bodies_.size(); ++bi) {
+  // The rotor blocks of large bodies first, each on its own (RotorBlock).
+  if (!rotor_blocks_.empty())
+    profile_.note_threads(Stage::Rotors, executor_.for_each(rotor_blocks_.size(), 1, [&](std::size_t k) {
+      const RotorBlock& r = rotor_blocks_[k];
+      block_sums_[k] = rotors_.advance_sums(r.begin, r.end, dt_s_);
+    }));
+  profile_.note_threads(Stage::Rotors, executor_.for_each(bodies_.size(), 16, [&](std::size_t bi) {
     const BodyRuntime& b = bodies_[bi];
     const BodyState& s = states_[bi];
+    double* energy_J = &energy_J_[energy_slot_[bi]];
     if (!world_.has_links(b.world_index)) {
       // All rotors of the body summed into one wrench: one Bullet call per body, not per rotor.
-      const Wrench w = body_loads_B(b, s, scenario_.module.drag, rotors_, dt_s_);
-      world_.apply(b.world_index, s.q_WB * w.force_B, s.q_WB * w.torque_B);
-      continue;
+      const Eigen::Matrix3d R_BW = s.q_WB.conjugate().toRotationMatrix();
+      const Eigen::Vector3d omega_B = R_BW * s.omega_W;
+      const Eigen::Vector3d velocity_B = R_BW * s.velocity_W;
+      RotorSums sums;
+      if (b.rotor_count() <= kRotorBlock) {
+        sums = rotors_.advance_sums(b.rotor_begin, b.rotor_end, dt_s_);
+      } else {
+        const std::size_t first = first_block_[bi];
+        sums = block_sums_[first];
+        for (std::size_t k = first + 1; k < rotor_blocks_.size() && rotor_blocks_[k].body == bi; ++k) sums.add(block_sums_[k]);
+      }
+      *energy_J = sums.energy_J(dt_s_);
+      const Wrench rotor = sums.total(omega_B);
+      const Wrench air = body_drag(b.model.module_centres_B, scenario_.module.drag, velocity_B, omega_B);
+      world_.apply(b.world_index, s.q_WB * (rotor.force_B + air.force_B), s.q_WB * (rotor.torque_B + air.torque_B));
+      return;
     }
     // Links: each module's own rotors and drag act on its own link, so that joint loads are real.
     const Eigen::Matrix3d R_WB = s.q_WB.toRotationMatrix();
@@ -213,14 +262,18 @@ void Simulation::apply_loads() {
     const Eigen::Vector3d velocity_B = R_WB.transpose() * s.velocity_W;
     for (std::size_t m = 0; m < b.model.modules.size(); ++m) {
       const std::size_t first = b.rotor_begin + 4 * m;
-      const Wrench rotor = rotors_.advance(first, first + 4, dt_s_, omega_B);
+      const RotorSums sums = rotors_.advance_sums(first, first + 4, dt_s_);
+      energy_J[m] = sums.energy_J(dt_s_);
+      const Wrench rotor = sums.total(omega_B);
       const Wrench drag = body_drag(std::span(&b.model.module_centres_B[m], 1), scenario_.module.drag, velocity_B, omega_B);
       const Eigen::Vector3d force = rotor.force_B + drag.force_B;
       // advance and body_drag give moments about the body's com; the link wants its own com.
       const Eigen::Vector3d torque = rotor.torque_B + drag.torque_B - b.model.module_mass_B[m].com_m.cross(force);
       world_.apply_to_module(b.world_index, static_cast<int>(m), R_WB * force, R_WB * torque);
     }
-  }
+  }));
+  // The shaft energy in body order (and module order within a links body), as one loop would add it.
+  for (const double e : energy_J_) rotors_.add_shaft_energy(e);
   // The soft pull of every capture, equal and opposite on the pair (docking.h).
   if (active_pairs_ == 0) return;
   if (scenario_.docking.pull == scenario::PullModel::Constraint) {
@@ -270,6 +323,9 @@ void Simulation::stop(RunStatus status, int body, std::string why) {
 
 void Simulation::monitor() {
   const auto& sim = scenario_.sim;
+  profile_.note_threads(Stage::Monitor, executor_.for_each(bodies_.size(), kLightGrain, [&](std::size_t bi) {
+    tilt_deg_[bi] = tilt_deg(states_[bi].q_WB);
+  }));
   for (std::size_t bi = 0; bi < bodies_.size() && !done_; ++bi) {
     const BodyState& s = states_[bi];
     const int b = static_cast<int>(bi);
@@ -301,7 +357,7 @@ void Simulation::monitor() {
       events_.emplace_back(event::TookOff{time_s(), body.id});
     }
     if (!ground.pushed) body.approach = s;
-    const double tilt = tilt_deg(s.q_WB);
+    const double tilt = tilt_deg_[bi];
     max_tilt_deg_ = std::max(max_tilt_deg_, tilt);
     if (tilt > 90.0) {
       stop(RunStatus::LostControl, b, fmt::format("tilt {:.0f} deg", tilt));
@@ -329,6 +385,7 @@ void Simulation::crash(int b, double speed_m_s, double tilt_deg) {
     if (!d.colliding) world_.set_pair_collision(bodies_[d.body_a].world_index, bodies_[d.body_b].world_index, true);
   }
   docking_ = std::move(kept);
+  near_slot_.assign(docking_.size(), 0);
   active_pairs_ = static_cast<int>(std::count_if(docking_.begin(), docking_.end(), [](const Docking& d) { return d.active(); }));
   const bool any_flying = std::any_of(bodies_.begin(), bodies_.end(),
                                       [](const BodyRuntime& o) { return o.phase != BodyPhase::Crashed; });
@@ -422,6 +479,14 @@ void Simulation::dock() {
   const double reach_m = std::hypot(spec.capture_gap_m, spec.capture_lateral_m);
   const bool control_step = steps_ % control_every_ == 0;
   if (!control_step && active_pairs_ == 0) return;
+  if (control_step)  // the reach test of every free pair, each its own slot
+    profile_.note_threads(Stage::Dock, executor_.for_each(docking_.size(), kLightGrain, [&](std::size_t k) {
+      const Docking& d = docking_[k];
+      const int arriving = d.pair.arriving == 0 ? d.body_a : d.body_b;
+      const int receiving = d.pair.arriving == 0 ? d.body_b : d.body_a;
+      const Eigen::Vector3d slot = body_position_W(receiving) + states_[receiving].q_WB * d.pair.slot_offset_m;
+      near_slot_[k] = (body_position_W(arriving) - slot).squaredNorm() <= reach_m * reach_m ? 1 : 0;
+    }));
   for (std::size_t k = 0; k < docking_.size(); ++k) {
     Docking& d = docking_[k];
     const BodyRuntime& a = bodies_[d.body_a];
@@ -431,9 +496,7 @@ void Simulation::dock() {
     const int arriving = d.pair.arriving == 0 ? d.body_a : d.body_b;
     const int receiving = d.pair.arriving == 0 ? d.body_b : d.body_a;
     if (d.latch.state() == LatchState::Free && !d.latch.backing_off()) {
-      if (!control_step) continue;
-      const Eigen::Vector3d slot = body_position_W(receiving) + states_[receiving].q_WB * d.pair.slot_offset_m;
-      if ((body_position_W(arriving) - slot).squaredNorm() > reach_m * reach_m) continue;
+      if (!control_step || !near_slot_[k]) continue;
       // An arriving body is drawn into one slot at a time: while another pair holds it
       // captured, its other pairs wait (two pulls towards two slots would fight).
       bool held = false;
@@ -583,6 +646,7 @@ void Simulation::merge(std::size_t docking_index) {
       }
     if (e.active()) ++active_pairs_;
   }
+  plan_parallel_work();
   ++merges_;
   merge_wall_s_.push_back(std::chrono::duration<double>(std::chrono::steady_clock::now() - started).count());
 
@@ -592,6 +656,67 @@ void Simulation::merge(std::size_t docking_index) {
                                  r.linear_momentum_before_kgm_s, linear_momentum_kgm_s(mass, after),
                                  r.angular_momentum_before_kgm2_s,
                                  angular_momentum_kgm2_s(mass, r.model.mass_G.inertia_kgm2, after)});
+}
+
+template <class V>
+void Simulation::visit_state(V& v) const {
+  v(steps_);
+  v(done_);
+  v(status_);
+  v(max_tilt_deg_);
+  v(merges_);
+  v(captures_failed_);
+  v(bodies_crashed_);
+  v(active_pairs_);
+  v(next_body_id_.value);
+  v(bodies_.size());
+  for (std::size_t b = 0; b < bodies_.size(); ++b) {
+    const BodyRuntime& r = bodies_[b];
+    const BodyState& s = states_[b];  // Bullet's, as sensed after the last step
+    v(r.id.value);
+    v(r.rotor_begin);
+    v(r.rotor_end);
+    v(s.com_W);
+    v(s.q_WB);
+    v(s.velocity_W);
+    v(s.omega_W);
+    v(r.phase);
+    v(r.idling);
+    v(r.rest_z_m);
+    v(r.approach.com_W);
+    v(r.approach.q_WB);
+    v(r.approach.velocity_W);
+    v(r.approach.omega_W);
+    v(r.waypoint);
+    v(r.setpoint_set);
+    v(r.setpoint.guidance);
+    v(r.setpoint.position_W);
+    v(r.setpoint.velocity_W);
+    v(r.setpoint.acceleration_W);
+    v(r.setpoint.yaw_rad);
+    v(r.setpoint.attitude_WB);
+    v(r.wrench_cmd);
+    v(r.saturated);
+    if (r.pid) r.pid->visit_state(v);
+    if (r.allocator) r.allocator->visit_state(v);
+  }
+  rotors_.visit_state(v);
+  v(docking_.size());
+  for (const Docking& d : docking_) {
+    v(d.body_a);
+    v(d.body_b);
+    d.latch.visit_state(v);
+    v(d.colliding);
+    v(d.retry_since_s);
+    v(d.retry_from_W);
+    v(d.retry_target_W);
+  }
+}
+
+std::uint64_t Simulation::state_hash() const {
+  StateHash h;
+  visit_state(h);
+  return h.value();
 }
 
 bool Simulation::assembled() const {

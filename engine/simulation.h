@@ -24,12 +24,15 @@
 #include "engine/run_status.h"
 #include "engine/scenario.h"
 #include "engine/stage_profile.h"
+#include "engine/step_executor.h"
 
 namespace ftasim::engine {
 
 class Simulation {
  public:
-  explicit Simulation(const scenario::Scenario& scenario);
+  // threads: how many the stages' parallel loops use (StepExecutor); outputs are the same for any.
+  explicit Simulation(const scenario::Scenario& scenario, int threads = 1);
+  int threads() const { return executor_.threads(); }
 
   void step();
   bool finished() const { return done_; }
@@ -102,6 +105,13 @@ class Simulation {
   const std::vector<Docking>& docking() const { return docking_; }
   const StageProfile& profile() const { return profile_; }
 
+  // StateHash (engine/state_hash.h) of the state's field list (visit_state): time and step, the
+  // run's accumulators and counts, every body's pose and velocities, phase, script progress,
+  // setpoint, controller integrators and allocator warm start, every rotor's speed, command and
+  // bounds, every latch pair's state. Equal hashes at equal times are what the thread-count
+  // identity test compares. Not yet in it: Bullet's contact manifolds (their warm-start impulses).
+  std::uint64_t state_hash() const;
+
  private:
   void sense();
   void guide();
@@ -112,6 +122,10 @@ class Simulation {
   void find_docking_candidates();
   std::array<BodyId, 2> pair_ids(int receiving, int arriving) const;
   void integrate();
+  // After the bodies or the bank changed (start, merge): the rotor blocks and energy slots.
+  void plan_parallel_work();
+  template <class V>
+  void visit_state(V& v) const;
   void monitor();
   void stop(RunStatus status, int body, std::string why);
   // The body hit the ground too hard: it lies there with its rotors stopped, its docking pairs
@@ -140,6 +154,29 @@ class Simulation {
   int active_pairs_ = 0;  // pairs for which Docking::active(): the others are looked at on control steps
   BodyId next_body_id_{0};  // BodyRuntime::id of the next body made
   std::vector<double> merge_wall_s_;
+
+  // The parallel stages' layout (plan_parallel_work) and per-step slots, sized at the start and at
+  // merges: each task writes only its own slots, and reductions read them in a fixed order.
+  StepExecutor executor_;
+  // A collapsed body with more than kRotorBlock rotors is advanced in blocks of that many, which
+  // may run on different threads; the block sums are added in block order. A body with fewer is
+  // one block, as one loop over its rotors.
+  static constexpr std::size_t kRotorBlock = 1024;
+  // Sense, guide, monitor and the docking watch take well under a microsecond per body or pair:
+  // split only in tasks of this many, so that a task outweighs waking a worker (measured:
+  // below that a sleeping worker rarely joins before the master is done; docs/performance.md).
+  static constexpr std::size_t kLightGrain = 256;
+  struct RotorBlock {
+    std::size_t body, begin, end;
+  };
+  std::vector<RotorBlock> rotor_blocks_;     // of the bodies with more than one block, in order
+  std::vector<std::size_t> first_block_;     // per body: its first entry in rotor_blocks_ (or none)
+  std::vector<RotorSums> block_sums_;
+  std::vector<std::size_t> energy_slot_;     // per body: its first slot in energy_J_ (links: one per module)
+  std::vector<double> energy_J_;             // the step's shaft energy of each advance, summed in order
+  std::vector<std::uint8_t> took_over_;      // guide: a waypoint took over this call
+  std::vector<double> tilt_deg_;             // monitor: each body's tilt after the step
+  std::vector<std::uint8_t> near_slot_;      // dock: a free pair within the capture reach
 };
 
 }  // namespace ftasim::engine

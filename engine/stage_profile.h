@@ -1,6 +1,7 @@
 // Per-stage wall-clock counters of the step, for `ftasim run --profile` (profile.json only, never the run's other outputs).
 #pragma once
 
+#include <algorithm>
 #include <array>
 #include <chrono>
 #include <cstdint>
@@ -28,14 +29,23 @@ class StageProfile {
     for (std::size_t i = 0; i < ns_.size(); ++i) {
       ns_[i] += o.ns_[i];
       calls_[i] += o.calls_[i];
+      threads_[i] = std::max(threads_[i], o.threads_[i]);
     }
   }
+  // A parallel loop of the stage ran on `threads` threads: the stage's figure is the most seen.
+  void note_threads(Stage s, int threads) {
+    int& t = threads_[static_cast<std::size_t>(s)];
+    if (threads > t) t = threads;
+  }
+  // The most threads any call of the stage ran on (1 for a stage that ran only inline or not at all).
+  int threads(Stage s) const { return std::max(1, threads_[static_cast<std::size_t>(s)]); }
   std::int64_t total_ns(Stage s) const { return ns_[static_cast<std::size_t>(s)]; }
   std::int64_t calls(Stage s) const { return calls_[static_cast<std::size_t>(s)]; }
 
  private:
   std::array<std::int64_t, static_cast<std::size_t>(Stage::Count)> ns_{};
   std::array<std::int64_t, static_cast<std::size_t>(Stage::Count)> calls_{};
+  std::array<int, static_cast<std::size_t>(Stage::Count)> threads_{};
 };
 
 // Times one stage for as long as it lives.

@@ -31,6 +31,7 @@ add_executable(engine_tests
   engine/merge_test.cpp
   engine/simulation_test.cpp
   engine/event_json_test.cpp
+  engine/step_executor_test.cpp
   engine/simulation_ground_test.cpp
   engine/demand_test.cpp
   engine/simulation_docking_test.cpp
@@ -63,6 +64,7 @@ add_executable(tools_tests
   tools/scenario/scenario_writer_test.cpp
   tools/scenario/rotor_commands_csv_test.cpp
   tools/scenario/docking_scenarios_test.cpp
+  tools/scenario/thread_identity_test.cpp
   tools/cli/cli_test.cpp
   tools/cli/run_command_test.cpp
   tools/cli/run_profile_test.cpp

@@ -14,6 +14,7 @@ add_library(ftasim_tools STATIC
   cli/analyze_command.cpp
   cli/run_command.cpp
   cli/run_profile.cpp
+  cli/thread_count.cpp
   cli/replay_command.cpp
   cli/render_command.cpp
   bench/bench_command.cpp

@@ -13,6 +13,7 @@
 #include "assembly/ids.h"
 #include "engine/simulation.h"
 #include "engine/stage_profile.h"
+#include "tools/cli/thread_count.h"
 #include "tools/bench/hover_bench.h"
 #include "tools/bench/mujoco_scene.h"
 #include "tools/bench/render_bench.h"
@@ -33,6 +34,7 @@ struct BenchOptions {
   bool json = false;
   bool no_mujoco = false;
   std::string mujoco_ground = "plane";
+  int thread_count = cli::default_thread_count();  // ftasim's stepper (the MuJoCo baseline is single-threaded)
 };
 
 // The fastest of several runs of one simulator, with what was measured alongside it; build_s is
@@ -69,7 +71,7 @@ int bench(const BenchOptions& o, const scenario::Scenario& scene, json head) {
   const auto ground = o.mujoco_ground == "box" ? bench::MujocoGround::Box : bench::MujocoGround::Plane;
   for (int i = 0; i < o.repeat; ++i) {
     engine::StageProfile profile;
-    const bench::FlightTiming t = bench::time_ftasim(scene, &profile);
+    const bench::FlightTiming t = bench::time_ftasim(scene, &profile, o.thread_count);
     ours_best.offer(t, profile, 0.0);
     if (o.no_mujoco) continue;
     double physics_s = 0;
@@ -88,14 +90,15 @@ int bench(const BenchOptions& o, const scenario::Scenario& scene, json head) {
   j["sim_s"] = ours.sim_s;
   j["steps"] = ours.steps;
   j["repeat"] = o.repeat;
-  j["threads"] = 1;
+  j["threads"] = o.thread_count;
   put_timing(j, "", ours);
   json stages = json::object();
   for (std::size_t i = 0; i < engine::kStageNames.size(); ++i) {
     const auto s = static_cast<engine::Stage>(i);
     if (profile.calls(s) == 0) continue;
     stages[std::string(engine::kStageNames[i])] = {{"calls", profile.calls(s)},
-                                                   {"total_s", static_cast<double>(profile.total_ns(s)) * 1e-9}};
+                                                   {"total_s", static_cast<double>(profile.total_ns(s)) * 1e-9},
+                                                   {"threads", profile.threads(s)}};
   }
   j["stages"] = stages;
   if (mj) {
@@ -110,9 +113,9 @@ int bench(const BenchOptions& o, const scenario::Scenario& scene, json head) {
     std::cout << j.dump(2) << '\n';
   } else {
     fmt::print("ftasim bench {}: {} bod{}, {} modules, {} rotors, {} s simulated ({} steps at 1 kHz, control 500 Hz), "
-               "single thread, best of {}\n",
+               "{} thread{}, best of {}\n",
                j["scene"].get<std::string>(), ours.bodies, ours.bodies == 1 ? "y" : "ies", ours.modules, ours.rotors,
-               ours.sim_s, ours.steps, o.repeat);
+               ours.sim_s, ours.steps, o.thread_count, o.thread_count == 1 ? "" : "s", o.repeat);
     fmt::print("{:<22}{:>14}{:>14}\n", "", "ftasim", mj ? "mujoco" : "");
     const auto row = [&](const char* label, double a, std::optional<double> b, const char* format) {
       fmt::print("{:<22}{:>14}{:>14}\n", label, fmt::format(fmt::runtime(format), a),
@@ -155,7 +158,7 @@ int bench_merge(const BenchOptions& o) {
   std::string status = "ok";
   int bodies_left = 0;
   for (int k = 0; k < o.repeat; ++k) {
-    engine::Simulation sim(scene);
+    engine::Simulation sim(scene, o.thread_count);
     while (!sim.finished() && sim.merges() < 3) sim.step();
     status = std::string(engine::status_name(sim.status()));
     bodies_left = sim.body_count();
@@ -196,6 +199,15 @@ const CLI::Validator kBenchSeconds(
     },
     "SECONDS");
 
+void add_thread_flag(CLI::App& verb, BenchOptions& o) {
+  // Checked as text, by the rule `run --threads` uses.
+  const CLI::Validator thread_rule(
+      [](std::string& text) { return cli::parse_thread_count(text) ? std::string() : cli::thread_count_error(text); },
+      "1..256");
+  verb.add_option("--threads", o.thread_count, "threads of ftasim's parallel stages, 1 to 256 (default: all cores)")
+      ->check(thread_rule);
+}
+
 void add_shared_flags(CLI::App& verb, BenchOptions& o) {
   verb.add_option("--seconds", o.seconds, "simulated time, above 0 and at most 3600 s (default 5)")->check(kBenchSeconds);
   verb.add_option("--repeat", o.repeat, "run each simulator this many times and report the fastest (default 1)")
@@ -205,6 +217,7 @@ void add_shared_flags(CLI::App& verb, BenchOptions& o) {
                   "the baseline's ground: plane (MuJoCo's own, default) or box (ftasim's)")
       ->check(CLI::IsMember({"plane", "box"}));
   verb.add_flag("--no-mujoco", o.no_mujoco, "skip the MuJoCo baseline (ftasim figures only)");
+  add_thread_flag(verb, o);
 }
 
 }  // namespace
@@ -242,6 +255,7 @@ void add_bench_commands(CLI::App& app, Action& action) {
   mg->add_option("--repeat", merging->repeat, "run it this many times and report the fastest of each merge (default 1)")
       ->check(CLI::Range(1, 100));
   mg->add_flag("--json", merging->json, "print one JSON object instead of a table");
+  add_thread_flag(*mg, *merging);
   mg->callback([&action, merging] {
     action = [merging] { return bench_merge(*merging); };
   });

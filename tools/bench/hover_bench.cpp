@@ -100,10 +100,10 @@ scenario::Scenario merge_scenario(int level, scenario::Representation representa
   return s;
 }
 
-FlightTiming time_ftasim(const scenario::Scenario& scene, engine::StageProfile* profile) {
+FlightTiming time_ftasim(const scenario::Scenario& scene, engine::StageProfile* profile, int threads) {
   using Clock = std::chrono::steady_clock;
   const auto built = Clock::now();
-  engine::Simulation sim(scene);
+  engine::Simulation sim(scene, threads);
   const auto start = Clock::now();
   while (!sim.finished()) sim.step();
   const auto end = Clock::now();

@@ -48,6 +48,6 @@ struct FlightTiming {
 
 // Flies the scene in ftasim (engine::Simulation, single thread) for its whole duration; the
 // engine's per-stage profile of the run is copied to `profile` when given.
-FlightTiming time_ftasim(const scenario::Scenario& scene, engine::StageProfile* profile = nullptr);
+FlightTiming time_ftasim(const scenario::Scenario& scene, engine::StageProfile* profile = nullptr, int threads = 1);
 
 }  // namespace ftasim::bench

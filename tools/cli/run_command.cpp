@@ -22,6 +22,7 @@
 #include "engine/scenario.h"
 #include "tools/scenario/scenario_loader.h"
 #include "tools/scenario/scenario_writer.h"
+#include "tools/cli/thread_count.h"
 #include "tools/scenario/yaml_reader.h"
 
 namespace ftasim::cli {
@@ -33,6 +34,7 @@ struct RunOptions {
   std::optional<std::string> out_dir;
   std::optional<std::string> seed;  // read by the rules of sim.seed (scenario::parse_seed_text)
   bool profile = false;
+  std::optional<std::string> threads;  // read by parse_thread_count; default all cores
 };
 
 // What the scenario compiles to: the target assembly with its payloads, as the engine will fly it.
@@ -71,6 +73,11 @@ int run(const RunOptions& o) {
   }
   scenario::Scenario s = scenario::load_scenario(o.scenario_path);
   if (seed) s.sim.seed = *seed;
+  std::optional<int> threads = default_thread_count();
+  if (o.threads && !(threads = parse_thread_count(*o.threads))) {
+    std::cerr << engine::printable("ftasim: " + thread_count_error(*o.threads)) << '\n';
+    return kExitBadInput;
+  }
   const std::string dir = o.out_dir.value_or(s.outputs.dir);
   if (const auto problem = output::output_folder_problem(dir)) {
     const std::string flag = o.out_dir ? "--out" : s.source + ": outputs.dir";
@@ -81,7 +88,7 @@ int run(const RunOptions& o) {
   const std::string resolved = scenario::resolved_yaml(s);
   const std::string model =
       model_summary(s).dump(2, ' ', false, nlohmann::json::error_handler_t::replace) + "\n";
-  engine::Simulation sim(s);
+  engine::Simulation sim(s, *threads);
   stop_if_interrupted();
   fmt::print("ftasim run: {} (seed {}): {}-assembly, {} rotors, {} s at {} Hz\n", engine::printable(s.name), s.sim.seed,
              s.assembly.level, 4 * assembly::modules_in_level(s.assembly.level), s.sim.duration_s,
@@ -143,6 +150,8 @@ void add_run_command(CLI::App& app, Action& action) {
                 "write the run's wall times to profile.json and print the time spent in each stage");
   // Taken as text: CLI11's own conversion wraps "-3", takes "0x10" and clamps 2^64.
   cmd->add_option("--seed", options->seed, "random seed (0 to 2^64-1), overrides sim.seed");
+  cmd->add_option("--threads", options->threads,
+                  "threads of the stepper's parallel stages, 1 to 256 (default: all cores); outputs do not depend on it");
   cmd->callback([&action, options] { action = [options] { return run(*options); }; });
 }
 

@@ -17,14 +17,6 @@
 
 namespace ftasim::cli {
 
-namespace {
-
-// Threads the stepper runs on, for the run and for each stage. It is single-threaded today; the
-// keys exist already so that a parallel stepper changes values, not the file's shape.
-constexpr int kStepperThreads = 1;
-
-}  // namespace
-
 nlohmann::json run_profile(const engine::Simulation& sim, const engine::StageProfile& stages, double wall_s) {
   nlohmann::json j;
   j["ftasim_version"] = FTASIM_VERSION;
@@ -35,7 +27,7 @@ nlohmann::json run_profile(const engine::Simulation& sim, const engine::StagePro
   j["simulated_s"] = sim.time_s();
   j["steps"] = sim.steps();
   j["real_time_factor"] = wall_s > 0 ? sim.time_s() / wall_s : 0.0;
-  j["threads"] = kStepperThreads;
+  j["threads"] = sim.threads();
   j["hardware_concurrency"] = std::thread::hardware_concurrency();  // 0 where the system does not say
   std::int64_t total_ns = 0;
   for (std::size_t i = 0; i < engine::kStageNames.size(); ++i) total_ns += stages.total_ns(static_cast<engine::Stage>(i));
@@ -50,7 +42,7 @@ nlohmann::json run_profile(const engine::Simulation& sim, const engine::StagePro
                     {"total_s", static_cast<double>(ns) * 1e-9},
                     {"mean_us", calls > 0 ? static_cast<double>(ns) * 1e-3 / static_cast<double>(calls) : 0.0},
                     {"share", total_ns > 0 ? static_cast<double>(ns) / static_cast<double>(total_ns) : 0.0},
-                    {"threads", kStepperThreads}});
+                    {"threads", stages.threads(s)}});
   }
   j["stages"] = list;
   const std::vector<double>& merges = sim.merge_wall_s();
@@ -68,9 +60,10 @@ std::string profile_table(const nlohmann::json& p) {
                                 p["threads"].get<int>() == 1 ? "" : "s");
   for (const nlohmann::json& s : p["stages"]) {
     if (s["calls"].get<std::int64_t>() == 0) continue;
-    out += fmt::format("  {:<10} {:>10} calls {:>12.3f} ms {:>9.2f} us/call {:>6.1f} %\n",
+    out += fmt::format("  {:<10} {:>10} calls {:>12.3f} ms {:>9.2f} us/call {:>6.1f} %  {} thread{}\n",
                        s["name"].get<std::string>(), s["calls"].get<std::int64_t>(), 1e3 * s["total_s"].get<double>(),
-                       s["mean_us"].get<double>(), 100.0 * s["share"].get<double>());
+                       s["mean_us"].get<double>(), 100.0 * s["share"].get<double>(), s["threads"].get<int>(),
+                       s["threads"].get<int>() == 1 ? "" : "s");
   }
   const nlohmann::json& m = p["merges"];
   if (m["count"].get<std::size_t>() > 0)

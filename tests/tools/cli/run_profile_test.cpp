@@ -78,7 +78,11 @@ void expect_documented_shape(const json& p, const json& summary) {
     const json& s = p["stages"][i];
     EXPECT_EQ(keys_of(s), documented[1]);
     EXPECT_EQ(s["name"], std::string(ftasim::engine::kStageNames[i])) << "in the fixed order";
-    EXPECT_EQ(s["threads"], 1) << "the stepper is single-threaded";
+    EXPECT_GE(s["threads"].get<int>(), 1);
+    EXPECT_LE(s["threads"].get<int>(), p["threads"].get<int>()) << "a stage runs on the run's threads at most";
+    if (s["name"] == "integrate" || s["name"] == "record") {
+      EXPECT_EQ(s["threads"], 1) << "serial stages";
+    }
     const double calls = s["calls"].get<double>();
     EXPECT_NEAR(s["mean_us"].get<double>(), calls > 0 ? 1e6 * s["total_s"].get<double>() / calls : 0.0, 1e-9);
     share += s["share"].get<double>();
@@ -90,7 +94,7 @@ void expect_documented_shape(const json& p, const json& summary) {
   EXPECT_LE(p["stages_total_s"].get<double>(), p["wall_s"].get<double>());
   EXPECT_GT(p["wall_s"].get<double>(), 0.0);
   EXPECT_NEAR(p["real_time_factor"].get<double>(), p["simulated_s"].get<double>() / p["wall_s"].get<double>(), 1e-9);
-  EXPECT_EQ(p["threads"], 1);
+  EXPECT_EQ(p["threads"], std::max(1, static_cast<int>(std::thread::hardware_concurrency()))) << "--threads defaults to all cores";
   EXPECT_EQ(p["hardware_concurrency"], std::thread::hardware_concurrency());
   EXPECT_FALSE(p["ftasim_version"].get<std::string>().empty());
   EXPECT_EQ(p["build_type"], "Release") << "ctest runs the Release build";
