@@ -82,6 +82,35 @@ struct DropPairs : btOverlapCallback {
   }
 };
 
+// Counts the broadphase pairs made and dropped (Bullet's ghost-pair hook: told of every pair the
+// cache adds or removes, it changes nothing), for WorldChanges.
+struct PairCounter : btOverlappingPairCallback {
+  std::int64_t made = 0, dropped = 0;
+  btBroadphasePair* addOverlappingPair(btBroadphaseProxy*, btBroadphaseProxy*) override {
+    ++made;
+    return nullptr;
+  }
+  void* removeOverlappingPair(btBroadphaseProxy*, btBroadphaseProxy*, btDispatcher*) override {
+    ++dropped;
+    return nullptr;
+  }
+  void removeOverlappingPairsContainingProxy(btBroadphaseProxy*, btDispatcher*) override {}
+};
+
+// Bullet's dispatcher, counting the contact manifolds it makes and releases (for WorldChanges).
+struct CountingDispatcher : btCollisionDispatcher {
+  using btCollisionDispatcher::btCollisionDispatcher;
+  std::int64_t made = 0, released = 0;
+  btPersistentManifold* getNewManifold(const btCollisionObject* b0, const btCollisionObject* b1) override {
+    ++made;
+    return btCollisionDispatcher::getNewManifold(b0, b1);
+  }
+  void releaseManifold(btPersistentManifold* manifold) override {
+    ++released;
+    btCollisionDispatcher::releaseManifold(manifold);
+  }
+};
+
 // Collects the proxies of one body that a broadphase query meets.
 struct ProxiesOfBody : btBroadphaseAabbCallback {
   int body;
@@ -97,7 +126,7 @@ struct ProxiesOfBody : btBroadphaseAabbCallback {
 struct PhysicsWorld::Impl {
   double dt_s;
   btDefaultCollisionConfiguration config;
-  btCollisionDispatcher dispatcher{&config};
+  CountingDispatcher dispatcher{&config};
   btDbvtBroadphase broadphase;
   btMultiBodyConstraintSolver solver;
   btMultiBodyDynamicsWorld world{&dispatcher, &broadphase, &solver, &config};
@@ -133,12 +162,22 @@ struct PhysicsWorld::Impl {
   };
   std::vector<Pull> pulls;  // by handle, like bodies
   BodyPairFilter filter;
+  // WorldChanges: the counts at the end of the last step, the peaks of the contact rows so far.
+  PairCounter pair_counter;
+  std::int64_t added = 0;  // bodies and pulls
+  struct Totals {
+    std::int64_t added = 0, pairs_made = 0, pairs_dropped = 0, manifolds_made = 0, manifolds_dropped = 0;
+  } at_last_step;
+  std::int64_t peak_rows = 0, peak_dof_rows = 0;
+  WorldChanges last_changes;
+  void note_changes();
 
   explicit Impl(double dt) : dt_s(dt) {}
   ~Impl() {
     for (std::size_t i = 0; i < bodies.size(); ++i)
       if (bodies[i].multibody) remove(static_cast<int>(i));
     if (ground) world.removeRigidBody(ground.get());
+    world.getPairCache()->setInternalGhostPairCallback(nullptr);  // pair_counter goes before the world
   }
   Body& live(int body) {
     assert(body >= 0 && body < static_cast<int>(bodies.size()) && bodies[body].multibody && "a removed or unknown body");
@@ -196,6 +235,7 @@ PhysicsWorld::PhysicsWorld(double dt_s, const GroundDef& ground) : impl_(std::ma
   // (tests/engine/bullet/slot_pull_constraint_test.cpp). Contacts keep Bullet's own iterations.
   w.getSolverInfo().m_numNonContactInnerIterations = kPullSweepsPerIteration;
   w.getPairCache()->setOverlapFilterCallback(&impl_->filter);
+  w.getPairCache()->setInternalGhostPairCallback(&impl_->pair_counter);
   impl_->ground_shape = std::make_unique<btBoxShape>(btVector3(ground.half_extent_m, ground.half_extent_m, 0.5));
   btTransform at;
   at.setIdentity();
@@ -327,6 +367,11 @@ int PhysicsWorld::add_body(const BodyModel& body, const BodyState& initial, scen
   }
   impl_->world.addMultiBody(&mb);
   impl_->bodies.push_back(std::move(b));
+  // Sized here, not in step(): find_ground_contacts then allocates nothing (a body is listed
+  // in `grounded` at most once).
+  impl_->ground_contacts.resize(impl_->bodies.size());
+  impl_->grounded.reserve(impl_->bodies.size());
+  ++impl_->added;
   return index;
 }
 
@@ -410,6 +455,7 @@ int PhysicsWorld::add_pull(int arriving, int receiving, const SlotPullDef& pull)
   p.receiving = receiving;
   impl_->world.addMultiBodyConstraint(p.constraint.get());
   impl_->pulls.push_back(std::move(p));
+  ++impl_->added;
   return static_cast<int>(impl_->pulls.size()) - 1;
 }
 
@@ -483,12 +529,44 @@ void PhysicsWorld::step() {
   // Exactly one internal step per call: forces are cleared once per call, not per substep.
   impl_->world.stepSimulation(impl_->dt_s, 0, impl_->dt_s);
   impl_->find_ground_contacts();
+  impl_->note_changes();
+}
+
+const WorldChanges& PhysicsWorld::last_step_changes() const { return impl_->last_changes; }
+
+void PhysicsWorld::Impl::note_changes() {
+  // The manifolds as the solver saw them (none is refreshed after the solve): its contact rows
+  // and, for its Jacobians, those rows times the degrees of freedom of the two bodies.
+  std::int64_t rows = 0, dof_rows = 0;
+  const auto dofs = [](const btCollisionObject* o) {
+    const auto* c = btMultiBodyLinkCollider::upcast(o);
+    return c ? c->m_multiBody->getNumDofs() + 6 : 0;
+  };
+  btDispatcher* d = world.getDispatcher();
+  for (int i = 0; i < d->getNumManifolds(); ++i) {
+    const btPersistentManifold* m = d->getManifoldByIndexInternal(i);
+    int n = 0;
+    for (int c = 0; c < m->getNumContacts(); ++c)
+      if (m->getContactPoint(c).getDistance() <= m->getContactProcessingThreshold()) ++n;
+    rows += n;
+    if (n > 0) dof_rows += static_cast<std::int64_t>(n) * (dofs(m->getBody0()) + dofs(m->getBody1()));
+  }
+  const Totals now{added, pair_counter.made, pair_counter.dropped, dispatcher.made, dispatcher.released};
+  last_changes.manifolds_made_before = last_changes.manifolds_made;
+  last_changes.bodies_or_pulls_added = static_cast<int>(now.added - at_last_step.added);
+  last_changes.pairs_made = static_cast<int>(now.pairs_made - at_last_step.pairs_made);
+  last_changes.pairs_dropped = static_cast<int>(now.pairs_dropped - at_last_step.pairs_dropped);
+  last_changes.manifolds_made = static_cast<int>(now.manifolds_made - at_last_step.manifolds_made);
+  last_changes.manifolds_dropped = static_cast<int>(now.manifolds_dropped - at_last_step.manifolds_dropped);
+  last_changes.contact_peak = rows > peak_rows || dof_rows > peak_dof_rows;
+  peak_rows = std::max(peak_rows, rows);
+  peak_dof_rows = std::max(peak_dof_rows, dof_rows);
+  at_last_step = now;
 }
 
 void PhysicsWorld::Impl::find_ground_contacts() {
   for (const int b : grounded) ground_contacts[static_cast<std::size_t>(b)] = GroundContact{};
   grounded.clear();
-  ground_contacts.resize(bodies.size());  // grows only when a body was added (at a merge)
   btDispatcher* d = world.getDispatcher();
   for (int i = 0; i < d->getNumManifolds(); ++i) {
     const btPersistentManifold* m = d->getManifoldByIndexInternal(i);

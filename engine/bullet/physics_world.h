@@ -67,6 +67,27 @@ struct GroundContact {
   Eigen::Vector3d point_W = Eigen::Vector3d::Zero();  // the deepest contact point on the body
 };
 
+// How the world's collision and constraint structure changed with the last step() (counting what
+// changed between it and the step before, such as bodies added). Bullet sizes its work arrays as
+// the structure grows (a pair's collision algorithm, a manifold, more contact rows for the
+// solver, the first step of a new body or pull), so those are the steps in which it may
+// allocate; a step without any of these reuses what they hold (tests/engine/step_allocation_test.cpp).
+struct WorldChanges {
+  int bodies_or_pulls_added = 0;                  // add_body or add_pull: every body before the first step
+  int pairs_made = 0, pairs_dropped = 0;          // broadphase pairs: two colliders' boxes began or ceased to overlap
+  int manifolds_made = 0, manifolds_dropped = 0;  // contact manifolds, also of a compound's children
+  // Made in the step before: a compound collider's pair gathers its children's manifolds into an
+  // array of its own the step after a child's manifold was made (btCompoundCollisionAlgorithm).
+  int manifolds_made_before = 0;
+  // More contact rows for the solver than after any earlier step (points within Bullet's contact
+  // processing threshold, or those points weighted by the degrees of freedom of the two bodies).
+  bool contact_peak = false;
+  bool any() const {
+    return bodies_or_pulls_added + pairs_made + pairs_dropped + manifolds_made + manifolds_dropped + manifolds_made_before > 0 ||
+           contact_peak;
+  }
+};
+
 struct GroundDef {
   double half_extent_m = 500.0;  // a large finite box: an infinite plane pairs with every collider (PITFALLS.md)
   double friction = 0.8;
@@ -122,6 +143,8 @@ class PhysicsWorld {
   void apply_to_module(int body, int module, const Eigen::Vector3d& force_W, const Eigen::Vector3d& torque_W);
   // One Bullet step of dt: gravity, applied forces, contacts.
   void step();
+  // What the last step() changed (zeros before the first).
+  const WorldChanges& last_step_changes() const;
   BulletMassReadback readback(int body) const;
   // Whether any collider of the body touches the ground (a contact with penetration or touch).
   bool touches_ground(int body) const { return ground_contact(body).touching; }

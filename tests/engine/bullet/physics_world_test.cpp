@@ -1,4 +1,4 @@
-// Tests of engine/bullet/physics_world: free fall, torque-free rotation, Bullet's mass properties against assembly/, removal and pair filtering.
+// Tests of engine/bullet/physics_world: free fall, torque-free rotation, Bullet's mass properties against assembly/, removal and pair filtering, the per-step structure changes.
 #include "engine/bullet/physics_world.h"
 
 #include <cmath>
@@ -239,6 +239,49 @@ TEST(PhysicsWorld, RemovedBodyLeavesTheOthersAsIfItNeverExisted) {
     EXPECT_EQ(d, 3) << what;
     EXPECT_EQ(with.counts().bodies_live, 3) << what;
   }
+}
+
+}  // namespace
+}  // namespace ftasim::engine
+
+namespace ftasim::engine {
+namespace {
+
+TEST(PhysicsWorld, LastStepChangesReportWhereTheStructureGrew) {
+  // A Tetracopter dropped from 1 m onto the ground: the first step is the new body's, the ground
+  // pair and its manifold appear as it nears the ground (the manifold's step and the one after
+  // it), contact rows peak as it settles, and once it rests nothing changes.
+  PhysicsWorld world(1e-3);
+  const scenario::Scenario s = scenario_of_level(0);
+  const BodyModel body = compile_body(s, s.initial[0]);
+  BodyState start;
+  start.com_W = Eigen::Vector3d(0, 0, 1.0);
+  world.add_body(body, start);
+  EXPECT_FALSE(world.last_step_changes().any());  // before the first step
+  world.step();
+  EXPECT_EQ(world.last_step_changes().bodies_or_pulls_added, 1);
+  EXPECT_EQ(world.last_step_changes().pairs_made, 0);  // 1 m up: its box is clear of the ground's
+  int pairs = 0, manifolds = 0, after_manifold = 0, peaks = 0, changed_steps = 0, last_change = 0;
+  for (int i = 1; i < 3000; ++i) {
+    world.step();
+    const WorldChanges& c = world.last_step_changes();
+    EXPECT_EQ(c.bodies_or_pulls_added, 0);
+    pairs += c.pairs_made - c.pairs_dropped;
+    manifolds += c.manifolds_made;
+    after_manifold += c.manifolds_made_before;
+    peaks += c.contact_peak ? 1 : 0;
+    if (c.any()) {
+      ++changed_steps;
+      last_change = i;
+    }
+  }
+  EXPECT_TRUE(world.touches_ground(0));
+  EXPECT_EQ(pairs, 1);  // the body with the ground
+  EXPECT_GE(manifolds, 1);
+  EXPECT_EQ(after_manifold, manifolds);
+  EXPECT_GE(peaks, 1);
+  EXPECT_LT(changed_steps, 30);
+  EXPECT_LT(last_change, 1000) << "resting, the contact structure stays as it is";
 }
 
 }  // namespace
