@@ -162,3 +162,12 @@ add_test(NAME include_boundaries
           --replay-dir $<TARGET_PROPERTY:ftasim_replay,SOURCE_DIR>
           "--replay-sources=$<JOIN:$<TARGET_PROPERTY:ftasim_replay,SOURCES>,,>")
 set_tests_properties(include_boundaries PROPERTIES LABELS engine TIMEOUT 60)
+
+# No allocation in a step without a merge or an event (issue 11). Its own executable: it replaces
+# the global operator new/delete and malloc with counting versions, which must not leak into the
+# other suites. ENABLE_EXPORTS (-rdynamic) names the engine's functions in the allocation traces.
+add_executable(step_allocation_tests engine/step_allocation_test.cpp)
+target_link_libraries(step_allocation_tests PRIVATE ftasim_tools fmt::fmt GTest::gtest_main)
+target_compile_definitions(step_allocation_tests PRIVATE FTASIM_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+set_target_properties(step_allocation_tests PROPERTIES ENABLE_EXPORTS ON)
+gtest_discover_tests(step_allocation_tests PROPERTIES LABELS "engine" DISCOVERY_TIMEOUT 60)
