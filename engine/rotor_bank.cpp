@@ -41,6 +41,7 @@ std::size_t RotorBank::add_body(std::span<const assembly::Rotor> rotors, const E
     speed_sq_.push_back(0.0);
     command_.push_back(0.0);
     accel_.push_back(0.0);
+    keep_.push_back(0.0);  // sized with the others: prepare_lag then fills it without allocating
     failed_.push_back(0);
     stopped_.push_back(0);
     rotor_id_.push_back(r.id.value);

@@ -278,18 +278,13 @@ void Simulation::apply_loads() {
   if (active_pairs_ == 0) return;
   if (scenario_.docking.pull == scenario::PullModel::Constraint) {
     // A Bullet constraint for each capture, from the step after the capture to the step after
-    // its release, as the wrench below; after a merge the world has removed those of the merged
-    // bodies, and a capture the merged body inherited gets one for its new slot.
+    // its release, as the wrench below. It is made with the capture event (dock(); after a
+    // merge, for a capture the merged body inherited, with the new slot) and removed here.
     for (Docking& d : docking_) {
       const bool captured = d.latch.state() == LatchState::Captured;
       const bool live = d.pull >= 0 && world_.has_pull(d.pull);
-      if (captured && !live) {
-        const BodyRuntime& a = bodies_[d.body_a];
-        const BodyRuntime& b = bodies_[d.body_b];
-        const int arriving = d.pair.arriving == 0 ? a.world_index : b.world_index;
-        const int receiving = d.pair.arriving == 0 ? b.world_index : a.world_index;
-        d.pull = world_.add_pull(arriving, receiving, slot_pull_def(d.pair, a.model, b.model, scenario_.docking));
-      } else if (!captured && d.pull >= 0) {
+      FTASIM_DEMAND(!captured || live, "every captured pair has its pull constraint");
+      if (!captured && d.pull >= 0) {
         if (live) world_.remove_pull(d.pull);
         d.pull = -1;
       }
@@ -517,6 +512,13 @@ void Simulation::dock() {
         d.retry_since_s = std::numeric_limits<double>::quiet_NaN();
         world_.set_pair_collision(a.world_index, b.world_index, false);
         d.colliding = false;
+        // The pull is made in the step of its capture event (making it allocates), and acts from
+        // the next step on; apply_loads removes it at the release.
+        if (spec.pull == scenario::PullModel::Constraint) {
+          const int arriving_w = d.pair.arriving == 0 ? a.world_index : b.world_index;
+          const int receiving_w = d.pair.arriving == 0 ? b.world_index : a.world_index;
+          d.pull = world_.add_pull(arriving_w, receiving_w, slot_pull_def(d.pair, a.model, b.model, spec));
+        }
         events_.emplace_back(event::Capture{t, pair_ids(receiving, arriving), m.axial_gap_m, m.lateral_m, m.attitude_deg,
                                          m.closing_speed_m_s});
         break;
@@ -643,6 +645,14 @@ void Simulation::merge(std::size_t docking_index) {
         e.latch = old.latch;
         e.colliding = old.colliding;
         world_.set_pair_collision(bodies_[e.body_a].world_index, bodies_[e.body_b].world_index, e.colliding);
+        // A capture the merged body inherits: its pull for the new slot, made now, as at a capture.
+        if (e.latch.state() == LatchState::Captured && scenario_.docking.pull == scenario::PullModel::Constraint) {
+          const BodyRuntime& ea = bodies_[e.body_a];
+          const BodyRuntime& eb = bodies_[e.body_b];
+          e.pull = world_.add_pull(e.pair.arriving == 0 ? ea.world_index : eb.world_index,
+                                   e.pair.arriving == 0 ? eb.world_index : ea.world_index,
+                                   slot_pull_def(e.pair, ea.model, eb.model, scenario_.docking));
+        }
       }
     if (e.active()) ++active_pairs_;
   }

@@ -3,6 +3,8 @@
 #include <errno.h>
 #include <execinfo.h>
 
+#include <fmt/core.h>
+
 #include <algorithm>
 #include <array>
 #include <atomic>
@@ -334,14 +336,20 @@ void rotors_off(scenario::Scenario& s) {
 // The check of one run: no allocation where there should be none; enough quiet steps to mean
 // something, and growth steps rare (they are Bullet's contact changes, not a steady state).
 void expect_no_allocation_in_quiet_steps(const scenario::Scenario& s, double until_s, int min_merges = 0) {
-  Simulation sim(s);
+  // Serial and parallel: the parallel stages' tasks come from TBB's own pools, warmed up when
+  // the simulation is made (StepExecutor).
+  for (const int threads : {1, 2}) {
+  SCOPED_TRACE(fmt::format("{} thread{}", threads, threads == 1 ? "" : "s"));
+  Simulation sim(s, threads);
   const StepReport r = run_steps(sim, until_s);
-  std::printf("  %d steps: %d quiet, %d growth (%lld allocations in Bullet), %d with events; %d merges\n", r.steps,
-              r.quiet_steps, r.growth_steps, static_cast<long long>(r.growth_allocations_in_bullet), r.event_steps, r.merges);
+  std::printf("  %d thread%s, %d steps: %d quiet, %d growth (%lld allocations in Bullet), %d with events; %d merges\n",
+              threads, threads == 1 ? "" : "s", r.steps, r.quiet_steps, r.growth_steps,
+              static_cast<long long>(r.growth_allocations_in_bullet), r.event_steps, r.merges);
   EXPECT_GE(r.quiet_steps, r.steps * 9 / 10) << "most steps are quiet";
   EXPECT_LE(r.growth_steps, std::max(10, r.steps / 100)) << "Bullet's structure grows in a few steps only";
   EXPECT_GE(r.merges, min_merges);
   EXPECT_EQ(r.bad_allocations, 0) << r.describe();
+  }
 }
 
 // ---------------------------------------------------------------------------------------------
