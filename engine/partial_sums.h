@@ -29,8 +29,10 @@ inline double lanes_total(Lanes v) { return v[0] + v[1]; }
 
 // Calls block(i) for each full block of kLanes starting at i = begin, begin + kLanes, ..., then
 // tail(i, lane) one by one for the rest.
+// Always inlined: as a call of its own (GCC declines to inline it into advance_sums) the lambdas'
+// sums go through memory, measured 25 % slower.
 template <class Block, class Tail>
-inline void for_each_block(std::size_t begin, std::size_t end, Block&& block, Tail&& tail) {
+[[gnu::always_inline]] inline void for_each_block(std::size_t begin, std::size_t end, Block&& block, Tail&& tail) {
   std::size_t i = begin;
   for (; i + kLanes <= end; i += kLanes) block(i);
   for (std::size_t l = 0; i < end; ++i, ++l) tail(i, l);

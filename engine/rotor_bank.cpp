@@ -125,6 +125,14 @@ Wrench RotorSums::total(const Eigen::Vector3d& omega_B) const {
                 Eigen::Vector3d(lanes_total(tx), lanes_total(ty), lanes_total(tz)) - omega_B.cross(h)};
 }
 
+namespace {
+// The accumulators of one pass, a local of the loop apart from the RotorSums it returns (which
+// lives in the caller's memory), so that the compiler may keep them in registers.
+struct Accumulators {
+  Lanes fx{}, fy{}, fz{}, tx{}, ty{}, tz{}, hx{}, hy{}, hz{};
+};
+}  // namespace
+
 // The per-rotor arithmetic, written once for a single rotor (V = double, added into lane l) and
 // for four rotors at once (V = Lanes, i the first of them).
 struct RotorBank::Kernel {
@@ -157,15 +165,15 @@ struct RotorBank::Kernel {
     const V axial = -(react + spin_inertia * a);
     const V h = spin_inertia * w;
     const V ax = load_as(V{}, r.axis_x_, i), ay = load_as(V{}, r.axis_y_, i), az = load_as(V{}, r.axis_z_, i);
-    add(&RotorSums::fx, thrust * ax);
-    add(&RotorSums::fy, thrust * ay);
-    add(&RotorSums::fz, thrust * az);
-    add(&RotorSums::tx, thrust * load_as(V{}, r.arm_x_, i) + axial * ax);
-    add(&RotorSums::ty, thrust * load_as(V{}, r.arm_y_, i) + axial * ay);
-    add(&RotorSums::tz, thrust * load_as(V{}, r.arm_z_, i) + axial * az);
-    add(&RotorSums::hx, h * ax);
-    add(&RotorSums::hy, h * ay);
-    add(&RotorSums::hz, h * az);
+    add(&Accumulators::fx, thrust * ax);
+    add(&Accumulators::fy, thrust * ay);
+    add(&Accumulators::fz, thrust * az);
+    add(&Accumulators::tx, thrust * load_as(V{}, r.arm_x_, i) + axial * ax);
+    add(&Accumulators::ty, thrust * load_as(V{}, r.arm_y_, i) + axial * ay);
+    add(&Accumulators::tz, thrust * load_as(V{}, r.arm_z_, i) + axial * az);
+    add(&Accumulators::hx, h * ax);
+    add(&Accumulators::hy, h * ay);
+    add(&Accumulators::hz, h * az);
   }
 };
 
@@ -199,41 +207,49 @@ Wrench RotorBank::advance(std::size_t begin, std::size_t end, double dt_s, const
 RotorSums RotorBank::advance_sums(std::size_t begin, std::size_t end, double dt_s) {
   // update_motors and body_wrench fused: the same arithmetic as the two in turn, one pass.
   const double inv_dt = 1.0 / dt_s;
-  RotorSums sums;
+  Accumulators sums;
+  Lanes power_W{};
   for_each_block(
       begin, end,
       [&](std::size_t i) {
         Lanes w2, a;
         const Lanes w = Kernel::lag(*this, i, inv_dt, w2, a);
         const Lanes react = Kernel::reaction(*this, i, w, w2);
-        sums.power_W += load_lanes(spin_.data() + i) * react * w;
-        Kernel::wrench(*this, i, w, w2, a, react, [&](Lanes RotorSums::*sum, Lanes v) { sums.*sum += v; });
+        power_W += load_lanes(spin_.data() + i) * react * w;
+        Kernel::wrench(*this, i, w, w2, a, react, [&](Lanes Accumulators::*sum, Lanes v) { sums.*sum += v; });
       },
       [&](std::size_t i, std::size_t l) {
         double w2, a;
         const double w = Kernel::lag(*this, i, inv_dt, w2, a);
         const double react = Kernel::reaction(*this, i, w, w2);
-        sums.power_W[l] += spin_[i] * react * w;
-        Kernel::wrench(*this, i, w, w2, a, react, [&](Lanes RotorSums::*sum, double v) { (sums.*sum)[l] += v; });
+        power_W[l] += spin_[i] * react * w;
+        Kernel::wrench(*this, i, w, w2, a, react, [&](Lanes Accumulators::*sum, double v) { (sums.*sum)[l] += v; });
       });
-  return sums;
+  RotorSums out;
+  out.fx = sums.fx, out.fy = sums.fy, out.fz = sums.fz, out.tx = sums.tx, out.ty = sums.ty, out.tz = sums.tz;
+  out.hx = sums.hx, out.hy = sums.hy, out.hz = sums.hz, out.power_W = power_W;
+  return out;
 }
 
 Wrench RotorBank::body_wrench(std::size_t begin, std::size_t end, const Eigen::Vector3d& omega_B) const {
-  RotorSums sums;
+  Accumulators acc;
+  auto& sums = acc;
   for_each_block(
       begin, end,
       [&](std::size_t i) {
         const Lanes w = load_lanes(speed_.data() + i), w2 = load_lanes(speed_sq_.data() + i);
         Kernel::wrench(*this, i, w, w2, load_lanes(accel_.data() + i), Kernel::reaction(*this, i, w, w2),
-                       [&](Lanes RotorSums::*sum, Lanes v) { sums.*sum += v; });
+                       [&](Lanes Accumulators::*sum, Lanes v) { sums.*sum += v; });
       },
       [&](std::size_t i, std::size_t l) {
         const double w = speed_[i], w2 = speed_sq_[i];
         Kernel::wrench(*this, i, w, w2, accel_[i], Kernel::reaction(*this, i, w, w2),
-                       [&](Lanes RotorSums::*sum, double v) { (sums.*sum)[l] += v; });
+                       [&](Lanes Accumulators::*sum, double v) { (sums.*sum)[l] += v; });
       });
-  return sums.total(omega_B);
+  RotorSums out;
+  out.fx = acc.fx, out.fy = acc.fy, out.fz = acc.fz, out.tx = acc.tx, out.ty = acc.ty, out.tz = acc.tz;
+  out.hx = acc.hx, out.hy = acc.hy, out.hz = acc.hz;
+  return out.total(omega_B);
 }
 
 Eigen::Vector3d RotorBank::friction_torque_B(std::size_t begin, std::size_t end) const {

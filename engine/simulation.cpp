@@ -109,6 +109,8 @@ void Simulation::plan_parallel_work() {
   }
   block_sums_.resize(rotor_blocks_.size());
   energy_J_.assign(energy_slot_[n], 0.0);
+  load_force_W_.assign(energy_slot_[n], Eigen::Vector3d::Zero());
+  load_torque_W_.assign(energy_slot_[n], Eigen::Vector3d::Zero());
   took_over_.assign(n, 0);
   tilt_deg_.assign(n, 0.0);
   near_slot_.assign(docking_.size(), 0);
@@ -116,14 +118,17 @@ void Simulation::plan_parallel_work() {
 }
 
 void Simulation::sense() {
-  profile_.note_threads(Stage::Sense, executor_.for_each(bodies_.size(), kLightGrain, [&](std::size_t b) {
+  // On this thread, not in parallel: Bullet's step just wrote these bodies on this thread, and
+  // reading them from another core moves their cache lines there and back again for the next
+  // Bullet step (measured with 1024 free bodies: sense 28 -> 93 us, Bullet's step 419 -> 545 us).
+  for (std::size_t b = 0; b < bodies_.size(); ++b) {
     states_[b] = world_.state(bodies_[b].world_index);
     // A non-finite state is the flight's own outcome (monitor: diverged); a finite attitude that
     // is not a unit quaternion is ftasim's bug (Bullet renormalises every step).
     const Eigen::Quaterniond& q = states_[b].q_WB;
     FTASIM_DEMAND(!q.coeffs().allFinite() || std::abs(q.squaredNorm() - 1.0) < 1e-9,
                   "every body's attitude is a unit quaternion");
-  }));
+  }
 }
 
 void Simulation::guide() {
@@ -253,7 +258,8 @@ void Simulation::apply_loads() {
       *energy_J = sums.energy_J(dt_s_);
       const Wrench rotor = sums.total(omega_B);
       const Wrench air = body_drag(b.model.module_centres_B, scenario_.module.drag, velocity_B, omega_B);
-      world_.apply(b.world_index, s.q_WB * (rotor.force_B + air.force_B), s.q_WB * (rotor.torque_B + air.torque_B));
+      load_force_W_[energy_slot_[bi]] = s.q_WB * (rotor.force_B + air.force_B);
+      load_torque_W_[energy_slot_[bi]] = s.q_WB * (rotor.torque_B + air.torque_B);
       return;
     }
     // Links: each module's own rotors and drag act on its own link, so that joint loads are real.
@@ -269,9 +275,21 @@ void Simulation::apply_loads() {
       const Eigen::Vector3d force = rotor.force_B + drag.force_B;
       // advance and body_drag give moments about the body's com; the link wants its own com.
       const Eigen::Vector3d torque = rotor.torque_B + drag.torque_B - b.model.module_mass_B[m].com_m.cross(force);
-      world_.apply_to_module(b.world_index, static_cast<int>(m), R_WB * force, R_WB * torque);
+      load_force_W_[energy_slot_[bi] + m] = R_WB * force;
+      load_torque_W_[energy_slot_[bi] + m] = R_WB * torque;
     }
   }));
+  // Into Bullet on this thread (see sense): one call per body, or per module of a links body.
+  for (std::size_t bi = 0; bi < bodies_.size(); ++bi) {
+    const BodyRuntime& b = bodies_[bi];
+    const std::size_t slot = energy_slot_[bi];
+    if (!world_.has_links(b.world_index)) {
+      world_.apply(b.world_index, load_force_W_[slot], load_torque_W_[slot]);
+      continue;
+    }
+    for (std::size_t m = 0; m < b.model.modules.size(); ++m)
+      world_.apply_to_module(b.world_index, static_cast<int>(m), load_force_W_[slot + m], load_torque_W_[slot + m]);
+  }
   // The shaft energy in body order (and module order within a links body), as one loop would add it.
   for (const double e : energy_J_) rotors_.add_shaft_energy(e);
   // The soft pull of every capture, equal and opposite on the pair (docking.h).

@@ -165,7 +165,7 @@ class Simulation {
   // Sense, guide, monitor and the docking watch take well under a microsecond per body or pair:
   // split only in tasks of this many, so that a task outweighs waking a worker (measured:
   // below that a sleeping worker rarely joins before the master is done; docs/performance.md).
-  static constexpr std::size_t kLightGrain = 256;
+  static constexpr std::size_t kLightGrain = 2048;
   struct RotorBlock {
     std::size_t body, begin, end;
   };
@@ -174,6 +174,7 @@ class Simulation {
   std::vector<RotorSums> block_sums_;
   std::vector<std::size_t> energy_slot_;     // per body: its first slot in energy_J_ (links: one per module)
   std::vector<double> energy_J_;             // the step's shaft energy of each advance, summed in order
+  std::vector<Eigen::Vector3d> load_force_W_, load_torque_W_;  // the same slots' loads, applied in order
   std::vector<std::uint8_t> took_over_;      // guide: a waypoint took over this call
   std::vector<double> tilt_deg_;             // monitor: each body's tilt after the step
   std::vector<std::uint8_t> near_slot_;      // dock: a free pair within the capture reach

@@ -42,7 +42,7 @@ class StepExecutor {
             seen.fetch_or(std::uint64_t{1} << (static_cast<unsigned>(slot) & 63u), std::memory_order_relaxed);
             for (std::size_t i = r.begin(); i != r.end(); ++i) f(i);
           },
-          oneapi::tbb::static_partitioner());
+          oneapi::tbb::auto_partitioner());
     });
     return std::popcount(seen.load(std::memory_order_relaxed));
   }
