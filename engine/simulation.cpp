@@ -97,10 +97,12 @@ void Simulation::plan_parallel_work() {
   const std::size_t n = bodies_.size();
   rotor_blocks_.clear();
   first_block_.assign(n, 0);
+  links_.assign(n, 0);
   energy_slot_.assign(n + 1, 0);
   for (std::size_t b = 0; b < n; ++b) {
     const BodyRuntime& body = bodies_[b];
     const bool links = world_.has_links(body.world_index);
+    links_[b] = links ? 1 : 0;
     energy_slot_[b + 1] = energy_slot_[b] + (links ? body.model.modules.size() : 1);
     first_block_[b] = rotor_blocks_.size();
     if (links || body.rotor_count() <= kRotorBlock) continue;
@@ -126,8 +128,8 @@ void Simulation::sense() {
     // A non-finite state is the flight's own outcome (monitor: diverged); a finite attitude that
     // is not a unit quaternion is ftasim's bug (Bullet renormalises every step).
     const Eigen::Quaterniond& q = states_[b].q_WB;
-    FTASIM_DEMAND(!q.coeffs().allFinite() || std::abs(q.squaredNorm() - 1.0) < 1e-9,
-                  "every body's attitude is a unit quaternion");
+    // (NaN fails the comparison, so it passes here: it is monitor's `diverged`.)
+    FTASIM_DEMAND(!(std::abs(q.squaredNorm() - 1.0) >= 1e-9), "every body's attitude is a unit quaternion");
   }
 }
 
@@ -238,11 +240,29 @@ void Simulation::apply_loads() {
       const RotorBlock& r = rotor_blocks_[k];
       block_sums_[k] = rotors_.advance_sums(r.begin, r.end, dt_s_);
     }));
+  // On one thread each body's loads go straight into Bullet and its energy into the sum, in body
+  // order as the slots would give them: the slots cost a single-threaded run 3 % (measured).
+  const bool direct = executor_.threads() == 1;
+  const auto put = [&](std::size_t bi, std::size_t m, double energy_J, const Eigen::Vector3d& force_W,
+                       const Eigen::Vector3d& torque_W) {
+    const std::size_t slot = energy_slot_[bi] + m;
+    if (!direct) {
+      energy_J_[slot] = energy_J;
+      load_force_W_[slot] = force_W;
+      load_torque_W_[slot] = torque_W;
+      return;
+    }
+    rotors_.add_shaft_energy(energy_J);
+    const int w = bodies_[bi].world_index;
+    if (links_[bi])
+      world_.apply_to_module(w, static_cast<int>(m), force_W, torque_W);
+    else
+      world_.apply(w, force_W, torque_W);
+  };
   profile_.note_threads(Stage::Rotors, executor_.for_each(bodies_.size(), 16, [&](std::size_t bi) {
     const BodyRuntime& b = bodies_[bi];
     const BodyState& s = states_[bi];
-    double* energy_J = &energy_J_[energy_slot_[bi]];
-    if (!world_.has_links(b.world_index)) {
+    if (!links_[bi]) {
       // All rotors of the body summed into one wrench: one Bullet call per body, not per rotor.
       const Eigen::Matrix3d R_BW = s.q_WB.conjugate().toRotationMatrix();
       const Eigen::Vector3d omega_B = R_BW * s.omega_W;
@@ -255,11 +275,9 @@ void Simulation::apply_loads() {
         sums = block_sums_[first];
         for (std::size_t k = first + 1; k < rotor_blocks_.size() && rotor_blocks_[k].body == bi; ++k) sums.add(block_sums_[k]);
       }
-      *energy_J = sums.energy_J(dt_s_);
       const Wrench rotor = sums.total(omega_B);
       const Wrench air = body_drag(b.model.module_centres_B, scenario_.module.drag, velocity_B, omega_B);
-      load_force_W_[energy_slot_[bi]] = s.q_WB * (rotor.force_B + air.force_B);
-      load_torque_W_[energy_slot_[bi]] = s.q_WB * (rotor.torque_B + air.torque_B);
+      put(bi, 0, sums.energy_J(dt_s_), s.q_WB * (rotor.force_B + air.force_B), s.q_WB * (rotor.torque_B + air.torque_B));
       return;
     }
     // Links: each module's own rotors and drag act on its own link, so that joint loads are real.
@@ -269,29 +287,29 @@ void Simulation::apply_loads() {
     for (std::size_t m = 0; m < b.model.modules.size(); ++m) {
       const std::size_t first = b.rotor_begin + 4 * m;
       const RotorSums sums = rotors_.advance_sums(first, first + 4, dt_s_);
-      energy_J[m] = sums.energy_J(dt_s_);
       const Wrench rotor = sums.total(omega_B);
       const Wrench drag = body_drag(std::span(&b.model.module_centres_B[m], 1), scenario_.module.drag, velocity_B, omega_B);
       const Eigen::Vector3d force = rotor.force_B + drag.force_B;
       // advance and body_drag give moments about the body's com; the link wants its own com.
       const Eigen::Vector3d torque = rotor.torque_B + drag.torque_B - b.model.module_mass_B[m].com_m.cross(force);
-      load_force_W_[energy_slot_[bi] + m] = R_WB * force;
-      load_torque_W_[energy_slot_[bi] + m] = R_WB * torque;
+      put(bi, m, sums.energy_J(dt_s_), R_WB * force, R_WB * torque);
     }
   }));
-  // Into Bullet on this thread (see sense): one call per body, or per module of a links body.
-  for (std::size_t bi = 0; bi < bodies_.size(); ++bi) {
-    const BodyRuntime& b = bodies_[bi];
-    const std::size_t slot = energy_slot_[bi];
-    if (!world_.has_links(b.world_index)) {
-      world_.apply(b.world_index, load_force_W_[slot], load_torque_W_[slot]);
-      continue;
+  if (!direct) {
+    // Into Bullet on this thread (see sense): one call per body, or per module of a links body.
+    for (std::size_t bi = 0; bi < bodies_.size(); ++bi) {
+      const std::size_t slot = energy_slot_[bi];
+      const int w = bodies_[bi].world_index;
+      if (!links_[bi]) {
+        world_.apply(w, load_force_W_[slot], load_torque_W_[slot]);
+        continue;
+      }
+      for (std::size_t m = 0; m < bodies_[bi].model.modules.size(); ++m)
+        world_.apply_to_module(w, static_cast<int>(m), load_force_W_[slot + m], load_torque_W_[slot + m]);
     }
-    for (std::size_t m = 0; m < b.model.modules.size(); ++m)
-      world_.apply_to_module(b.world_index, static_cast<int>(m), load_force_W_[slot + m], load_torque_W_[slot + m]);
+    // The shaft energy in body order (and module order within a links body), as one loop would add it.
+    for (const double e : energy_J_) rotors_.add_shaft_energy(e);
   }
-  // The shaft energy in body order (and module order within a links body), as one loop would add it.
-  for (const double e : energy_J_) rotors_.add_shaft_energy(e);
   // The soft pull of every capture, equal and opposite on the pair (docking.h).
   if (active_pairs_ == 0) return;
   if (scenario_.docking.pull == scenario::PullModel::Constraint) {

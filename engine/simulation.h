@@ -171,6 +171,7 @@ class Simulation {
   };
   std::vector<RotorBlock> rotor_blocks_;     // of the bodies with more than one block, in order
   std::vector<std::size_t> first_block_;     // per body: its first entry in rotor_blocks_ (or none)
+  std::vector<std::uint8_t> links_;          // per body: the links representation
   std::vector<RotorSums> block_sums_;
   std::vector<std::size_t> energy_slot_;     // per body: its first slot in energy_J_ (links: one per module)
   std::vector<double> energy_J_;             // the step's shaft energy of each advance, summed in order
