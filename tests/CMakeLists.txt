@@ -68,6 +68,7 @@ add_executable(tools_tests
   tools/cli/cli_test.cpp
   tools/cli/run_command_test.cpp
   tools/cli/run_profile_test.cpp
+  tools/cli/thread_count_test.cpp
   tools/cli/run_progress_test.cpp
   tools/cli/interrupt_test.cpp
   tools/cli/replay_command_test.cpp

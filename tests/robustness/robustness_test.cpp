@@ -255,6 +255,17 @@ TEST(Robustness, FlagValues) {
     EXPECT_EQ(WEXITSTATUS(o.status), 2) << "--seed '" << seed << "' accepted";
     EXPECT_LT(o.err.size(), 200u) << o.err;
   }
+  for (const std::string threads : {"0", "-1", "257", "abc", "0x2", "+2", "", " 2", "1e1", "99999999999999999999"}) {
+    const Outcome o = run_case({"run", scenario, "--out", out.string(), "--threads", threads}, w.dir);
+    check("--threads '" + threads + "'", Verb::Run, o, w.dir, out);
+    EXPECT_EQ(WEXITSTATUS(o.status), 2) << "--threads '" << threads << "' accepted";
+    EXPECT_LT(o.err.size(), 200u) << o.err;
+  }
+  for (const std::string threads : {"0", "300", "x"}) {  // bench reads it by the same rule
+    const Outcome o = run_case({"bench", "hover", "--seconds", "0.01", "--no-mujoco", "--threads", threads}, w.dir);
+    check("bench --threads '" + threads + "'", Verb::Analyze, o, w.dir, {});
+    EXPECT_EQ(WEXITSTATUS(o.status), 2) << "bench --threads '" << threads << "' accepted";
+  }
   std::ofstream(w.dir / "file") << "x";
   for (const std::string& bad : {std::string(), std::string("/dev/null"), (w.dir / "file").string(),
                                  (w.dir / "file" / "x").string(), std::string("/proc/version/x")}) {

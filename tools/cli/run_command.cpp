@@ -75,7 +75,7 @@ int run(const RunOptions& o) {
   if (seed) s.sim.seed = *seed;
   std::optional<int> threads = default_thread_count();
   if (o.threads && !(threads = parse_thread_count(*o.threads))) {
-    std::cerr << engine::printable("ftasim: " + thread_count_error(*o.threads)) << '\n';
+    std::cerr << engine::printable("ftasim: --threads: " + thread_count_error(*o.threads)) << '\n';
     return kExitBadInput;
   }
   const std::string dir = o.out_dir.value_or(s.outputs.dir);

@@ -20,7 +20,7 @@ std::optional<int> parse_thread_count(std::string_view text) {
 }
 
 std::string thread_count_error(std::string_view text) {
-  return fmt::format("--threads: expected an integer from 1 to {}, got \"{}\"", kMaxThreads, text);
+  return fmt::format("expected an integer from 1 to {}, got \"{}\"", kMaxThreads, text);
 }
 
 int default_thread_count() { return std::max(1, static_cast<int>(std::thread::hardware_concurrency())); }
