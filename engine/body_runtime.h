@@ -47,7 +47,11 @@ struct BodyRuntime {
   double rest_z_m = 0;  // the height of its geometric centre when it came to rest
   // The state after the last step in which the ground did not push it: a touchdown's approach
   // speed is measured from it (after the solver's first push the body has already slowed).
+  // Stale while the body is far from the ground (no contact manifold): then the state before a
+  // step is that state, and sense takes it just before it is overwritten, only for a body whose
+  // step found the ground (copying every body's state every step cost 1024 free bodies 5 %).
   BodyState approach;
+  bool approach_stale = true;
 
   std::size_t rotor_count() const { return rotor_end - rotor_begin; }
 };

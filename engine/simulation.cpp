@@ -53,7 +53,6 @@ Simulation::Simulation(const scenario::Scenario& scenario, int threads)
   // Start with the rotors at the speeds that hold the body's weight, as a flight starts from
   // hover: the first control step then only corrects, it does not spin up from rest.
   sense();
-  for (std::size_t b = 0; b < bodies_.size(); ++b) bodies_[b].approach = states_[b];
   guide();
   control();
   rotors_.hold_commands();
@@ -124,7 +123,15 @@ void Simulation::sense() {
   // reading them from another core moves their cache lines there and back again for the next
   // Bullet step (measured with 1024 free bodies: sense 28 -> 93 us, Bullet's step 419 -> 545 us).
   for (std::size_t b = 0; b < bodies_.size(); ++b) {
-    states_[b] = world_.state(bodies_[b].world_index);
+    BodyRuntime& body = bodies_[b];
+    if (body.approach_stale) {
+      const GroundContact& g = world_.ground_contact(body.world_index);
+      if (g.pushed || g.distance_m < std::numeric_limits<double>::infinity()) {
+        body.approach = states_[b];  // the state before this step: the last one without a push
+        body.approach_stale = false;
+      }
+    }
+    states_[b] = world_.state(body.world_index);
     // A non-finite state is the flight's own outcome (monitor: diverged); a finite attitude that
     // is not a unit quaternion is ftasim's bug (Bullet renormalises every step).
     const Eigen::Quaterniond& q = states_[b].q_WB;
@@ -387,7 +394,11 @@ void Simulation::monitor() {
       body.phase = BodyPhase::Flying;
       events_.emplace_back(event::TookOff{time_s(), body.id});
     }
-    if (!ground.pushed) body.approach = s;
+    if (!ground.pushed) {
+      const bool near = ground.distance_m < std::numeric_limits<double>::infinity();
+      if (near) body.approach = s;
+      body.approach_stale = !near;
+    }
     const double tilt = tilt_deg_[bi];
     max_tilt_deg_ = std::max(max_tilt_deg_, tilt);
     if (tilt > 90.0) {
@@ -651,7 +662,7 @@ void Simulation::merge(std::size_t docking_index) {
   // Bullet's own state of the new body, just after: what the momentum check reads.
   states_[static_cast<std::size_t>(keep)] = world_.state(world_index);
   const BodyState& after = states_[static_cast<std::size_t>(keep)];
-  bodies_[static_cast<std::size_t>(keep)].approach = after;
+  bodies_[static_cast<std::size_t>(keep)].approach_stale = true;  // the next sense takes `after` if it needs it
   guide_body(bodies_[static_cast<std::size_t>(keep)], time_s());
 
   // Watch the pairs again: indices above `drop` moved down by one; pairs of the two merged

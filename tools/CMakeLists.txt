@@ -49,3 +49,6 @@ set_target_properties(ftasim PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${PROJECT_BINAR
 find_package(benchmark REQUIRED)
 add_executable(allocation_bench bench/allocation_bench.cpp)
 target_link_libraries(allocation_bench PRIVATE ftasim_assembly benchmark::benchmark)
+# Micro-benchmark of the parallel stepper's fork-join (Google Benchmark).
+add_executable(fork_join_bench bench/fork_join_bench.cpp)
+target_link_libraries(fork_join_bench PRIVATE ftasim_engine benchmark::benchmark)
