@@ -715,6 +715,16 @@ void Simulation::merge(std::size_t docking_index) {
                                  angular_momentum_kgm2_s(mass, r.model.mass_G.inertia_kgm2, after)});
 }
 
+namespace {
+template <class V>
+void visit_body_state(V& v, const BodyState& s) {
+  v(s.com_W);
+  v(s.q_WB);
+  v(s.velocity_W);
+  v(s.omega_W);
+}
+}  // namespace
+
 template <class V>
 void Simulation::visit_state(V& v) const {
   v(steps_);
@@ -733,17 +743,12 @@ void Simulation::visit_state(V& v) const {
     v(r.id.value);
     v(r.rotor_begin);
     v(r.rotor_end);
-    v(s.com_W);
-    v(s.q_WB);
-    v(s.velocity_W);
-    v(s.omega_W);
+    visit_body_state(v, s);
     v(r.phase);
     v(r.idling);
     v(r.rest_z_m);
-    v(r.approach.com_W);
-    v(r.approach.q_WB);
-    v(r.approach.velocity_W);
-    v(r.approach.omega_W);
+    v(r.approach_stale);
+    visit_body_state(v, r.approach);
     v(r.waypoint);
     v(r.setpoint_set);
     v(r.setpoint.guidance);

@@ -1,6 +1,8 @@
 // Tests of engine/atomic_output: a commit puts the whole output in place; anything else leaves the folder as it was.
 #include "engine/atomic_output.h"
 
+#include "tests/scratch_folder.h"
+
 #include <gtest/gtest.h>
 
 #include <cerrno>
@@ -19,19 +21,8 @@ namespace fs = std::filesystem;
 using Kind = AtomicOutput::Kind;
 using Step = AtomicOutputError::Step;
 
-fs::path scratch(const std::string& name) {
-  const fs::path d = fs::temp_directory_path() / ("ftasim_atomic_" + name + "_" + std::to_string(::getpid()));
-  fs::remove_all(d);
-  fs::create_directories(d);
-  return d;
-}
-
-std::string contents(const fs::path& p) {
-  std::ifstream in(p, std::ios::binary);
-  std::ostringstream s;
-  s << in.rdbuf();
-  return s.str();
-}
+fs::path scratch(const std::string& name) { return ftasim::testing::scratch_folder("atomic", name); }
+std::string contents(const fs::path& p) { return ftasim::testing::file_contents(p); }
 
 std::size_t entries(const fs::path& d) {
   return static_cast<std::size_t>(std::distance(fs::directory_iterator(d), fs::directory_iterator()));

@@ -7,6 +7,7 @@
 #include <gtest/gtest.h>
 
 #include "engine/event_json.h"
+#include "tests/engine/test_scenarios.h"
 #include "engine/initial_contacts.h"
 
 namespace ftasim::engine {
@@ -30,14 +31,7 @@ std::vector<T> of_type(const std::vector<Event>& events) {
   return out;
 }
 
-// Every rotor commanded 0 from t = 0 (an open-loop table).
-void rotors_off(scenario::Scenario& s) {
-  const std::size_t rotors = 4u << (2 * s.assembly.level);
-  s.sim.rotor_commands.file = "off.csv";
-  s.sim.rotor_commands.rotors = rotors;
-  s.sim.rotor_commands.t_s = {0.0};
-  s.sim.rotor_commands.speed_rad_s.assign(rotors, 0.0);
-}
+using testing::rotors_off;
 
 // A body in free fall: no drag, ideal motors that stop at once, no idle speed.
 scenario::Scenario falling_tetracopter(double drop_m, double pitch_deg = 0.0) {

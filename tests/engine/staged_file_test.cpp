@@ -1,6 +1,8 @@
 // Tests of engine/staged_file: a streamed output appears whole on commit and not at all without one.
 #include "engine/staged_file.h"
 
+#include "tests/scratch_folder.h"
+
 #include <gtest/gtest.h>
 
 #include <filesystem>
@@ -14,19 +16,8 @@ namespace {
 
 namespace fs = std::filesystem;
 
-fs::path scratch(const std::string& name) {
-  const fs::path d = fs::temp_directory_path() / ("ftasim_staged_" + name + "_" + std::to_string(::getpid()));
-  fs::remove_all(d);
-  fs::create_directories(d);
-  return d;
-}
-
-std::string contents(const fs::path& p) {
-  std::ifstream in(p, std::ios::binary);
-  std::ostringstream s;
-  s << in.rdbuf();
-  return s.str();
-}
+fs::path scratch(const std::string& name) { return ftasim::testing::scratch_folder("staged", name); }
+std::string contents(const fs::path& p) { return ftasim::testing::file_contents(p); }
 
 TEST(StagedFile, CommitPutsWhatWasWrittenInPlace) {
   const fs::path d = scratch("commit");

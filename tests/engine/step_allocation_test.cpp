@@ -324,14 +324,7 @@ scenario::Scenario from_file(const std::string& name) {
   return scenario::load_scenario(std::string(FTASIM_SOURCE_DIR) + "/scenarios/" + name);
 }
 
-// Every rotor commanded 0 from t = 0 (an open-loop table, as tests/engine/simulation_ground_test.cpp).
-void rotors_off(scenario::Scenario& s) {
-  const std::size_t rotors = 4u << (2 * s.assembly.level);
-  s.sim.rotor_commands.file = "off.csv";
-  s.sim.rotor_commands.rotors = rotors;
-  s.sim.rotor_commands.t_s = {0.0};
-  s.sim.rotor_commands.speed_rad_s.assign(rotors, 0.0);
-}
+using testing::rotors_off;
 
 // The check of one run: no allocation where there should be none; enough quiet steps to mean
 // something, and growth steps rare (they are Bullet's contact changes, not a steady state).

@@ -15,4 +15,14 @@ inline scenario::Scenario scenario_of_level(int level) {
   return s;
 }
 
+// Every rotor of the target assembly commanded 0 from t = 0: an open-loop table, as a
+// `sim.rotor_commands` file with one row of zeros would give.
+inline void rotors_off(scenario::Scenario& s) {
+  const std::size_t rotors = 4u << (2 * s.assembly.level);
+  s.sim.rotor_commands.file = "off.csv";
+  s.sim.rotor_commands.rotors = rotors;
+  s.sim.rotor_commands.t_s = {0.0};
+  s.sim.rotor_commands.speed_rad_s.assign(rotors, 0.0);
+}
+
 }  // namespace ftasim::engine::testing

@@ -6,20 +6,14 @@
 #include <string>
 
 #include "engine/initial_contacts.h"
+#include "tests/tools/scenario/scenario_error_text.h"
 
 namespace ftasim::scenario {
 namespace {
 
 const std::string kHead = "format: ftasim/1\n";
 
-std::string error_of(const std::string& text) {
-  try {
-    parse_scenario(text, "x.yaml");
-  } catch (const ScenarioError& e) {
-    return e.what();
-  }
-  return "(no error)";
-}
+using testing::error_of;
 
 TEST(ScenarioLoaderGround, DefaultsAreInTheAirWithTheDocumentedLandingEnvelope) {
   const Scenario s = parse_scenario(kHead, "x.yaml");

@@ -19,6 +19,7 @@
 #include "engine/initial_contacts.h"
 #include "engine/input_file.h"
 #include "engine/simulation.h"
+#include "tests/tools/scenario/scenario_error_text.h"
 #include "tests/tools/scenario/odd_files.h"
 
 #ifndef FTASIM_SOURCE_DIR
@@ -30,15 +31,7 @@ namespace {
 
 namespace fs = std::filesystem;
 
-// The one-line message parse_scenario gives for `text`, or "(no error)".
-std::string error_of(const std::string& text) {
-  try {
-    parse_scenario(text, "x.yaml");
-  } catch (const ScenarioError& e) {
-    return e.what();
-  }
-  return "(no error)";
-}
+using testing::error_of;
 
 const std::string kHead = "format: ftasim/1\n";
 

@@ -7,6 +7,7 @@
 #include <utility>
 #include <vector>
 
+#include "tests/tools/scenario/scenario_error_text.h"
 #include "tools/scenario/scenario_loader.h"
 
 namespace ftasim::scenario {
@@ -14,15 +15,7 @@ namespace {
 
 using namespace std::string_literals;
 
-// The one-line message parse_scenario gives for `text`, or "(no error)".
-std::string error_of(const std::string& text) {
-  try {
-    parse_scenario(text, "x.yaml");
-  } catch (const ScenarioError& e) {
-    return e.what();
-  }
-  return "(no error)";
-}
+using testing::error_of;
 
 const std::string kHead = "format: ftasim/1\n";
 
