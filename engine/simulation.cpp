@@ -126,16 +126,16 @@ void Simulation::sense() {
     BodyRuntime& body = bodies_[b];
     if (body.approach_stale) {
       const GroundContact& g = world_.ground_contact(body.world_index);
-      if (g.pushed || g.distance_m < std::numeric_limits<double>::infinity()) {
+      if (g.pushed || g.near()) {
         body.approach = states_[b];  // the state before this step: the last one without a push
         body.approach_stale = false;
       }
     }
     states_[b] = world_.state(body.world_index);
-    // A non-finite state is the flight's own outcome (monitor: diverged); a finite attitude that
-    // is not a unit quaternion is ftasim's bug (Bullet renormalises every step).
+    // A finite attitude that is not a unit quaternion is ftasim's bug (Bullet renormalises every
+    // step); a NaN fails the comparison and passes, as a non-finite state is the flight's own
+    // outcome (monitor: diverged).
     const Eigen::Quaterniond& q = states_[b].q_WB;
-    // (NaN fails the comparison, so it passes here: it is monitor's `diverged`.)
     FTASIM_DEMAND(!(std::abs(q.squaredNorm() - 1.0) >= 1e-9), "every body's attitude is a unit quaternion");
   }
 }
@@ -395,9 +395,8 @@ void Simulation::monitor() {
       events_.emplace_back(event::TookOff{time_s(), body.id});
     }
     if (!ground.pushed) {
-      const bool near = ground.distance_m < std::numeric_limits<double>::infinity();
-      if (near) body.approach = s;
-      body.approach_stale = !near;
+      if (ground.near()) body.approach = s;
+      body.approach_stale = !ground.near();
     }
     const double tilt = tilt_deg_[bi];
     max_tilt_deg_ = std::max(max_tilt_deg_, tilt);

@@ -65,6 +65,9 @@ struct GroundContact {
   // Bullet brakes a body that would reach the ground within the step before it touches).
   bool pushed = false;
   Eigen::Vector3d point_W = Eigen::Vector3d::Zero();  // the deepest contact point on the body
+  // Bullet keeps a manifold with the ground (within its breaking threshold, a few cm): the body
+  // may meet the ground within a step or two.
+  bool near() const { return distance_m < std::numeric_limits<double>::infinity(); }
 };
 
 // How the world's collision and constraint structure changed with the last step() (counting what
