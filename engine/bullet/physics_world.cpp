@@ -17,6 +17,7 @@
 #include <BulletDynamics/Featherstone/btMultiBodyConstraint.h>
 #include <BulletDynamics/Featherstone/btMultiBodyConstraintSolver.h>
 #include <BulletDynamics/Featherstone/btMultiBodyDynamicsWorld.h>
+#include <BulletDynamics/Featherstone/btMultiBodyInplaceSolverIslandCallback.h>
 #include <BulletDynamics/Featherstone/btMultiBodyLinkCollider.h>
 
 #include "assembly/module_geometry.h"
@@ -97,7 +98,51 @@ struct PairCounter : btOverlappingPairCallback {
   void removeOverlappingPairsContainingProxy(btBroadphaseProxy*, btDispatcher*) override {}
 };
 
-// Bullet's dispatcher, counting the contact manifolds it makes and releases (for WorldChanges).
+// A collider's place in the world's state: its body (-1: the ground) and its link (-1: the base).
+struct ColliderKey {
+  int body = -1, link = -1;
+  auto operator<=>(const ColliderKey&) const = default;
+};
+ColliderKey collider_key(const btCollisionObject* o) {
+  const auto* c = btMultiBodyLinkCollider::upcast(o);
+  return {body_of(o), c ? c->m_link : -1};
+}
+
+// Where a manifold stands in the solver's order: manifolds with contact points first, by their
+// two colliders (the lower key first) and the compound children the points are on (one
+// manifold per child pair), then those without points (which give the solver nothing).
+struct ManifoldKey {
+  int empty = 0;
+  ColliderKey a, b;
+  int part_a = 0, index_a = 0, part_b = 0, index_b = 0;
+  auto operator<=>(const ManifoldKey&) const = default;
+};
+ManifoldKey manifold_key(const btPersistentManifold* m) {
+  ManifoldKey k;
+  k.empty = m->getNumContacts() == 0 ? 1 : 0;
+  k.a = collider_key(m->getBody0());
+  k.b = collider_key(m->getBody1());
+  if (!k.empty) {
+    const btManifoldPoint& p = m->getContactPoint(0);
+    k.part_a = p.m_partId0;
+    k.index_a = p.m_index0;
+    k.part_b = p.m_partId1;
+    k.index_b = p.m_index1;
+  }
+  if (k.b < k.a) {
+    std::swap(k.a, k.b);
+    std::swap(k.part_a, k.part_b);
+    std::swap(k.index_a, k.index_b);
+  }
+  return k;
+}
+
+// Bullet's dispatcher, counting the contact manifolds it makes and releases (for WorldChanges),
+// and putting them in their canonical order (ManifoldKey) for the solver. Bullet solves
+// contacts in the order of its manifold array, which is the history of the pairs' creation and
+// release (a release moves the last manifold into the freed place); sorted by what they join,
+// the solver's input depends on the state alone, so that a world rebuilt from a saved state
+// solves as the one that was saved.
 struct CountingDispatcher : btCollisionDispatcher {
   using btCollisionDispatcher::btCollisionDispatcher;
   std::int64_t made = 0, released = 0;
@@ -108,6 +153,77 @@ struct CountingDispatcher : btCollisionDispatcher {
   void releaseManifold(btPersistentManifold* manifold) override {
     ++released;
     btCollisionDispatcher::releaseManifold(manifold);
+  }
+  void sort_canonical() {
+    const int n = m_manifoldsPtr.size();
+    if (n == 0) return;
+    btPersistentManifold** m = &m_manifoldsPtr[0];
+    // Keys are unique among manifolds with points; std::sort allocates nothing (stable_sort would).
+    std::sort(m, m + n, [](const btPersistentManifold* x, const btPersistentManifold* y) {
+      return manifold_key(x) < manifold_key(y);
+    });
+    for (int i = 0; i < n; ++i) m[i]->m_index1a = i;  // where releaseManifold looks for it
+  }
+};
+
+// Bullet's multibody world with a solver input that depends on the state alone (see
+// CountingDispatcher): the manifolds sorted after collision detection and handed to the solver
+// in that order, as one island. Bullet's own island processing numbers islands by a union-find
+// over the broadphase pairs, whose boxes carry history (each is fattened, and moved only when
+// its collider leaves it), then quick-sorts the manifolds by island number, which permutes
+// those of one island depending on how many others there are (zero-point manifolds included).
+// Here every body is in one island (calculateSimulationIslands), so the pulls, sorted by island,
+// keep a fixed permutation of the order they were added, and solveConstraints passes the
+// manifolds as sorted. (Not splitting islands would do it too, but Bullet 3.24's unsplit path
+// hands the solver m_numConstraints, the rigid constraints' count, as the number of multibody
+// constraints: no pull would act.) Solved together, bodies that share no contact or pull do
+// not change each other's solution: the solver sweeps all rows until none changes, and the
+// rows of a part that no longer changes stay as they are while the others iterate.
+struct CanonicalWorld : btMultiBodyDynamicsWorld {
+  CountingDispatcher& dispatch;
+  btAlignedObjectArray<btCollisionObject*> island_bodies;
+  btAlignedObjectArray<btPersistentManifold*> island_manifolds;
+  int island = -1;  // the island tag every body has (-1: no body)
+  CanonicalWorld(CountingDispatcher* d, btBroadphaseInterface* b, btMultiBodyConstraintSolver* s, btCollisionConfiguration* c)
+      : btMultiBodyDynamicsWorld(d, b, s, c), dispatch(*d) {}
+  void performDiscreteCollisionDetection() override {
+    btMultiBodyDynamicsWorld::performDiscreteCollisionDetection();
+    dispatch.sort_canonical();
+  }
+  void calculateSimulationIslands() override {
+    btSimulationIslandManager& islands = *getSimulationIslandManager();
+    islands.updateActivationState(this, &dispatch);
+    int first = -1;
+    for (int i = 0; i < m_collisionObjects.size(); ++i) {
+      const btCollisionObject* o = m_collisionObjects[i];
+      if (o->isStaticOrKinematicObject()) continue;
+      if (first < 0) first = o->getIslandTag();
+      else islands.getUnionFind().unite(first, o->getIslandTag());
+    }
+    islands.storeIslandActivationState(this);
+  }
+  void solveConstraints(btContactSolverInfo& info) override {
+    solveExternalForces(info);
+    // Bullet's bookkeeping of the islands (activation), then the one island as sorted.
+    m_islandManager->buildIslands(&dispatch, this);
+    island_bodies.resize(0);
+    island = -1;
+    for (int i = 0; i < m_collisionObjects.size(); ++i) {
+      btCollisionObject* o = m_collisionObjects[i];
+      if (o->isStaticOrKinematicObject()) continue;
+      island = o->getIslandTag();
+      island_bodies.push_back(o);
+    }
+    island_manifolds.resize(0);
+    for (int i = 0; i < dispatch.getNumManifolds(); ++i) {
+      btPersistentManifold* m = dispatch.getManifoldByIndexInternal(i);
+      if (dispatch.needsResponse(m->getBody0(), m->getBody1())) island_manifolds.push_back(m);
+    }
+    if (island >= 0)
+      m_solverMultiBodyIslandCallback->processIsland(&island_bodies[0], island_bodies.size(),
+                                                     island_manifolds.size() ? &island_manifolds[0] : nullptr,
+                                                     island_manifolds.size(), island);
+    solveInternalConstraints(info);
   }
 };
 
@@ -129,7 +245,7 @@ struct PhysicsWorld::Impl {
   CountingDispatcher dispatcher{&config};
   btDbvtBroadphase broadphase;
   btMultiBodyConstraintSolver solver;
-  btMultiBodyDynamicsWorld world{&dispatcher, &broadphase, &solver, &config};
+  CanonicalWorld world{&dispatcher, &broadphase, &solver, &config};
   std::unique_ptr<btBoxShape> ground_shape;
   std::unique_ptr<btRigidBody> ground;
   std::unique_ptr<btDefaultMotionState> ground_motion;
