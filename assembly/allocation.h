@@ -111,7 +111,7 @@ class Allocator {
  public:
   // What one allocation leaves for the next (the warm start): the state's field list visits it.
   template <class V>
-  void visit_state(V& v) const {
+  void visit_state(V& v) {
     v(has_previous_);
     v(status_);
     v(f_);

@@ -13,6 +13,7 @@
 #include "engine/body_state.h"
 #include "engine/scenario.h"
 #include "engine/slot_pull.h"
+#include "engine/state_hash.h"
 
 namespace ftasim::engine {
 
@@ -112,7 +113,7 @@ class LatchPair {
   int failed_captures() const { return failed_captures_; }
   std::string_view last_release_reason() const { return last_release_reason_; }
   template <class V>
-  void visit_state(V& v) const {
+  void visit_state(V& v) {
     v(state_);
     v(backing_off_);
     v(capture_time_s_);
@@ -120,7 +121,13 @@ class LatchPair {
     v(latch_time_s_);
     v(captures_);
     v(failed_captures_);
-    v(last_release_reason_);
+    // The reason as its index among the two (0: none), so that a reader gets Bullet-free static text back.
+    int reason = last_release_reason_.empty() ? 0 : last_release_reason_ == "gap_opened" ? 1 : 2;
+    v(reason);
+    if constexpr (V::kReads) {
+      if (reason < 0 || reason > 2) throw StateFileError("damaged: a latch's release reason is unknown");
+      last_release_reason_ = reason == 0 ? "" : reason == 1 ? "gap_opened" : "timeout";
+    }
   }
 
  private:

@@ -39,7 +39,7 @@ class CascadedPid {
   void reset();
   // The integrators: what the state's field list visits.
   template <class V>
-  void visit_state(V& v) const {
+  void visit_state(V& v) {
     v(position_integral_);
     v(rate_integral_);
   }

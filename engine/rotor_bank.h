@@ -91,7 +91,7 @@ class RotorBank {
   double shaft_energy_J() const { return shaft_energy_J_; }
   // Everything that changes while stepping (the constants are the Model's).
   template <class V>
-  void visit_state(V& v) const {
+  void visit_state(V& v) {
     v(rotor_id_);
     v(speed_);
     v(speed_sq_);

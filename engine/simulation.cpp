@@ -21,14 +21,43 @@
 
 namespace ftasim::engine {
 
-Simulation::Simulation(const scenario::Scenario& scenario, int threads)
+namespace {
+// The merged body follows the receiving body's script, its waypoints moved from the receiving
+// body's frame G to the merged group's (a fixed offset in body axes, turned by each yaw).
+scenario::InitialBody merged_script(const scenario::Scenario& scenario, const scenario::InitialBody& receiving,
+                                    const BodyModel& receiving_model, const BodyModel& merged) {
+  const assembly::ModuleGeometry geometry = assembly::module_geometry(scenario.module);
+  const Eigen::Vector3d offset_B =
+      group_offset_lattice(receiving_model.level, receiving_model.first_module, merged.level, merged.first_module)
+          .position(geometry.submodule_circumradius_m);
+  scenario::InitialBody spec = receiving;
+  spec.level = merged.level;
+  spec.first_module = merged.first_module;
+  const auto shift = [&](std::array<double, 3>& p, double yaw_deg) {
+    const Eigen::Vector3d q = Eigen::Vector3d(p[0], p[1], p[2]) +
+                              Eigen::AngleAxisd(yaw_deg * std::numbers::pi / 180.0, Eigen::Vector3d::UnitZ()) * offset_B;
+    p = {q.x(), q.y(), q.z()};
+  };
+  shift(spec.position_m, spec.rpy_deg[2]);
+  for (auto& w : spec.waypoints) shift(w.position_m, spec.guidance == scenario::Guidance::Attitude ? w.rpy_deg[2] : w.yaw_deg);
+  return spec;
+}
+}  // namespace
+
+Simulation::Simulation(const scenario::Scenario& scenario, int threads) : Simulation(scenario, threads, Unstarted{}) {
+  start();
+}
+
+Simulation::Simulation(const scenario::Scenario& scenario, int threads, Unstarted)
     : scenario_(scenario),
       dt_s_(1.0 / scenario.sim.physics_rate_hz),
       control_every_(std::llround(scenario.sim.physics_rate_hz / scenario.sim.control_rate_hz)),
       record_every_(std::llround(scenario.sim.physics_rate_hz / scenario.sim.record_rate_hz)),
       total_steps_(std::llround(scenario.sim.duration_s * scenario.sim.physics_rate_hz)),
-      world_(1.0 / scenario.sim.physics_rate_hz),
-      executor_(threads) {
+      world_(std::make_unique<PhysicsWorld>(1.0 / scenario.sim.physics_rate_hz)),
+      executor_(threads) {}
+
+void Simulation::start() {
   const double control_dt = dt_s_ * static_cast<double>(control_every_);
   for (const auto& init : scenario_.initial) {
     BodyModel model = compile_body(scenario_, init);
@@ -36,7 +65,7 @@ Simulation::Simulation(const scenario::Scenario& scenario, int threads)
     FTASIM_DEMAND(start.com_W.allFinite() && start.velocity_W.allFinite() && start.omega_W.allFinite() &&
                       std::abs(start.q_WB.squaredNorm() - 1.0) < 1e-12,
                   "a body starts in a finite state with a unit quaternion (the loader's ranges)");
-    const int world_index = world_.add_body(model, start, scenario_.assembly.representation);
+    const int world_index = world_->add_body(model, start, scenario_.assembly.representation);
     bodies_.push_back(make_body_runtime(scenario_, init, std::move(model), world_index, rotors_, control_dt));
     if (init.on_ground) {
       bodies_.back().phase = BodyPhase::Resting;
@@ -100,7 +129,7 @@ void Simulation::plan_parallel_work() {
   energy_slot_.assign(n + 1, 0);
   for (std::size_t b = 0; b < n; ++b) {
     const BodyRuntime& body = bodies_[b];
-    const bool links = world_.has_links(body.world_index);
+    const bool links = world_->has_links(body.world_index);
     links_[b] = links ? 1 : 0;
     energy_slot_[b + 1] = energy_slot_[b] + (links ? body.model.modules.size() : 1);
     first_block_[b] = rotor_blocks_.size();
@@ -125,13 +154,13 @@ void Simulation::sense() {
   for (std::size_t b = 0; b < bodies_.size(); ++b) {
     BodyRuntime& body = bodies_[b];
     if (body.approach_stale) {
-      const GroundContact& g = world_.ground_contact(body.world_index);
+      const GroundContact& g = world_->ground_contact(body.world_index);
       if (g.pushed || g.near()) {
         body.approach = states_[b];  // the state before this step: the last one without a push
         body.approach_stale = false;
       }
     }
-    states_[b] = world_.state(body.world_index);
+    states_[b] = world_->state(body.world_index);
     // A finite attitude that is not a unit quaternion is ftasim's bug (Bullet renormalises every
     // step); a NaN fails the comparison and passes, as a non-finite state is the flight's own
     // outcome (monitor: diverged).
@@ -262,9 +291,9 @@ void Simulation::apply_loads() {
     rotors_.add_shaft_energy(energy_J);
     const int w = bodies_[bi].world_index;
     if (links_[bi])
-      world_.apply_to_module(w, static_cast<int>(m), force_W, torque_W);
+      world_->apply_to_module(w, static_cast<int>(m), force_W, torque_W);
     else
-      world_.apply(w, force_W, torque_W);
+      world_->apply(w, force_W, torque_W);
   };
   profile_.note_threads(Stage::Rotors, executor_.for_each(bodies_.size(), 16, [&](std::size_t bi) {
     const BodyRuntime& b = bodies_[bi];
@@ -308,11 +337,11 @@ void Simulation::apply_loads() {
       const std::size_t slot = energy_slot_[bi];
       const int w = bodies_[bi].world_index;
       if (!links_[bi]) {
-        world_.apply(w, load_force_W_[slot], load_torque_W_[slot]);
+        world_->apply(w, load_force_W_[slot], load_torque_W_[slot]);
         continue;
       }
       for (std::size_t m = 0; m < bodies_[bi].model.modules.size(); ++m)
-        world_.apply_to_module(w, static_cast<int>(m), load_force_W_[slot + m], load_torque_W_[slot + m]);
+        world_->apply_to_module(w, static_cast<int>(m), load_force_W_[slot + m], load_torque_W_[slot + m]);
     }
     // The shaft energy in body order (and module order within a links body), as one loop would add it.
     for (const double e : energy_J_) rotors_.add_shaft_energy(e);
@@ -325,10 +354,10 @@ void Simulation::apply_loads() {
     // merge, for a capture the merged body inherited, with the new slot) and removed here.
     for (Docking& d : docking_) {
       const bool captured = d.latch.state() == LatchState::Captured;
-      const bool live = d.pull >= 0 && world_.has_pull(d.pull);
+      const bool live = d.pull >= 0 && world_->has_pull(d.pull);
       FTASIM_DEMAND(!captured || live, "every captured pair has its pull constraint");
       if (!captured && d.pull >= 0) {
-        if (live) world_.remove_pull(d.pull);
+        if (live) world_->remove_pull(d.pull);
         d.pull = -1;
       }
     }
@@ -338,13 +367,13 @@ void Simulation::apply_loads() {
     if (d.latch.state() != LatchState::Captured) continue;
     const CouplingWrench w = coupling_wrench(d.pair, bodies_[d.body_a].model, states_[d.body_a], bodies_[d.body_b].model,
                                              states_[d.body_b], scenario_.docking);
-    world_.apply(bodies_[d.body_a].world_index, w.force_W[0], w.torque_W[0]);
-    world_.apply(bodies_[d.body_b].world_index, w.force_W[1], w.torque_W[1]);
+    world_->apply(bodies_[d.body_a].world_index, w.force_W[0], w.torque_W[0]);
+    world_->apply(bodies_[d.body_b].world_index, w.force_W[1], w.torque_W[1]);
   }
 }
 
 void Simulation::integrate() {
-  world_.step();
+  world_->step();
   ++steps_;
   if (steps_ >= total_steps_)
     stop(bodies_crashed_ > 0 ? RunStatus::Crashed : RunStatus::Ok, -1, "the planned duration was reached");
@@ -374,7 +403,7 @@ void Simulation::monitor() {
     }
     if (body.phase == BodyPhase::Crashed) continue;
     // Every collider of the body counts (a links body touches with any module).
-    const GroundContact ground = world_.ground_contact(body.world_index);
+    const GroundContact ground = world_->ground_contact(body.world_index);
     // A flying body meets the ground when the solver first pushes it (Bullet brakes a body that
     // would pass the ground within the step) or it is there; resting ends only once it is clear.
     if (body.phase == BodyPhase::Flying && (ground.pushed || ground.distance_m <= 0.0)) {
@@ -422,8 +451,8 @@ void Simulation::crash(int b, double speed_m_s, double tilt_deg) {
       kept.push_back(std::move(d));
       continue;
     }
-    if (d.pull >= 0 && world_.has_pull(d.pull)) world_.remove_pull(d.pull);
-    if (!d.colliding) world_.set_pair_collision(bodies_[d.body_a].world_index, bodies_[d.body_b].world_index, true);
+    if (d.pull >= 0 && world_->has_pull(d.pull)) world_->remove_pull(d.pull);
+    if (!d.colliding) world_->set_pair_collision(bodies_[d.body_a].world_index, bodies_[d.body_b].world_index, true);
   }
   docking_ = std::move(kept);
   near_slot_.assign(docking_.size(), 0);
@@ -556,14 +585,14 @@ void Simulation::dock() {
         if (std::isnan(d.retry_since_s)) ++active_pairs_;  // a retry was counted already
         else bodies_[arriving].setpoint_set = false;       // the script again
         d.retry_since_s = std::numeric_limits<double>::quiet_NaN();
-        world_.set_pair_collision(a.world_index, b.world_index, false);
+        world_->set_pair_collision(a.world_index, b.world_index, false);
         d.colliding = false;
         // The pull is made in the step of its capture event (making it allocates), and acts from
         // the next step on; apply_loads removes it at the release.
         if (spec.pull == scenario::PullModel::Constraint) {
           const int arriving_w = d.pair.arriving == 0 ? a.world_index : b.world_index;
           const int receiving_w = d.pair.arriving == 0 ? b.world_index : a.world_index;
-          d.pull = world_.add_pull(arriving_w, receiving_w, slot_pull_def(d.pair, a.model, b.model, spec));
+          d.pull = world_->add_pull(arriving_w, receiving_w, slot_pull_def(d.pair, a.model, b.model, spec));
         }
         events_.emplace_back(event::Capture{t, pair_ids(receiving, arriving), m.axial_gap_m, m.lateral_m, m.attitude_deg,
                                          m.closing_speed_m_s});
@@ -575,7 +604,7 @@ void Simulation::dock() {
         events_.emplace_back(event::Release{t, pair_ids(receiving, arriving), step.reason, m.axial_gap_m});
         break;
       case LatchEvent::BackedOff:  // still active: retrying from here
-        world_.set_pair_collision(a.world_index, b.world_index, true);
+        world_->set_pair_collision(a.world_index, b.world_index, true);
         d.colliding = true;
         bodies_[arriving].setpoint_set = false;  // its script takes over again at the next guide ...
         d.retry_since_s = t;                     // ... approached from here at the approach speed
@@ -600,32 +629,17 @@ void Simulation::merge(std::size_t docking_index) {
   const BodyRuntime& b = bodies_[arriving];
   const std::array<BodyId, 2> ids_before = pair_ids(receiving, arriving);  // before the list changes
   // Bullet's own states at this instant, just before the merge.
-  const BodyState sa = world_.state(a.world_index), sb = world_.state(b.world_index);
+  const BodyState sa = world_->state(a.world_index), sb = world_->state(b.world_index);
   const MergeResult r = merge_bodies(scenario_, a.model, sa, b.model, sb);
   FTASIM_DEMAND(r.state.com_W.allFinite() && r.state.velocity_W.allFinite() && r.state.omega_W.allFinite() &&
                     std::abs(r.state.q_WB.squaredNorm() - 1.0) < 1e-9,
                 "a merge of two finite bodies gives a finite body with a unit quaternion");
-  world_.remove_body(a.world_index);
-  world_.remove_body(b.world_index);
-  const int world_index = world_.add_body(r.model, r.state, scenario_.assembly.representation);
+  world_->remove_body(a.world_index);
+  world_->remove_body(b.world_index);
+  const int world_index = world_->add_body(r.model, r.state, scenario_.assembly.representation);
 
-  // The merged body follows the receiving body's script, its waypoints moved from the receiving
-  // body's frame G to the merged group's (a fixed offset in body axes, turned by each yaw).
-  const assembly::ModuleGeometry geometry = assembly::module_geometry(scenario_.module);
-  const Eigen::Vector3d offset_B =
-      group_offset_lattice(a.model.level, a.model.first_module, r.model.level, r.model.first_module)
-          .position(geometry.submodule_circumradius_m);
-  scenario::InitialBody spec = *a.spec;
-  spec.level = r.model.level;
-  spec.first_module = r.model.first_module;
-  const auto shift = [&](std::array<double, 3>& p, double yaw_deg) {
-    const Eigen::Vector3d q = Eigen::Vector3d(p[0], p[1], p[2]) +
-                              Eigen::AngleAxisd(yaw_deg * std::numbers::pi / 180.0, Eigen::Vector3d::UnitZ()) * offset_B;
-    p = {q.x(), q.y(), q.z()};
-  };
-  shift(spec.position_m, spec.rpy_deg[2]);
-  for (auto& w : spec.waypoints) shift(w.position_m, spec.guidance == scenario::Guidance::Attitude ? w.rpy_deg[2] : w.yaw_deg);
-  merged_specs_.push_back(std::move(spec));
+  merged_specs_.push_back(merged_script(scenario_, *a.spec, a.model, r.model));
+  merge_log_.push_back({a.id.value, b.id.value, next_body_id_.value});
 
   // The new body list: the merged body takes the lower of the two indices, the other goes; the
   // rotor bank is rebuilt in the new order and every rotor keeps its state.
@@ -659,7 +673,7 @@ void Simulation::merge(std::size_t docking_index) {
   bodies_ = std::move(bodies);
   states_.erase(states_.begin() + drop);
   // Bullet's own state of the new body, just after: what the momentum check reads.
-  states_[static_cast<std::size_t>(keep)] = world_.state(world_index);
+  states_[static_cast<std::size_t>(keep)] = world_->state(world_index);
   const BodyState& after = states_[static_cast<std::size_t>(keep)];
   bodies_[static_cast<std::size_t>(keep)].approach_stale = true;  // the next sense takes `after` if it needs it
   guide_body(bodies_[static_cast<std::size_t>(keep)], time_s());
@@ -690,12 +704,12 @@ void Simulation::merge(std::size_t docking_index) {
       if (old.body_a == e.body_a && old.body_b == e.body_b && old.latch.state() != LatchState::Free) {
         e.latch = old.latch;
         e.colliding = old.colliding;
-        world_.set_pair_collision(bodies_[e.body_a].world_index, bodies_[e.body_b].world_index, e.colliding);
+        world_->set_pair_collision(bodies_[e.body_a].world_index, bodies_[e.body_b].world_index, e.colliding);
         // A capture the merged body inherits: its pull for the new slot, made now, as at a capture.
         if (e.latch.state() == LatchState::Captured && scenario_.docking.pull == scenario::PullModel::Constraint) {
           const BodyRuntime& ea = bodies_[e.body_a];
           const BodyRuntime& eb = bodies_[e.body_b];
-          e.pull = world_.add_pull(e.pair.arriving == 0 ? ea.world_index : eb.world_index,
+          e.pull = world_->add_pull(e.pair.arriving == 0 ? ea.world_index : eb.world_index,
                                    e.pair.arriving == 0 ? eb.world_index : ea.world_index,
                                    slot_pull_def(e.pair, ea.model, eb.model, scenario_.docking));
         }
@@ -716,7 +730,7 @@ void Simulation::merge(std::size_t docking_index) {
 
 namespace {
 template <class V>
-void visit_body_state(V& v, const BodyState& s) {
+void visit_body_state(V& v, BodyState& s) {
   v(s.com_W);
   v(s.q_WB);
   v(s.velocity_W);
@@ -725,7 +739,14 @@ void visit_body_state(V& v, const BodyState& s) {
 }  // namespace
 
 template <class V>
-void Simulation::visit_state(V& v) const {
+void visit_fields(V& v, Simulation::MergeRecord& m) {
+  v(m.receiving);
+  v(m.arriving);
+  v(m.merged);
+}
+
+template <class V>
+void Simulation::visit_state(V& v) {
   v(steps_);
   v(done_);
   v(status_);
@@ -735,14 +756,13 @@ void Simulation::visit_state(V& v) const {
   v(bodies_crashed_);
   v(active_pairs_);
   v(next_body_id_.value);
-  v(bodies_.size());
+  v.fixed(bodies_.size());
   for (std::size_t b = 0; b < bodies_.size(); ++b) {
-    const BodyRuntime& r = bodies_[b];
-    const BodyState& s = states_[b];  // Bullet's, as sensed after the last step
-    v(r.id.value);
-    v(r.rotor_begin);
-    v(r.rotor_end);
-    visit_body_state(v, s);
+    BodyRuntime& r = bodies_[b];
+    v.fixed(r.id.value);
+    v.fixed(r.rotor_begin);
+    v.fixed(r.rotor_end);
+    visit_body_state(v, states_[b]);  // Bullet's, as sensed after the last step
     v(r.phase);
     v(r.idling);
     v(r.rest_z_m);
@@ -762,22 +782,165 @@ void Simulation::visit_state(V& v) const {
     if (r.allocator) r.allocator->visit_state(v);
   }
   rotors_.visit_state(v);
-  v(docking_.size());
-  for (const Docking& d : docking_) {
-    v(d.body_a);
-    v(d.body_b);
+  v.fixed(docking_.size());
+  for (Docking& d : docking_) {
+    v.fixed(static_cast<std::uint64_t>(d.body_a));
+    v.fixed(static_cast<std::uint64_t>(d.body_b));
     d.latch.visit_state(v);
     v(d.colliding);
     v(d.retry_since_s);
     v(d.retry_from_W);
     v(d.retry_target_W);
   }
+  // Bullet's: the bases as it holds them, the contact manifolds with their warm-start impulses,
+  // the pulls' order and the collision switches (engine/world_state.h).
+  if constexpr (V::kReads) {
+    restored_world_.visit(v);
+  } else {
+    WorldState w = world_->save_state();
+    w.visit(v);
+  }
 }
 
 std::uint64_t Simulation::state_hash() const {
   StateHash h;
-  visit_state(h);
+  const_cast<Simulation*>(this)->visit_state(h);  // the encoders only read
   return h.value();
+}
+
+// The structure first (what the model is made of: the merges, the bodies with their world
+// indices, the latch pairs watched with their pulls), then the field list.
+std::string Simulation::save_state(const ScenarioSections& sections) const {
+  StateWriter w;
+  w(merge_log_);
+  w(bodies_.size());
+  for (const BodyRuntime& b : bodies_) {
+    w(b.id.value);
+    w(b.world_index);
+  }
+  w(docking_.size());
+  for (const Docking& d : docking_) {
+    w(d.body_a);
+    w(d.body_b);
+    w(d.pull);
+  }
+  const_cast<Simulation*>(this)->visit_state(w);
+  return frame_state(sections, w.bytes());
+}
+
+Simulation::Simulation(const scenario::Scenario& scenario, std::string_view saved_state, const ScenarioSections& sections,
+                       int threads)
+    : Simulation(scenario, threads, Unstarted{}) {
+  restore(unframe_state(saved_state, sections));
+}
+
+void Simulation::restore(std::string_view body) {
+  StateReader r(body);
+  // Every body's model and script from the initial bodies and the merges (ids are handed out in
+  // order: the initial bodies 0.., then one per merge).
+  std::vector<MergeRecord> log;
+  r(log);
+  std::vector<std::optional<BodyModel>> model_of;
+  std::vector<const scenario::InitialBody*> spec_of;
+  for (const auto& init : scenario_.initial) {
+    model_of.push_back(compile_body(scenario_, init));
+    spec_of.push_back(&init);
+  }
+  merged_specs_.clear();
+  for (const MergeRecord& m : log) {
+    const auto known = [&](std::uint64_t id) { return id < model_of.size() && model_of[id]; };
+    if (!known(m.receiving) || !known(m.arriving) || m.receiving == m.arriving || m.merged != model_of.size())
+      throw StateFileError("damaged: its merges name bodies that do not exist");
+    MergeResult merged;
+    try {
+      merged = merge_bodies(scenario_, *model_of[m.receiving], BodyState{}, *model_of[m.arriving], BodyState{});
+    } catch (const std::invalid_argument&) {
+      throw StateFileError("it does not fit this scenario: a merge it records cannot happen here");
+    }
+    merged_specs_.push_back(merged_script(scenario_, *spec_of[m.receiving], *model_of[m.receiving], merged.model));
+    model_of.push_back(std::move(merged.model));
+    spec_of.push_back(&merged_specs_.back());
+    model_of[m.receiving].reset();  // merged away: no body has it any more
+    model_of[m.arriving].reset();
+  }
+  // The bodies flying now, in their order, each with its rotors in the bank in that order.
+  const std::size_t n = r.word();
+  if (n == 0 || n > model_of.size()) throw StateFileError("damaged: its body count does not fit");
+  const double control_dt = dt_s_ * static_cast<double>(control_every_);
+  std::vector<BodyRuntime> bodies;
+  RotorBank bank;
+  std::vector<int> world_indices;
+  module_count_ = 0;
+  for (std::size_t i = 0; i < n; ++i) {
+    const std::uint64_t id = r.word();
+    const std::int64_t world_index = static_cast<std::int64_t>(r.word());
+    if (id >= model_of.size() || !model_of[id] || world_index < 0 || world_index > (1 << 30) ||
+        std::find(world_indices.begin(), world_indices.end(), world_index) != world_indices.end())
+      throw StateFileError("damaged: a body it lists does not exist");
+    world_indices.push_back(static_cast<int>(world_index));
+    bodies.push_back(make_body_runtime(scenario_, *spec_of[id], *model_of[id], static_cast<int>(world_index), bank, control_dt));
+    bodies.back().id = BodyId{id};
+    module_count_ += static_cast<int>(bodies.back().model.modules.size());
+    model_of[id].reset();  // one body each
+  }
+  bodies_ = std::move(bodies);
+  rotors_ = std::move(bank);
+  states_.assign(n, BodyState{});
+  // The latch pairs watched, each with its pair recomputed from the two models.
+  const std::size_t pairs = r.word();
+  if (pairs > n * n) throw StateFileError("damaged: its latch pair count does not fit");
+  docking_.clear();
+  for (std::size_t k = 0; k < pairs; ++k) {
+    Docking d;
+    d.body_a = static_cast<int>(static_cast<std::int64_t>(r.word()));
+    d.body_b = static_cast<int>(static_cast<std::int64_t>(r.word()));
+    d.pull = static_cast<int>(static_cast<std::int64_t>(r.word()));
+    if (d.body_a < 0 || d.body_b <= d.body_a || d.body_b >= static_cast<int>(n))
+      throw StateFileError("damaged: a latch pair names bodies that do not exist");
+    const std::optional<DockingPair> pair =
+        docking_pair(bodies_[static_cast<std::size_t>(d.body_a)].model, bodies_[static_cast<std::size_t>(d.body_b)].model,
+                     scenario_.assembly.level);
+    if (!pair) throw StateFileError("it does not fit this scenario: a latch pair it watches cannot dock here");
+    d.pair = *pair;
+    docking_.push_back(std::move(d));
+  }
+  visit_state(r);
+  if (!r.at_end()) throw StateFileError("damaged: bytes beyond its state");
+  // Bullet's world, new: the bodies at their indices in about their poses, the live pulls in the
+  // solver's order, then the state exactly (PhysicsWorld::restore_state).
+  if (world_->bodies_added() > 0) world_ = std::make_unique<PhysicsWorld>(dt_s_);
+  std::vector<std::size_t> by_index(n);
+  for (std::size_t i = 0; i < n; ++i) by_index[i] = i;
+  std::sort(by_index.begin(), by_index.end(), [&](std::size_t x, std::size_t y) {
+    return bodies_[x].world_index < bodies_[y].world_index;
+  });
+  for (const std::size_t b : by_index)
+    world_->add_body_at(bodies_[b].world_index, bodies_[b].model, states_[b], scenario_.assembly.representation);
+  for (const int handle : restored_world_.pull_order) {
+    const auto d = std::find_if(docking_.begin(), docking_.end(), [&](const Docking& e) { return e.pull == handle; });
+    if (d == docking_.end()) throw StateFileError("damaged: a pull holds no latch pair");
+    const BodyRuntime& a = bodies_[static_cast<std::size_t>(d->body_a)];
+    const BodyRuntime& b = bodies_[static_cast<std::size_t>(d->body_b)];
+    world_->restore_pull(handle, d->pair.arriving == 0 ? a.world_index : b.world_index,
+                         d->pair.arriving == 0 ? b.world_index : a.world_index,
+                         slot_pull_def(d->pair, a.model, b.model, scenario_.docking));
+  }
+  world_->restore_state(restored_world_);
+  restored_world_ = WorldState{};
+  plan_parallel_work();  // reads the world (which bodies are links)
+  for (std::size_t b = 0; b < n; ++b) {
+    const BodyState s = world_->state(bodies_[b].world_index);
+    if (s.com_W != states_[b].com_W || s.q_WB.coeffs() != states_[b].q_WB.coeffs() || s.velocity_W != states_[b].velocity_W ||
+        s.omega_W != states_[b].omega_W)
+      throw StateFileError("damaged: a body's state and its Bullet base disagree");
+  }
+  merge_log_ = std::move(log);
+  events_.clear();  // the restored run's events are those after the state's time
+  merge_wall_s_.clear();
+  profile_ = StageProfile{};
+  if (steps_ >= total_steps_)
+    throw StateFileError(fmt::format("its time {:.9g} s is not before sim.duration_s {:.9g} s", time_s(), scenario_.sim.duration_s));
+  if (done_) throw StateFileError("its run had ended");
 }
 
 bool Simulation::assembled() const {

@@ -8,6 +8,7 @@
 #include <optional>
 #include <span>
 #include <string>
+#include <string_view>
 #include <vector>
 
 #include <Eigen/Core>
@@ -24,6 +25,7 @@
 #include "engine/run_status.h"
 #include "engine/scenario.h"
 #include "engine/stage_profile.h"
+#include "engine/state_file.h"
 #include "engine/step_executor.h"
 
 namespace ftasim::engine {
@@ -32,6 +34,17 @@ class Simulation {
  public:
   // threads: how many the stages' parallel loops use (StepExecutor); outputs are the same for any.
   explicit Simulation(const scenario::Scenario& scenario, int threads = 1);
+  // The run continued from a saved state (save_state) of this scenario: exactly where the saved
+  // run was after its step, without re-simulating; the steps that follow are those the saved run
+  // took (byte-identical outputs). `sections` are this scenario's digests
+  // (tools/scenario/scenario_digest.h), which must match those saved. The scenario's
+  // sim.duration_s may differ (beyond the state's time) and sim.seed may. StateFileError (one
+  // line) for a file that is not a state, truncated, damaged, of another format version, or of
+  // a scenario that differs.
+  Simulation(const scenario::Scenario& scenario, std::string_view saved_state, const ScenarioSections& sections,
+             int threads = 1);
+  // The whole state after the last step, as a state file's bytes (engine/state_file.h).
+  std::string save_state(const ScenarioSections& sections) const;
   int threads() const { return executor_.threads(); }
 
   void step();
@@ -44,11 +57,11 @@ class Simulation {
   // Body b (an index among the bodies flying now) and its stable id (BodyRuntime::id).
   BodyId body_id(int b) const { return bodies_[b].id; }
   const BodyRuntime& body(int b) const { return bodies_[b]; }
-  BodyState body_state(int b) const { return world_.state(bodies_[b].world_index); }
+  BodyState body_state(int b) const { return world_->state(bodies_[b].world_index); }
   // The body's geometric centre (what positions in scenario files and waypoints refer to).
   Eigen::Vector3d body_position_W(int b) const;
   const RotorBank& rotors() const { return rotors_; }
-  PhysicsWorld& world() { return world_; }
+  PhysicsWorld& world() { return *world_; }
   const scenario::Scenario& scenario() const { return scenario_; }
   int module_count() const { return module_count_; }
   bool record_due() const { return steps_ % record_every_ == 0; }
@@ -111,6 +124,12 @@ class Simulation {
   // bounds, every latch pair's state. Equal hashes at equal times are what the thread-count
   // identity test compares. Not yet in it: Bullet's contact manifolds (their warm-start impulses).
   std::uint64_t state_hash() const;
+  // Every merge so far, in order: which two bodies made which (the model's history: a restored
+  // state recompiles each body's model and script from it).
+  struct MergeRecord {
+    std::uint64_t receiving = 0, arriving = 0, merged = 0;  // BodyId values
+  };
+  const std::vector<MergeRecord>& merge_log() const { return merge_log_; }
 
  private:
   void sense();
@@ -124,8 +143,15 @@ class Simulation {
   void integrate();
   // After the bodies or the bank changed (start, merge): the rotor blocks and energy slots.
   void plan_parallel_work();
+  // The state's one field list: what state_hash() hashes and save_state() writes, and what a
+  // restore reads back into the bodies rebuilt from the structure (restore).
   template <class V>
-  void visit_state(V& v) const;
+  void visit_state(V& v);
+  void restore(std::string_view body);
+  // The constants from the scenario, no body yet: then start() (a new flight) or restore().
+  struct Unstarted {};
+  Simulation(const scenario::Scenario& scenario, int threads, Unstarted);
+  void start();
   void monitor();
   void stop(RunStatus status, int body, std::string why);
   // The body hit the ground too hard: it lies there with its rotors stopped, its docking pairs
@@ -138,7 +164,7 @@ class Simulation {
   double dt_s_;
   std::int64_t control_every_, record_every_, total_steps_;
   std::int64_t steps_ = 0;
-  PhysicsWorld world_;
+  std::unique_ptr<PhysicsWorld> world_;  // a new one when a saved state is restored
   RotorBank rotors_;
   std::vector<BodyRuntime> bodies_;
   std::vector<BodyState> states_;
@@ -154,6 +180,8 @@ class Simulation {
   int active_pairs_ = 0;  // pairs for which Docking::active(): the others are looked at on control steps
   BodyId next_body_id_{0};  // BodyRuntime::id of the next body made
   std::vector<double> merge_wall_s_;
+  std::vector<MergeRecord> merge_log_;
+  WorldState restored_world_;  // restore: the world's state as read, until the world is rebuilt
 
   // The parallel stages' layout (plan_parallel_work) and per-step slots, sized at the start and at
   // merges: each task writes only its own slots, and reductions read them in a fixed order.

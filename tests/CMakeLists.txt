@@ -65,8 +65,10 @@ add_executable(tools_tests
   tools/scenario/rotor_commands_csv_test.cpp
   tools/scenario/docking_scenarios_test.cpp
   tools/scenario/thread_identity_test.cpp
+  tools/scenario/state_restore_test.cpp
   tools/cli/cli_test.cpp
   tools/cli/run_command_test.cpp
+  tools/cli/state_file_test.cpp
   tools/cli/run_profile_test.cpp
   tools/cli/thread_count_test.cpp
   tools/cli/run_progress_test.cpp

@@ -35,6 +35,8 @@ ADAPTER_ENGINE_HEADERS = {
     "engine/slot_pull.h",
     "engine/rotation_vector.h",
     "engine/scenario.h",
+    "engine/world_state.h",
+    "engine/state_hash.h",
 }
 # The adapter's public face: Bullet-free, the one adapter header the rest may include.
 ADAPTER_PUBLIC = ("physics_world.h",)

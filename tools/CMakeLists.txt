@@ -7,6 +7,7 @@ add_library(ftasim_tools STATIC
   scenario/yaml_text.cpp
   scenario/scenario_loader.cpp
   scenario/scenario_writer.cpp
+  scenario/scenario_digest.cpp
   scenario/rotor_commands_csv.cpp
   output/output_folder.cpp
   cli/interrupt.cpp

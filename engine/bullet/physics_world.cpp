@@ -24,6 +24,7 @@
 #include "assembly/tetrahedron.h"
 #include "engine/bullet/bt_eigen.h"
 #include "engine/bullet/slot_pull_constraint.h"
+#include "engine/state_hash.h"
 
 namespace ftasim::engine {
 
@@ -367,6 +368,13 @@ PhysicsWorld::PhysicsWorld(double dt_s, const GroundDef& ground) : impl_(std::ma
 PhysicsWorld::~PhysicsWorld() = default;
 
 
+int PhysicsWorld::add_body_at(int index, const BodyModel& body, const BodyState& initial,
+                              scenario::Representation representation) {
+  if (index < static_cast<int>(impl_->bodies.size())) throw StateFileError("damaged: body indices out of order");
+  impl_->bodies.resize(static_cast<std::size_t>(index));  // the ones between: removed before the state was saved
+  return add_body(body, initial, representation);
+}
+
 int PhysicsWorld::add_body(const BodyModel& body, const BodyState& initial, scenario::Representation representation) {
   Impl::Body b;
   b.links = representation == scenario::Representation::Links && body.modules.size() > 1;
@@ -557,22 +565,226 @@ WorldCounts PhysicsWorld::counts() const {
 }
 
 int PhysicsWorld::add_pull(int arriving, int receiving, const SlotPullDef& pull) {
+  restore_pull(static_cast<int>(impl_->pulls.size()), arriving, receiving, pull);
+  return static_cast<int>(impl_->pulls.size()) - 1;
+}
+
+void PhysicsWorld::restore_pull(int handle, int arriving, int receiving, const SlotPullDef& pull) {
   assert(arriving != receiving);
   const Impl::Body& a = impl_->live(arriving);
   const Impl::Body& r = impl_->live(receiving);
+  if (handle < 0 || (handle < static_cast<int>(impl_->pulls.size()) && impl_->pulls[static_cast<std::size_t>(handle)].constraint))
+    throw StateFileError("damaged: a pull handle is given twice");
   // Bullet's base frame of each body: R_W,base = R_WB base_axes_B, the base at the com plus
   // base_offset_B. The arriving com and its slot point, and frame B, in those base frames.
   const Eigen::Vector3d pivot_in_A = a.base_axes_B.transpose() * -a.base_offset_B;
   const Eigen::Vector3d pivot_in_B = r.base_axes_B.transpose() * (pull.slot_com_B - r.base_offset_B);
-  Impl::Pull p;
+  if (handle >= static_cast<int>(impl_->pulls.size())) impl_->pulls.resize(static_cast<std::size_t>(handle) + 1);
+  Impl::Pull& p = impl_->pulls[static_cast<std::size_t>(handle)];
   p.constraint = std::make_unique<SlotPullConstraint>(a.multibody.get(), r.multibody.get(), bt(pivot_in_A),
                                                       bt(pivot_in_B), bt(a.q_base_B), bt(r.q_base_B), pull.law);
   p.arriving = arriving;
   p.receiving = receiving;
   impl_->world.addMultiBodyConstraint(p.constraint.get());
-  impl_->pulls.push_back(std::move(p));
   ++impl_->added;
-  return static_cast<int>(impl_->pulls.size()) - 1;
+}
+
+int PhysicsWorld::pulls_added() const { return static_cast<int>(impl_->pulls.size()); }
+
+namespace {
+Eigen::Vector3d eig3(const btVector3& v) { return Eigen::Vector3d(v.x(), v.y(), v.z()); }
+btVector3 bt3(const Eigen::Vector3d& v) { return btVector3(v.x(), v.y(), v.z()); }
+
+WorldState::Point point_state(const btManifoldPoint& p) {
+  WorldState::Point o;
+  o.local_a = eig3(p.m_localPointA);
+  o.local_b = eig3(p.m_localPointB);
+  o.world_a = eig3(p.m_positionWorldOnA);
+  o.world_b = eig3(p.m_positionWorldOnB);
+  o.normal_b = eig3(p.m_normalWorldOnB);
+  o.lateral_1 = eig3(p.m_lateralFrictionDir1);
+  o.lateral_2 = eig3(p.m_lateralFrictionDir2);
+  o.distance_m = p.m_distance1;
+  o.friction = p.m_combinedFriction;
+  o.rolling_friction = p.m_combinedRollingFriction;
+  o.spinning_friction = p.m_combinedSpinningFriction;
+  o.restitution = p.m_combinedRestitution;
+  o.impulse = p.m_appliedImpulse;
+  o.previous_rhs = p.m_prevRHS;
+  o.lateral_impulse_1 = p.m_appliedImpulseLateral1;
+  o.lateral_impulse_2 = p.m_appliedImpulseLateral2;
+  o.motion_1 = p.m_contactMotion1;
+  o.motion_2 = p.m_contactMotion2;
+  o.cfm_or_stiffness = p.m_contactCFM;  // a union with m_combinedContactStiffness1: the same bits
+  o.erp_or_damping = p.m_contactERP;    // a union with m_combinedContactDamping1
+  o.friction_cfm = p.m_frictionCFM;
+  o.part_a = p.m_partId0;
+  o.index_a = p.m_index0;
+  o.part_b = p.m_partId1;
+  o.index_b = p.m_index1;
+  o.flags = p.m_contactPointFlags;
+  o.lifetime = p.m_lifeTime;
+  return o;
+}
+
+btManifoldPoint manifold_point(const WorldState::Point& o) {
+  btManifoldPoint p(bt3(o.local_a), bt3(o.local_b), bt3(o.normal_b), o.distance_m);
+  p.m_positionWorldOnA = bt3(o.world_a);
+  p.m_positionWorldOnB = bt3(o.world_b);
+  p.m_lateralFrictionDir1 = bt3(o.lateral_1);
+  p.m_lateralFrictionDir2 = bt3(o.lateral_2);
+  p.m_combinedFriction = o.friction;
+  p.m_combinedRollingFriction = o.rolling_friction;
+  p.m_combinedSpinningFriction = o.spinning_friction;
+  p.m_combinedRestitution = o.restitution;
+  p.m_appliedImpulse = o.impulse;
+  p.m_prevRHS = o.previous_rhs;
+  p.m_appliedImpulseLateral1 = o.lateral_impulse_1;
+  p.m_appliedImpulseLateral2 = o.lateral_impulse_2;
+  p.m_contactMotion1 = o.motion_1;
+  p.m_contactMotion2 = o.motion_2;
+  p.m_contactCFM = o.cfm_or_stiffness;
+  p.m_contactERP = o.erp_or_damping;
+  p.m_frictionCFM = o.friction_cfm;
+  p.m_partId0 = o.part_a;
+  p.m_index0 = o.index_a;
+  p.m_partId1 = o.part_b;
+  p.m_index1 = o.index_b;
+  p.m_contactPointFlags = o.flags;
+  p.m_lifeTime = o.lifetime;
+  return p;
+}
+
+ManifoldKey manifold_key(const WorldState::Manifold& m) {
+  ManifoldKey k;
+  k.a = {m.body_a, m.link_a};
+  k.b = {m.body_b, m.link_b};
+  const WorldState::Point& p = m.points.front();
+  k.part_a = p.part_a;
+  k.index_a = p.index_a;
+  k.part_b = p.part_b;
+  k.index_b = p.index_b;
+  if (k.b < k.a) {
+    std::swap(k.a, k.b);
+    std::swap(k.part_a, k.part_b);
+    std::swap(k.index_a, k.index_b);
+  }
+  return k;
+}
+}  // namespace
+
+WorldState PhysicsWorld::save_state() const {
+  const Impl& w = *impl_;
+  WorldState s;
+  s.bodies_added = static_cast<int>(w.bodies.size());
+  s.pulls_added = static_cast<int>(w.pulls.size());
+  for (const Impl::Body& b : w.bodies) {
+    if (!b.multibody) continue;
+    const btMultiBody& mb = *b.multibody;
+    const btQuaternion q = mb.getWorldToBaseRot();
+    s.bases.push_back({eig3(mb.getBasePos()), Eigen::Vector4d(q.x(), q.y(), q.z(), q.w()), eig3(mb.getBaseVel()),
+                       eig3(mb.getBaseOmega())});
+  }
+  const btDispatcher* d = w.world.getDispatcher();
+  for (int i = 0; i < d->getNumManifolds(); ++i) {
+    const btPersistentManifold* m = const_cast<btDispatcher*>(d)->getManifoldByIndexInternal(i);
+    if (m->getNumContacts() == 0) continue;
+    const ColliderKey a = collider_key(m->getBody0()), b = collider_key(m->getBody1());
+    WorldState::Manifold out{a.body, a.link, b.body, b.link, {}};
+    for (int c = 0; c < m->getNumContacts(); ++c) out.points.push_back(point_state(m->getContactPoint(c)));
+    s.manifolds.push_back(std::move(out));
+  }
+  std::vector<int> grounded = w.grounded;
+  std::sort(grounded.begin(), grounded.end());
+  for (const int b : grounded) {
+    const GroundContact& g = w.ground_contacts[static_cast<std::size_t>(b)];
+    s.grounds.push_back({b, g.touching, g.pushed, g.distance_m, g.point_W});
+  }
+  for (int i = 0; i < w.world.getNumMultiBodyConstraints(); ++i) {
+    const btMultiBodyConstraint* c = w.world.getMultiBodyConstraint(i);
+    for (std::size_t h = 0; h < w.pulls.size(); ++h)
+      if (w.pulls[h].constraint.get() == c) s.pull_order.push_back(static_cast<int>(h));
+  }
+  s.disabled_pairs.assign(w.filter.disabled.begin(), w.filter.disabled.end());
+  std::sort(s.disabled_pairs.begin(), s.disabled_pairs.end());
+  return s;
+}
+
+void PhysicsWorld::restore_state(const WorldState& s) {
+  Impl& w = *impl_;
+  if (static_cast<int>(w.bodies.size()) > s.bodies_added || static_cast<int>(w.pulls.size()) > s.pulls_added)
+    throw StateFileError("damaged: more bodies or pulls than the state counts");
+  w.bodies.resize(static_cast<std::size_t>(s.bodies_added));  // the rest: removed before the state was saved
+  w.pulls.resize(static_cast<std::size_t>(s.pulls_added));
+  w.ground_contacts.assign(w.bodies.size(), GroundContact{});
+  w.grounded.clear();
+  w.grounded.reserve(w.bodies.size());
+  // The bases exactly, then the colliders where Bullet's own step would put them.
+  std::size_t k = 0;
+  btAlignedObjectArray<btQuaternion> world_to_local;
+  btAlignedObjectArray<btVector3> local_origin;
+  for (Impl::Body& b : w.bodies) {
+    if (!b.multibody) continue;
+    if (k >= s.bases.size()) throw StateFileError("damaged: fewer body bases than bodies");
+    const WorldState::Base& base = s.bases[k++];
+    btMultiBody& mb = *b.multibody;
+    mb.setBasePos(bt3(base.position));
+    mb.setWorldToBaseRot(btQuaternion(base.world_to_base_xyzw[0], base.world_to_base_xyzw[1], base.world_to_base_xyzw[2],
+                                      base.world_to_base_xyzw[3]));
+    mb.setBaseVel(bt3(base.velocity));
+    mb.setBaseOmega(bt3(base.omega));
+    world_to_local.resize(mb.getNumLinks() + 1);
+    local_origin.resize(mb.getNumLinks() + 1);
+    mb.updateCollisionObjectWorldTransforms(world_to_local, local_origin);
+  }
+  if (k != s.bases.size()) throw StateFileError("damaged: more body bases than bodies");
+  // The pulls as the solver takes them (restore_pull was called in this order).
+  if (w.world.getNumMultiBodyConstraints() != static_cast<int>(s.pull_order.size()))
+    throw StateFileError("damaged: the pulls do not match the pull order");
+  for (int i = 0; i < w.world.getNumMultiBodyConstraints(); ++i) {
+    const int h = s.pull_order[static_cast<std::size_t>(i)];
+    if (h < 0 || h >= static_cast<int>(w.pulls.size()) || w.pulls[static_cast<std::size_t>(h)].constraint.get() != w.world.getMultiBodyConstraint(i))
+      throw StateFileError("damaged: the pulls do not match the pull order");
+  }
+  for (const std::uint64_t key : s.disabled_pairs) {
+    const int a = static_cast<int>(key >> 32), b = static_cast<int>(key & 0xffffffffu);
+    if (a < 0 || b <= a || b >= static_cast<int>(w.bodies.size()) || !w.bodies[static_cast<std::size_t>(a)].multibody ||
+        !w.bodies[static_cast<std::size_t>(b)].multibody)
+      throw StateFileError("damaged: a collision switch names a body that is not there");
+    set_pair_collision(a, b, false);
+  }
+  // Bullet's collision detection where the colliders are now makes the pairs, the compound
+  // children's algorithms and their manifolds; the saved points then replace what it found. A
+  // saved manifold it did not find would lose every point to the next step's refresh (beyond
+  // Bullet's breaking threshold where the colliders are now), and the engine's reading of the
+  // ground contacts comes from `grounds`, as saved.
+  w.world.performDiscreteCollisionDetection();
+  CountingDispatcher& d = w.dispatcher;
+  std::vector<std::pair<ManifoldKey, btPersistentManifold*>> found;
+  for (int i = 0; i < d.getNumManifolds(); ++i) {
+    btPersistentManifold* m = d.getManifoldByIndexInternal(i);
+    if (m->getNumContacts() > 0) found.emplace_back(manifold_key(m), m);
+    m->clearManifold();
+  }
+  for (const WorldState::Manifold& saved : s.manifolds) {
+    if (saved.points.empty() || saved.points.size() > MANIFOLD_CACHE_SIZE)
+      throw StateFileError("damaged: a contact manifold has no points or too many");
+    const ManifoldKey key = manifold_key(saved);
+    const auto it = std::find_if(found.begin(), found.end(), [&](const auto& f) { return f.first == key; });
+    if (it == found.end()) continue;
+    btPersistentManifold* m = it->second;
+    if (collider_key(m->getBody0()) != ColliderKey{saved.body_a, saved.link_a}) continue;  // as Bullet orders the pair
+    for (const WorldState::Point& p : saved.points) m->addManifoldPoint(manifold_point(p), true);
+  }
+  d.sort_canonical();
+  for (const WorldState::Ground& g : s.grounds) {
+    if (g.body < 0 || g.body >= static_cast<int>(w.bodies.size())) throw StateFileError("damaged: a ground contact names no body");
+    w.ground_contacts[static_cast<std::size_t>(g.body)] = GroundContact{g.touching, g.distance_m, g.pushed, g.point_W};
+    w.grounded.push_back(g.body);
+  }
+  // WorldChanges count from here.
+  w.at_last_step = {w.added, w.pair_counter.made, w.pair_counter.dropped, w.dispatcher.made, w.dispatcher.released};
+  w.last_changes = WorldChanges{};
 }
 
 void PhysicsWorld::remove_pull(int pull) { impl_->drop(impl_->live_pull(pull)); }
@@ -691,7 +903,7 @@ void PhysicsWorld::Impl::find_ground_contacts() {
     const int body = body_of(ground_first ? m->getBody1() : m->getBody0());
     if (body < 0 || m->getNumContacts() == 0) continue;
     GroundContact& g = ground_contacts[static_cast<std::size_t>(body)];
-    if (!g.touching && !g.pushed) grounded.push_back(body);
+    if (!g.near()) grounded.push_back(body);  // its first manifold in this pass: cleared before the next
     for (int c = 0; c < m->getNumContacts(); ++c) {
       const btManifoldPoint& p = m->getContactPoint(c);
       g.pushed = g.pushed || p.getAppliedImpulse() > 0.0;
@@ -701,7 +913,6 @@ void PhysicsWorld::Impl::find_ground_contacts() {
         g.point_W = eig(ground_first ? p.getPositionWorldOnB() : p.getPositionWorldOnA());
       }
     }
-    if (!g.touching && !g.pushed) grounded.pop_back();  // a manifold only within Bullet's breaking threshold
   }
 }
 

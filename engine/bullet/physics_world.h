@@ -12,6 +12,7 @@
 #include "engine/body_model.h"
 #include "engine/body_state.h"
 #include "engine/slot_pull.h"
+#include "engine/world_state.h"
 
 namespace ftasim::engine {
 
@@ -146,6 +147,20 @@ class PhysicsWorld {
   void apply_to_module(int body, int module, const Eigen::Vector3d& force_W, const Eigen::Vector3d& torque_W);
   // One Bullet step of dt: gravity, applied forces, contacts.
   void step();
+
+  // Saving and restoring (engine/world_state.h). save_state: after a step, everything Bullet
+  // carries into the next one beyond the bodies' models. To restore, build a new world with the
+  // same bodies at the same indices (add_body_at, in increasing index order, each in about the
+  // pose saved) and the live pulls at their handles in WorldState::pull_order (restore_pull),
+  // then restore_state: the bases exactly as saved, the collision switches, and every contact
+  // manifold with its points (Bullet's collision detection makes the manifolds where the
+  // colliders are now; the saved points replace theirs). The world then steps as the saved one
+  // did: Bullet's solver sees its input in an order that depends on this state alone.
+  WorldState save_state() const;
+  int add_body_at(int index, const BodyModel& body, const BodyState& initial, scenario::Representation representation);
+  void restore_pull(int handle, int arriving, int receiving, const SlotPullDef& pull);
+  void restore_state(const WorldState& state);
+  int pulls_added() const;
   // What the last step() changed (zeros before the first).
   const WorldChanges& last_step_changes() const;
   BulletMassReadback readback(int body) const;

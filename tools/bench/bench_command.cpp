@@ -1,5 +1,6 @@
 // `ftasim bench hover|free|merge`: scene-level flight timings of ftasim and of the MuJoCo baseline of the same scene, and merge timings.
 #include <algorithm>
+#include <chrono>
 #include <cmath>
 #include <iostream>
 #include <memory>
@@ -15,6 +16,7 @@
 #include "engine/stage_profile.h"
 #include "tools/cli/thread_count.h"
 #include "tools/bench/hover_bench.h"
+#include "tools/scenario/scenario_digest.h"
 #include "tools/bench/mujoco_scene.h"
 #include "tools/bench/render_bench.h"
 #include "tools/cli/commands.h"
@@ -187,6 +189,61 @@ int bench_merge(const BenchOptions& o) {
   return kExitOk;
 }
 
+// Saving and restoring a state: an n-assembly hovering for 0.2 s, its state saved and restored
+// `repeat` times each (the fastest and the median of each). A restore recompiles the bodies'
+// models and rebuilds Bullet's world; the restored run must then step as the saved one.
+int bench_state(const BenchOptions& o) {
+  const auto rep = o.representation == "links" ? scenario::Representation::Links : scenario::Representation::Collapsed;
+  const scenario::Scenario scene = bench::hover_scenario(o.level, rep, 1.0);
+  const engine::ScenarioSections sections = scenario::scenario_sections(scene);
+  engine::Simulation sim(scene, o.thread_count);
+  while (sim.time_s() < 0.2 - 1e-12) sim.step();
+  std::vector<double> save_s, restore_s;
+  std::string state;
+  bool identical = true;
+  for (int k = 0; k < o.repeat; ++k) {
+    const auto t0 = std::chrono::steady_clock::now();
+    state = sim.save_state(sections);
+    const auto t1 = std::chrono::steady_clock::now();
+    engine::Simulation restored(scene, state, sections, o.thread_count);
+    const auto t2 = std::chrono::steady_clock::now();
+    save_s.push_back(std::chrono::duration<double>(t1 - t0).count());
+    restore_s.push_back(std::chrono::duration<double>(t2 - t1).count());
+    identical = identical && restored.state_hash() == sim.state_hash();
+    if (k == 0) {  // and the step after
+      engine::Simulation copy(scene, state, sections, o.thread_count);
+      engine::Simulation again(scene, state, sections, o.thread_count);
+      copy.step();
+      again.step();
+      identical = identical && copy.state_hash() == again.state_hash();
+    }
+  }
+  const auto best = [](std::vector<double> v) { return *std::min_element(v.begin(), v.end()); };
+  const auto median = [](std::vector<double> v) {
+    std::sort(v.begin(), v.end());
+    return v[v.size() / 2];
+  };
+  const int modules = static_cast<int>(assembly::modules_in_level(o.level));
+  json j = {{"scene", "state"},          {"level", o.level},          {"representation", o.representation},
+            {"modules", modules},        {"repeat", o.repeat},        {"state_bytes", state.size()},
+            {"save_s", best(save_s)},    {"save_median_s", median(save_s)},
+            {"restore_s", best(restore_s)}, {"restore_median_s", median(restore_s)}, {"identical", identical}};
+  if (o.json) {
+    std::cout << j.dump(2) << '\n';
+  } else {
+    fmt::print("ftasim bench state: a level-{} assembly ({} modules, {}) hovering, its state saved and restored, best of {}\n",
+               o.level, modules, o.representation, o.repeat);
+    fmt::print("  state {} bytes: save {:.3f} ms (median {:.3f}), restore {:.3f} ms (median {:.3f}){}\n", state.size(),
+               1e3 * best(save_s), 1e3 * median(save_s), 1e3 * best(restore_s), 1e3 * median(restore_s),
+               identical ? "" : "; the restored state DIFFERS");
+  }
+  if (!identical) {
+    std::cerr << "ftasim bench state: the restored state is not the saved one\n";
+    return kExitFailure;
+  }
+  return kExitOk;
+}
+
 // A benchmark's simulated time: finite, positive and at most an hour. CLI11's PositiveNumber lets
 // NaN through and prints the whole of DBL_MAX when it refuses; this says the range in one line.
 constexpr double kMaxBenchSeconds = 3600.0;
@@ -258,6 +315,20 @@ void add_bench_commands(CLI::App& app, Action& action) {
   add_thread_flag(*mg, *merging);
   mg->callback([&action, merging] {
     action = [merging] { return bench_merge(*merging); };
+  });
+
+  auto saving = std::make_shared<BenchOptions>();
+  CLI::App* st = bench_cmd->add_subcommand("state", "an n-assembly's whole state saved and restored: the wall time of each");
+  st->add_option("--level", saving->level, "the hovering assembly, n >= 0 (4^n modules)")
+      ->required()
+      ->check(CLI::Range(0, scenario::kMaxLevel));
+  st->add_option("--representation", saving->representation, "links or collapsed (default collapsed)")
+      ->check(CLI::IsMember({"links", "collapsed"}));
+  st->add_option("--repeat", saving->repeat, "save and restore this many times (default 1)")->check(CLI::Range(1, 100));
+  st->add_flag("--json", saving->json, "print one JSON object instead of a table");
+  add_thread_flag(*st, *saving);
+  st->callback([&action, saving] {
+    action = [saving] { return bench_state(*saving); };
   });
 
   auto fleet = std::make_shared<BenchOptions>();

@@ -1,0 +1,120 @@
+// Saving and restoring the whole state: a run continued from a saved state steps exactly as the run it was saved from (mid-capture, after merges, resting and crashed on the ground).
+#include <cmath>
+#include <filesystem>
+#include <functional>
+#include <string>
+#include <vector>
+
+#include <gtest/gtest.h>
+#include <nlohmann/json.hpp>
+
+#include "engine/event_json.h"
+#include "engine/recorder.h"
+#include "engine/simulation.h"
+#include "engine/state_hash.h"
+#include "tools/scenario/scenario_digest.h"
+#include "tools/scenario/scenario_loader.h"
+
+namespace ftasim::scenario {
+namespace {
+
+namespace fs = std::filesystem;
+using engine::Simulation;
+
+Scenario from_file(const std::string& name) {
+  return load_scenario((fs::path(FTASIM_SOURCE_DIR) / "scenarios" / name).string());
+}
+
+std::string events_of(Simulation& sim) {
+  std::string out;
+  for (const engine::Event& e : sim.take_events()) out += engine::event_json(e) + "\n";
+  return out;
+}
+
+// Flies `s` until `save_when` holds after a step (and then `extra` steps more), saves the state,
+// restores it into a new simulation and steps both side by side for `seconds_after` (or to the
+// end): the state hash after every step, the events and the summary must be the same. Returns
+// the saved run's time at the save (NaN if save_when never held).
+double expect_identical_continuation(const Scenario& s, const std::function<bool(const Simulation&)>& save_when, int extra,
+                                     double seconds_after, int threads = 1) {
+  Simulation original(s, threads);
+  while (!original.finished() && !save_when(original)) original.step();
+  for (int i = 0; i < extra && !original.finished(); ++i) original.step();
+  EXPECT_FALSE(original.finished()) << "the run ended before its state was saved";
+  if (original.finished()) return std::nan("");
+  events_of(original);
+  const engine::ScenarioSections sections = scenario_sections(s);
+  const std::string saved = original.save_state(sections);
+  const double saved_at_s = original.time_s();
+  Simulation restored(s, saved, sections, threads);
+  EXPECT_EQ(restored.steps(), original.steps());
+  EXPECT_EQ(restored.state_hash(), original.state_hash()) << "restored at " << saved_at_s << " s";
+  // Saving the restored state gives the same bytes: nothing of the state was lost on the way.
+  EXPECT_EQ(restored.save_state(sections), saved);
+  const std::int64_t until = std::llround((saved_at_s + seconds_after) * s.sim.physics_rate_hz);
+  int differing = 0;
+  while (!original.finished() && original.steps() < until) {
+    original.step();
+    restored.step();
+    EXPECT_EQ(restored.finished(), original.finished());
+    const std::uint64_t a = original.state_hash(), b = restored.state_hash();
+    if (a != b && ++differing == 1)
+      ADD_FAILURE() << "restored at " << saved_at_s << " s: the states differ from step " << original.steps() << " ("
+                    << original.time_s() << " s) on";
+    if (differing > 0) break;
+    EXPECT_EQ(events_of(restored), events_of(original)) << "at " << original.time_s() << " s";
+  }
+  EXPECT_EQ(engine::run_summary(restored).dump(), engine::run_summary(original).dump());
+  std::printf("saved at %.3f s, compared to %.3f s (%s)\n", saved_at_s, original.time_s(), engine::status_name(original.status()).data());
+  return saved_at_s;
+}
+
+bool any_captured(const Simulation& sim) {
+  for (const auto& d : sim.docking())
+    if (d.latch.state() == engine::LatchState::Captured) return true;
+  return false;
+}
+
+TEST(StateRestore, MidCaptureContinuesIdentically) {
+  const double t = expect_identical_continuation(from_file("dock_level1.yaml"), any_captured, 25, 1e9);
+  EXPECT_GT(t, 0.0);
+}
+
+TEST(StateRestore, AfterMergesContinuesIdentically) {
+  const Scenario s = from_file("dock_level2.yaml");
+  const double t = expect_identical_continuation(s, [](const Simulation& sim) { return sim.merges() >= 2; }, 10, 12.0);
+  EXPECT_GT(t, 0.0);
+}
+
+TEST(StateRestore, RestingOnTheGroundContinuesIdentically) {
+  const Scenario s = from_file("takeoff_tour_landing.yaml");
+  // Before the take-off (resting from the start), and after the landing (the contacts' warm start).
+  expect_identical_continuation(s, [](const Simulation& sim) { return sim.time_s() >= 0.2; }, 0, 3.0);
+  const double t = expect_identical_continuation(s, [](const Simulation& sim) { return sim.time_s() > 5.0 && sim.bodies_landed() == 1; },
+                                                 200, 4.0);
+  EXPECT_GT(t, 5.0);
+}
+
+TEST(StateRestore, CrashedBodyAmongFlyingOnesContinuesIdentically) {
+  const Scenario s = from_file("one_of_four_crashes.yaml");
+  const double t = expect_identical_continuation(s, [](const Simulation& sim) { return sim.bodies_crashed() == 1; }, 50, 1e9);
+  EXPECT_GT(t, 0.0);
+}
+
+TEST(StateRestore, BackingOffAfterAFailedCaptureContinuesIdentically) {
+  const Scenario s = from_file("dock_timeout.yaml");
+  const double t = expect_identical_continuation(s, [](const Simulation& sim) {
+    for (const auto& d : sim.docking())
+      if (d.latch.backing_off()) return true;
+    return false;
+  }, 5, 1e9);
+  EXPECT_GT(t, 0.0);
+}
+
+TEST(StateRestore, OnTwoThreadsAsOnOne) {
+  const double t = expect_identical_continuation(from_file("dock_level1.yaml"), any_captured, 25, 3.0, 2);
+  EXPECT_GT(t, 0.0);
+}
+
+}  // namespace
+}  // namespace ftasim::scenario
