@@ -29,7 +29,6 @@ add_library(ftasim_engine STATIC
   lqr_controller.cpp
   linearize.cpp
   body_runtime.cpp
-  demand.cpp
   event_json.cpp
   step_executor.cpp
   simulation.cpp

@@ -87,6 +87,12 @@ void Simulation::start() {
   rotors_.hold_commands();
 }
 
+int Simulation::index_of(BodyId id) const {
+  const auto it = std::find_if(bodies_.begin(), bodies_.end(), [&](const BodyRuntime& b) { return b.id == id; });
+  FTASIM_DEMAND(it != bodies_.end(), "a BodyId names a body flying now (ids are never reused: one kept across a merge names none)");
+  return static_cast<int>(it - bodies_.begin());
+}
+
 Eigen::Vector3d Simulation::body_position_W(int b) const { return engine::body_position_W(bodies_[b], states_[b]); }
 
 void Simulation::step() {
@@ -354,11 +360,11 @@ void Simulation::apply_loads() {
     // merge, for a capture the merged body inherited, with the new slot) and removed here.
     for (Docking& d : docking_) {
       const bool captured = d.latch.state() == LatchState::Captured;
-      const bool live = d.pull >= 0 && world_->has_pull(d.pull);
+      const bool live = world_->has_pull(d.pull);
       FTASIM_DEMAND(!captured || live, "every captured pair has its pull constraint");
-      if (!captured && d.pull >= 0) {
+      if (!captured && d.pull.valid()) {
         if (live) world_->remove_pull(d.pull);
-        d.pull = -1;
+        d.pull = kNoPull;
       }
     }
     return;
@@ -451,7 +457,7 @@ void Simulation::crash(int b, double speed_m_s, double tilt_deg) {
       kept.push_back(std::move(d));
       continue;
     }
-    if (d.pull >= 0 && world_->has_pull(d.pull)) world_->remove_pull(d.pull);
+    if (world_->has_pull(d.pull)) world_->remove_pull(d.pull);
     if (!d.colliding) world_->set_pair_collision(bodies_[d.body_a].world_index, bodies_[d.body_b].world_index, true);
   }
   docking_ = std::move(kept);
@@ -822,7 +828,7 @@ std::string Simulation::save_state(const ScenarioSections& sections) const {
   for (const Docking& d : docking_) {
     w(d.body_a);
     w(d.body_b);
-    w(d.pull);
+    w(d.pull.value);
   }
   const_cast<Simulation*>(this)->visit_state(w);
   return frame_state(sections, w.bytes());
@@ -894,7 +900,8 @@ void Simulation::restore(std::string_view body) {
     Docking d;
     d.body_a = static_cast<int>(static_cast<std::int64_t>(r.word()));
     d.body_b = static_cast<int>(static_cast<std::int64_t>(r.word()));
-    d.pull = static_cast<int>(static_cast<std::int64_t>(r.word()));
+    d.pull = PullId{static_cast<std::int32_t>(static_cast<std::int64_t>(r.word()))};
+    if (d.pull.value < kNoPull.value) throw StateFileError("damaged: a latch pair's pull id is negative");
     if (d.body_a < 0 || d.body_b <= d.body_a || d.body_b >= static_cast<int>(n))
       throw StateFileError("damaged: a latch pair names bodies that do not exist");
     const std::optional<DockingPair> pair =
@@ -917,11 +924,11 @@ void Simulation::restore(std::string_view body) {
   for (const std::size_t b : by_index)
     world_->add_body_at(bodies_[b].world_index, bodies_[b].model, states_[b], scenario_.assembly.representation);
   for (const int handle : restored_world_.pull_order) {
-    const auto d = std::find_if(docking_.begin(), docking_.end(), [&](const Docking& e) { return e.pull == handle; });
+    const auto d = std::find_if(docking_.begin(), docking_.end(), [&](const Docking& e) { return e.pull == PullId{handle}; });
     if (d == docking_.end()) throw StateFileError("damaged: a pull holds no latch pair");
     const BodyRuntime& a = bodies_[static_cast<std::size_t>(d->body_a)];
     const BodyRuntime& b = bodies_[static_cast<std::size_t>(d->body_b)];
-    world_->restore_pull(handle, d->pair.arriving == 0 ? a.world_index : b.world_index,
+    world_->restore_pull(PullId{handle}, d->pair.arriving == 0 ? a.world_index : b.world_index,
                          d->pair.arriving == 0 ? b.world_index : a.world_index,
                          slot_pull_def(d->pair, a.model, b.model, scenario_.docking));
   }

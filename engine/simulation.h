@@ -57,6 +57,12 @@ class Simulation {
   // Body b (an index among the bodies flying now) and its stable id (BodyRuntime::id).
   BodyId body_id(int b) const { return bodies_[b].id; }
   const BodyRuntime& body(int b) const { return bodies_[b]; }
+  // The index of the flying body with this id. An id of no body flying now (merged into another,
+  // or never made) is a broken invariant: ids are never reused, so an id kept across a merge is
+  // refused rather than finding whichever body took its place.
+  int index_of(BodyId id) const;
+  const BodyRuntime& body(BodyId id) const { return bodies_[static_cast<std::size_t>(index_of(id))]; }
+  BodyState body_state(BodyId id) const { return body_state(index_of(id)); }
   BodyState body_state(int b) const { return world_->state(bodies_[b].world_index); }
   // The body's geometric centre (what positions in scenario files and waypoints refer to).
   Eigen::Vector3d body_position_W(int b) const;
@@ -106,7 +112,7 @@ class Simulation {
     bool colliding = true;       // false while captured
     // docking.pull constraint: the PhysicsWorld pull while captured (-1, or a handle that the
     // world removed with a merged body, when there is none yet).
-    int pull = -1;
+    PullId pull;
     // After backing off, the arriving body flies back in from its stand-off point towards its
     // script's target at docking.approach_speed_m_s, from retry_since_s (NaN: not retrying).
     double retry_since_s = std::numeric_limits<double>::quiet_NaN();

@@ -37,6 +37,7 @@ ADAPTER_ENGINE_HEADERS = {
     "engine/scenario.h",
     "engine/world_state.h",
     "engine/state_hash.h",
+    "engine/demand.h",
 }
 # The adapter's public face: Bullet-free, the one adapter header the rest may include.
 ADAPTER_PUBLIC = ("physics_world.h",)

@@ -24,6 +24,7 @@
 #include "assembly/tetrahedron.h"
 #include "engine/bullet/bt_eigen.h"
 #include "engine/bullet/slot_pull_constraint.h"
+#include "engine/demand.h"
 #include "engine/state_hash.h"
 
 namespace ftasim::engine {
@@ -297,7 +298,8 @@ struct PhysicsWorld::Impl {
     world.getPairCache()->setInternalGhostPairCallback(nullptr);  // pair_counter goes before the world
   }
   Body& live(int body) {
-    assert(body >= 0 && body < static_cast<int>(bodies.size()) && bodies[body].multibody && "a removed or unknown body");
+    FTASIM_DEMAND(body >= 0 && body < static_cast<int>(bodies.size()) && bodies[static_cast<std::size_t>(body)].multibody,
+                  "a world body index names a body in the world (not removed: indices are never reused)");
     return bodies[static_cast<std::size_t>(body)];
   }
   const Body& live(int body) const { return const_cast<Impl*>(this)->live(body); }
@@ -310,7 +312,8 @@ struct PhysicsWorld::Impl {
     return out;
   }
   Pull& live_pull(int pull) {
-    assert(pull >= 0 && pull < static_cast<int>(pulls.size()) && pulls[pull].constraint && "a removed or unknown pull");
+    FTASIM_DEMAND(pull >= 0 && pull < static_cast<int>(pulls.size()) && pulls[static_cast<std::size_t>(pull)].constraint,
+                  "a PullId names a pull in the world (not removed: ids are never reused)");
     return pulls[static_cast<std::size_t>(pull)];
   }
   void drop(Pull& p) {
@@ -564,12 +567,14 @@ WorldCounts PhysicsWorld::counts() const {
   return c;
 }
 
-int PhysicsWorld::add_pull(int arriving, int receiving, const SlotPullDef& pull) {
-  restore_pull(static_cast<int>(impl_->pulls.size()), arriving, receiving, pull);
-  return static_cast<int>(impl_->pulls.size()) - 1;
+PullId PhysicsWorld::add_pull(int arriving, int receiving, const SlotPullDef& pull) {
+  const PullId id{static_cast<std::int32_t>(impl_->pulls.size())};
+  restore_pull(id, arriving, receiving, pull);
+  return id;
 }
 
-void PhysicsWorld::restore_pull(int handle, int arriving, int receiving, const SlotPullDef& pull) {
+void PhysicsWorld::restore_pull(PullId id, int arriving, int receiving, const SlotPullDef& pull) {
+  const int handle = id.value;
   assert(arriving != receiving);
   const Impl::Body& a = impl_->live(arriving);
   const Impl::Body& r = impl_->live(receiving);
@@ -787,15 +792,15 @@ void PhysicsWorld::restore_state(const WorldState& s) {
   w.last_changes = WorldChanges{};
 }
 
-void PhysicsWorld::remove_pull(int pull) { impl_->drop(impl_->live_pull(pull)); }
+void PhysicsWorld::remove_pull(PullId pull) { impl_->drop(impl_->live_pull(pull.value)); }
 
-bool PhysicsWorld::has_pull(int pull) const {
-  return pull >= 0 && pull < static_cast<int>(impl_->pulls.size()) &&
-         impl_->pulls[static_cast<std::size_t>(pull)].constraint != nullptr;
+bool PhysicsWorld::has_pull(PullId pull) const {
+  return pull.valid() && pull.value < static_cast<int>(impl_->pulls.size()) &&
+         impl_->pulls[static_cast<std::size_t>(pull.value)].constraint != nullptr;
 }
 
-PullWrench PhysicsWorld::pull_wrench(int pull) const {
-  const SlotPullConstraint& c = *impl_->live_pull(pull).constraint;
+PullWrench PhysicsWorld::pull_wrench(PullId pull) const {
+  const SlotPullConstraint& c = *impl_->live_pull(pull.value).constraint;
   PullWrench w{eig(c.applied_force_N()), eig(c.applied_torque_Nm())};
   for (int i = 0; i < 6; ++i) {
     w.row_load[static_cast<std::size_t>(i)] = c.applied_load(i);

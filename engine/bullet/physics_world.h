@@ -134,10 +134,10 @@ class PhysicsWorld {
   // acts on the bases, which carry the rigid body); acts from the next step() on. Returns its
   // handle; handles are never reused. remove_body removes every pull of the body first, so no
   // pull outlives a body it holds.
-  int add_pull(int arriving, int receiving, const SlotPullDef& pull);
-  void remove_pull(int pull);
-  bool has_pull(int pull) const;  // added, and removed neither by remove_pull nor with a body
-  PullWrench pull_wrench(int pull) const;  // over the last step (zero before the first)
+  PullId add_pull(int arriving, int receiving, const SlotPullDef& pull);
+  void remove_pull(PullId pull);
+  bool has_pull(PullId pull) const;  // added, and removed neither by remove_pull nor with a body
+  PullWrench pull_wrench(PullId pull) const;  // over the last step (zero before the first)
 
   BodyState state(int body) const;
   // World-frame force at the com and torque; cleared by each step().
@@ -158,7 +158,7 @@ class PhysicsWorld {
   // did: Bullet's solver sees its input in an order that depends on this state alone.
   WorldState save_state() const;
   int add_body_at(int index, const BodyModel& body, const BodyState& initial, scenario::Representation representation);
-  void restore_pull(int handle, int arriving, int receiving, const SlotPullDef& pull);
+  void restore_pull(PullId pull, int arriving, int receiving, const SlotPullDef& def);
   void restore_state(const WorldState& state);
   int pulls_added() const;
   // What the last step() changed (zeros before the first).

@@ -134,6 +134,25 @@ TEST(SimulationDocking, FourTetracoptersBecomeAHoveringOneAssembly) {
   EXPECT_EQ(sim.body(0).rotor_count(), 16u);
 }
 
+TEST(SimulationDocking, BodyIdsNameOnlyBodiesFlyingNow) {
+  Simulation sim(level1_docking(3));
+  for (int b = 0; b < 4; ++b) EXPECT_EQ(sim.index_of(engine::BodyId{b}), b);
+  while (!sim.finished() && sim.merges() == 0) sim.step();
+  ASSERT_EQ(sim.merges(), 1);
+  // The merge made body 4 and ended two bodies: their ids name nothing any more.
+  const engine::BodyId merged{4};
+  EXPECT_EQ(sim.body(merged).id, merged);
+  EXPECT_EQ(sim.body(merged).rotor_count(), 8u);
+  const auto& log = sim.merge_log();
+  ASSERT_EQ(log.size(), 1u);
+  EXPECT_EQ(log[0].merged, 4u);
+  const engine::BodyId gone{static_cast<std::int32_t>(log[0].arriving)};
+  EXPECT_DEATH(sim.index_of(gone), "broken invariant: a BodyId names a body flying now");
+  EXPECT_DEATH(sim.body_state(engine::BodyId{5}), "broken invariant: a BodyId names a body flying now");
+  EXPECT_DEATH(sim.world().state(99), "broken invariant: a world body index names a body in the world");
+  EXPECT_DEATH(sim.world().pull_wrench(engine::PullId{99}), "broken invariant: a PullId names a pull in the world");
+}
+
 TEST(SimulationDocking, TheMergedControllerTakesOverWithoutAStepInThrust) {
   // The commanded thrust of all bodies together, just before each merge and after the merged
   // body's first control step: the new controller starts from the state, not from scratch, so

@@ -61,7 +61,8 @@ BodyState off_slot(const Pair& p, const BodyState& sr, const Eigen::Vector3d& er
 struct Flight {
   PhysicsWorld world;
   const Pair& p;
-  int a = 0, b = 0, pull = -1;
+  int a = 0, b = 0;
+  PullId pull;
   bool wrench = false;
   Flight(const Pair& pair, double dt, Representation r, const BodyState& sa, const BodyState& sb, bool use_wrench,
          const scenario::DockingSpec& spec = {})
@@ -105,7 +106,7 @@ Closing close(Flight& f, const scenario::DockingSpec& spec, double dt, double li
     if (latch.update(m, t, spec).event == LatchEvent::Latched) c.latched_s = t;
     EXPECT_NE(latch.state(), LatchState::Free) << t;
     f.step(spec);
-    if (f.pull >= 0) {
+    if (f.pull.valid()) {
       const PullWrench w = f.world.pull_wrench(f.pull);
       c.max_force_N = std::max(c.max_force_N, w.force_W.norm());
       c.max_torque_Nm = std::max(c.max_torque_Nm, w.torque_W.norm());
@@ -344,8 +345,8 @@ TEST(SlotPullConstraint, RemovedWithEitherBodyAndOnItsOwn) {
     const int b = world.add_body(p.b, sb, r);
     const int c = world.add_body(p.b, far, r);
     world.set_pair_collision(a, b, false);
-    const int ab = world.add_pull(b, a, slot_pull_def(p.pair, p.a, p.b, spec));
-    const int cb = world.add_pull(c, a, slot_pull_def(p.pair, p.a, p.b, spec));
+    const PullId ab = world.add_pull(b, a, slot_pull_def(p.pair, p.a, p.b, spec));
+    const PullId cb = world.add_pull(c, a, slot_pull_def(p.pair, p.a, p.b, spec));
     EXPECT_EQ(world.counts().multibody_constraints, 2);
     for (int i = 0; i < 10; ++i) world.step();
     EXPECT_GT(world.pull_wrench(ab).force_W.norm(), 0.0);
@@ -363,8 +364,8 @@ TEST(SlotPullConstraint, RemovedWithEitherBodyAndOnItsOwn) {
     world.step();
     EXPECT_LT((world.state(b).velocity_W - v - Eigen::Vector3d(0, 0, -kG * 1e-3)).norm(), 1e-12);
     // Handles are not reused; a new pull between the survivors works.
-    const int bc = world.add_pull(b, c, slot_pull_def(p.pair, p.a, p.b, spec));
-    EXPECT_EQ(bc, 2);
+    const PullId bc = world.add_pull(b, c, slot_pull_def(p.pair, p.a, p.b, spec));
+    EXPECT_EQ(bc.value, 2);
     world.set_pair_collision(b, c, false);
     world.step();
     EXPECT_GT(world.pull_wrench(bc).force_W.norm(), 0.0);
