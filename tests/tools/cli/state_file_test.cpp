@@ -1,4 +1,5 @@
 // `ftasim run --save-state-at T --state-out FILE` and `--from-state FILE`: a continued run writes what the uninterrupted run wrote after T, and a state that cannot be continued is refused with one line.
+#include <csignal>
 #include <cstring>
 #include <filesystem>
 #include <fstream>
@@ -9,6 +10,7 @@
 #include <nlohmann/json.hpp>
 
 #include "engine/replay_file.h"
+#include "tests/tools/cli/child_process.h"
 #include "tests/tools/cli/run_ftasim.h"
 
 namespace {
@@ -215,6 +217,23 @@ TEST(StateFile, ARunThatEndsBeforeTheTimeSavesNoState) {
   EXPECT_FALSE(fs::exists(d / "s.state"));
   EXPECT_TRUE(fs::exists(d / "out" / "summary.json"));  // the run's own outputs stand
   for (const auto& e : fs::directory_iterator(d)) EXPECT_EQ(e.path().string().find(".tmp."), std::string::npos) << e.path();
+  fs::remove_all(d);
+}
+
+TEST(StateFile, AnInterruptedRunLeavesNoStateFileNorItsTemporary) {
+  const fs::path d = scratch("state_signal");
+  spit(d / "long.yaml", "format: ftasim/1\nname: long\nsim: {duration_s: 200000, record_rate_hz: 10}\n");
+  // The state is due long before the signal: it is held until the run's outputs are committed.
+  Child child({"run", (d / "long.yaml").string(), "--out", (d / "out").string(), "--save-state-at", "0.5", "--state-out",
+               (d / "s.state").string()},
+              d);
+  EXPECT_TRUE(eventually([&] { return !temporaries_in(d).empty() && fs::exists(d / "out"); })) << child.err();
+  std::this_thread::sleep_for(std::chrono::milliseconds(300));
+  child.signal(SIGINT);
+  child.wait();
+  EXPECT_FALSE(fs::exists(d / "s.state"));
+  EXPECT_TRUE(temporaries_in(d).empty());
+  EXPECT_FALSE(fs::exists(d / "out"));
   fs::remove_all(d);
 }
 
