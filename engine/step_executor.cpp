@@ -1,7 +1,11 @@
-// StepExecutor: making the arena.
+// StepExecutor: the arena, its helper tasks and the chunked jobs they share with the calling thread.
 #include "engine/step_executor.h"
 
+#include <algorithm>
 #include <chrono>
+#include <thread>
+
+#include <immintrin.h>
 
 #include <oneapi/tbb/info.h>
 
@@ -32,6 +36,78 @@ StepExecutor::StepExecutor(int threads) : threads_(threads) {
       if (used == threads_) break;
     }
   }
+}
+
+StepExecutor::~StepExecutor() {
+  // Helpers spinning, or enqueued and not yet started, see this and return; they hold `jobs_`.
+  jobs_->stopping.store(true, std::memory_order_release);
+}
+
+void StepExecutor::ensure_helpers() {
+  // One helper per thread besides the caller's; the arena's workers run them.
+  Jobs& j = *jobs_;
+  for (int have = j.helpers.load(std::memory_order_acquire); have < threads_ - 1;
+       have = j.helpers.load(std::memory_order_acquire)) {
+    if (!j.helpers.compare_exchange_weak(have, have + 1, std::memory_order_acq_rel)) continue;
+    const unsigned slot = static_cast<unsigned>(have) + 1;
+    arena_->enqueue([jobs = jobs_, slot] { jobs->helper(slot); });
+  }
+}
+
+void StepExecutor::Jobs::work_on(std::uint32_t seq, unsigned slot) {
+  bool ran = false;
+  std::uint64_t t = ticket.load(std::memory_order_acquire);
+  for (;;) {
+    if (static_cast<std::uint32_t>(t >> 32) != seq) return;  // another job now
+    const std::size_t next = static_cast<std::size_t>(t & 0xffffu), chunks = static_cast<std::size_t>((t >> 16) & 0xffffu);
+    if (next >= chunks) return;  // all taken
+    if (!ticket.compare_exchange_weak(t, t + 1, std::memory_order_acq_rel, std::memory_order_acquire)) continue;
+    if (!ran) seen.fetch_or(std::uint64_t{1} << (slot & 63u), std::memory_order_relaxed);
+    ran = true;
+    const std::size_t begin = next * chunk;
+    run(fn, begin, std::min(n, begin + chunk));
+    done.fetch_add(1, std::memory_order_acq_rel);
+    t = ticket.load(std::memory_order_acquire);
+  }
+}
+
+void StepExecutor::Jobs::helper(unsigned slot) {
+  std::uint32_t last = ~std::uint32_t{0};  // none yet: the job in force when it starts comes first
+  auto idle_since = std::chrono::steady_clock::now();
+  for (unsigned spins = 0; !stopping.load(std::memory_order_acquire);) {
+    const std::uint32_t seq = static_cast<std::uint32_t>(ticket.load(std::memory_order_acquire) >> 32);
+    if (seq != last) {
+      last = seq;
+      work_on(seq, slot);
+      idle_since = std::chrono::steady_clock::now();
+      spins = 0;
+      continue;
+    }
+    _mm_pause();
+    // The clock only now and then: a read costs about as much as the pauses between.
+    if (++spins % 256 == 0 && std::chrono::steady_clock::now() - idle_since > kHelperIdle) break;
+  }
+  helpers.fetch_sub(1, std::memory_order_acq_rel);
+}
+
+int StepExecutor::run_job(std::size_t n, std::size_t grain, void* fn, ChunkFn run) {
+  Jobs& j = *jobs_;
+  // Chunks of at least `grain`, about four per thread (a late helper still finds some).
+  const std::size_t target = static_cast<std::size_t>(4 * threads_);
+  j.chunk = std::max(grain, (n + target - 1) / target);
+  const std::size_t chunks = (n + j.chunk - 1) / j.chunk;  // at most 4 x 256 threads: fits 16 bits
+  j.n = n;
+  j.fn = fn;
+  j.run = run;
+  j.done.store(0, std::memory_order_relaxed);
+  j.seen.store(0, std::memory_order_relaxed);
+  const std::uint32_t seq = static_cast<std::uint32_t>(j.ticket.load(std::memory_order_relaxed) >> 32) + 1;
+  // Publishes the job (release: its fields are seen by whoever takes a chunk).
+  j.ticket.store((static_cast<std::uint64_t>(seq) << 32) | (static_cast<std::uint64_t>(chunks) << 16), std::memory_order_release);
+  ensure_helpers();
+  j.work_on(seq, 0);
+  while (j.done.load(std::memory_order_acquire) < chunks) _mm_pause();
+  return std::popcount(j.seen.load(std::memory_order_relaxed));
 }
 
 }  // namespace ftasim::engine
