@@ -119,6 +119,15 @@ struct ManifoldKey {
   int part_a = 0, index_a = 0, part_b = 0, index_b = 0;
   auto operator<=>(const ManifoldKey&) const = default;
 };
+// The lower collider first, with its points' part and child index.
+ManifoldKey ordered(ManifoldKey k) {
+  if (k.b < k.a) {
+    std::swap(k.a, k.b);
+    std::swap(k.part_a, k.part_b);
+    std::swap(k.index_a, k.index_b);
+  }
+  return k;
+}
 ManifoldKey manifold_key(const btPersistentManifold* m) {
   ManifoldKey k;
   k.empty = m->getNumContacts() == 0 ? 1 : 0;
@@ -131,12 +140,7 @@ ManifoldKey manifold_key(const btPersistentManifold* m) {
     k.part_b = p.m_partId1;
     k.index_b = p.m_index1;
   }
-  if (k.b < k.a) {
-    std::swap(k.a, k.b);
-    std::swap(k.part_a, k.part_b);
-    std::swap(k.index_a, k.index_b);
-  }
-  return k;
+  return ordered(k);
 }
 
 // Bullet's dispatcher, counting the contact manifolds it makes and releases (for WorldChanges),
@@ -669,12 +673,7 @@ ManifoldKey manifold_key(const WorldState::Manifold& m) {
   k.index_a = p.index_a;
   k.part_b = p.part_b;
   k.index_b = p.index_b;
-  if (k.b < k.a) {
-    std::swap(k.a, k.b);
-    std::swap(k.part_a, k.part_b);
-    std::swap(k.index_a, k.index_b);
-  }
-  return k;
+  return ordered(k);
 }
 }  // namespace
 
