@@ -90,6 +90,13 @@ class RotorBank {
   std::uint64_t bounds_version() const { return bounds_version_; }
   double shaft_energy_J() const { return shaft_energy_J_; }
   // Everything that changes while stepping (the constants are the Model's).
+  // Whether every state array has one entry per rotor (a state read back must).
+  bool state_fits() const {
+    const std::size_t n = size();
+    for (const auto* a : {&speed_sq_, &command_, &accel_, &lower_, &upper_})
+      if (a->size() != n) return false;
+    return rotor_id_.size() == n && failed_.size() == n && stopped_.size() == n && pos_x_.size() == n;
+  }
   template <class V>
   void visit_state(V& v) {
     v(rotor_id_);

@@ -834,6 +834,29 @@ std::string Simulation::save_state(const ScenarioSections& sections) const {
   return frame_state(sections, w.bytes());
 }
 
+// What the stepping relies on, checked in a state read back (a file with a valid checksum may
+// still have been written by something else than ftasim): a value out of range is refused, not
+// flown.
+void Simulation::check_restored() const {
+  const auto fail = [](const char* what) { throw StateFileError(std::string("it does not hold a valid state: ") + what); };
+  if (!rotors_.state_fits()) fail("its rotor arrays do not fit the model");
+  if (steps_ < 0) fail("a negative step");
+  if (static_cast<int>(status_) < 0 || static_cast<int>(status_) > static_cast<int>(RunStatus::LostControl)) fail("an unknown status");
+  for (std::size_t b = 0; b < bodies_.size(); ++b) {
+    const BodyRuntime& r = bodies_[b];
+    const BodyState& s = states_[b];
+    if (!(std::abs(s.q_WB.squaredNorm() - 1.0) < 1e-9) || !(std::abs(r.approach.q_WB.squaredNorm() - 1.0) < 1e-9))
+      fail("a body's attitude that is not a unit quaternion");
+    if (r.waypoint != BodyRuntime::kNoWaypoint && r.waypoint >= r.spec->waypoints.size()) fail("a waypoint index beyond the script");
+    if (static_cast<int>(r.phase) < 0 || static_cast<int>(r.phase) > static_cast<int>(BodyPhase::Crashed)) fail("an unknown body phase");
+    if (static_cast<int>(r.setpoint.guidance) < 0 || static_cast<int>(r.setpoint.guidance) > 1) fail("an unknown guidance");
+  }
+  for (const Docking& d : docking_)
+    if (static_cast<int>(d.latch.state()) < 0 || static_cast<int>(d.latch.state()) > static_cast<int>(LatchState::Latched))
+      fail("an unknown latch state");
+  if (active_pairs_ < 0 || active_pairs_ > static_cast<int>(docking_.size())) fail("a count of active latch pairs beyond the pairs");
+}
+
 Simulation::Simulation(const scenario::Scenario& scenario, std::string_view saved_state, const ScenarioSections& sections,
                        int threads)
     : Simulation(scenario, threads, Unstarted{}) {
@@ -913,6 +936,7 @@ void Simulation::restore(std::string_view body) {
   }
   visit_state(r);
   if (!r.at_end()) throw StateFileError("damaged: bytes beyond its state");
+  check_restored();
   // Bullet's world, new: the bodies at their indices in about their poses, the live pulls in the
   // solver's order, then the state exactly (PhysicsWorld::restore_state).
   if (world_->bodies_added() > 0) world_ = std::make_unique<PhysicsWorld>(dt_s_);

@@ -154,6 +154,7 @@ class Simulation {
   template <class V>
   void visit_state(V& v);
   void restore(std::string_view body);
+  void check_restored() const;
   // The constants from the scenario, no body yet: then start() (a new flight) or restore().
   struct Unstarted {};
   Simulation(const scenario::Scenario& scenario, int threads, Unstarted);

@@ -1,5 +1,6 @@
 // Saving and restoring the whole state: a run continued from a saved state steps exactly as the run it was saved from (mid-capture, after merges, resting and crashed on the ground).
 #include <cmath>
+#include <cstring>
 #include <filesystem>
 #include <functional>
 #include <string>
@@ -11,6 +12,7 @@
 #include "engine/event_json.h"
 #include "engine/recorder.h"
 #include "engine/simulation.h"
+#include "engine/state_file.h"
 #include "engine/state_hash.h"
 #include "tools/scenario/scenario_digest.h"
 #include "tools/scenario/scenario_loader.h"
@@ -114,6 +116,32 @@ TEST(StateRestore, BackingOffAfterAFailedCaptureContinuesIdentically) {
 TEST(StateRestore, OnTwoThreadsAsOnOne) {
   const double t = expect_identical_continuation(from_file("dock_level1.yaml"), any_captured, 25, 3.0, 2);
   EXPECT_GT(t, 0.0);
+}
+
+// A file with a valid checksum but a state ftasim would never write (here a body attitude that is
+// not a unit quaternion) is refused, not flown.
+TEST(StateRestore, AWellFramedButImpossibleStateIsRefused) {
+  const Scenario s = from_file("hover_tetracopter.yaml");
+  Simulation sim(s);
+  for (int i = 0; i < 100; ++i) sim.step();
+  const engine::ScenarioSections sections = scenario_sections(s);
+  const std::string file = sim.save_state(sections);
+  std::string body(engine::unframe_state(file, sections));
+  const double w = sim.body_state(0).q_WB.w();
+  char pattern[8];
+  std::memcpy(pattern, &w, 8);
+  const std::size_t at = body.find(std::string_view(pattern, 8));
+  ASSERT_NE(at, std::string::npos);
+  const double two = 2.0;
+  std::memcpy(body.data() + at, &two, 8);
+  try {
+    Simulation restored(s, engine::frame_state(sections, body), sections);
+    ADD_FAILURE() << "restored";
+  } catch (const engine::StateFileError& e) {
+    EXPECT_NE(std::string(e.what()).find("it does not hold a valid state: a body's attitude that is not a unit quaternion"),
+              std::string::npos)
+        << e.what();
+  }
 }
 
 }  // namespace
