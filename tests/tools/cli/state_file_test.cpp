@@ -93,6 +93,10 @@ TEST(StateFile, ContinuedMidCaptureAsTheWholeRun) { expect_saved_and_continued("
 
 TEST(StateFile, ContinuedAfterMergesAsTheWholeRun) { expect_saved_and_continued("scenarios/dock_level2.yaml", "9.5", "2"); }
 
+TEST(StateFile, ContinuedInTheLinksRepresentationAsTheWholeRun) {
+  expect_saved_and_continued("scenarios/hover_level2_payload.yaml", "1.5");
+}
+
 TEST(StateFile, ContinuedWhileRestingOnTheGroundAsTheWholeRun) {
   expect_saved_and_continued("scenarios/takeoff_tour_landing.yaml", "0.5");
   expect_saved_and_continued("scenarios/takeoff_tour_landing.yaml", "36");
