@@ -1,6 +1,8 @@
 // Control allocation: the effectiveness matrix of a rotor set and a bounded, prioritised least-squares allocator.
 #pragma once
 
+#include <algorithm>
+
 #include <cstdint>
 #include <span>
 #include <vector>
@@ -110,6 +112,11 @@ class Allocator {
 
  public:
   // What one allocation leaves for the next (the warm start): the state's field list visits it.
+  // Whether the warm start read back has one status per rotor.
+  bool state_fits() const {
+    return status_.size() == static_cast<std::size_t>(f_.size()) &&
+           std::all_of(status_.begin(), status_.end(), [](std::int8_t s) { return s >= kFree && s <= kFixed; });
+  }
   template <class V>
   void visit_state(V& v) {
     v(has_previous_);

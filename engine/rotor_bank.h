@@ -99,7 +99,9 @@ class RotorBank {
   }
   template <class V>
   void visit_state(V& v) {
-    v(rotor_id_);
+    // The rotors' flat ids are the model's (the layout): written as a vector, checked on reading.
+    v.fixed(rotor_id_.size());
+    for (const std::int32_t id : rotor_id_) v.fixed(static_cast<std::uint64_t>(static_cast<std::int64_t>(id)));
     v(speed_);
     v(speed_sq_);
     v(command_);

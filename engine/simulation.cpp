@@ -850,11 +850,13 @@ void Simulation::check_restored() const {
     if (r.waypoint != BodyRuntime::kNoWaypoint && r.waypoint >= r.spec->waypoints.size()) fail("a waypoint index beyond the script");
     if (static_cast<int>(r.phase) < 0 || static_cast<int>(r.phase) > static_cast<int>(BodyPhase::Crashed)) fail("an unknown body phase");
     if (static_cast<int>(r.setpoint.guidance) < 0 || static_cast<int>(r.setpoint.guidance) > 1) fail("an unknown guidance");
+    if (r.allocator && !r.allocator->state_fits()) fail("an allocator's warm start that does not fit its rotors");
   }
   for (const Docking& d : docking_)
     if (static_cast<int>(d.latch.state()) < 0 || static_cast<int>(d.latch.state()) > static_cast<int>(LatchState::Latched))
       fail("an unknown latch state");
-  if (active_pairs_ < 0 || active_pairs_ > static_cast<int>(docking_.size())) fail("a count of active latch pairs beyond the pairs");
+  if (active_pairs_ != std::count_if(docking_.begin(), docking_.end(), [](const Docking& d) { return d.active(); }))
+    fail("a count of active latch pairs that is not theirs");
 }
 
 Simulation::Simulation(const scenario::Scenario& scenario, std::string_view saved_state, const ScenarioSections& sections,
@@ -903,7 +905,8 @@ void Simulation::restore(std::string_view body) {
   for (std::size_t i = 0; i < n; ++i) {
     const std::uint64_t id = r.word();
     const std::int64_t world_index = static_cast<std::int64_t>(r.word());
-    if (id >= model_of.size() || !model_of[id] || world_index < 0 || world_index > (1 << 30) ||
+    // Each body has one world index, handed out in order: the initial bodies, then one per merge.
+    if (id >= model_of.size() || !model_of[id] || world_index < 0 || world_index >= static_cast<std::int64_t>(model_of.size()) ||
         std::find(world_indices.begin(), world_indices.end(), world_index) != world_indices.end())
       throw StateFileError("damaged: a body it lists does not exist");
     world_indices.push_back(static_cast<int>(world_index));
@@ -937,6 +940,18 @@ void Simulation::restore(std::string_view body) {
   visit_state(r);
   if (!r.at_end()) throw StateFileError("damaged: bytes beyond its state");
   check_restored();
+  if (steps_ >= total_steps_)
+    throw StateFileError(fmt::format("its time {:.9g} s is not before sim.duration_s {:.9g} s", time_s(), scenario_.sim.duration_s));
+  if (done_) throw StateFileError("its run had ended");
+  // The world's counts: a body index per body made; pull ids, of which a step makes at most one
+  // per latch pair (a capture), below the pulls handed out.
+  if (restored_world_.bodies_added != static_cast<int>(model_of.size()))
+    throw StateFileError("it does not hold a valid state: the world's body count is not that of its bodies and merges");
+  const std::int64_t most_pulls = (steps_ + 1) * static_cast<std::int64_t>(std::max<std::size_t>(1, docking_.size()) + log.size());
+  if (restored_world_.pulls_added < 0 || restored_world_.pulls_added > most_pulls)
+    throw StateFileError("it does not hold a valid state: more pulls than captures could have made");
+  for (const Docking& d : docking_)
+    if (d.pull.value >= restored_world_.pulls_added) throw StateFileError("damaged: a latch pair's pull id was never handed out");
   // Bullet's world, new: the bodies at their indices in about their poses, the live pulls in the
   // solver's order, then the state exactly (PhysicsWorld::restore_state).
   if (world_->bodies_added() > 0) world_ = std::make_unique<PhysicsWorld>(dt_s_);
@@ -959,6 +974,10 @@ void Simulation::restore(std::string_view body) {
   world_->restore_state(restored_world_);
   restored_world_ = WorldState{};
   plan_parallel_work();  // reads the world (which bodies are links)
+  if (scenario_.docking.pull == scenario::PullModel::Constraint)
+    for (const Docking& d : docking_)
+      if (d.latch.state() == LatchState::Captured && !world_->has_pull(d.pull))
+        throw StateFileError("it does not hold a valid state: a captured latch pair without its pull");
   for (std::size_t b = 0; b < n; ++b) {
     const BodyState s = world_->state(bodies_[b].world_index);
     if (s.com_W != states_[b].com_W || s.q_WB.coeffs() != states_[b].q_WB.coeffs() || s.velocity_W != states_[b].velocity_W ||
@@ -969,9 +988,6 @@ void Simulation::restore(std::string_view body) {
   events_.clear();  // the restored run's events are those after the state's time
   merge_wall_s_.clear();
   profile_ = StageProfile{};
-  if (steps_ >= total_steps_)
-    throw StateFileError(fmt::format("its time {:.9g} s is not before sim.duration_s {:.9g} s", time_s(), scenario_.sim.duration_s));
-  if (done_) throw StateFileError("its run had ended");
 }
 
 bool Simulation::assembled() const {

@@ -1,5 +1,6 @@
 // Saving and restoring the whole state: a run continued from a saved state steps exactly as the run it was saved from (mid-capture, after merges, resting and crashed on the ground).
 #include <cmath>
+#include <cstdlib>
 #include <cstring>
 #include <filesystem>
 #include <functional>
@@ -142,6 +143,52 @@ TEST(StateRestore, AWellFramedButImpossibleStateIsRefused) {
               std::string::npos)
         << e.what();
   }
+}
+
+// Any one byte of a well-framed state changed (the checksum made anew, as a tool other than
+// ftasim might write it): the restore either refuses it with a StateFileError or gives a
+// simulation that steps; it never crashes, reads out of bounds or stops on a broken invariant.
+// FTASIM_STATE_FUZZ=N changes N bytes of each state instead of 300 (a longer search by hand).
+void expect_changed_bytes_refused_or_flown(const std::string& scenario, const std::function<bool(const Simulation&)>& save_when) {
+  SCOPED_TRACE(scenario);
+  const Scenario s = from_file(scenario);
+  Simulation sim(s);
+  while (!sim.finished() && !save_when(sim)) sim.step();
+  ASSERT_FALSE(sim.finished());
+  const engine::ScenarioSections sections = scenario_sections(s);
+  const std::string body(engine::unframe_state(sim.save_state(sections), sections));
+  std::uint64_t x = 0x9e3779b97f4a7c15ull;  // splitmix64: the test's own fixed sequence
+  const auto next = [&] {
+    std::uint64_t z = (x += 0x9e3779b97f4a7c15ull);
+    z = (z ^ (z >> 30)) * 0xbf58476d1ce4e5b9ull;
+    z = (z ^ (z >> 27)) * 0x94d049bb133111ebull;
+    return z ^ (z >> 31);
+  };
+  const int changes = std::getenv("FTASIM_STATE_FUZZ") ? std::atoi(std::getenv("FTASIM_STATE_FUZZ")) : 300;
+  int refused = 0, flown = 0;
+  for (int k = 0; k < changes; ++k) {
+    std::string changed = body;
+    // A quarter of them in the structure at the start (merges, bodies, latch pairs, counts).
+    const std::size_t at = next() % (k % 4 == 0 ? std::min<std::size_t>(changed.size(), 256) : changed.size());
+    changed[at] = static_cast<char>(changed[at] ^ static_cast<char>(1 + next() % 255));
+    try {
+      Simulation restored(s, engine::frame_state(sections, changed), sections);
+      for (int i = 0; i < 20 && !restored.finished(); ++i) restored.step();
+      ++flown;
+    } catch (const engine::StateFileError&) {
+      ++refused;
+    }
+  }
+  EXPECT_EQ(refused + flown, changes);
+  EXPECT_GT(refused, 0);
+  EXPECT_GT(flown, 0);  // most bytes are the digits of doubles: a state that flies elsewhere
+}
+
+TEST(StateRestore, AChangedByteIsRefusedOrFlownNeverACrash) {
+  expect_changed_bytes_refused_or_flown("dock_level1.yaml", any_captured);
+  expect_changed_bytes_refused_or_flown("dock_level2.yaml", [](const Simulation& sim) { return sim.merges() >= 2 && any_captured(sim); });
+  expect_changed_bytes_refused_or_flown("takeoff_tour_landing.yaml",
+                                        [](const Simulation& sim) { return sim.time_s() > 36.0 && sim.bodies_landed() == 1; });
 }
 
 }  // namespace
