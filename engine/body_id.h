@@ -1,8 +1,7 @@
 // BodyId: the typed, never-reused identity of a simulated body (a free module or a docked group).
 #pragma once
 
-#include <compare>
-#include <cstdint>
+#include "engine/stable_id.h"
 
 namespace ftasim::engine {
 
@@ -11,11 +10,7 @@ namespace ftasim::engine {
 // kept across a merge therefore names a body that no longer exists, and the simulation's lookup
 // refuses it (FTASIM_DEMAND) instead of silently finding whichever body took its index. This is
 // what outputs call the body id (timeseries.csv `body`, events' `body` and `bodies`).
-struct BodyId {
-  std::int32_t value = -1;  // -1: no body
-  constexpr bool valid() const { return value >= 0; }
-  friend constexpr auto operator<=>(BodyId, BodyId) = default;
-};
+using BodyId = StableId<struct BodyTag>;
 
 inline constexpr BodyId kNoBody{};
 

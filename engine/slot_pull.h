@@ -1,20 +1,15 @@
 // SlotPullLaw and SlotPullDef: the soft pull of a capture as plain values, made by the docking law and applied by the Bullet adapter.
 #pragma once
 
-#include <compare>
-#include <cstdint>
-
 #include <Eigen/Core>
+
+#include "engine/stable_id.h"
 
 namespace ftasim::engine {
 
 // A pull's handle in the Bullet world: handed out in order, never reused (a removed pull's id
 // stays removed: PhysicsWorld::has_pull is false for it, and using it otherwise is refused).
-struct PullId {
-  std::int32_t value = -1;  // -1: no pull
-  constexpr bool valid() const { return value >= 0; }
-  friend constexpr auto operator<=>(PullId, PullId) = default;
-};
+using PullId = StableId<struct PullTag>;
 inline constexpr PullId kNoPull{};
 
 // Apart from the constraint that enforces them (engine/bullet/slot_pull_constraint.h, which

@@ -38,6 +38,7 @@ ADAPTER_ENGINE_HEADERS = {
     "engine/world_state.h",
     "engine/state_hash.h",
     "engine/demand.h",
+    "engine/stable_id.h",
 }
 # The adapter's public face: Bullet-free, the one adapter header the rest may include.
 ADAPTER_PUBLIC = ("physics_world.h",)
