@@ -489,25 +489,21 @@ TEST(StepAllocation, OneOfFourCrashes) {
   expect_no_allocation_in_quiet_steps(from_file("one_of_four_crashes.yaml"), 8.0);
 }
 
-TEST(StepAllocation, RestingOnTheGroundOpenLoop) {
-  // A 1-assembly resting on the ground (its colliders in contact every step) under an open-loop
-  // table of stopped rotors.
-  scenario::Scenario s = testing::scenario_of_level(1);
+// An n-assembly resting on the ground (its colliders in contact every step) under an open-loop
+// table of stopped rotors, for `seconds`.
+void expect_no_allocation_resting(scenario::Scenario s, int level, double seconds) {
   s.initial[0].on_ground = true;
-  s.initial[0].position_m = {0.0, 0.0, resting_centre_height_m(s.module, 1, s.initial[0].rpy_deg)};
-  s.sim.duration_s = 5.0;
+  s.initial[0].position_m = {0.0, 0.0, resting_centre_height_m(s.module, level, s.initial[0].rpy_deg)};
+  s.sim.duration_s = seconds;
   rotors_off(s);
-  expect_no_allocation_in_quiet_steps(s, 5.0);
+  expect_no_allocation_in_quiet_steps(s, seconds);
 }
+
+TEST(StepAllocation, RestingOnTheGroundOpenLoop) { expect_no_allocation_resting(testing::scenario_of_level(1), 1, 5.0); }
 
 TEST(StepAllocation, Level5RestingOnTheGround) {
   // The collapsed 5-assembly on the ground: a compound of 1024 children, hundreds of contacts.
-  scenario::Scenario s = from_file("hover_level5.yaml");
-  s.initial[0].on_ground = true;
-  s.initial[0].position_m = {0.0, 0.0, resting_centre_height_m(s.module, 5, s.initial[0].rpy_deg)};
-  s.sim.duration_s = 3.0;
-  rotors_off(s);
-  expect_no_allocation_in_quiet_steps(s, 3.0);
+  expect_no_allocation_resting(from_file("hover_level5.yaml"), 5, 3.0);
 }
 
 TEST(StepAllocation, TakeOffTourLanding) {

@@ -11,6 +11,8 @@
 #include <sys/wait.h>
 #include <unistd.h>
 
+#include "tests/scratch_folder.h"
+
 namespace ftasim::testing {
 
 struct Result {
@@ -20,18 +22,9 @@ struct Result {
 };
 
 // A fresh, empty folder under the system's temporary folder, unique to this process.
-inline std::filesystem::path scratch(const std::string& name) {
-  const std::filesystem::path d =
-      std::filesystem::temp_directory_path() / ("ftasim_cli_" + name + "_" + std::to_string(::getpid()));
-  std::filesystem::remove_all(d);
-  std::filesystem::create_directories(d);
-  return d;
-}
+inline std::filesystem::path scratch(const std::string& name) { return scratch_folder("cli", name); }
 
-inline std::string slurp(const std::filesystem::path& p) {
-  std::ifstream in(p, std::ios::binary);
-  return {std::istreambuf_iterator<char>(in), std::istreambuf_iterator<char>()};
-}
+inline std::string slurp(const std::filesystem::path& p) { return file_contents(p); }
 
 // Runs the built binary from the source folder (scenario paths are relative to it), capturing
 // stdout and stderr apart; `env` (e.g. "NAME=value") is set for that one run.
