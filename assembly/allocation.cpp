@@ -102,7 +102,8 @@ struct Allocator::Call {
   Eigen::Index fixed_count = 0;    // lower == upper
   Eigen::Index clamped_count = 0;  // held on a bound by the active set
   Eigen::Index last_released = -1;
-  Eigen::Index tabu_count = 0;     // entries of tabu_list_ in use
+  Eigen::Index tabu_count = 0;     // entries of the workspace's tabu_list in use
+  AllocatorWorkspace* work = nullptr;
   int iterations = 0;
   bool predictor_left = true;
   bool out_of_iterations = false;
@@ -138,42 +139,50 @@ Allocator::Allocator(Effectiveness b, AllocatorOptions options)
   SymSum all;
   for (Eigen::Index j = 0; j < n; ++j) all.add(scaled_.data() + 4 * j, weight_inv_(j));
   gram_all_ = all.matrix();
-
-  f_.setZero(n);
-  trial_.setZero(n);
-  status_.assign(static_cast<std::size_t>(n), kFree);
-  trial_status_.assign(static_cast<std::size_t>(n), kFree);
-  tabu_.assign(static_cast<std::size_t>(n), 0);
-  tabu_list_.assign(static_cast<std::size_t>(n), 0);
+  own_ = workspace();
 }
 
-void Allocator::start(Call& call) {
+AllocatorWorkspace Allocator::workspace() const {
+  const Eigen::Index n = b_.cols();
+  AllocatorWorkspace w;
+  w.f.setZero(n);
+  w.trial.setZero(n);
+  w.status.assign(static_cast<std::size_t>(n), kFree);
+  w.trial_status.assign(static_cast<std::size_t>(n), kFree);
+  w.tabu.assign(static_cast<std::size_t>(n), 0);
+  w.tabu_list.assign(static_cast<std::size_t>(n), 0);
+  return w;
+}
+
+void Allocator::start(Call& call) const {
+  AllocatorWorkspace& w = *call.work;
   const Eigen::Index n = rotor_count();
-  const bool warm = warm_start_ && has_previous_;
+  const bool warm = warm_start_ && w.has_previous;
   call.fixed_count = 0;
   call.clamped_count = 0;
   for (Eigen::Index j = 0; j < n; ++j) {
     const auto i = static_cast<std::size_t>(j);
     const double lo = call.lower[i], hi = call.upper[i];
     assert(lo <= hi);
-    const std::int8_t previous = status_[i];
+    const std::int8_t previous = w.status[i];
     if (lo == hi) {
-      f_(j) = lo;
-      status_[i] = kFixed;
+      w.f(j) = lo;
+      w.status[i] = kFixed;
       ++call.fixed_count;
     } else if (warm && (previous == kLower || previous == kUpper)) {
-      f_(j) = previous == kLower ? lo : hi;  // the last call's clamp, on this call's bound
+      w.f(j) = previous == kLower ? lo : hi;  // the last call's clamp, on this call's bound
       ++call.clamped_count;
     } else {
       // Free even when clamp() puts it on a bound: the first step decides.
-      f_(j) = std::clamp(warm && previous == kFree ? f_(j) : call.preferred[i], lo, hi);
-      status_[i] = kFree;
+      w.f(j) = std::clamp(warm && previous == kFree ? w.f(j) : call.preferred[i], lo, hi);
+      w.status[i] = kFree;
     }
   }
 }
 
 // Gram matrix of the free rotors and the target left for them when they sit at `preferred`.
 void Allocator::subproblem_sums(const Call& call, Eigen::Matrix4d& gram, Eigen::Vector4d& target) const {
+  AllocatorWorkspace& w = *call.work;
   const Eigen::Index n = rotor_count();
   // Summing the smaller set is cheaper; subtracting from the all-rotor Gram loses ~1e-16 absolute,
   // far below kRankTol.
@@ -185,8 +194,8 @@ void Allocator::subproblem_sums(const Call& call, Eigen::Matrix4d& gram, Eigen::
   const double* b = scaled_.data();
   const auto term = [&](Eigen::Index j, Eigen::Vector4d& reached) {
     const auto i = static_cast<std::size_t>(j);
-    const bool free = status_[i] == kFree;
-    const double f = free ? call.preferred[i] : f_(j);
+    const bool free = w.status[i] == kFree;
+    const double f = free ? call.preferred[i] : w.f(j);
     reached.noalias() += f * Eigen::Map<const Eigen::Vector4d>(b + 4 * j);
     if (free == sum_free) sum.add(b + 4 * j, weight_inv_(j));
   };
@@ -289,6 +298,7 @@ Allocator::Subproblem Allocator::solve_subproblem(const Eigen::Matrix4d& gram, c
 // the lexicographic objective at first order. Column part u = (I - H) b_j is what the free rotors
 // cannot compensate; level k changes by -2 eps sigma (E_k r).(E_k u) + eps^2 |E_k u|^2.
 Eigen::Index Allocator::release_candidate(const Call& call, const Subproblem& sub, int& candidates) const {
+  AllocatorWorkspace& w = *call.work;
   candidates = 0;
   Eigen::Index best = -1;
   int best_level = 4;
@@ -296,8 +306,8 @@ Eigen::Index Allocator::release_candidate(const Call& call, const Subproblem& su
   const Eigen::Index n = rotor_count();
   for (Eigen::Index j = 0; j < n; ++j) {
     const auto i = static_cast<std::size_t>(j);
-    const std::int8_t st = status_[i];
-    if ((st != kLower && st != kUpper) || tabu_[i]) continue;
+    const std::int8_t st = w.status[i];
+    if ((st != kLower && st != kUpper) || w.tabu[i]) continue;
     const double sigma = st == kLower ? 1.0 : -1.0;  // the inward direction
     const Eigen::Vector4d col = scaled_.col(j);
     int level_hit = 3;  // 3: only the distance to `preferred` changes
@@ -327,7 +337,7 @@ Eigen::Index Allocator::release_candidate(const Call& call, const Subproblem& su
       if (blocked) continue;
     }
     if (level_hit == 3) {
-      const double pull = weight_(j) * (f_(j) - call.preferred[i]);
+      const double pull = weight_(j) * (w.f(j) - call.preferred[i]);
       const double push = col.dot(sub.lambda);
       const double g = sigma * (pull - push);  // d/d eps of sum W (F - p)^2, halved
       if (!(g < -kDescentTol * (std::abs(pull) + std::abs(push)))) continue;
@@ -343,8 +353,9 @@ Eigen::Index Allocator::release_candidate(const Call& call, const Subproblem& su
   return best;
 }
 
-void Allocator::clear_tabu(Call& call) {
-  for (Eigen::Index k = 0; k < call.tabu_count; ++k) tabu_[static_cast<std::size_t>(tabu_list_[static_cast<std::size_t>(k)])] = 0;
+void Allocator::clear_tabu(Call& call) const {
+  AllocatorWorkspace& w = *call.work;
+  for (Eigen::Index k = 0; k < call.tabu_count; ++k) w.tabu[static_cast<std::size_t>(w.tabu_list[static_cast<std::size_t>(k)])] = 0;
   call.tabu_count = 0;
 }
 
@@ -352,7 +363,8 @@ void Allocator::clear_tabu(Call& call) {
 // the objective never increases; an iteration is two or three passes over the rotors and a 4x4
 // solve. It adds or drops one clamp per iteration, so it hands over to the predictor when many
 // would change.
-bool Allocator::exact_phase(Call& call) {
+bool Allocator::exact_phase(Call& call) const {
+  AllocatorWorkspace& w = *call.work;
   const Eigen::Index n = rotor_count();
   for (;;) {
     if (call.iterations >= max_iterations_) {
@@ -365,15 +377,15 @@ bool Allocator::exact_phase(Call& call) {
     subproblem_sums(call, gram, target);
     const Subproblem sub = solve_subproblem(gram, target, n - call.fixed_count - call.clamped_count);
 
-    // Ratio test along the segment from f_ to the subproblem optimum.
+    // Ratio test along the segment from w.f to the subproblem optimum.
     double alpha = 1.0;
     Eigen::Index block = -1;
     std::int8_t block_status = kFree;
     int violators = 0;
     for (Eigen::Index j = 0; j < n; ++j) {
       const auto i = static_cast<std::size_t>(j);
-      if (status_[i] != kFree) {
-        trial_(j) = f_(j);  // so that accepting the step below is a swap, not a copy
+      if (w.status[i] != kFree) {
+        w.trial(j) = w.f(j);  // so that accepting the step below is a swap, not a copy
         continue;
       }
       const double lo = call.lower[i], hi = call.upper[i];
@@ -384,7 +396,7 @@ bool Allocator::exact_phase(Call& call) {
           t = hi;
         } else {
           ++violators;
-          const double a = (hi - f_(j)) / (t - f_(j));
+          const double a = (hi - w.f(j)) / (t - w.f(j));
           if (a < alpha) alpha = a, block = j, block_status = kUpper;
         }
       } else if (t < lo) {
@@ -392,19 +404,19 @@ bool Allocator::exact_phase(Call& call) {
           t = lo;
         } else {
           ++violators;
-          const double a = (lo - f_(j)) / (t - f_(j));
+          const double a = (lo - w.f(j)) / (t - w.f(j));
           if (a < alpha) alpha = a, block = j, block_status = kLower;
         }
       }
-      trial_(j) = t;
+      w.trial(j) = t;
     }
 
     // A release that the very next step undoes at once (rounding in a near-degenerate subproblem)
     // would repeat forever: bar that rotor until some other release makes progress.
     if (call.last_released >= 0) {
       if (block == call.last_released && alpha == 0.0) {
-        tabu_[static_cast<std::size_t>(block)] = 1;
-        tabu_list_[static_cast<std::size_t>(call.tabu_count++)] = block;
+        w.tabu[static_cast<std::size_t>(block)] = 1;
+        w.tabu_list[static_cast<std::size_t>(call.tabu_count++)] = block;
       } else if (alpha > 0.0) {
         clear_tabu(call);
       }
@@ -419,17 +431,17 @@ bool Allocator::exact_phase(Call& call) {
       }
       for (Eigen::Index j = 0; j < n; ++j) {
         const auto i = static_cast<std::size_t>(j);
-        if (status_[i] != kFree) continue;
-        f_(j) = std::clamp(f_(j) + alpha * (trial_(j) - f_(j)), call.lower[i], call.upper[i]);
+        if (w.status[i] != kFree) continue;
+        w.f(j) = std::clamp(w.f(j) + alpha * (w.trial(j) - w.f(j)), call.lower[i], call.upper[i]);
       }
       const auto bi = static_cast<std::size_t>(block);
-      f_(block) = block_status == kUpper ? call.upper[bi] : call.lower[bi];
-      status_[bi] = block_status;
+      w.f(block) = block_status == kUpper ? call.upper[bi] : call.lower[bi];
+      w.status[bi] = block_status;
       ++call.clamped_count;
       continue;
     }
 
-    f_.swap(trial_);  // free rotors take their trial values, the others keep theirs
+    w.f.swap(w.trial);  // free rotors take their trial values, the others keep theirs
     if (call.clamped_count == 0) return true;
     int candidates = 0;
     const Eigen::Index release = release_candidate(call, sub, candidates);
@@ -440,17 +452,18 @@ bool Allocator::exact_phase(Call& call) {
       predict(call, sub.lambda, n - call.fixed_count - call.clamped_count);
       continue;
     }
-    status_[static_cast<std::size_t>(release)] = kFree;
+    w.status[static_cast<std::size_t>(release)] = kFree;
     --call.clamped_count;
     call.last_released = release;
   }
 }
 
-// One pass of the predictor's dual: F(lambda) = clamp(p + W^-1 B^T lambda) into trial_ and
-// trial_status_, the Gram of its free rotors and the dual gradient target - B F - eps lambda.
+// One pass of the predictor's dual: F(lambda) = clamp(p + W^-1 B^T lambda) into w.trial and
+// w.trial_status, the Gram of its free rotors and the dual gradient target - B F - eps lambda.
 Allocator::DualCounts Allocator::evaluate_dual(const Call& call, const Eigen::Vector4d& eps,
                                                const Eigen::Vector4d& lambda, bool sum_free,
-                                               Eigen::Matrix4d& gram, Eigen::Vector4d& gradient) {
+                                               Eigen::Matrix4d& gram, Eigen::Vector4d& gradient) const {
+  AllocatorWorkspace& w = *call.work;
   const Eigen::Index n = rotor_count();
   SymSum sum;
   double r0 = 0, r1 = 0, r2 = 0, r3 = 0;
@@ -461,7 +474,7 @@ Allocator::DualCounts Allocator::evaluate_dual(const Call& call, const Eigen::Ve
     const auto i = static_cast<std::size_t>(j);
     std::int8_t st;
     double f;
-    if (status_[i] == kFixed) {
+    if (w.status[i] == kFixed) {
       st = kFixed;
       f = call.lower[i];
     } else {
@@ -470,10 +483,10 @@ Allocator::DualCounts Allocator::evaluate_dual(const Call& call, const Eigen::Ve
       st = z <= lo ? kLower : (z >= hi ? kUpper : kFree);
       f = st == kLower ? lo : (st == kUpper ? hi : z);
     }
-    counts.changed += st != status_[i];
+    counts.changed += st != w.status[i];
     counts.free += st == kFree;
-    trial_status_[i] = st;
-    trial_(j) = f;
+    w.trial_status[i] = st;
+    w.trial(j) = f;
     r0 += f * col[0], r1 += f * col[1], r2 += f * col[2], r3 += f * col[3];
     if ((st == kFree) == sum_free) sum.add(col, weight_inv_(j));
   }
@@ -493,7 +506,8 @@ Allocator::DualCounts Allocator::evaluate_dual(const Call& call, const Eigen::Ve
 // warm-started from the last. The line search uses the dual's directional derivative only
 // (function values carry 1/eps and lose the small terms).
 bool Allocator::newton_stage(Call& call, const Eigen::Vector4d& eps, int max_steps, bool& sum_free,
-                             Eigen::Vector4d& lambda, Eigen::Matrix4d& gram, Eigen::Vector4d& gradient) {
+                             Eigen::Vector4d& lambda, Eigen::Matrix4d& gram, Eigen::Vector4d& gradient) const {
+  AllocatorWorkspace& w = *call.work;
   const Eigen::Index n = rotor_count();
   for (int newton = 0; newton < max_steps && call.iterations < max_iterations_; ++newton) {
     ++call.iterations;
@@ -536,15 +550,16 @@ bool Allocator::newton_stage(Call& call, const Eigen::Vector4d& eps, int max_ste
     lambda += alpha * step;
     gram = trial_gram;
     gradient = trial_gradient;
-    std::swap(f_, trial_);
-    std::swap(status_, trial_status_);
+    std::swap(w.f, w.trial);
+    std::swap(w.status, w.trial_status);
     sum_free = 2 * counts.free < n;
     if (alpha == 1.0 && counts.changed == 0) return true;  // same piece of the piecewise quadratic: its optimum
   }
   return false;
 }
 
-void Allocator::predict(Call& call, const Eigen::Vector4d& lambda0, Eigen::Index expected_free) {
+void Allocator::predict(Call& call, const Eigen::Vector4d& lambda0, Eigen::Index expected_free) const {
+  AllocatorWorkspace& w = *call.work;
   const Eigen::Index n = rotor_count();
   bool sum_free = 2 * expected_free < n;  // sum the Gram over whichever set is smaller
   Eigen::Vector4d lambda = lambda0;
@@ -552,14 +567,14 @@ void Allocator::predict(Call& call, const Eigen::Vector4d& lambda0, Eigen::Index
   Eigen::Vector4d gradient;
   const Eigen::Vector4d eps_final = kPredictorEps;
   sum_free = 2 * evaluate_dual(call, eps_final, lambda, sum_free, gram, gradient).free < n;
-  std::swap(f_, trial_);
-  std::swap(status_, trial_status_);
+  std::swap(w.f, w.trial);
+  std::swap(w.status, w.trial_status);
   if (!newton_stage(call, eps_final, kDirectNewton, sum_free, lambda, gram, gradient)) {
     lambda = lambda0;
     Eigen::Vector4d eps = eps_final * std::pow(kPredictorStageFactor, kPredictorStages);
     sum_free = 2 * evaluate_dual(call, eps, lambda, sum_free, gram, gradient).free < n;
-    std::swap(f_, trial_);
-    std::swap(status_, trial_status_);
+    std::swap(w.f, w.trial);
+    std::swap(w.status, w.trial_status);
     for (int stage = kPredictorStages - 1; stage >= 0; --stage) {
       // F(lambda) and the Gram do not depend on eps: only the gradient's eps term changes.
       const Eigen::Vector4d next = eps_final * std::pow(kPredictorStageFactor, stage);
@@ -568,18 +583,26 @@ void Allocator::predict(Call& call, const Eigen::Vector4d& lambda0, Eigen::Index
       newton_stage(call, eps, stage == 0 ? kFinalNewton : kStageNewton, sum_free, lambda, gram, gradient);
     }
   }
-  // f_ and status_ hold the last accepted point.
+  // w.f and w.status hold the last accepted point.
   call.clamped_count = 0;
-  for (const std::int8_t st : status_) call.clamped_count += st == kLower || st == kUpper;
+  for (const std::int8_t st : w.status) call.clamped_count += st == kLower || st == kUpper;
 }
 
 AllocationResult Allocator::allocate(const Eigen::Vector4d& wrench, std::span<const double> lower,
                                      std::span<const double> upper, std::span<const double> preferred,
                                      std::span<double> out) {
+  return allocate(wrench, lower, upper, preferred, out, own_);
+}
+
+AllocationResult Allocator::allocate(const Eigen::Vector4d& wrench, std::span<const double> lower,
+                                     std::span<const double> upper, std::span<const double> preferred,
+                                     std::span<double> out, AllocatorWorkspace& w) const {
   const Eigen::Index n = rotor_count();
   assert(static_cast<Eigen::Index>(lower.size()) == n && static_cast<Eigen::Index>(upper.size()) == n);
   assert(static_cast<Eigen::Index>(preferred.size()) == n && static_cast<Eigen::Index>(out.size()) == n);
+  assert(static_cast<Eigen::Index>(w.status.size()) == n);
   Call call;
+  call.work = &w;
   call.target = row_scale_.cwiseProduct(wrench);
   call.lower = lower;
   call.upper = upper;
@@ -588,14 +611,14 @@ AllocationResult Allocator::allocate(const Eigen::Vector4d& wrench, std::span<co
   AllocationResult result;
   result.converged = exact_phase(call);
   clear_tabu(call);
-  has_previous_ = true;
+  w.has_previous = true;
   result.iterations = call.iterations;
 
   // Even and odd rotors summed apart (add latency, as in subproblem_sums).
   Eigen::Vector4d achieved_even = Eigen::Vector4d::Zero(), achieved_odd = Eigen::Vector4d::Zero();
   Eigen::Vector4d magnitude_even = Eigen::Vector4d::Zero(), magnitude_odd = Eigen::Vector4d::Zero();
   const auto term = [&](Eigen::Index j, Eigen::Vector4d& achieved, Eigen::Vector4d& magnitude) {
-    const double f = f_(j);
+    const double f = w.f(j);
     achieved.noalias() += f * b_.col(j);
     magnitude.noalias() += std::abs(f) * b_.col(j).cwiseAbs();
     out[static_cast<std::size_t>(j)] = f;

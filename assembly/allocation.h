@@ -52,6 +52,19 @@ struct AllocationResult {
   int iterations = 0;       // predictor Newton steps plus active-set iterations
 };
 
+// What one allocation works in, and what it leaves for the next (the warm start: the last
+// iterate and active set, read only with AllocatorOptions::warm_start). Sized by
+// Allocator::workspace() for one rotor set; one per thread that allocates at once.
+struct AllocatorWorkspace {
+  Eigen::VectorXd f;      // current iterate
+  Eigen::VectorXd trial;  // candidate iterate
+  std::vector<std::int8_t> status;
+  std::vector<std::int8_t> trial_status;
+  std::vector<std::uint8_t> tabu;        // 1: barred from release until the next step with progress
+  std::vector<Eigen::Index> tabu_list;   // which entries of tabu are set
+  bool has_previous = false;             // a call has left its iterate here
+};
+
 // Bounded lexicographic least squares, F = argmin over lower <= F <= upper of, in this order:
 //   1. |(Mx, My) - desired| (weighted as in the options),
 //   2. |T - desired|,
@@ -62,17 +75,24 @@ struct AllocationResult {
 // tolerances: rank decisions at 1e-11 of the Gram matrix's scale, and a level is not served by a
 // direction that moves it by less than about 1e-4 of that direction's whole effect (in rows scaled to
 // unit authority), so a rounding-size gain at one level never buys a large loss at the next.
-// Built once per rotor set; allocate() does no heap allocation.
+// Built once per rotor set (the design: constant between two changes of the rotor set);
+// allocate() does no heap allocation.
 class Allocator {
  public:
   explicit Allocator(Effectiveness b, AllocatorOptions options = {});
 
   // All spans have rotor_count() entries; lower <= upper (a failed rotor has lower = upper = 0);
-  // bounds may be infinite. `out` may be the same buffer as `preferred`. Not thread safe: it
-  // works in the allocator's own buffers.
+  // bounds may be infinite. `out` may be the same buffer as `preferred`. Works in `work` (from
+  // workspace()): calls with different workspaces may run at once.
+  AllocationResult allocate(const Eigen::Vector4d& wrench, std::span<const double> lower,
+                            std::span<const double> upper, std::span<const double> preferred,
+                            std::span<double> out, AllocatorWorkspace& work) const;
+  // The same in the allocator's own workspace (one-off uses; not thread safe).
   AllocationResult allocate(const Eigen::Vector4d& wrench, std::span<const double> lower,
                             std::span<const double> upper, std::span<const double> preferred,
                             std::span<double> out);
+  // A workspace sized for this rotor set, holding no previous call.
+  AllocatorWorkspace workspace() const;
 
   const Effectiveness& effectiveness() const { return b_; }
   Eigen::Index rotor_count() const { return b_.cols(); }
@@ -82,22 +102,22 @@ class Allocator {
   struct Subproblem;
   struct Call;
 
-  void start(Call& call);
+  void start(Call& call) const;
   void subproblem_sums(const Call& call, Eigen::Matrix4d& gram, Eigen::Vector4d& target) const;
   Subproblem solve_subproblem(const Eigen::Matrix4d& gram, const Eigen::Vector4d& target,
                               Eigen::Index free_rotors) const;
-  bool exact_phase(Call& call);
-  void predict(Call& call, const Eigen::Vector4d& lambda0, Eigen::Index expected_free);
+  bool exact_phase(Call& call) const;
+  void predict(Call& call, const Eigen::Vector4d& lambda0, Eigen::Index expected_free) const;
   struct DualCounts {
-    Eigen::Index changed = 0;  // rotors whose status differs from status_
+    Eigen::Index changed = 0;  // rotors whose status differs from the workspace's
     Eigen::Index free = 0;
   };
   DualCounts evaluate_dual(const Call& call, const Eigen::Vector4d& eps, const Eigen::Vector4d& lambda,
-                           bool sum_free, Eigen::Matrix4d& gram, Eigen::Vector4d& gradient);
+                           bool sum_free, Eigen::Matrix4d& gram, Eigen::Vector4d& gradient) const;
   bool newton_stage(Call& call, const Eigen::Vector4d& eps, int max_steps, bool& sum_free,
-                    Eigen::Vector4d& lambda, Eigen::Matrix4d& gram, Eigen::Vector4d& gradient);
+                    Eigen::Vector4d& lambda, Eigen::Matrix4d& gram, Eigen::Vector4d& gradient) const;
   Eigen::Index release_candidate(const Call& call, const Subproblem& sub, int& candidates) const;
-  void clear_tabu(Call& call);
+  void clear_tabu(Call& call) const;
 
   Effectiveness b_;            // as given, physical units
   Effectiveness scaled_;       // D b: rows scaled so that B W^-1 B^T has a unit diagonal
@@ -108,31 +128,7 @@ class Allocator {
   int max_iterations_;
   int predictor_min_violations_;
   bool warm_start_;
-  bool has_previous_ = false;
-
- public:
-  // What one allocation leaves for the next (the warm start): the state's field list visits it.
-  // Whether the warm start read back has one status per rotor.
-  bool state_fits() const {
-    return status_.size() == static_cast<std::size_t>(f_.size()) &&
-           std::all_of(status_.begin(), status_.end(), [](std::int8_t s) { return s >= kFree && s <= kFixed; });
-  }
-  template <class V>
-  void visit_state(V& v) {
-    v(has_previous_);
-    v(status_);
-    v(f_);
-  }
-
- private:
-
-  // Per-call workspaces, sized in the constructor.
-  Eigen::VectorXd f_;        // current iterate
-  Eigen::VectorXd trial_;    // candidate iterate
-  std::vector<std::int8_t> status_;
-  std::vector<std::int8_t> trial_status_;
-  std::vector<std::uint8_t> tabu_;        // 1: barred from release until the next step with progress
-  std::vector<Eigen::Index> tabu_list_;   // which entries of tabu_ are set
+  AllocatorWorkspace own_;  // the one-off allocate's
 };
 
 // Whether some lower <= F <= upper gives exactly (weight, 0, 0, 0): PHYSICS.md section 6. Decided

@@ -27,19 +27,15 @@ BodyState initial_state(const BodyModel& model, const scenario::InitialBody& ini
   return s;
 }
 
-BodyRuntime make_body_runtime(const scenario::Scenario& scenario, const scenario::InitialBody& init, BodyModel model,
-                              int world_index, RotorBank& rotors, double control_dt_s) {
-  BodyRuntime b;
+BodyDesign make_body_design(const scenario::Scenario& scenario, const scenario::InitialBody& init, BodyModel model,
+                            int world_index, RotorBank& rotors, double control_dt_s) {
+  BodyDesign b;
   b.model = std::move(model);
   b.spec = &init;
   b.world_index = world_index;
   const auto& rs = scenario.module.rotor;
   b.rotor_begin = rotors.add_body(b.model.rotors, b.model.mass_G.com_m, rs);
   b.rotor_end = rotors.size();
-  const std::size_t n = b.rotor_count();
-  b.lower_F.resize(n);
-  b.upper_F.resize(n);
-  b.out_F.resize(n);
   assembly::Effectiveness effectiveness =
       assembly::effectiveness_matrix(b.model.rotors, b.model.mass_G.com_m, rs.k_thrust_N_per_rad2s2, rs.k_drag_Nm_per_rad2s2);
   if (scenario.controller.type == scenario::ControllerType::Lqr)
@@ -48,6 +44,16 @@ BodyRuntime make_body_runtime(const scenario::Scenario& scenario, const scenario
     b.pid.emplace(scenario.controller.pid, b.model.mass_kg(), b.model.mass_G.inertia_kgm2, control_dt_s);
   b.allocator.emplace(std::move(effectiveness));
   return b;
+}
+
+BodyWork make_body_work(const BodyDesign& b) {
+  const std::size_t n = b.rotor_count();
+  BodyWork w;
+  w.lower_F.resize(n);
+  w.upper_F.resize(n);
+  w.out_F.resize(n);
+  w.allocation = b.allocator->workspace();
+  return w;
 }
 
 LqrController design_body_lqr(const scenario::Scenario& scenario, const BodyModel& model) {
@@ -66,7 +72,7 @@ LqrController design_body_lqr(const scenario::Scenario& scenario, const BodyMode
   return LqrController(scenario.controller.lqr, model.mass_kg(), model.mass_G.inertia_kgm2, model.mass_G.com_m, authority);
 }
 
-Eigen::Vector3d body_position_W(const BodyRuntime& b, const BodyState& s) {
+Eigen::Vector3d body_position_W(const BodyDesign& b, const BodyState& s) {
   return s.com_W - s.q_WB * b.model.mass_G.com_m;
 }
 
@@ -95,22 +101,22 @@ Setpoint hold_setpoint(const scenario::InitialBody& spec, const scenario::Waypoi
 
 }  // namespace
 
-bool guide_body(BodyRuntime& b, double t_s) {
+bool guide_body(const BodyDesign& b, BodyFlight& flight, double t_s) {
   const scenario::InitialBody& spec = *b.spec;
   const auto& wps = spec.waypoints;
   // The waypoint in force: the last one whose t_s has come (none before the first).
-  std::size_t i = BodyRuntime::kNoWaypoint;
+  std::size_t i = BodyFlight::kNoWaypoint;
   if (!wps.empty() && t_s >= wps.front().t_s) {
-    i = b.waypoint == BodyRuntime::kNoWaypoint ? 0 : b.waypoint;
+    i = flight.waypoint == BodyFlight::kNoWaypoint ? 0 : flight.waypoint;
     while (i + 1 < wps.size() && wps[i + 1].t_s <= t_s) ++i;
   }
-  const bool changed = i != b.waypoint || !b.setpoint_set;
-  const bool first = i == BodyRuntime::kNoWaypoint;
+  const bool changed = i != flight.waypoint || !flight.setpoint_set;
+  const bool first = i == BodyFlight::kNoWaypoint;
   if (spec.path == scenario::Path::Steps) {
     if (!changed) return false;  // the setpoint holds
-    b.setpoint = hold_setpoint(spec, first ? start_waypoint(spec) : wps[i]);
-    b.waypoint = i;
-    b.setpoint_set = true;
+    flight.setpoint = hold_setpoint(spec, first ? start_waypoint(spec) : wps[i]);
+    flight.waypoint = i;
+    flight.setpoint_set = true;
     return !first;
   }
   // A linear path moves between the waypoint in force (the start pose before the first) and the
@@ -122,10 +128,10 @@ bool guide_body(BodyRuntime& b, double t_s) {
   const scenario::Waypoint& from = first ? start : wps[i];
   const scenario::Waypoint* to = moving ? &wps[first ? 0 : i + 1] : nullptr;
   if (changed) {
-    b.setpoint = hold_setpoint(spec, from);
-    if (to) b.setpoint.velocity_W = (vec(to->position_m) - vec(from.position_m)) / (to->t_s - from.t_s);
-    b.waypoint = i;
-    b.setpoint_set = true;
+    flight.setpoint = hold_setpoint(spec, from);
+    if (to) flight.setpoint.velocity_W = (vec(to->position_m) - vec(from.position_m)) / (to->t_s - from.t_s);
+    flight.waypoint = i;
+    flight.setpoint_set = true;
   }
   if (to) {
     // Only the interpolated pose changes along a segment; the attitude (a rotation from three
@@ -133,7 +139,7 @@ bool guide_body(BodyRuntime& b, double t_s) {
     const double duration_s = to->t_s - from.t_s;
     const double u = std::clamp((t_s - from.t_s) / duration_s, 0.0, 1.0);
     double f = u;
-    Setpoint& sp = b.setpoint;
+    Setpoint& sp = flight.setpoint;
     if (spec.path == scenario::Path::Smooth) {  // minimum jerk: s(u) and its rate s'(u) / T
       f = u * u * u * (10.0 + u * (-15.0 + 6.0 * u));
       const double rate = 30.0 * u * u * (1.0 - u) * (1.0 - u) / duration_s;
@@ -153,39 +159,42 @@ bool guide_body(BodyRuntime& b, double t_s) {
   return changed && !first;
 }
 
-void control_body(BodyRuntime& b, const BodyState& s, RotorBank& rotors) {
+void control_body(const BodyDesign& b, BodyFlight& f, BodyWork& work, const BodyState& s, const RotorBank& bank,
+                  RotorState& rotors) {
   ControlState cs;
   cs.R_WB = s.q_WB.toRotationMatrix();
   cs.position_W = body_position_W(b, s);
   cs.velocity_W = s.velocity_W;
   cs.omega_B = cs.R_WB.transpose() * s.omega_W;
-  b.wrench_cmd = b.lqr ? b.lqr->update(cs, b.setpoint) : b.pid->update(cs, b.setpoint);
+  f.wrench_cmd = b.lqr ? b.lqr->update(cs, f.setpoint) : b.pid->update(f.pid, cs, f.setpoint);
   const std::size_t n = b.rotor_count();
-  if (b.bounds_version != rotors.bounds_version()) {  // squared bounds change only with faults
-    const auto lower = rotors.lower_rad_s(), upper = rotors.upper_rad_s();
+  if (work.bounds_version != rotors.bounds_version) {  // squared bounds change only with faults
+    const auto& lower = rotors.lower_rad_s;
+    const auto& upper = rotors.upper_rad_s;
     for (std::size_t i = 0; i < n; ++i) {
       const std::size_t r = b.rotor_begin + i;
-      b.lower_F[i] = lower[r] * lower[r];
-      b.upper_F[i] = upper[r] * upper[r];
+      work.lower_F[i] = lower[r] * lower[r];
+      work.upper_F[i] = upper[r] * upper[r];
     }
-    b.bounds_version = rotors.bounds_version();
+    work.bounds_version = rotors.bounds_version;
   }
   // The allocator's model is in w^2 and has no bearing friction: ask it for that much more.
-  Eigen::Vector4d wrench = b.wrench_cmd;
-  wrench.tail<3>() -= rotors.friction_torque_B(b.rotor_begin, b.rotor_end);
+  Eigen::Vector4d wrench = f.wrench_cmd;
+  wrench.tail<3>() -= bank.friction_torque_B(rotors, b.rotor_begin, b.rotor_end);
   // Preferred: the squared speeds the rotors have now (the smallest change from where they are).
-  const auto preferred = rotors.speed_squared_rad2_s2().subspan(b.rotor_begin, n);
-  const assembly::AllocationResult result = b.allocator->allocate(wrench, b.lower_F, b.upper_F, preferred, b.out_F);
-  b.saturated = result.saturated;
-  for (std::size_t i = 0; i < n; ++i) rotors.set_command(b.rotor_begin + i, std::sqrt(std::max(b.out_F[i], 0.0)));
+  const auto preferred = std::span<const double>(rotors.speed_sq_rad2_s2).subspan(b.rotor_begin, n);
+  const assembly::AllocationResult result =
+      b.allocator->allocate(wrench, work.lower_F, work.upper_F, preferred, work.out_F, work.allocation);
+  f.saturated = result.saturated;
+  for (std::size_t i = 0; i < n; ++i) rotors.set_command(b.rotor_begin + i, std::sqrt(std::max(work.out_F[i], 0.0)));
 }
 
-Wrench body_loads_B(const BodyRuntime& b, const BodyState& s, const assembly::DragSpec& drag, RotorBank& rotors,
-                    double dt_s) {
+Wrench body_loads_B(const BodyDesign& b, const BodyState& s, const assembly::DragSpec& drag, RotorBank& bank,
+                    RotorState& rotors, double dt_s) {
   const Eigen::Matrix3d R_BW = s.q_WB.conjugate().toRotationMatrix();
   const Eigen::Vector3d omega_B = R_BW * s.omega_W;
   const Eigen::Vector3d velocity_B = R_BW * s.velocity_W;
-  const Wrench rotor = rotors.advance(b.rotor_begin, b.rotor_end, dt_s, omega_B);
+  const Wrench rotor = bank.advance(rotors, b.rotor_begin, b.rotor_end, dt_s, omega_B);
   const Wrench air = body_drag(b.model.module_centres_B, drag, velocity_B, omega_B);
   return Wrench{rotor.force_B + air.force_B, rotor.torque_B + air.torque_B};
 }

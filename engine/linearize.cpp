@@ -24,11 +24,12 @@ BodyDynamics::BodyDynamics(const BodyModel& body, const assembly::ModuleSpec& mo
       module_centres_B_(body.module_centres_B),
       drag_(module.drag) {
   bank_.add_body(body.rotors, body.mass_G.com_m, module.rotor);
+  rotors_ = bank_.initial_state();
 }
 
 StateVector BodyDynamics::derivative(const StateVector& x, const Eigen::VectorXd& w_rad_s) {
   // set_speed records no dw/dt: steady rotors, no spin-up torque.
-  for (Eigen::Index j = 0; j < w_rad_s.size(); ++j) bank_.set_speed(static_cast<std::size_t>(j), w_rad_s(j));
+  for (Eigen::Index j = 0; j < w_rad_s.size(); ++j) rotors_.set_speed(static_cast<std::size_t>(j), w_rad_s(j));
   const double phi = x(assembly::kRoll), theta = x(assembly::kPitch), psi = x(assembly::kYaw);
   const Eigen::Vector3d v_B = x.segment<3>(assembly::kVelU);
   const Eigen::Vector3d omega_B = x.segment<3>(assembly::kRateP);
@@ -39,7 +40,7 @@ StateVector BodyDynamics::derivative(const StateVector& x, const Eigen::VectorXd
       ss * ct, ss * st * sp + cs * cp, ss * st * cp - cs * sp,      //
       -st, ct * sp, ct * cp;
 
-  const Wrench rotor = bank_.body_wrench(0, bank_.size(), omega_B);
+  const Wrench rotor = bank_.body_wrench(rotors_, 0, bank_.size(), omega_B);
   const Wrench drag = body_drag(module_centres_B_, drag_, v_B, omega_B);
   const Eigen::Vector3d gravity_B = R_WB.transpose() * Eigen::Vector3d(0, 0, -kGravity_m_s2);
 

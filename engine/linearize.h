@@ -27,6 +27,7 @@ class BodyDynamics {
 
  private:
   RotorBank bank_;
+  RotorState rotors_;  // the speeds of the point being evaluated
   double mass_kg_;
   Eigen::Matrix3d inertia_kgm2_, inertia_inv_;
   std::vector<Eigen::Vector3d> module_centres_B_;

@@ -71,12 +71,12 @@ class LqrController {
   LqrController(const LqrWeights& weights, double mass_kg, const Eigen::Matrix3d& inertia_B, const Eigen::Vector3d& com_G,
                 const Eigen::Vector3d& torque_authority_Nm);
 
-  // Thrust along body z [N] and torques about the body axes at the com [N m], as CascadedPid.
+  // Thrust along body z [N] and torques about the body axes at the com [N m], as CascadedPid (stateless:
+  // nothing is carried from one update to the next).
   // Attitude guidance holds the altitude and tracks the attitude as a reference on the angle
   // states (the horizontal position and velocity errors are left out), with the hover thrust
   // divided by the commanded tilt's cosine.
   Eigen::Vector4d update(const ControlState& s, const Setpoint& sp) const;
-  void reset() {}  // stateless: the same interface as CascadedPid
 
   // The error state x_err that update() feeds back.
   assembly::StateVector error_state(const ControlState& s, const Setpoint& sp) const;

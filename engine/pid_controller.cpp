@@ -17,12 +17,7 @@ Eigen::Vector3d vee(const Eigen::Matrix3d& m) { return Eigen::Vector3d(m(2, 1), 
 CascadedPid::CascadedPid(const scenario::PidSpec& gains, double mass_kg, const Eigen::Matrix3d& inertia_B, double dt_s)
     : g_(gains), mass_kg_(mass_kg), inertia_B_(inertia_B), dt_s_(dt_s) {}
 
-void CascadedPid::reset() {
-  position_integral_.setZero();
-  rate_integral_.setZero();
-}
-
-Eigen::Vector4d CascadedPid::update(const ControlState& s, const Setpoint& sp) {
+Eigen::Vector4d CascadedPid::update(PidState& state, const ControlState& s, const Setpoint& sp) const {
   // Position loop: commanded acceleration, then the thrust vector that gives it against gravity.
   const Eigen::Vector3d error = sp.position_W - s.position_W;
   // The integral only trims the last centimetres: it runs within kIntegralBand_m of the setpoint
@@ -32,12 +27,12 @@ Eigen::Vector4d CascadedPid::update(const ControlState& s, const Setpoint& sp) {
   const double integral_limit = g_.position_ki_per_s3 > 0 ? 2.0 / g_.position_ki_per_s3 : 0.0;
   for (int i = 0; i < 3; ++i)
     if (std::abs(error[i]) < kIntegralBand_m)
-      position_integral_[i] = std::clamp(position_integral_[i] + error[i] * dt_s_, -integral_limit, integral_limit);
+      state.position_integral[i] = std::clamp(state.position_integral[i] + error[i] * dt_s_, -integral_limit, integral_limit);
   // The damping acts on the velocity error (v_ref - v), so that a moving reference is tracked
   // without the kd v / kp lag. Written as -(v - v_ref): with v_ref = 0 that is bit for bit the
   // -v of a held waypoint (v - 0 is v exactly, signed zeros included).
   Eigen::Vector3d accel = g_.position_kp_per_s2 * error - g_.position_kd_per_s * (s.velocity_W - sp.velocity_W) +
-                          g_.position_ki_per_s3 * position_integral_;
+                          g_.position_ki_per_s3 * state.position_integral;
   if (!sp.acceleration_W.isZero()) accel += sp.acceleration_W;  // not `+ 0`: it would turn -0 into +0
   Eigen::Vector3d thrust_W = mass_kg_ * (accel + Eigen::Vector3d(0, 0, kGravity));
   thrust_W.z() = std::max(thrust_W.z(), 0.1 * mass_kg_ * kGravity);  // never command a dive thrust-down
@@ -70,8 +65,8 @@ Eigen::Vector4d CascadedPid::update(const ControlState& s, const Setpoint& sp) {
   // Rate loop: angular acceleration command through the body's inertia, plus the gyroscopic term.
   const Eigen::Vector3d rate_error = rate_cmd - s.omega_B;
   const double rate_limit = g_.rate_ki_per_s2 > 0 ? 5.0 / g_.rate_ki_per_s2 : 0.0;
-  rate_integral_ = (rate_integral_ + rate_error * dt_s_).cwiseMax(-rate_limit).cwiseMin(rate_limit);
-  const Eigen::Vector3d alpha = g_.rate_kp_per_s * rate_error + g_.rate_ki_per_s2 * rate_integral_;
+  state.rate_integral = (state.rate_integral + rate_error * dt_s_).cwiseMax(-rate_limit).cwiseMin(rate_limit);
+  const Eigen::Vector3d alpha = g_.rate_kp_per_s * rate_error + g_.rate_ki_per_s2 * state.rate_integral;
   const Eigen::Vector3d torque = inertia_B_ * alpha + s.omega_B.cross(inertia_B_ * s.omega_B);
   return Eigen::Vector4d(std::max(thrust_N, 0.0), torque.x(), torque.y(), torque.z());
 }

@@ -31,26 +31,29 @@ struct ControlState {
   Eigen::Vector3d omega_B;
 };
 
-// Output: thrust along body z [N] and torques about the body axes at the com [N m].
+// The PID's integrators: what its updates carry from one to the next (the State's).
+struct PidState {
+  Eigen::Vector3d position_integral = Eigen::Vector3d::Zero();
+  Eigen::Vector3d rate_integral = Eigen::Vector3d::Zero();
+};
+template <class V>
+void visit_fields(V& v, PidState& s) {
+  v(s.position_integral);
+  v(s.rate_integral);
+}
+
+// Output: thrust along body z [N] and torques about the body axes at the com [N m]. The gains
+// and the body's mass properties (the design, the Model's); the integrators are passed in.
 class CascadedPid {
  public:
   CascadedPid(const scenario::PidSpec& gains, double mass_kg, const Eigen::Matrix3d& inertia_B, double dt_s);
-  Eigen::Vector4d update(const ControlState& s, const Setpoint& sp);
-  void reset();
-  // The integrators: what the state's field list visits.
-  template <class V>
-  void visit_state(V& v) {
-    v(position_integral_);
-    v(rate_integral_);
-  }
+  Eigen::Vector4d update(PidState& state, const ControlState& s, const Setpoint& sp) const;
 
  private:
   scenario::PidSpec g_;
   double mass_kg_;
   Eigen::Matrix3d inertia_B_;
   double dt_s_;
-  Eigen::Vector3d position_integral_ = Eigen::Vector3d::Zero();
-  Eigen::Vector3d rate_integral_ = Eigen::Vector3d::Zero();
 };
 
 }  // namespace ftasim::engine

@@ -127,43 +127,45 @@ void RunRecorder::add_file(const std::string& name, const std::string& contents)
 
 void RunRecorder::record(const Simulation& sim) {
   const double t = sim.time_s();
-  const RotorBank& rotors = sim.rotors();
+  const RotorBank& bank = sim.rotors();
+  const RotorState& rotors = sim.rotor_state();
   const double k_T = sim.scenario().module.rotor.k_thrust_N_per_rad2s2;
   for (int b = 0; b < sim.body_count(); ++b) {
-    const BodyRuntime& body = sim.body(b);
+    const BodyDesign& body = sim.body(b);
+    const BodyFlight& flight = sim.flight(b);
     const BodyState s = sim.body_state(b);
     const Eigen::Matrix3d R = s.q_WB.toRotationMatrix();
     const Eigen::Vector3d p = sim.body_position_W(b), rpy = rpy_deg(R), omega_B = R.transpose() * s.omega_W;
     double w_min = 1e300, w_max = 0, w_sum = 0, thrust_max = 0;
     for (std::size_t i = body.rotor_begin; i < body.rotor_end; ++i) {
-      const double w = rotors.speed_rad_s()[i];
+      const double w = rotors.speed_rad_s[i];
       w_min = std::min(w_min, w);
       w_max = std::max(w_max, w);
       w_sum += w;
-      const double top = rotors.upper_rad_s()[i];
+      const double top = rotors.upper_rad_s[i];
       thrust_max += body.model.rotors[i - body.rotor_begin].efficiency * k_T * top * top;
     }
     const std::size_t n = body.rotor_end - body.rotor_begin;
-    const Setpoint& sp = body.setpoint;
+    const Setpoint& sp = flight.setpoint;
     row_.clear();
     fmt::format_to(std::back_inserter(row_), "{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{}\n",
                    t, body.id.value, p.x(), p.y(), p.z(), rpy.x(), rpy.y(), rpy.z(), s.velocity_W.x(), s.velocity_W.y(),
                    s.velocity_W.z(), omega_B.x(), omega_B.y(), omega_B.z(), sp.position_W.x(), sp.position_W.y(),
-                   sp.position_W.z(), sp.yaw_rad * kRadToDeg, body.wrench_cmd[0], thrust_max,
+                   sp.position_W.z(), sp.yaw_rad * kRadToDeg, flight.wrench_cmd[0], thrust_max,
                    body.model.mass_kg() * kGravity, w_min, w_sum / static_cast<double>(n), w_max,
-                   body.saturated ? 1 : 0);
+                   flight.saturated ? 1 : 0);
     timeseries_->write(row_);
   }
   sim.module_poses(pose7_, body_of_module_);
   for (std::size_t i = 0; i < rotors.size(); ++i) {
-    const std::size_t id = static_cast<std::size_t>(rotors.rotor_id()[i]);
-    speeds_[id] = rotors.speed_rad_s()[i];
-    flags_[id] = static_cast<std::uint8_t>((rotors.failed()[i] ? kRotorFailed : 0));
+    const std::size_t id = static_cast<std::size_t>(bank.rotor_id()[i]);
+    speeds_[id] = rotors.speed_rad_s[i];
+    flags_[id] = static_cast<std::uint8_t>((rotors.failed[i] ? kRotorFailed : 0));
   }
   for (int b = 0; b < sim.body_count(); ++b) {
-    if (!sim.body(b).saturated) continue;
+    if (!sim.flight(b).saturated) continue;
     for (std::size_t i = sim.body(b).rotor_begin; i < sim.body(b).rotor_end; ++i)
-      flags_[static_cast<std::size_t>(rotors.rotor_id()[i])] |= kRotorSaturated;
+      flags_[static_cast<std::size_t>(bank.rotor_id()[i])] |= kRotorSaturated;
   }
   replay_->write_frame(t, pose7_, body_of_module_, speeds_, flags_);
 }
@@ -188,7 +190,7 @@ nlohmann::json run_summary(const Simulation& sim) {
   j["status"] = status_name(sim.status());
   j["final_position_error_m"] = sim.position_error_m();
   j["max_tilt_deg"] = sim.max_tilt_deg();
-  j["rotor_energy_J"] = sim.rotors().shaft_energy_J();
+  j["rotor_energy_J"] = sim.rotor_state().shaft_energy_J;
   j["bodies"] = sim.body_count();
   j["modules"] = sim.module_count();
   j["rotors"] = sim.rotors().size();

@@ -35,31 +35,28 @@ std::size_t RotorBank::add_body(std::span<const assembly::Rotor> rotors, const E
     time_constant_.push_back(spec.motor_time_constant_s);
     w_min_.push_back(spec.speed_min_rad_s);
     w_max_.push_back(spec.speed_max_rad_s);
-    lower_.push_back(spec.speed_min_rad_s);
-    upper_.push_back(spec.speed_max_rad_s);
-    speed_.push_back(0.0);
-    speed_sq_.push_back(0.0);
-    command_.push_back(0.0);
-    accel_.push_back(0.0);
     keep_.push_back(0.0);  // sized with the others: prepare_lag then fills it without allocating
-    failed_.push_back(0);
-    stopped_.push_back(0);
     rotor_id_.push_back(r.id.value);
   }
   return first;
 }
 
-void RotorBank::set_speed(std::size_t i, double w_rad_s) {
-  speed_[i] = w_rad_s;
-  speed_sq_[i] = w_rad_s * w_rad_s;
-  accel_[i] = 0.0;
+RotorState RotorBank::initial_state() const {
+  const std::size_t n = size();
+  RotorState s;
+  s.speed_rad_s.assign(n, 0.0);
+  s.speed_sq_rad2_s2.assign(n, 0.0);
+  s.command_rad_s.assign(n, 0.0);
+  s.accel_rad_s2.assign(n, 0.0);
+  s.lower_rad_s = w_min_;
+  s.upper_rad_s = w_max_;
+  s.failed.assign(n, 0);
+  s.stopped.assign(n, 0);
+  return s;
 }
 
-void RotorBank::hold_commands() {
-  for (std::size_t i = 0; i < size(); ++i) set_speed(i, command_[i]);
-}
-
-void RotorBank::take_state(const RotorBank& old) {
+RotorState RotorBank::take_state(const RotorBank& old, const RotorState& o) const {
+  RotorState s = initial_state();
   std::int32_t max_id = -1;
   for (const std::int32_t id : old.rotor_id_) max_id = std::max(max_id, id);
   std::vector<std::int64_t> old_index(static_cast<std::size_t>(max_id + 1), -1);
@@ -68,37 +65,32 @@ void RotorBank::take_state(const RotorBank& old) {
     const std::int32_t id = rotor_id_[i];
     if (id > max_id || old_index[static_cast<std::size_t>(id)] < 0) continue;
     const auto j = static_cast<std::size_t>(old_index[static_cast<std::size_t>(id)]);
-    if (old.failed_[j]) set_failed(i, true);
-    if (old.stopped_[j]) stop(i);
-    speed_[i] = old.speed_[j];
-    speed_sq_[i] = old.speed_sq_[j];
-    accel_[i] = old.accel_[j];
-    command_[i] = old.command_[j];
+    if (o.failed[j]) set_failed(s, i, true);
+    if (o.stopped[j]) s.stop(i);
+    s.speed_rad_s[i] = o.speed_rad_s[j];
+    s.speed_sq_rad2_s2[i] = o.speed_sq_rad2_s2[j];
+    s.accel_rad_s2[i] = o.accel_rad_s2[j];
+    s.command_rad_s[i] = o.command_rad_s[j];
   }
-  shaft_energy_J_ = old.shaft_energy_J_;
-  ++bounds_version_;  // the bodies' cached squared bounds must be rebuilt
+  s.shaft_energy_J = o.shaft_energy_J;
+  s.bounds_version = o.bounds_version + 1;  // the bodies' cached squared bounds must be rebuilt
+  return s;
 }
 
-void RotorBank::set_failed(std::size_t i, bool failed) {
-  ++bounds_version_;
-  failed_[i] = failed ? 1 : 0;
-  const bool off = failed || stopped_[i];
-  lower_[i] = off ? 0.0 : w_min_[i];
-  upper_[i] = off ? 0.0 : w_max_[i];
-  set_command(i, command_[i]);  // the command stays within the new bounds
-}
-
-void RotorBank::stop(std::size_t i) {
-  ++bounds_version_;
-  stopped_[i] = 1;
-  lower_[i] = upper_[i] = command_[i] = 0.0;
+void RotorBank::set_failed(RotorState& s, std::size_t i, bool failed) const {
+  ++s.bounds_version;
+  s.failed[i] = failed ? 1 : 0;
+  const bool off = failed || s.stopped[i];
+  s.lower_rad_s[i] = off ? 0.0 : w_min_[i];
+  s.upper_rad_s[i] = off ? 0.0 : w_max_[i];
+  s.set_command(i, s.command_rad_s[i]);  // the command stays within the new bounds
 }
 
 void RotorBank::prepare_lag(double dt_s) {
   if (dt_s == keep_dt_s_) return;  // the lag factor depends on dt only: one exp per rotor per run
-  keep_.resize(speed_.size());
+  keep_.resize(size());
   // A zero time constant means an ideal motor that follows its command at once.
-  for (std::size_t i = 0; i < speed_.size(); ++i)
+  for (std::size_t i = 0; i < size(); ++i)
     keep_[i] = time_constant_[i] > 0.0 ? std::exp(-dt_s / time_constant_[i]) : 0.0;
   keep_dt_s_ = dt_s;
 }
@@ -138,15 +130,15 @@ struct Accumulators {
 struct RotorBank::Kernel {
   // The motor lag over one step; returns the new speed, sets w^2 and dw/dt.
   template <class V>
-  static V lag(RotorBank& r, std::size_t i, double inv_dt, V& w2, V& a) {
-    const V target = load_as(V{}, r.command_, i);  // within the bounds: set_command clamps
-    const V before = load_as(V{}, r.speed_, i);
+  static V lag(const RotorBank& r, RotorState& s, std::size_t i, double inv_dt, V& w2, V& a) {
+    const V target = load_as(V{}, s.command_rad_s, i);  // within the bounds: set_command clamps
+    const V before = load_as(V{}, s.speed_rad_s, i);
     const V w = target + (before - target) * load_as(V{}, r.keep_, i);
     w2 = w * w;
     a = (w - before) * inv_dt;
-    store_to(r.speed_, i, w);
-    store_to(r.speed_sq_, i, w2);
-    store_to(r.accel_, i, a);
+    store_to(s.speed_rad_s, i, w);
+    store_to(s.speed_sq_rad2_s2, i, w2);
+    store_to(s.accel_rad_s2, i, a);
     return w;
   }
 
@@ -177,7 +169,7 @@ struct RotorBank::Kernel {
   }
 };
 
-void RotorBank::update_motors(double dt_s) {
+void RotorBank::update_motors(RotorState& s, double dt_s) {
   prepare_lag(dt_s);
   const double inv_dt = 1.0 / dt_s;
   // s * s (k_D w^2 + k_F w) w: the aerodynamic and friction shaft power (s = +-1, w >= 0).
@@ -186,25 +178,26 @@ void RotorBank::update_motors(double dt_s) {
       0, size(),
       [&](std::size_t i) {
         Lanes w2, a;
-        const Lanes w = Kernel::lag(*this, i, inv_dt, w2, a);
+        const Lanes w = Kernel::lag(*this, s, i, inv_dt, w2, a);
         power_W += load_lanes(spin_.data() + i) * Kernel::reaction(*this, i, w, w2) * w;
       },
       [&](std::size_t i, std::size_t l) {
         double w2, a;
-        const double w = Kernel::lag(*this, i, inv_dt, w2, a);
+        const double w = Kernel::lag(*this, s, i, inv_dt, w2, a);
         power_W[l] += spin_[i] * Kernel::reaction(*this, i, w, w2) * w;
       });
-  shaft_energy_J_ += lanes_total(power_W) * dt_s;
+  s.shaft_energy_J += lanes_total(power_W) * dt_s;
 }
 
-Wrench RotorBank::advance(std::size_t begin, std::size_t end, double dt_s, const Eigen::Vector3d& omega_B) {
+Wrench RotorBank::advance(RotorState& s, std::size_t begin, std::size_t end, double dt_s,
+                          const Eigen::Vector3d& omega_B) {
   prepare_lag(dt_s);
-  const RotorSums sums = advance_sums(begin, end, dt_s);
-  add_shaft_energy(sums.energy_J(dt_s));
+  const RotorSums sums = advance_sums(s, begin, end, dt_s);
+  s.add_shaft_energy(sums.energy_J(dt_s));
   return sums.total(omega_B);
 }
 
-RotorSums RotorBank::advance_sums(std::size_t begin, std::size_t end, double dt_s) {
+RotorSums RotorBank::advance_sums(RotorState& s, std::size_t begin, std::size_t end, double dt_s) const {
   // update_motors and body_wrench fused: the same arithmetic as the two in turn, one pass.
   const double inv_dt = 1.0 / dt_s;
   Accumulators sums;
@@ -213,14 +206,14 @@ RotorSums RotorBank::advance_sums(std::size_t begin, std::size_t end, double dt_
       begin, end,
       [&](std::size_t i) {
         Lanes w2, a;
-        const Lanes w = Kernel::lag(*this, i, inv_dt, w2, a);
+        const Lanes w = Kernel::lag(*this, s, i, inv_dt, w2, a);
         const Lanes react = Kernel::reaction(*this, i, w, w2);
         power_W += load_lanes(spin_.data() + i) * react * w;
         Kernel::wrench(*this, i, w, w2, a, react, [&](Lanes Accumulators::*sum, Lanes v) { sums.*sum += v; });
       },
       [&](std::size_t i, std::size_t l) {
         double w2, a;
-        const double w = Kernel::lag(*this, i, inv_dt, w2, a);
+        const double w = Kernel::lag(*this, s, i, inv_dt, w2, a);
         const double react = Kernel::reaction(*this, i, w, w2);
         power_W[l] += spin_[i] * react * w;
         Kernel::wrench(*this, i, w, w2, a, react, [&](Lanes Accumulators::*sum, double v) { (sums.*sum)[l] += v; });
@@ -231,19 +224,20 @@ RotorSums RotorBank::advance_sums(std::size_t begin, std::size_t end, double dt_
   return out;
 }
 
-Wrench RotorBank::body_wrench(std::size_t begin, std::size_t end, const Eigen::Vector3d& omega_B) const {
+Wrench RotorBank::body_wrench(const RotorState& s, std::size_t begin, std::size_t end,
+                              const Eigen::Vector3d& omega_B) const {
   Accumulators acc;
   auto& sums = acc;
   for_each_block(
       begin, end,
       [&](std::size_t i) {
-        const Lanes w = load_lanes(speed_.data() + i), w2 = load_lanes(speed_sq_.data() + i);
-        Kernel::wrench(*this, i, w, w2, load_lanes(accel_.data() + i), Kernel::reaction(*this, i, w, w2),
+        const Lanes w = load_lanes(s.speed_rad_s.data() + i), w2 = load_lanes(s.speed_sq_rad2_s2.data() + i);
+        Kernel::wrench(*this, i, w, w2, load_lanes(s.accel_rad_s2.data() + i), Kernel::reaction(*this, i, w, w2),
                        [&](Lanes Accumulators::*sum, Lanes v) { sums.*sum += v; });
       },
       [&](std::size_t i, std::size_t l) {
-        const double w = speed_[i], w2 = speed_sq_[i];
-        Kernel::wrench(*this, i, w, w2, accel_[i], Kernel::reaction(*this, i, w, w2),
+        const double w = s.speed_rad_s[i], w2 = s.speed_sq_rad2_s2[i];
+        Kernel::wrench(*this, i, w, w2, s.accel_rad_s2[i], Kernel::reaction(*this, i, w, w2),
                        [&](Lanes Accumulators::*sum, double v) { (sums.*sum)[l] += v; });
       });
   RotorSums out;
@@ -252,18 +246,18 @@ Wrench RotorBank::body_wrench(std::size_t begin, std::size_t end, const Eigen::V
   return out.total(omega_B);
 }
 
-Eigen::Vector3d RotorBank::friction_torque_B(std::size_t begin, std::size_t end) const {
+Eigen::Vector3d RotorBank::friction_torque_B(const RotorState& s, std::size_t begin, std::size_t end) const {
   Lanes tx{}, ty{}, tz{};
   for_each_block(
       begin, end,
       [&](std::size_t i) {
-        const Lanes t = -load_lanes(spin_friction_.data() + i) * load_lanes(speed_.data() + i);
+        const Lanes t = -load_lanes(spin_friction_.data() + i) * load_lanes(s.speed_rad_s.data() + i);
         tx += t * load_lanes(axis_x_.data() + i);
         ty += t * load_lanes(axis_y_.data() + i);
         tz += t * load_lanes(axis_z_.data() + i);
       },
       [&](std::size_t i, std::size_t l) {
-        const double t = -spin_friction_[i] * speed_[i];
+        const double t = -spin_friction_[i] * s.speed_rad_s[i];
         tx[l] += t * axis_x_[i];
         ty[l] += t * axis_y_[i];
         tz[l] += t * axis_z_[i];

@@ -16,6 +16,7 @@
 #include "assembly/allocation.h"
 #include "engine/body_model.h"
 #include "engine/body_runtime.h"
+#include "engine/model.h"
 #include "engine/docking.h"
 #include "engine/bullet/physics_world.h"
 #include "engine/events.h"
@@ -24,6 +25,7 @@
 #include "engine/rotor_bank.h"
 #include "engine/run_status.h"
 #include "engine/scenario.h"
+#include "engine/state.h"
 #include "engine/stage_profile.h"
 #include "engine/state_file.h"
 #include "engine/step_executor.h"
@@ -48,37 +50,43 @@ class Simulation {
   int threads() const { return executor_.threads(); }
 
   void step();
-  bool finished() const { return done_; }
-  double time_s() const { return static_cast<double>(steps_) * dt_s_; }
-  std::int64_t steps() const { return steps_; }
-  double dt_s() const { return dt_s_; }
+  bool finished() const { return state_.done; }
+  double time_s() const { return static_cast<double>(state_.steps) * model_.dt_s; }
+  std::int64_t steps() const { return state_.steps; }
+  double dt_s() const { return model_.dt_s; }
 
-  int body_count() const { return static_cast<int>(bodies_.size()); }
-  // Body b (an index among the bodies flying now) and its stable id (BodyRuntime::id).
-  BodyId body_id(int b) const { return bodies_[b].id; }
-  const BodyRuntime& body(int b) const { return bodies_[b]; }
+  // What does not change between two merges, and what does (engine/model.h, engine/state.h).
+  const Model& model() const { return model_; }
+  const State& state() const { return state_; }
+
+  int body_count() const { return static_cast<int>(model_.bodies.size()); }
+  // Body b (an index among the bodies flying now): its stable id, design and flight state.
+  BodyId body_id(int b) const { return model_.bodies[static_cast<std::size_t>(b)].id; }
+  const BodyDesign& body(int b) const { return model_.bodies[static_cast<std::size_t>(b)]; }
+  const BodyFlight& flight(int b) const { return state_.bodies[static_cast<std::size_t>(b)]; }
   // The index of the flying body with this id. An id of no body flying now (merged into another,
   // or never made) is a broken invariant: ids are never reused, so an id kept across a merge is
   // refused rather than finding whichever body took its place.
   int index_of(BodyId id) const;
-  const BodyRuntime& body(BodyId id) const { return bodies_[static_cast<std::size_t>(index_of(id))]; }
+  const BodyDesign& body(BodyId id) const { return body(index_of(id)); }
   BodyState body_state(BodyId id) const { return body_state(index_of(id)); }
-  BodyState body_state(int b) const { return world_->state(bodies_[b].world_index); }
+  BodyState body_state(int b) const { return world_->state(model_.bodies[static_cast<std::size_t>(b)].world_index); }
   // The body's geometric centre (what positions in scenario files and waypoints refer to).
   Eigen::Vector3d body_position_W(int b) const;
-  const RotorBank& rotors() const { return rotors_; }
+  const RotorBank& rotors() const { return model_.rotors; }
+  const RotorState& rotor_state() const { return state_.rotors; }
   PhysicsWorld& world() { return *world_; }
   const scenario::Scenario& scenario() const { return scenario_; }
-  int module_count() const { return module_count_; }
-  bool record_due() const { return steps_ % record_every_ == 0; }
+  int module_count() const { return model_.module_count; }
+  bool record_due() const { return state_.steps % model_.record_every == 0; }
 
   // Every module's world pose (centroid x y z, quaternion w x y z), module order; the id of the
   // body each belongs to.
   void module_poses(std::span<double> pose7, std::span<std::uint16_t> body_of_module) const;
 
   // Ok, or why the run stopped early.
-  RunStatus status() const { return status_; }
-  double max_tilt_deg() const { return max_tilt_deg_; }
+  RunStatus status() const { return state_.status; }
+  double max_tilt_deg() const { return state_.max_tilt_deg; }
   // Distance of each body's geometric centre from its setpoint (the altitude difference only in
   // attitude guidance, which does not hold x and y), largest over the bodies that did not crash.
   double position_error_m() const;
@@ -86,12 +94,12 @@ class Simulation {
   std::vector<Event> take_events();
 
   // Bodies that crashed so far, and bodies resting on the ground now.
-  int bodies_crashed() const { return bodies_crashed_; }
+  int bodies_crashed() const { return state_.bodies_crashed; }
   int bodies_landed() const;
 
   // Docking so far: merges done, captures released without a latch.
-  int merges() const { return merges_; }
-  int captures_failed() const { return captures_failed_; }
+  int merges() const { return state_.merges; }
+  int captures_failed() const { return state_.captures_failed; }
   // Wall time of each merge so far, s (for profiles and benchmarks; never written to outputs).
   const std::vector<double>& merge_wall_s() const { return merge_wall_s_; }
   // Whether one body holds every module of the target assembly (each then exactly in its slot).
@@ -104,38 +112,14 @@ class Simulation {
     double max_attitude_error_deg = 0;
   };
   SlotErrors slot_errors() const;
-  // Latch pairs being watched (candidates for docking between the current bodies).
-  struct Docking {
-    int body_a = 0, body_b = 0;  // indices into the current bodies
-    DockingPair pair;
-    LatchPair latch;
-    bool colliding = true;       // false while captured
-    // docking.pull constraint: the PhysicsWorld pull while captured (-1, or a handle that the
-    // world removed with a merged body, when there is none yet).
-    PullId pull;
-    // After backing off, the arriving body flies back in from its stand-off point towards its
-    // script's target at docking.approach_speed_m_s, from retry_since_s (NaN: not retrying).
-    double retry_since_s = std::numeric_limits<double>::quiet_NaN();
-    Eigen::Vector3d retry_from_W = Eigen::Vector3d::Zero();
-    std::optional<Eigen::Vector3d> retry_target_W;  // the script's target, taken when the retry starts
-    // Captured, backing off or retrying: looked at every step (the others on control steps).
-    bool active() const { return latch.state() != LatchState::Free || latch.backing_off() || !std::isnan(retry_since_s); }
-  };
-  const std::vector<Docking>& docking() const { return docking_; }
   const StageProfile& profile() const { return profile_; }
 
-  // StateHash (engine/state_hash.h) of the state's field list (visit_state): time and step, the
-  // run's accumulators and counts, every body's pose and velocities, phase, script progress,
-  // setpoint, controller integrators and allocator warm start, every rotor's speed, command and
-  // bounds, every latch pair's state. Equal hashes at equal times are what the thread-count
-  // identity test compares. Not yet in it: Bullet's contact manifolds (their warm-start impulses).
+  // StateHash (engine/state_hash.h) of the state's field list (visit_state in engine/state.h,
+  // then Bullet's side, engine/world_state.h): equal hashes at equal times are what the
+  // thread-count and restore identity tests compare.
   std::uint64_t state_hash() const;
-  // Every merge so far, in order: which two bodies made which (the model's history: a restored
-  // state recompiles each body's model and script from it).
-  struct MergeRecord {
-    std::uint64_t receiving = 0, arriving = 0, merged = 0;  // BodyId values
-  };
-  const std::vector<MergeRecord>& merge_log() const { return merge_log_; }
+  // Every merge so far, in order: which two bodies made which.
+  const std::vector<MergeRecord>& merge_log() const { return model_.merge_log; }
 
  private:
   void sense();
@@ -143,14 +127,15 @@ class Simulation {
   void control();
   void apply_loads();  // motor lag, rotor and drag loads into Bullet, and the captures' pull (wrench or constraint)
   void dock();         // the latch pairs: capture, release, back-off, latch and merge
-  void merge(std::size_t docking_index);
+  void merge(std::size_t pair_index);
   void find_docking_candidates();
   std::array<BodyId, 2> pair_ids(int receiving, int arriving) const;
   void integrate();
-  // After the bodies or the bank changed (start, merge): the rotor blocks and energy slots.
+  // After the bodies or the bank changed (start, merge, restore): the work slots and the rotor
+  // blocks and energy slots.
   void plan_parallel_work();
-  // The state's one field list: what state_hash() hashes and save_state() writes, and what a
-  // restore reads back into the bodies rebuilt from the structure (restore).
+  // The field list (engine/state.h) and Bullet's side: what state_hash() hashes and save_state()
+  // writes, and what a restore reads back into the bodies rebuilt from the structure (restore).
   template <class V>
   void visit_state(V& v);
   void restore(std::string_view body);
@@ -165,29 +150,16 @@ class Simulation {
   // dropped; the run ends if sim.stop_on_crash or no body flies any more.
   void crash(int body, double speed_m_s, double tilt_deg);
   // Resting with nowhere higher to go: the rotors idle and the controller waits.
-  bool idles(const BodyRuntime& b) const;
+  bool idles(const BodyDesign& d, const BodyFlight& f) const;
 
   scenario::Scenario scenario_;
-  double dt_s_;
-  std::int64_t control_every_, record_every_, total_steps_;
-  std::int64_t steps_ = 0;
+  Model model_;
+  State state_;
   std::unique_ptr<PhysicsWorld> world_;  // a new one when a saved state is restored
-  RotorBank rotors_;
-  std::vector<BodyRuntime> bodies_;
-  std::vector<BodyState> states_;
-  int module_count_ = 0;
-  bool done_ = false;
-  RunStatus status_ = RunStatus::Ok;
-  double max_tilt_deg_ = 0.0;
+  std::vector<BodyWork> work_;           // per body: its control scratch (neither model nor state)
   std::vector<Event> events_;
   StageProfile profile_;
-  std::vector<Docking> docking_;
-  std::deque<scenario::InitialBody> merged_specs_;  // the scripts of merged bodies (stable addresses)
-  int merges_ = 0, captures_failed_ = 0, bodies_crashed_ = 0;
-  int active_pairs_ = 0;  // pairs for which Docking::active(): the others are looked at on control steps
-  BodyId next_body_id_{0};  // BodyRuntime::id of the next body made
   std::vector<double> merge_wall_s_;
-  std::vector<MergeRecord> merge_log_;
   WorldState restored_world_;  // restore: the world's state as read, until the world is rebuilt
 
   // The parallel stages' layout (plan_parallel_work) and per-step slots, sized at the start and at

@@ -636,6 +636,41 @@ TEST(AllocDeterminism, RepeatedCallsAreBitIdenticalAndAllocationFree) {
   }
 }
 
+// One const allocator, a workspace per caller (the engine's bodies on several threads): each
+// workspace gives the one-off answer bit for bit, a cold-started call does not depend on what
+// another call left in its workspace, and a warm-started one carries its warm start in it.
+TEST(AllocDeterminism, AWorkspacePerCallerGivesTheOneOffAnswer) {
+  const ModuleSpec spec;
+  const Assembly a = make_assembly(2, spec);
+  const Eigen::Index n = a.b.cols();
+  const auto lower = filled(n, f_min(spec)), upper = filled(n, f_max(spec)), preferred = filled(n, 0.4 * f_max(spec));
+  const double thrust_max_N = a.b.row(0).dot(as_vector(upper));
+  const Eigen::Vector4d hover(a.mass.total.mass_kg * kG_m_s2, 0.1, -0.2, 0.05), hard(0.97 * thrust_max_N, 30.0, 20.0, 10.0);
+  Allocator one_off(a.b);
+  const Allocator shared(a.b);
+  AllocatorWorkspace used = shared.workspace(), fresh = shared.workspace();
+  std::vector<double> f_one_off(n), f_used(n), f_fresh(n);
+  shared.allocate(hard, lower, upper, preferred, f_used, used);  // leaves a saturated active set in `used`
+  EXPECT_TRUE(used.has_previous);
+  one_off.allocate(hover, lower, upper, preferred, f_one_off);
+  shared.allocate(hover, lower, upper, preferred, f_used, used);
+  shared.allocate(hover, lower, upper, preferred, f_fresh, fresh);
+  EXPECT_EQ(std::memcmp(f_one_off.data(), f_used.data(), sizeof(double) * n), 0);
+  EXPECT_EQ(std::memcmp(f_one_off.data(), f_fresh.data(), sizeof(double) * n), 0);
+  // Warm-started, the workspace is what the next call starts from: a copy of it answers as it does.
+  AllocatorOptions warm_options;
+  warm_options.warm_start = true;
+  const Allocator warm(a.b, warm_options);
+  AllocatorWorkspace w = warm.workspace();
+  warm.allocate(hard, lower, upper, preferred, f_used, w);
+  AllocatorWorkspace copy = w;
+  std::vector<double> f_copy(n);
+  const AllocationResult r = warm.allocate(hard, lower, upper, preferred, f_used, w);
+  const AllocationResult rc = warm.allocate(hard, lower, upper, preferred, f_copy, copy);
+  EXPECT_EQ(r.iterations, rc.iterations);
+  EXPECT_EQ(std::memcmp(f_used.data(), f_copy.data(), sizeof(double) * n), 0);
+}
+
 // `out` may alias `preferred` (the last command fed back as the next preference).
 TEST(AllocDeterminism, OutMayAliasPreferred) {
   const ModuleSpec spec;

@@ -128,7 +128,7 @@ StepResponse measure(int level, Case c) {
   double t_prev = 0.0, roll_prev = 0.0;
   while (!sim.finished()) {
     sim.step();
-    r.saturated = r.saturated || sim.body(0).saturated;
+    r.saturated = r.saturated || sim.flight(0).saturated;
     const Eigen::Matrix3d R = sim.body_state(0).q_WB.toRotationMatrix();
     const double roll = std::atan2(R(2, 1), R(2, 2));  // Z-Y-X Euler angles
     const double pitch = -std::asin(std::clamp(R(2, 0), -1.0, 1.0));

@@ -32,117 +32,123 @@ scenario::InitialBody two_segments(Path path) {
   return b;
 }
 
-BodyRuntime runtime(const scenario::InitialBody& spec) {
-  BodyRuntime b;
-  b.spec = &spec;
+// A body's design (only its script matters to guidance) and its flight state.
+struct Guided {
+  BodyDesign design;
+  BodyFlight flight;
+};
+Guided runtime(const scenario::InitialBody& spec) {
+  Guided b;
+  b.design.spec = &spec;
   return b;
 }
+bool guide_body(Guided& b, double t_s) { return engine::guide_body(b.design, b.flight, t_s); }
 
 TEST(GuideBody, LinearPathInterpolatesFromTheStartAndHoldsTheLast) {
   const scenario::InitialBody spec = two_segments(Path::Linear);
-  BodyRuntime b = runtime(spec);
+  Guided b = runtime(spec);
   // The first segment starts from the start position at t = 0: 0.5 m in 2 s.
   EXPECT_FALSE(guide_body(b, 0.0));
-  EXPECT_EQ(b.waypoint, BodyRuntime::kNoWaypoint);
-  EXPECT_EQ(b.setpoint.position_W, Eigen::Vector3d(0.0, 0.0, 1.0));
-  EXPECT_EQ(b.setpoint.velocity_W, Eigen::Vector3d(0.25, 0.0, 0.0));
-  EXPECT_EQ(b.setpoint.yaw_rad, 0.0);
+  EXPECT_EQ(b.flight.waypoint, BodyFlight::kNoWaypoint);
+  EXPECT_EQ(b.flight.setpoint.position_W, Eigen::Vector3d(0.0, 0.0, 1.0));
+  EXPECT_EQ(b.flight.setpoint.velocity_W, Eigen::Vector3d(0.25, 0.0, 0.0));
+  EXPECT_EQ(b.flight.setpoint.yaw_rad, 0.0);
   EXPECT_FALSE(guide_body(b, 1.0));
-  EXPECT_EQ(b.setpoint.position_W, Eigen::Vector3d(0.25, 0.0, 1.0));
-  EXPECT_EQ(b.setpoint.velocity_W, Eigen::Vector3d(0.25, 0.0, 0.0));
-  EXPECT_DOUBLE_EQ(b.setpoint.yaw_rad, 45.0 * kDeg);
+  EXPECT_EQ(b.flight.setpoint.position_W, Eigen::Vector3d(0.25, 0.0, 1.0));
+  EXPECT_EQ(b.flight.setpoint.velocity_W, Eigen::Vector3d(0.25, 0.0, 0.0));
+  EXPECT_DOUBLE_EQ(b.flight.setpoint.yaw_rad, 45.0 * kDeg);
   EXPECT_FALSE(guide_body(b, 1.5));
-  EXPECT_EQ(b.setpoint.position_W, Eigen::Vector3d(0.375, 0.0, 1.0));
-  EXPECT_DOUBLE_EQ(b.setpoint.yaw_rad, 67.5 * kDeg);
+  EXPECT_EQ(b.flight.setpoint.position_W, Eigen::Vector3d(0.375, 0.0, 1.0));
+  EXPECT_DOUBLE_EQ(b.flight.setpoint.yaw_rad, 67.5 * kDeg);
   // Waypoint 0 takes over as the reference arrives at it; the second segment: (0, 1, 1) m in 2 s.
   EXPECT_TRUE(guide_body(b, 2.0));
-  EXPECT_EQ(b.waypoint, 0u);
-  EXPECT_EQ(b.setpoint.position_W, Eigen::Vector3d(0.5, 0.0, 1.0));
-  EXPECT_EQ(b.setpoint.velocity_W, Eigen::Vector3d(0.0, 0.5, 0.5));
-  EXPECT_DOUBLE_EQ(b.setpoint.yaw_rad, 90.0 * kDeg);
+  EXPECT_EQ(b.flight.waypoint, 0u);
+  EXPECT_EQ(b.flight.setpoint.position_W, Eigen::Vector3d(0.5, 0.0, 1.0));
+  EXPECT_EQ(b.flight.setpoint.velocity_W, Eigen::Vector3d(0.0, 0.5, 0.5));
+  EXPECT_DOUBLE_EQ(b.flight.setpoint.yaw_rad, 90.0 * kDeg);
   EXPECT_FALSE(guide_body(b, 3.0));
-  EXPECT_EQ(b.setpoint.position_W, Eigen::Vector3d(0.5, 0.5, 1.5));
-  EXPECT_EQ(b.setpoint.velocity_W, Eigen::Vector3d(0.0, 0.5, 0.5));
-  EXPECT_DOUBLE_EQ(b.setpoint.yaw_rad, 270.0 * kDeg);  // 90 -> 450 as written, not the short way
+  EXPECT_EQ(b.flight.setpoint.position_W, Eigen::Vector3d(0.5, 0.5, 1.5));
+  EXPECT_EQ(b.flight.setpoint.velocity_W, Eigen::Vector3d(0.0, 0.5, 0.5));
+  EXPECT_DOUBLE_EQ(b.flight.setpoint.yaw_rad, 270.0 * kDeg);  // 90 -> 450 as written, not the short way
   // After the last waypoint: it holds, at rest.
   EXPECT_TRUE(guide_body(b, 4.0));
-  EXPECT_EQ(b.waypoint, 1u);
+  EXPECT_EQ(b.flight.waypoint, 1u);
   for (const double t : {4.0, 4.5, 100.0}) {
     if (t > 4.0) {
       EXPECT_FALSE(guide_body(b, t));
     }
-    EXPECT_EQ(b.setpoint.position_W, Eigen::Vector3d(0.5, 1.0, 2.0)) << t;
-    EXPECT_EQ(b.setpoint.velocity_W, Eigen::Vector3d::Zero()) << t;
-    EXPECT_DOUBLE_EQ(b.setpoint.yaw_rad, 450.0 * kDeg) << t;
+    EXPECT_EQ(b.flight.setpoint.position_W, Eigen::Vector3d(0.5, 1.0, 2.0)) << t;
+    EXPECT_EQ(b.flight.setpoint.velocity_W, Eigen::Vector3d::Zero()) << t;
+    EXPECT_DOUBLE_EQ(b.flight.setpoint.yaw_rad, 450.0 * kDeg) << t;
   }
 }
 
 TEST(GuideBody, SmoothPathFollowsTheMinimumJerkProfile) {
   const scenario::InitialBody spec = two_segments(Path::Smooth);
-  BodyRuntime b = runtime(spec);
+  Guided b = runtime(spec);
   // Segment 1, (0.5, 0, 0) m in 2 s, starts at rest ...
   guide_body(b, 0.0);
-  EXPECT_EQ(b.setpoint.position_W, Eigen::Vector3d(0.0, 0.0, 1.0));
-  EXPECT_EQ(b.setpoint.velocity_W, Eigen::Vector3d::Zero());
+  EXPECT_EQ(b.flight.setpoint.position_W, Eigen::Vector3d(0.0, 0.0, 1.0));
+  EXPECT_EQ(b.flight.setpoint.velocity_W, Eigen::Vector3d::Zero());
   // ... is half-way at mid-time (s(1/2) = 1/2) at 1.875 times the mean speed (s'(1/2) = 15/8) ...
   guide_body(b, 1.0);
-  EXPECT_NEAR((b.setpoint.position_W - Eigen::Vector3d(0.25, 0.0, 1.0)).norm(), 0.0, 1e-15);
-  EXPECT_NEAR((b.setpoint.velocity_W - Eigen::Vector3d(1.875 * 0.25, 0.0, 0.0)).norm(), 0.0, 1e-15);
-  EXPECT_NEAR(b.setpoint.yaw_rad, 45.0 * kDeg, 1e-15);
+  EXPECT_NEAR((b.flight.setpoint.position_W - Eigen::Vector3d(0.25, 0.0, 1.0)).norm(), 0.0, 1e-15);
+  EXPECT_NEAR((b.flight.setpoint.velocity_W - Eigen::Vector3d(1.875 * 0.25, 0.0, 0.0)).norm(), 0.0, 1e-15);
+  EXPECT_NEAR(b.flight.setpoint.yaw_rad, 45.0 * kDeg, 1e-15);
   // ... at u = 1/4: s = 10/64 - 15/256 + 6/1024 = 0.103515625 of the way, s' = 30/16 * 9/16.
   guide_body(b, 0.5);
-  EXPECT_NEAR(b.setpoint.position_W.x(), 0.5 * 0.103515625, 1e-15);
-  EXPECT_NEAR(b.setpoint.velocity_W.x(), 0.25 * 30.0 / 16.0 * 9.0 / 16.0, 1e-15);
+  EXPECT_NEAR(b.flight.setpoint.position_W.x(), 0.5 * 0.103515625, 1e-15);
+  EXPECT_NEAR(b.flight.setpoint.velocity_W.x(), 0.25 * 30.0 / 16.0 * 9.0 / 16.0, 1e-15);
   // ... and each segment starts and ends at rest.
   EXPECT_TRUE(guide_body(b, 2.0));
-  EXPECT_NEAR(b.setpoint.velocity_W.norm(), 0.0, 1e-15);
+  EXPECT_NEAR(b.flight.setpoint.velocity_W.norm(), 0.0, 1e-15);
   guide_body(b, 3.0);
-  EXPECT_NEAR((b.setpoint.position_W - Eigen::Vector3d(0.5, 0.5, 1.5)).norm(), 0.0, 1e-15);
-  EXPECT_NEAR((b.setpoint.velocity_W - 1.875 * Eigen::Vector3d(0.0, 0.5, 0.5)).norm(), 0.0, 1e-15);
+  EXPECT_NEAR((b.flight.setpoint.position_W - Eigen::Vector3d(0.5, 0.5, 1.5)).norm(), 0.0, 1e-15);
+  EXPECT_NEAR((b.flight.setpoint.velocity_W - 1.875 * Eigen::Vector3d(0.0, 0.5, 0.5)).norm(), 0.0, 1e-15);
   guide_body(b, 4.0);
-  EXPECT_EQ(b.setpoint.position_W, Eigen::Vector3d(0.5, 1.0, 2.0));
-  EXPECT_EQ(b.setpoint.velocity_W, Eigen::Vector3d::Zero());
+  EXPECT_EQ(b.flight.setpoint.position_W, Eigen::Vector3d(0.5, 1.0, 2.0));
+  EXPECT_EQ(b.flight.setpoint.velocity_W, Eigen::Vector3d::Zero());
 }
 
 TEST(GuideBody, LinearPathAdvancesOverSkippedWaypoints) {
   // A guidance call may come after several waypoints' times: it lands on the right segment.
   const scenario::InitialBody spec = two_segments(Path::Linear);
-  BodyRuntime b = runtime(spec);
+  Guided b = runtime(spec);
   EXPECT_TRUE(guide_body(b, 3.5));
-  EXPECT_EQ(b.waypoint, 0u);
-  EXPECT_EQ(b.setpoint.position_W, Eigen::Vector3d(0.5, 0.75, 1.75));
-  EXPECT_EQ(b.setpoint.velocity_W, Eigen::Vector3d(0.0, 0.5, 0.5));
+  EXPECT_EQ(b.flight.waypoint, 0u);
+  EXPECT_EQ(b.flight.setpoint.position_W, Eigen::Vector3d(0.5, 0.75, 1.75));
+  EXPECT_EQ(b.flight.setpoint.velocity_W, Eigen::Vector3d(0.0, 0.5, 0.5));
 }
 
 TEST(GuideBody, StepsHoldEachWaypointWithZeroVelocityAndRebuildOnlyOnAChange) {
   const scenario::InitialBody spec = two_segments(Path::Steps);
-  BodyRuntime b = runtime(spec);
+  Guided b = runtime(spec);
   EXPECT_FALSE(guide_body(b, 0.0));
-  EXPECT_EQ(b.setpoint.position_W, Eigen::Vector3d(0.0, 0.0, 1.0));
-  EXPECT_EQ(b.setpoint.velocity_W, Eigen::Vector3d::Zero());
+  EXPECT_EQ(b.flight.setpoint.position_W, Eigen::Vector3d(0.0, 0.0, 1.0));
+  EXPECT_EQ(b.flight.setpoint.velocity_W, Eigen::Vector3d::Zero());
   // Between changes the setpoint is left alone (a marker written into it survives).
-  b.setpoint.position_W.x() = 7.0;
+  b.flight.setpoint.position_W.x() = 7.0;
   EXPECT_FALSE(guide_body(b, 1.9));
-  EXPECT_EQ(b.setpoint.position_W.x(), 7.0);
+  EXPECT_EQ(b.flight.setpoint.position_W.x(), 7.0);
   EXPECT_TRUE(guide_body(b, 2.0));
-  EXPECT_EQ(b.setpoint.position_W, Eigen::Vector3d(0.5, 0.0, 1.0));
-  EXPECT_EQ(b.setpoint.velocity_W, Eigen::Vector3d::Zero());
-  EXPECT_DOUBLE_EQ(b.setpoint.yaw_rad, 90.0 * kDeg);
-  b.setpoint.position_W.x() = 7.0;
+  EXPECT_EQ(b.flight.setpoint.position_W, Eigen::Vector3d(0.5, 0.0, 1.0));
+  EXPECT_EQ(b.flight.setpoint.velocity_W, Eigen::Vector3d::Zero());
+  EXPECT_DOUBLE_EQ(b.flight.setpoint.yaw_rad, 90.0 * kDeg);
+  b.flight.setpoint.position_W.x() = 7.0;
   EXPECT_FALSE(guide_body(b, 3.0));
-  EXPECT_EQ(b.setpoint.position_W.x(), 7.0);
+  EXPECT_EQ(b.flight.setpoint.position_W.x(), 7.0);
   EXPECT_TRUE(guide_body(b, 4.0));
-  EXPECT_EQ(b.setpoint.position_W, Eigen::Vector3d(0.5, 1.0, 2.0));
+  EXPECT_EQ(b.flight.setpoint.position_W, Eigen::Vector3d(0.5, 1.0, 2.0));
 }
 
 TEST(GuideBody, LinearPositionGuidanceLeavesTheAttitudeAlone) {
   // Position guidance does not use attitude_WB: along a segment only position and yaw move.
   const scenario::InitialBody spec = two_segments(Path::Linear);
-  BodyRuntime b = runtime(spec);
+  Guided b = runtime(spec);
   guide_body(b, 0.0);
-  b.setpoint.attitude_WB(0, 1) = 7.0;
+  b.flight.setpoint.attitude_WB(0, 1) = 7.0;
   guide_body(b, 1.0);
-  EXPECT_EQ(b.setpoint.attitude_WB(0, 1), 7.0);
+  EXPECT_EQ(b.flight.setpoint.attitude_WB(0, 1), 7.0);
 }
 
 TEST(GuideBody, LinearAttitudeGuidanceInterpolatesTheAnglesAndTheAltitude) {
@@ -154,23 +160,23 @@ TEST(GuideBody, LinearAttitudeGuidanceInterpolatesTheAnglesAndTheAltitude) {
   spec.waypoints = {Waypoint{2.0, {0.0, 0.0, 2.0}, 0.0, {10.0, -20.0, 50.0}},
                     Waypoint{4.0, {0.0, 0.0, 2.0}, 0.0, {10.0, -20.0, 50.0}},
                     Waypoint{6.0, {0.0, 0.0, 2.0}, 0.0, {0.0, 0.0, 50.0}}};
-  BodyRuntime b = runtime(spec);
+  Guided b = runtime(spec);
   guide_body(b, 0.0);
-  EXPECT_EQ(b.setpoint.attitude_WB, rotation_from_rpy_deg({0.0, 0.0, 30.0}));
-  EXPECT_EQ(b.setpoint.velocity_W, Eigen::Vector3d(0.0, 0.0, 0.5));
+  EXPECT_EQ(b.flight.setpoint.attitude_WB, rotation_from_rpy_deg({0.0, 0.0, 30.0}));
+  EXPECT_EQ(b.flight.setpoint.velocity_W, Eigen::Vector3d(0.0, 0.0, 0.5));
   guide_body(b, 1.0);
-  EXPECT_EQ(b.setpoint.attitude_WB, rotation_from_rpy_deg({5.0, -10.0, 40.0}));
-  EXPECT_EQ(b.setpoint.position_W, Eigen::Vector3d(0.0, 0.0, 1.5));
+  EXPECT_EQ(b.flight.setpoint.attitude_WB, rotation_from_rpy_deg({5.0, -10.0, 40.0}));
+  EXPECT_EQ(b.flight.setpoint.position_W, Eigen::Vector3d(0.0, 0.0, 1.5));
   // A segment that keeps the attitude does not recompute it.
   EXPECT_TRUE(guide_body(b, 2.0));
-  EXPECT_EQ(b.setpoint.attitude_WB, rotation_from_rpy_deg({10.0, -20.0, 50.0}));
-  EXPECT_EQ(b.setpoint.velocity_W, Eigen::Vector3d::Zero());
-  b.setpoint.attitude_WB(0, 1) = 7.0;
+  EXPECT_EQ(b.flight.setpoint.attitude_WB, rotation_from_rpy_deg({10.0, -20.0, 50.0}));
+  EXPECT_EQ(b.flight.setpoint.velocity_W, Eigen::Vector3d::Zero());
+  b.flight.setpoint.attitude_WB(0, 1) = 7.0;
   guide_body(b, 3.0);
-  EXPECT_EQ(b.setpoint.attitude_WB(0, 1), 7.0);
+  EXPECT_EQ(b.flight.setpoint.attitude_WB(0, 1), 7.0);
   EXPECT_TRUE(guide_body(b, 4.0));
   guide_body(b, 5.5);
-  EXPECT_EQ(b.setpoint.attitude_WB, rotation_from_rpy_deg({2.5, -5.0, 50.0}));
+  EXPECT_EQ(b.flight.setpoint.attitude_WB, rotation_from_rpy_deg({2.5, -5.0, 50.0}));
 }
 
 TEST(GuideBody, WithoutWaypointsALinearPathHoldsTheStart) {
@@ -178,12 +184,12 @@ TEST(GuideBody, WithoutWaypointsALinearPathHoldsTheStart) {
   spec.position_m = {1.0, 2.0, 3.0};
   spec.rpy_deg = {0.0, 0.0, 45.0};
   spec.path = Path::Linear;
-  BodyRuntime b = runtime(spec);
+  Guided b = runtime(spec);
   for (const double t : {0.0, 1.0, 10.0}) {
     EXPECT_FALSE(guide_body(b, t));
-    EXPECT_EQ(b.setpoint.position_W, Eigen::Vector3d(1.0, 2.0, 3.0));
-    EXPECT_EQ(b.setpoint.velocity_W, Eigen::Vector3d::Zero());
-    EXPECT_DOUBLE_EQ(b.setpoint.yaw_rad, 45.0 * kDeg);
+    EXPECT_EQ(b.flight.setpoint.position_W, Eigen::Vector3d(1.0, 2.0, 3.0));
+    EXPECT_EQ(b.flight.setpoint.velocity_W, Eigen::Vector3d::Zero());
+    EXPECT_DOUBLE_EQ(b.flight.setpoint.yaw_rad, 45.0 * kDeg);
   }
 }
 
@@ -204,11 +210,11 @@ TEST(ReferenceVelocity, PidOnTheMovingReferenceCommandsWhatItDoesAtRestOnAHeldOn
   Setpoint moving, held;
   moving.position_W = held.position_W = p;
   moving.velocity_W = v;
-  CascadedPid a(scenario::PidSpec{}, 0.74, inertia, 0.002), b(scenario::PidSpec{}, 0.74, inertia, 0.002);
-  EXPECT_EQ(a.update(moving_at(p, v), moving), b.update(moving_at(p, Eigen::Vector3d::Zero()), held));
+  const CascadedPid pid(scenario::PidSpec{}, 0.74, inertia, 0.002);
+  PidState a, b, c;
+  EXPECT_EQ(pid.update(a, moving_at(p, v), moving), pid.update(b, moving_at(p, Eigen::Vector3d::Zero()), held));
   // Moving off a held reference is damped: the commanded thrust leans back against the motion.
-  CascadedPid c(scenario::PidSpec{}, 0.74, inertia, 0.002);
-  const Eigen::Vector4d damped = c.update(moving_at(p, Eigen::Vector3d(0.0, 0.0, 0.1)), held);
+  const Eigen::Vector4d damped = pid.update(c, moving_at(p, Eigen::Vector3d(0.0, 0.0, 0.1)), held);
   EXPECT_LT(damped[0], 0.74 * 9.80665);
 }
 

@@ -211,12 +211,13 @@ Flight fly(int level, int failed_rotor, const Eigen::Vector3d& offset_m, double 
   const int wi = world.add_body(body, start);
   RotorBank bank;
   bank.add_body(body.rotors, body.mass_G.com_m, rs);
-  if (failed_rotor >= 0) bank.set_failed(static_cast<std::size_t>(failed_rotor), true);
+  RotorState rotors = bank.initial_state();
+  if (failed_rotor >= 0) bank.set_failed(rotors, static_cast<std::size_t>(failed_rotor), true);
   const std::size_t n = bank.size();
   std::vector<double> lower(n), upper(n), preferred(n, 0.0), f(n, 0.0);
   for (std::size_t j = 0; j < n; ++j) {
-    lower[j] = bank.lower_rad_s()[j] * bank.lower_rad_s()[j];
-    upper[j] = bank.upper_rad_s()[j] * bank.upper_rad_s()[j];
+    lower[j] = rotors.lower_rad_s[j] * rotors.lower_rad_s[j];
+    upper[j] = rotors.upper_rad_s[j] * rotors.upper_rad_s[j];
   }
   const assembly::Effectiveness E =
       assembly::effectiveness_matrix(body.rotors, body.mass_G.com_m, rs.k_thrust_N_per_rad2s2, rs.k_drag_Nm_per_rad2s2);
@@ -229,8 +230,8 @@ Flight fly(int level, int failed_rotor, const Eigen::Vector3d& offset_m, double 
   sp.yaw_rad = yaw_deg * kDeg;
 
   allocator.allocate(Eigen::Vector4d(weight, 0, 0, 0), lower, upper, preferred, f);
-  for (std::size_t j = 0; j < n; ++j) bank.set_command(j, std::sqrt(std::max(f[j], 0.0)));
-  bank.hold_commands();
+  for (std::size_t j = 0; j < n; ++j) rotors.set_command(j, std::sqrt(std::max(f[j], 0.0)));
+  rotors.hold_commands();
   Flight out;
   const auto steps = static_cast<long>(std::llround(seconds / dt));
   for (long i = 0; i < steps; ++i) {
@@ -244,13 +245,13 @@ Flight fly(int level, int failed_rotor, const Eigen::Vector3d& offset_m, double 
       cs.velocity_W = st.velocity_W;
       cs.omega_B = omega_B;
       Eigen::Vector4d u = lqr.update(cs, sp);
-      for (std::size_t j = 0; j < n; ++j) u(3) += body.rotors[j].spin * rs.k_friction_Nm_s_per_rad * bank.speed_rad_s()[j];
-      for (std::size_t j = 0; j < n; ++j) preferred[j] = bank.speed_rad_s()[j] * bank.speed_rad_s()[j];
+      for (std::size_t j = 0; j < n; ++j) u(3) += body.rotors[j].spin * rs.k_friction_Nm_s_per_rad * rotors.speed_rad_s[j];
+      for (std::size_t j = 0; j < n; ++j) preferred[j] = rotors.speed_rad_s[j] * rotors.speed_rad_s[j];
       out.saturated = allocator.allocate(u, lower, upper, preferred, f).saturated;
-      for (std::size_t j = 0; j < n; ++j) bank.set_command(j, std::sqrt(std::max(f[j], 0.0)));
+      for (std::size_t j = 0; j < n; ++j) rotors.set_command(j, std::sqrt(std::max(f[j], 0.0)));
     }
-    bank.update_motors(dt);
-    const Wrench rotor = bank.body_wrench(0, n, omega_B);
+    bank.update_motors(rotors, dt);
+    const Wrench rotor = bank.body_wrench(rotors, 0, n, omega_B);
     const Wrench drag = body_drag(body.module_centres_B, s.module.drag, R.transpose() * st.velocity_W, omega_B);
     world.apply(wi, R * (rotor.force_B + drag.force_B), R * (rotor.torque_B + drag.torque_B));
     world.step();

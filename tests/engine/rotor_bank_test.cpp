@@ -1,4 +1,4 @@
-// Tests of engine/rotor_bank: motor lag against its exponential, rotor wrench terms against hand computations.
+// Tests of engine/rotor_bank: motor lag against its exponential, rotor wrench terms against hand computations, the state carried over a new rotor order.
 #include "engine/rotor_bank.h"
 
 #include <cmath>
@@ -18,12 +18,13 @@ TEST(RotorBank, MotorLagFollowsTheExponential) {
   RotorBank bank;
   const std::vector<assembly::Rotor> one{rotor_at({0, 0, 0}, 1)};
   bank.add_body(one, Eigen::Vector3d::Zero(), spec);
-  bank.set_command(0, 2000.0);
+  RotorState s = bank.initial_state();
+  s.set_command(0, 2000.0);
   const double dt = 1e-3;
   for (int i = 1; i <= 90; ++i) {
-    bank.update_motors(dt);
+    bank.update_motors(s, dt);
     // w(t) = c (1 - exp(-t / tau)) from rest, exactly at every step (the lag is integrated exactly).
-    EXPECT_NEAR(bank.speed_rad_s()[0], 2000.0 * (1.0 - std::exp(-i * dt / 0.03)), 1e-9);
+    EXPECT_NEAR(s.speed_rad_s[0], 2000.0 * (1.0 - std::exp(-i * dt / 0.03)), 1e-9);
   }
 }
 
@@ -33,14 +34,15 @@ TEST(RotorBank, CommandsAreClampedAndFailedRotorsStop) {
   RotorBank bank;
   const std::vector<assembly::Rotor> two{rotor_at({0, 0, 0}, 1), rotor_at({1, 0, 0}, -1)};
   bank.add_body(two, Eigen::Vector3d::Zero(), spec);
-  bank.set_command(0, 5000.0);
-  bank.set_command(1, 10.0);
-  bank.update_motors(1e-3);
-  EXPECT_DOUBLE_EQ(bank.speed_rad_s()[0], spec.speed_max_rad_s);
-  EXPECT_DOUBLE_EQ(bank.speed_rad_s()[1], spec.speed_min_rad_s);
-  bank.set_failed(0, true);
-  bank.update_motors(1e-3);
-  EXPECT_DOUBLE_EQ(bank.speed_rad_s()[0], 0.0);
+  RotorState s = bank.initial_state();
+  s.set_command(0, 5000.0);
+  s.set_command(1, 10.0);
+  bank.update_motors(s, 1e-3);
+  EXPECT_DOUBLE_EQ(s.speed_rad_s[0], spec.speed_max_rad_s);
+  EXPECT_DOUBLE_EQ(s.speed_rad_s[1], spec.speed_min_rad_s);
+  bank.set_failed(s, 0, true);
+  bank.update_motors(s, 1e-3);
+  EXPECT_DOUBLE_EQ(s.speed_rad_s[0], 0.0);
 }
 
 TEST(RotorBank, WrenchOfASteadyRotor) {
@@ -51,11 +53,12 @@ TEST(RotorBank, WrenchOfASteadyRotor) {
   // A CCW rotor at (0.2, 0.1, 0) with efficiency 0.5, body com at the origin.
   const std::vector<assembly::Rotor> one{rotor_at({0.2, 0.1, 0.0}, +1, 0.5)};
   bank.add_body(one, Eigen::Vector3d::Zero(), spec);
-  bank.set_command(0, 1500.0);
-  bank.update_motors(1e-3);  // reaches 1500 at once
-  bank.update_motors(1e-3);  // and stays: no spin-up torque now
+  RotorState s = bank.initial_state();
+  s.set_command(0, 1500.0);
+  bank.update_motors(s, 1e-3);  // reaches 1500 at once
+  bank.update_motors(s, 1e-3);  // and stays: no spin-up torque now
   const double w = 1500.0, T = 0.5 * spec.k_thrust_N_per_rad2s2 * w * w;
-  const Wrench wr = bank.body_wrench(0, 1, Eigen::Vector3d::Zero());
+  const Wrench wr = bank.body_wrench(s, 0, 1, Eigen::Vector3d::Zero());
   EXPECT_NEAR(wr.force_B.z(), T, 1e-12);
   EXPECT_NEAR(wr.force_B.head<2>().norm(), 0.0, 1e-15);
   // r x (0, 0, T) = (0.1 T, -0.2 T, 0); a CCW rotor's reaction turns the body clockwise (-z).
@@ -72,11 +75,12 @@ TEST(RotorBank, GyroscopicAndSpinUpTorques) {
   RotorBank bank;
   const std::vector<assembly::Rotor> one{rotor_at({0, 0, 0}, -1)};
   bank.add_body(one, Eigen::Vector3d::Zero(), spec);
-  bank.set_command(0, 1000.0);
-  bank.update_motors(1e-3);
-  const double w = bank.speed_rad_s()[0], dw = w / 1e-3;  // from rest in one step
+  RotorState s = bank.initial_state();
+  s.set_command(0, 1000.0);
+  bank.update_motors(s, 1e-3);
+  const double w = s.speed_rad_s[0], dw = w / 1e-3;  // from rest in one step
   const Eigen::Vector3d omega(0.5, 0.0, 0.0);
-  const Wrench wr = bank.body_wrench(0, 1, omega);
+  const Wrench wr = bank.body_wrench(s, 0, 1, omega);
   // h = s I_r w e_z with s = -1; gyroscopic -omega x h; spin-up -s I_r dw/dt e_z.
   const Eigen::Vector3d h(0, 0, -spec.inertia_kgm2 * w);
   const Eigen::Vector3d expected = -omega.cross(h) + Eigen::Vector3d(0, 0, spec.inertia_kgm2 * dw);
@@ -90,11 +94,38 @@ TEST(RotorBank, ShaftEnergyOfASteadyRotor) {
   RotorBank bank;
   const std::vector<assembly::Rotor> one{rotor_at({0, 0, 0}, 1)};
   bank.add_body(one, Eigen::Vector3d::Zero(), spec);
-  bank.set_command(0, 2000.0);
-  for (int i = 0; i < 1000; ++i) bank.update_motors(1e-3);
+  RotorState s = bank.initial_state();
+  s.set_command(0, 2000.0);
+  for (int i = 0; i < 1000; ++i) bank.update_motors(s, 1e-3);
   const double w = 2000.0;
   // 1 s at shaft power (k_D w^2 + k_F w) w.
-  EXPECT_NEAR(bank.shaft_energy_J(), (spec.k_drag_Nm_per_rad2s2 * w * w + spec.k_friction_Nm_s_per_rad * w) * w, 1e-9);
+  EXPECT_NEAR(s.shaft_energy_J, (spec.k_drag_Nm_per_rad2s2 * w * w + spec.k_friction_Nm_s_per_rad * w) * w, 1e-9);
+}
+
+// A merge rebuilds the bank with the bodies in a new order: each rotor's state follows its flat
+// id, rotors new to the bank start at rest, and a failure keeps its bounds.
+TEST(RotorBank, TakeStateFollowsTheFlatIds) {
+  assembly::RotorSpec spec;
+  const auto rotor = [](int id) { return assembly::Rotor{assembly::RotorId{id}, Eigen::Vector3d::Zero(), Eigen::Vector3d::UnitZ(), 1, 1.0}; };
+  RotorBank old_bank;
+  old_bank.add_body(std::vector{rotor(0), rotor(1)}, Eigen::Vector3d::Zero(), spec);
+  old_bank.add_body(std::vector{rotor(2)}, Eigen::Vector3d::Zero(), spec);
+  RotorState old_state = old_bank.initial_state();
+  for (std::size_t i = 0; i < 3; ++i) old_state.set_speed(i, 1000.0 + 100.0 * static_cast<double>(i));
+  old_bank.set_failed(old_state, 1, true);
+  old_state.shaft_energy_J = 7.5;
+  RotorBank bank;  // rotor 2's body first, then a body new to the bank (rotor 3), then rotors 0 and 1
+  bank.add_body(std::vector{rotor(2)}, Eigen::Vector3d::Zero(), spec);
+  bank.add_body(std::vector{rotor(3)}, Eigen::Vector3d::Zero(), spec);
+  bank.add_body(std::vector{rotor(0), rotor(1)}, Eigen::Vector3d::Zero(), spec);
+  const RotorState s = bank.take_state(old_bank, old_state);
+  ASSERT_TRUE(s.fits(4));
+  EXPECT_EQ(s.speed_rad_s, (std::vector<double>{1200.0, 0.0, 1000.0, 1100.0}));
+  EXPECT_EQ(s.failed, (std::vector<std::uint8_t>{0, 0, 0, 1}));
+  EXPECT_EQ(s.upper_rad_s[3], 0.0);
+  EXPECT_EQ(s.upper_rad_s[2], spec.speed_max_rad_s);
+  EXPECT_EQ(s.shaft_energy_J, 7.5);
+  EXPECT_NE(s.bounds_version, old_state.bounds_version);  // the bodies' cached bounds are rebuilt
 }
 
 }  // namespace

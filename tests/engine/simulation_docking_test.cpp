@@ -160,7 +160,7 @@ TEST(SimulationDocking, TheMergedControllerTakesOverWithoutAStepInThrust) {
   Simulation sim(level1_docking(3));
   const auto total_cmd_N = [&] {
     double t = 0;
-    for (int b = 0; b < sim.body_count(); ++b) t += sim.body(b).wrench_cmd[0];
+    for (int b = 0; b < sim.body_count(); ++b) t += sim.flight(b).wrench_cmd[0];
     return t;
   };
   const double weight_N = assembly::assembly_mass(sim.scenario().module, 1).total.mass_kg * 9.80665;

@@ -148,14 +148,14 @@ scenario::Scenario takeoff_and_land() {
 
 TEST(SimulationGround, ABodyTakesOffFliesAndLandsWhereItIsTold) {
   Simulation sim(takeoff_and_land());
-  ASSERT_EQ(sim.body(0).phase, BodyPhase::Resting);
+  ASSERT_EQ(sim.flight(0).phase, BodyPhase::Resting);
   // Resting at the start: its rotors idle, nothing lifts it before its first waypoint.
-  for (std::size_t i = 0; i < 4; ++i) EXPECT_EQ(sim.rotors().speed_rad_s()[i], sim.rotors().lower_rad_s()[i]);
+  for (std::size_t i = 0; i < 4; ++i) EXPECT_EQ(sim.rotor_state().speed_rad_s[i], sim.rotor_state().lower_rad_s[i]);
   std::vector<Event> events;
   while (!sim.finished()) {
     sim.step();
     if (sim.time_s() < 1.0) {
-      ASSERT_EQ(sim.body(0).phase, BodyPhase::Resting) << sim.time_s();
+      ASSERT_EQ(sim.flight(0).phase, BodyPhase::Resting) << sim.time_s();
     }
     for (Event& e : sim.take_events()) events.push_back(std::move(e));
   }
@@ -176,7 +176,7 @@ TEST(SimulationGround, ABodyTakesOffFliesAndLandsWhereItIsTold) {
   EXPECT_NEAR(p.x(), 1.0, 0.05);
   EXPECT_NEAR(p.z(), resting_centre_height_m(sim.scenario().module, 0, {0, 0, 0}), 2e-3);
   // Landed: the rotors idle again.
-  for (std::size_t i = 0; i < 4; ++i) EXPECT_NEAR(sim.rotors().speed_rad_s()[i], sim.rotors().lower_rad_s()[i], 1e-6);
+  for (std::size_t i = 0; i < 4; ++i) EXPECT_NEAR(sim.rotor_state().speed_rad_s[i], sim.rotor_state().lower_rad_s[i], 1e-6);
 }
 
 TEST(SimulationGround, ABodyOnTheGroundWithNowhereToGoStaysThere) {
@@ -223,18 +223,18 @@ TEST(SimulationGround, ACrashedBodyLiesStillWhileTheOthersFlyOn) {
   ASSERT_NE(end, nullptr);
   EXPECT_EQ(end->why, "the planned duration was reached");
   for (int b = 0; b < 4; ++b) {
-    const BodyRuntime& body = sim.body(b);
+    const BodyDesign& body = sim.body(b);
     if (b == 2) {
-      EXPECT_EQ(body.phase, BodyPhase::Crashed);
+      EXPECT_EQ(sim.flight(b).phase, BodyPhase::Crashed);
       for (std::size_t i = body.rotor_begin; i < body.rotor_end; ++i) {
-        EXPECT_EQ(sim.rotors().upper_rad_s()[i], 0.0);
-        EXPECT_LT(sim.rotors().speed_rad_s()[i], 1e-3);  // stopped through the motor lag
-        EXPECT_FALSE(sim.rotors().failed()[i]);            // a crash is not a rotor fault
+        EXPECT_EQ(sim.rotor_state().upper_rad_s[i], 0.0);
+        EXPECT_LT(sim.rotor_state().speed_rad_s[i], 1e-3);  // stopped through the motor lag
+        EXPECT_FALSE(sim.rotor_state().failed[i]);            // a crash is not a rotor fault
       }
       EXPECT_LT(sim.body_state(b).velocity_W.norm(), 0.05);
       continue;
     }
-    EXPECT_EQ(body.phase, BodyPhase::Flying);
+    EXPECT_EQ(sim.flight(b).phase, BodyPhase::Flying);
     EXPECT_LT((sim.body_position_W(b) - Eigen::Vector3d(3.0 * b, 0.0, 2.0)).norm(), 0.01) << b;
   }
 }

@@ -37,7 +37,7 @@ TEST(Simulation, TetracopterHoversAtTheClosedFormSpeed) {
   const scenario::Scenario& s = sim.scenario();
   const double m = 0.740, eta_sum = 0.38 * 3 + 0.56;
   const double w0 = std::sqrt(m * kG / (s.module.rotor.k_thrust_N_per_rad2s2 * eta_sum));
-  for (std::size_t i = 0; i < 4; ++i) EXPECT_NEAR(sim.rotors().speed_rad_s()[i], w0, 1e-3 * w0) << "rotor " << i;
+  for (std::size_t i = 0; i < 4; ++i) EXPECT_NEAR(sim.rotor_state().speed_rad_s[i], w0, 1e-3 * w0) << "rotor " << i;
   EXPECT_LT(sim.position_error_m(), 1e-6);
 }
 
@@ -59,7 +59,7 @@ TEST(Simulation, AssembliesHoverWithTheirWeight) {
     double thrust = 0;
     const auto& r = sim.scenario().module.rotor;
     for (std::size_t i = 0; i < sim.rotors().size(); ++i) {
-      const double w = sim.rotors().speed_rad_s()[i];
+      const double w = sim.rotor_state().speed_rad_s[i];
       thrust += r.efficiency[static_cast<std::size_t>(sim.rotors().rotor_id()[i] % 4)] * r.k_thrust_N_per_rad2s2 * w * w;
     }
     EXPECT_NEAR(thrust, mass * kG, 1e-4 * mass * kG) << "level " << level;
@@ -100,7 +100,7 @@ TEST(Simulation, SameScenarioGivesTheSameTrajectoryBitForBit) {
   const BodyState sa = a.body_state(0), sb = b.body_state(0);
   EXPECT_EQ(sa.com_W, sb.com_W);
   EXPECT_EQ(sa.q_WB.coeffs(), sb.q_WB.coeffs());
-  for (std::size_t i = 0; i < a.rotors().size(); ++i) EXPECT_EQ(a.rotors().speed_rad_s()[i], b.rotors().speed_rad_s()[i]);
+  for (std::size_t i = 0; i < a.rotors().size(); ++i) EXPECT_EQ(a.rotor_state().speed_rad_s[i], b.rotor_state().speed_rad_s[i]);
 }
 
 scenario::Scenario manoeuvre(scenario::Representation representation, double physics_rate_hz) {

@@ -59,10 +59,13 @@ struct MujocoScene::Impl {
   scenario::Scenario scene;
   double dt_s = 0;
   std::int64_t control_every = 1, total_steps = 0, steps = 0;
-  std::vector<engine::BodyRuntime> bodies;
+  std::vector<engine::BodyDesign> bodies;
+  std::vector<engine::BodyFlight> flights;
+  std::vector<engine::BodyWork> works;
   std::vector<engine::BodyState> states;  // read once per step, as the engine's sense stage
   std::vector<int> qpos_adr, dof_adr, mj_body;
-  engine::RotorBank rotors;
+  engine::RotorBank bank;
+  engine::RotorState rotors;
   std::string xml;
   mjModel* m = nullptr;
   mjData* d = nullptr;
@@ -109,18 +112,19 @@ struct MujocoScene::Impl {
   // The engine's own per-body steps (engine/body_runtime.h), so that both loops pay the same for
   // the same guidance, controller and rotor model; only the physics step differs.
   void guide() {
-    for (auto& b : bodies) engine::guide_body(b, time_s());
+    for (std::size_t bi = 0; bi < bodies.size(); ++bi) engine::guide_body(bodies[bi], flights[bi], time_s());
   }
 
   void control() {
-    for (std::size_t bi = 0; bi < bodies.size(); ++bi) engine::control_body(bodies[bi], states[bi], rotors);
+    for (std::size_t bi = 0; bi < bodies.size(); ++bi)
+      engine::control_body(bodies[bi], flights[bi], works[bi], states[bi], bank, rotors);
   }
 
   // As engine::Simulation::apply_loads for a collapsed body: every rotor and module drag summed.
   void apply_loads() {
     for (std::size_t bi = 0; bi < bodies.size(); ++bi) {
       const engine::BodyState& s = states[bi];
-      const engine::Wrench w = engine::body_loads_B(bodies[bi], s, scene.module.drag, rotors, dt_s);
+      const engine::Wrench w = engine::body_loads_B(bodies[bi], s, scene.module.drag, bank, rotors, dt_s);
       apply(bi, s.q_WB * w.force_B, w.torque_B);
     }
   }
@@ -188,10 +192,13 @@ MujocoScene::MujocoScene(const scenario::Scenario& scene, MujocoGround ground) :
       v[3 + i] = omega_B[i];
     }
 
-    s.bodies.push_back(engine::make_body_runtime(s.scene, s.scene.initial[bi], std::move(models[bi]),
-                                                 static_cast<int>(bi), s.rotors, control_dt));
+    s.bodies.push_back(engine::make_body_design(s.scene, s.scene.initial[bi], std::move(models[bi]),
+                                                static_cast<int>(bi), s.bank, control_dt));
+    s.works.push_back(engine::make_body_work(s.bodies.back()));
   }
   // As the engine starts: rotors already at the speeds of the first control step.
+  s.flights.resize(s.bodies.size());
+  s.rotors = s.bank.initial_state();
   s.states.resize(s.bodies.size());
   s.sense();
   s.guide();
@@ -228,7 +235,8 @@ Eigen::Vector3d MujocoScene::body_position_W(int b) const {
   return impl_->position_W(static_cast<std::size_t>(b), body_state(b));
 }
 const std::string& MujocoScene::status() const { return impl_->status; }
-const engine::RotorBank& MujocoScene::rotors() const { return impl_->rotors; }
+const engine::RotorBank& MujocoScene::rotors() const { return impl_->bank; }
+const engine::RotorState& MujocoScene::rotor_state() const { return impl_->rotors; }
 const std::string& MujocoScene::xml() const { return impl_->xml; }
 int MujocoScene::geom_count() const { return impl_->m->ngeom; }
 double MujocoScene::physics_s() const { return std::chrono::duration<double>(impl_->physics).count(); }
@@ -236,7 +244,7 @@ double MujocoScene::physics_s() const { return std::chrono::duration<double>(imp
 double MujocoScene::position_error_m() const {
   double worst = 0.0;
   for (int b = 0; b < body_count(); ++b)
-    worst = std::max(worst, (body_position_W(b) - impl_->bodies[b].setpoint.position_W).norm());
+    worst = std::max(worst, (body_position_W(b) - impl_->flights[static_cast<std::size_t>(b)].setpoint.position_W).norm());
   return worst;
 }
 

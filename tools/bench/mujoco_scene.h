@@ -69,6 +69,7 @@ class MujocoScene {
   // "ok", "diverged", "crashed" or "lost_control", as the engine's monitor decides them.
   const std::string& status() const;
   const engine::RotorBank& rotors() const;
+  const engine::RotorState& rotor_state() const;
   const std::string& xml() const;
   int geom_count() const;
 

@@ -145,10 +145,10 @@ TEST(MujocoScene, ControllerCommandsEqualTheEnginesOnTheSameState) {
     ASSERT_EQ(mj.rotors().size(), sim.rotors().size());
     const auto& r = scene.module.rotor;
     for (std::size_t i = 0; i < sim.rotors().size(); ++i) {
-      const double ours = sim.rotors().speed_rad_s()[i];
+      const double ours = sim.rotor_state().speed_rad_s[i];
       ASSERT_GT(ours, r.speed_min_rad_s) << scene.name << " rotor " << i;
       ASSERT_LT(ours, r.speed_max_rad_s) << scene.name << " rotor " << i;
-      EXPECT_NEAR(mj.rotors().speed_rad_s()[i], ours, 1e-9 * ours) << scene.name << " rotor " << i;
+      EXPECT_NEAR(mj.rotor_state().speed_rad_s[i], ours, 1e-9 * ours) << scene.name << " rotor " << i;
     }
   }
 }

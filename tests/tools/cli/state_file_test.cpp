@@ -10,6 +10,7 @@
 #include <nlohmann/json.hpp>
 
 #include "engine/replay_file.h"
+#include "engine/state_file.h"
 #include "tests/tools/cli/child_process.h"
 #include "tests/tools/cli/run_ftasim.h"
 
@@ -146,10 +147,16 @@ TEST(StateFile, TruncatedDamagedOtherVersionAndNotAStateAreRefused) {
     spit(bad, damaged);
     expect_refused(s.dir, "scenarios/dock_level1.yaml", bad, "damaged");
   }
-  std::string other = s.bytes;
-  other[8] = 2;  // the format version, just after "FTASTATE"
-  spit(bad, other);
-  expect_refused(s.dir, "scenarios/dock_level1.yaml", bad, "state format version 2; this ftasim reads version 1");
+  // The format version, just after "FTASTATE": an older one (version 1 held the allocators'
+  // workspaces, which are not state) and a newer one.
+  const auto version = std::to_string(ftasim::engine::kStateFormatVersion);
+  for (const std::uint64_t v : {ftasim::engine::kStateFormatVersion - 1, ftasim::engine::kStateFormatVersion + 1}) {
+    std::string other = s.bytes;
+    other[8] = static_cast<char>(v);
+    spit(bad, other);
+    expect_refused(s.dir, "scenarios/dock_level1.yaml", bad,
+                   "state format version " + std::to_string(v) + "; this ftasim reads version " + version);
+  }
   spit(bad, "format: ftasim/1\n");
   expect_refused(s.dir, "scenarios/dock_level1.yaml", bad, "not an ftasim state file");
   expect_refused(s.dir, "scenarios/dock_level1.yaml", s.dir / "missing.state", "cannot open file");

@@ -73,7 +73,7 @@ double expect_identical_continuation(const Scenario& s, const std::function<bool
 }
 
 bool any_captured(const Simulation& sim) {
-  for (const auto& d : sim.docking())
+  for (const auto& d : sim.state().pairs)
     if (d.latch.state() == engine::LatchState::Captured) return true;
   return false;
 }
@@ -107,7 +107,7 @@ TEST(StateRestore, CrashedBodyAmongFlyingOnesContinuesIdentically) {
 TEST(StateRestore, BackingOffAfterAFailedCaptureContinuesIdentically) {
   const Scenario s = from_file("dock_timeout.yaml");
   const double t = expect_identical_continuation(s, [](const Simulation& sim) {
-    for (const auto& d : sim.docking())
+    for (const auto& d : sim.state().pairs)
       if (d.latch.backing_off()) return true;
     return false;
   }, 5, 1e9);

@@ -1,0 +1,65 @@
+// RotorState: what changes of every rotor while stepping, in the rotor bank's order (the bank holds the constants).
+#pragma once
+
+#include <algorithm>
+#include <cstddef>
+#include <cstdint>
+#include <vector>
+
+namespace ftasim::engine {
+
+// Speeds, commands and bounds are rad/s; a rotor's bounds are its speed range, [0, 0] when failed
+// or stopped. Commands stay within the bounds (set_command clamps; RotorBank re-clamps when the
+// bounds change).
+struct RotorState {
+  std::vector<double> speed_rad_s, speed_sq_rad2_s2, command_rad_s, accel_rad_s2, lower_rad_s, upper_rad_s;
+  std::vector<std::uint8_t> failed, stopped;  // 1: failed (a fault) / stopped (a crashed body's)
+  double shaft_energy_J = 0.0;                // aerodynamic and friction shaft energy so far
+  // Changes whenever a rotor's bounds change, so that users can cache what depends on them: a
+  // cache key, not state (not in the field list; a restored state starts it again, and the
+  // caches are rebuilt).
+  std::uint64_t bounds_version = 0;
+
+  std::size_t size() const { return speed_rad_s.size(); }
+  // Whether every array has n entries (a state read back must fit its model).
+  bool fits(std::size_t n) const {
+    for (const auto* a : {&speed_rad_s, &speed_sq_rad2_s2, &command_rad_s, &accel_rad_s2, &lower_rad_s, &upper_rad_s})
+      if (a->size() != n) return false;
+    return failed.size() == n && stopped.size() == n;
+  }
+
+  void set_command(std::size_t i, double w_rad_s) { command_rad_s[i] = std::clamp(w_rad_s, lower_rad_s[i], upper_rad_s[i]); }
+  // Sets a rotor's speed directly (initial conditions; no acceleration is recorded).
+  void set_speed(std::size_t i, double w_rad_s) {
+    speed_rad_s[i] = w_rad_s;
+    speed_sq_rad2_s2[i] = w_rad_s * w_rad_s;
+    accel_rad_s2[i] = 0.0;
+  }
+  // Every rotor at its command at once, as a flight that starts from hover (no spin-up torque).
+  void hold_commands() {
+    for (std::size_t i = 0; i < size(); ++i) set_speed(i, command_rad_s[i]);
+  }
+  // The rotor of a crashed body: disarmed for good (bounds [0, 0], command 0, spinning down
+  // through the motor lag), not a fault: `failed` stays as it was.
+  void stop(std::size_t i) {
+    ++bounds_version;
+    stopped[i] = 1;
+    lower_rad_s[i] = upper_rad_s[i] = command_rad_s[i] = 0.0;
+  }
+  void add_shaft_energy(double energy_J) { shaft_energy_J += energy_J; }
+};
+
+template <class V>
+void visit_fields(V& v, RotorState& s) {
+  v(s.speed_rad_s);
+  v(s.speed_sq_rad2_s2);
+  v(s.command_rad_s);
+  v(s.accel_rad_s2);
+  v(s.lower_rad_s);
+  v(s.upper_rad_s);
+  v(s.failed);
+  v(s.stopped);
+  v(s.shaft_energy_J);
+}
+
+}  // namespace ftasim::engine
