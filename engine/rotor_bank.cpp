@@ -44,12 +44,20 @@ std::size_t RotorBank::add_body(std::span<const assembly::Rotor> rotors, const E
 RotorState RotorBank::initial_state() const {
   const std::size_t n = size();
   RotorState s;
+  // Each array's capacity 8 doubles (a cache line) more than the one before, so that arrays of a
+  // power-of-two rotor count that the hot loops read together do not start on the same cache
+  // sets (back-to-back allocations of 4096 doubles would, 32 kB apart). Measured on hover 5
+  // (4096 rotors), pinned, best of 5 x 3 s: 2.5 % of the step without the stagger, 0.7 % with it,
+  // against the bank that grew its arrays one rotor at a time (docs/performance.md).
+  std::size_t pad = 0;
+  for (auto* a : {&s.speed_rad_s, &s.speed_sq_rad2_s2, &s.command_rad_s, &s.accel_rad_s2, &s.lower_rad_s, &s.upper_rad_s})
+    a->reserve(n + (pad += 8));
   s.speed_rad_s.assign(n, 0.0);
   s.speed_sq_rad2_s2.assign(n, 0.0);
   s.command_rad_s.assign(n, 0.0);
   s.accel_rad_s2.assign(n, 0.0);
-  s.lower_rad_s = w_min_;
-  s.upper_rad_s = w_max_;
+  s.lower_rad_s.assign(w_min_.begin(), w_min_.end());
+  s.upper_rad_s.assign(w_max_.begin(), w_max_.end());
   s.failed.assign(n, 0);
   s.stopped.assign(n, 0);
   return s;

@@ -698,7 +698,8 @@ void Simulation::merge(std::size_t pair_index) {
   const int world_index = world_->add_body(r.model, r.state, scenario_.assembly.representation);
 
   model_.merged_scripts.push_back(merged_script(scenario_, *a.spec, a.model, r.model));
-  model_.merge_log.push_back({a.id.value, b.id.value, state_.next_body_id.value});
+  model_.merge_log.push_back({static_cast<std::uint64_t>(a.id.value), static_cast<std::uint64_t>(b.id.value),
+                              static_cast<std::uint64_t>(state_.next_body_id.value)});
 
   // The new body list: the merged body takes the lower of the two indices, the other goes; the
   // rotor bank is rebuilt in the new order and every rotor keeps its state.
@@ -906,7 +907,7 @@ void Simulation::restore(std::string_view body) {
       throw StateFileError("damaged: a body it lists does not exist");
     world_indices.push_back(static_cast<int>(world_index));
     bodies.push_back(make_body_design(scenario_, *spec_of[id], *model_of[id], static_cast<int>(world_index), bank, control_dt));
-    bodies.back().id = BodyId{id};
+    bodies.back().id = BodyId{static_cast<std::int32_t>(id)};
     model_.module_count += static_cast<int>(bodies.back().model.modules.size());
     model_of[id].reset();  // one body each
   }
