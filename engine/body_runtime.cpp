@@ -49,10 +49,10 @@ BodyDesign make_body_design(const scenario::Scenario& scenario, const scenario::
 BodyWork make_body_work(const BodyDesign& b) {
   const std::size_t n = b.rotor_count();
   BodyWork w;
+  w.allocation = b.allocator->workspace();
   w.lower_F.resize(n);
   w.upper_F.resize(n);
   w.out_F.resize(n);
-  w.allocation = b.allocator->workspace();
   return w;
 }
 

@@ -15,6 +15,7 @@ namespace ftasim::engine {
 
 StepExecutor::StepExecutor(int threads) : threads_(threads) {
   FTASIM_DEMAND(threads >= 1, "a simulation runs on at least one thread");
+  jobs_ = std::make_shared<Jobs>(threads_);
   if (threads_ > 1) {
     // TBB caps its workers at the core count (and says so on stderr); a run asked for more
     // threads than cores (oversubscribed, for tests and studies) gets them.
@@ -54,20 +55,34 @@ void StepExecutor::ensure_helpers() {
   }
 }
 
+namespace {
+// A range's word: sequence, front, back.
+constexpr std::uint64_t range_word(std::uint32_t seq, std::size_t front, std::size_t back) {
+  return (static_cast<std::uint64_t>(seq) << 32) | (static_cast<std::uint64_t>(front) << 16) | static_cast<std::uint64_t>(back);
+}
+}  // namespace
+
 void StepExecutor::Jobs::work_on(std::uint32_t seq, unsigned slot) {
   bool ran = false;
-  std::uint64_t t = ticket.load(std::memory_order_acquire);
-  for (;;) {
-    if (static_cast<std::uint32_t>(t >> 32) != seq) return;  // another job now
-    const std::size_t next = static_cast<std::size_t>(t & 0xffffu), chunks = static_cast<std::size_t>((t >> 16) & 0xffffu);
-    if (next >= chunks) return;  // all taken
-    if (!ticket.compare_exchange_weak(t, t + 1, std::memory_order_acq_rel, std::memory_order_acquire)) continue;
-    if (!ran) seen.fetch_or(std::uint64_t{1} << (slot & 63u), std::memory_order_relaxed);
-    ran = true;
-    const std::size_t begin = next * chunk;
-    run(fn, begin, std::min(n, begin + chunk));
-    done.fetch_add(1, std::memory_order_acq_rel);
-    t = ticket.load(std::memory_order_acquire);
+  // Its own range from the front, then the others' (the next ones first) from their back.
+  for (unsigned k = 0; k < slots; ++k) {
+    const unsigned owner = (slot + k) % slots;
+    std::atomic<std::uint64_t>& range = ranges[owner].v;
+    std::uint64_t r = range.load(std::memory_order_acquire);
+    for (;;) {
+      if (static_cast<std::uint32_t>(r >> 32) != seq) return;  // another job now: this one is done
+      const std::size_t front = static_cast<std::size_t>((r >> 16) & 0xffffu), back = static_cast<std::size_t>(r & 0xffffu);
+      if (front >= back) break;  // all taken
+      const std::size_t c = k == 0 ? front : back - 1;
+      const std::uint64_t taken = k == 0 ? range_word(seq, front + 1, back) : range_word(seq, front, back - 1);
+      if (!range.compare_exchange_weak(r, taken, std::memory_order_acq_rel, std::memory_order_acquire)) continue;
+      if (!ran) seen.fetch_or(std::uint64_t{1} << (slot & 63u), std::memory_order_relaxed);
+      ran = true;
+      const std::size_t begin = c * chunk;
+      run(fn, begin, std::min(n, begin + chunk));
+      done.fetch_add(1, std::memory_order_acq_rel);
+      r = range.load(std::memory_order_acquire);
+    }
   }
 }
 
@@ -102,8 +117,12 @@ int StepExecutor::run_job(std::size_t n, std::size_t grain, void* fn, ChunkFn ru
   j.done.store(0, std::memory_order_relaxed);
   j.seen.store(0, std::memory_order_relaxed);
   const std::uint32_t seq = static_cast<std::uint32_t>(j.ticket.load(std::memory_order_relaxed) >> 32) + 1;
-  // Publishes the job (release: its fields are seen by whoever takes a chunk).
-  j.ticket.store((static_cast<std::uint64_t>(seq) << 32) | (static_cast<std::uint64_t>(chunks) << 16), std::memory_order_release);
+  // Thread s owns chunks [s chunks / T, (s + 1) chunks / T): the same bodies every step.
+  const auto threads = static_cast<std::size_t>(threads_);
+  for (std::size_t s = 0; s < threads; ++s)
+    j.ranges[s].v.store(range_word(seq, s * chunks / threads, (s + 1) * chunks / threads), std::memory_order_relaxed);
+  // Publishes the job (release: its fields and ranges are seen by whoever reads the ticket).
+  j.ticket.store((static_cast<std::uint64_t>(seq) << 32) | static_cast<std::uint64_t>(chunks), std::memory_order_release);
   ensure_helpers();
   j.work_on(seq, 0);
   while (j.done.load(std::memory_order_acquire) < chunks) _mm_pause();
