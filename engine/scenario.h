@@ -83,6 +83,38 @@ struct Payload {
   bool operator==(const Payload&) const = default;
 };
 
+// What a rotor fault does to the rotor: `Off` stops driving it (it spins down through the motor
+// lag and gives no thrust), `Stuck` holds it at one speed whatever it is commanded, `Degraded`
+// multiplies its thrust and reaction torque by a factor in (0, 1).
+enum class FaultMode { Off, Stuck, Degraded };
+// When the controller learns of it: at once, `delay_s` later, or never (then the allocator goes
+// on commanding the rotor as if it were healthy).
+enum class FaultDetection { Immediate, Delayed, Never };
+// Which rotors one fault hits.
+enum class FaultPick { Rotors, ModuleRotor, Module, Random };
+
+// One entry of `faults`: at t_s, or at a seeded uniform time in [from_s, to_s] (random_time),
+// the rotors picked (flat ids 4 module + k; rotor k of one module; all four of one module; or
+// `random` distinct rotors drawn with the seed) get the fault.
+struct FaultSpec {
+  bool random_time = false;
+  double t_s = 0.0;                 // when !random_time
+  double from_s = 0.0, to_s = 0.0;  // when random_time
+  FaultPick pick = FaultPick::Rotors;
+  std::vector<int> rotors;          // FaultPick::Rotors: flat ids, distinct
+  int module = 0, k = 0;            // ModuleRotor (module, k) and Module (module)
+  int random = 0;                   // Random: how many
+  FaultMode mode = FaultMode::Off;
+  std::optional<double> speed_rad_s;  // Stuck: the speed it holds (none: the speed it had)
+  double factor = 0.5;                // Degraded: the thrust and reaction factor
+  FaultDetection detection = FaultDetection::Immediate;
+  double delay_s = 0.0;               // Delayed: after the fault
+  // When the entry's draws are made and its fault is scheduled: at t_s, or when its window opens.
+  double armed_s() const { return random_time ? from_s : t_s; }
+
+  bool operator==(const FaultSpec&) const = default;
+};
+
 // The cascaded controller of the prototype: position -> attitude -> body rate, gains in units of
 // the body's own mass and inertia (so that the same numbers fly every level; see docs/control.md).
 struct PidSpec {
@@ -205,6 +237,7 @@ struct Scenario {
   // Never empty once loaded: a file without `initial` gets the whole assembly at rest at (0, 0, 1).
   std::vector<InitialBody> initial;
   std::vector<Payload> payloads;
+  std::vector<FaultSpec> faults;  // in the order written; empty: no rotor fails
   ControllerSpec controller;
   DockingSpec docking;
   SimSpec sim;

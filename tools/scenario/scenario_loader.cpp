@@ -331,6 +331,82 @@ std::vector<Payload> read_payloads(MapReader& root, int assembly_level) {
   return payloads;
 }
 
+// Rotor faults. Times within the 2^53-step horizon (a fault later than the flight never
+// happens, which is not an error: a continued run may be longer); rotors by flat id 4 m + k.
+constexpr Range kFaultTime{0.0, 1e9, "s"};
+constexpr Range kFaultDelay{0.0, 1e6, "s", true};
+
+std::vector<FaultSpec> read_faults(MapReader& root, const assembly::ModuleSpec& module, int assembly_level) {
+  std::vector<FaultSpec> faults;
+  const std::optional<Value> list = root.get("faults");
+  if (!list) return faults;
+  const int modules = modules_in(assembly_level), rotors = 4 * modules;
+  for (const Value& item : list->items()) {
+    MapReader m(item);
+    // Every key looked up first, so that a misspelling is reported before a rule across keys.
+    const std::optional<Value> t = m.get("t_s"), from = m.get("from_s"), to = m.get("to_s"), flat = m.get("rotors"),
+                               module_key = m.get("module"), k = m.get("k"), random = m.get("random"),
+                               mode = m.get("mode"), speed = m.get("speed_rad_s"), factor = m.get("factor"),
+                               detection = m.get("detection"), delay = m.get("delay_s");
+    m.finish();
+    FaultSpec f;
+    // When: t_s, or a window from_s .. to_s.
+    if (t && (from || to)) m.fail(from ? "from_s" : "to_s", "give either t_s or from_s and to_s, not both");
+    if (t) {
+      f.t_s = t->number_in(kFaultTime);
+    } else if (from || to) {
+      f.random_time = true;
+      f.from_s = (from ? *from : m.require("from_s")).number_in(kFaultTime);
+      const Value to_value = to ? *to : m.require("to_s");
+      f.to_s = to_value.number_in(kFaultTime);
+      if (!(f.to_s >= f.from_s)) to_value.expected(fmt::format("a time not before from_s ({} s)", number_text(f.from_s)));
+    } else {
+      m.require("t_s");  // the usual case named in the message
+    }
+    // Which rotors: exactly one of rotors, module (with or without k), random.
+    if (k && !module_key) m.fail("k", "k picks a rotor of `module`: give module too");
+    const int picks = (flat ? 1 : 0) + (module_key ? 1 : 0) + (random ? 1 : 0);
+    if (picks == 0) m.require("rotors");
+    if (picks > 1)
+      m.fail(random ? "random" : "module", "give one of rotors, module (with k for one of its rotors) and random");
+    const std::string rotor_note = fmt::format("a level-{} assembly has {} rotors, 4 per module", assembly_level, rotors);
+    if (flat) {
+      f.pick = FaultPick::Rotors;
+      const std::vector<Value> ids = flat->items();
+      if (ids.empty()) flat->fail("expected a list of at least one rotor index, got an empty list");
+      for (const Value& id : ids) {
+        const int r = static_cast<int>(id.integer(0, rotors - 1, rotor_note));
+        if (std::find(f.rotors.begin(), f.rotors.end(), r) != f.rotors.end())
+          id.fail(fmt::format("rotor {} is listed twice", r));
+        f.rotors.push_back(r);
+      }
+    } else if (module_key) {
+      f.module = static_cast<int>(module_key->integer(0, modules - 1, module_count_note(assembly_level)));
+      f.pick = k ? FaultPick::ModuleRotor : FaultPick::Module;
+      if (k) f.k = static_cast<int>(k->integer(0, 3, "a module has rotors 0..3"));
+    } else if (random) {
+      f.pick = FaultPick::Random;
+      f.random = static_cast<int>(random->integer(1, rotors, rotor_note));
+    }
+    // What: the mode and its own keys.
+    if (mode) f.mode = mode->choice({std::pair{"off", FaultMode::Off}, std::pair{"stuck", FaultMode::Stuck},
+                                     std::pair{"degraded", FaultMode::Degraded}});
+    if (speed && f.mode != FaultMode::Stuck) m.fail("speed_rad_s", "speed_rad_s is for mode: stuck");
+    if (factor && f.mode != FaultMode::Degraded) m.fail("factor", "factor is for mode: degraded");
+    if (speed) f.speed_rad_s = speed->number_in(Range{0.0, module.rotor.speed_max_rad_s, "rad/s (module.rotor.speed_max_rad_s)"});
+    if (factor) f.factor = factor->number_between(0.0, 1.0);
+    // When the controller learns of it.
+    if (detection)
+      f.detection = detection->choice({std::pair{"immediate", FaultDetection::Immediate},
+                                       std::pair{"delayed", FaultDetection::Delayed},
+                                       std::pair{"never", FaultDetection::Never}});
+    if (delay && f.detection != FaultDetection::Delayed) m.fail("delay_s", "delay_s is for detection: delayed");
+    if (f.detection == FaultDetection::Delayed) f.delay_s = (delay ? *delay : m.require("delay_s")).number_in(kFaultDelay);
+    faults.push_back(f);
+  }
+  return faults;
+}
+
 // True when `fast` is an integer multiple (at least 1) of `slow`, within 1e-9 relative.
 bool is_multiple(double fast, double slow) {
   const double ratio = fast / slow;
@@ -483,8 +559,8 @@ Scenario read_root(const YAML::Node& root_node, const std::string& file) {
   // Then unknown sections, before reading any: a misspelt "asembly" would otherwise show up as
   // a wrong level in `initial`, and "fromat" as a missing format. Every section listed here is
   // read below (the loader test reads a file that has them all).
-  for (const char* key : {"name", "description", "module", "assembly", "initial", "payloads", "controller", "docking",
-                          "sim", "outputs"})
+  for (const char* key : {"name", "description", "module", "assembly", "initial", "payloads", "faults", "controller",
+                          "docking", "sim", "outputs"})
     root.has(key);
   root.finish();
   root.require("format");
@@ -495,6 +571,7 @@ Scenario read_root(const YAML::Node& root_node, const std::string& file) {
   std::vector<Place> body_places;
   s.initial = read_initial(root, s.module, s.assembly.level, body_places);
   s.payloads = read_payloads(root, s.assembly.level);
+  s.faults = read_faults(root, s.module, s.assembly.level);
   root.section("controller", [&](MapReader& m) { read_controller(m, s.controller); });
   root.section("docking", [&](MapReader& m) { read_docking(m, s.docking); });
   root.section("sim", [&](MapReader& m) { read_sim(m, s.sim, file, s.assembly.level); });

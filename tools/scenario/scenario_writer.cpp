@@ -205,6 +205,33 @@ std::string resolved_yaml(const Scenario& s) {
     o.integer(2, "module", p.module);
     o.word(2, "vertex", fmt::format("p{}", p.vertex).c_str());
   }
+  o.line(0, s.faults.empty() ? "faults: []" : "faults:");
+  for (const FaultSpec& f : s.faults) {
+    if (f.random_time) {
+      o.number(1, "- from_s", f.from_s);
+      o.number(2, "to_s", f.to_s);
+    } else {
+      o.number(1, "- t_s", f.t_s);
+    }
+    switch (f.pick) {
+      case FaultPick::Rotors: o.line(2, fmt::format("rotors: [{}]", fmt::join(f.rotors, ", "))); break;
+      case FaultPick::ModuleRotor:
+        o.integer(2, "module", f.module);
+        o.integer(2, "k", f.k);
+        break;
+      case FaultPick::Module: o.integer(2, "module", f.module); break;
+      case FaultPick::Random: o.integer(2, "random", f.random); break;
+    }
+    o.word(2, "mode", f.mode == FaultMode::Off ? "off" : f.mode == FaultMode::Stuck ? "stuck" : "degraded");
+    if (f.mode == FaultMode::Stuck) {
+      if (f.speed_rad_s) o.number(2, "speed_rad_s", *f.speed_rad_s);
+      else o.line(2, "# speed_rad_s: the speed the rotor had");
+    }
+    if (f.mode == FaultMode::Degraded) o.number(2, "factor", f.factor);
+    o.word(2, "detection", f.detection == FaultDetection::Immediate ? "immediate"
+                           : f.detection == FaultDetection::Delayed ? "delayed" : "never");
+    if (f.detection == FaultDetection::Delayed) o.number(2, "delay_s", f.delay_s);
+  }
   write_controller(o, s.controller);
   write_docking(o, s.docking);
   o.line(0, "sim:");

@@ -371,7 +371,7 @@ TEST(ScenarioLoader, UnknownKeyWithSuggestion) {
 }
 
 TEST(ScenarioLoader, UnknownSectionWithoutSuggestion) {
-  EXPECT_EQ(error_of(kHead + "faults:\n  - {module: 3}\n"), "x.yaml:2:1: unknown key \"faults\"");
+  EXPECT_EQ(error_of(kHead + "weather:\n  - {wind_m_s: 3}\n"), "x.yaml:2:1: unknown key \"weather\"");
   EXPECT_EQ(error_of(kHead + "assembly: {level: 1, colour: red}\n"), "x.yaml:2:22: assembly: unknown key \"colour\"");
 }
 
@@ -1313,6 +1313,94 @@ TEST(ScenarioLoader, RotorCommandsErrorsNameTheCsv) {
   EXPECT_EQ(load_error(rates), rates.string() +
                                    ":4:3: sim.control_rate_hz: expected a rate that divides physics_rate_hz (1000) a whole "
                                    "number of times, got 300");
+}
+
+}  // namespace
+}  // namespace ftasim::scenario
+
+namespace ftasim::scenario {
+namespace {
+
+// ---- faults ----
+
+TEST(ScenarioLoaderFaults, EveryFormOfWhenWhichAndWhat) {
+  const Scenario s = parse_scenario(kHead +
+                                        "assembly: {level: 1}\n"
+                                        "faults:\n"
+                                        "  - {t_s: 2, rotors: [0, 5]}\n"
+                                        "  - {from_s: 1, to_s: 3, module: 2, k: 3, mode: stuck, speed_rad_s: 400}\n"
+                                        "  - {t_s: 4, module: 1, mode: degraded, factor: 0.7, detection: delayed, delay_s: 0.25}\n"
+                                        "  - {t_s: 5, random: 3, mode: stuck, detection: never}\n",
+                                    "f.yaml");
+  ASSERT_EQ(s.faults.size(), 4u);
+  FaultSpec a;
+  a.t_s = 2.0;
+  a.rotors = {0, 5};
+  EXPECT_EQ(s.faults[0], a);
+  FaultSpec b;
+  b.random_time = true;
+  b.from_s = 1.0;
+  b.to_s = 3.0;
+  b.pick = FaultPick::ModuleRotor;
+  b.module = 2;
+  b.k = 3;
+  b.mode = FaultMode::Stuck;
+  b.speed_rad_s = 400.0;
+  EXPECT_EQ(s.faults[1], b);
+  EXPECT_EQ(s.faults[1].armed_s(), 1.0);
+  FaultSpec c;
+  c.t_s = 4.0;
+  c.pick = FaultPick::Module;
+  c.module = 1;
+  c.mode = FaultMode::Degraded;
+  c.factor = 0.7;
+  c.detection = FaultDetection::Delayed;
+  c.delay_s = 0.25;
+  EXPECT_EQ(s.faults[2], c);
+  FaultSpec d;
+  d.t_s = 5.0;
+  d.pick = FaultPick::Random;
+  d.random = 3;
+  d.mode = FaultMode::Stuck;
+  d.detection = FaultDetection::Never;
+  EXPECT_EQ(s.faults[3], d);
+  EXPECT_TRUE(parse_scenario(kHead, "n.yaml").faults.empty());
+}
+
+TEST(ScenarioLoaderFaults, EachBadEntryNamesItsKey) {
+  const std::string head = kHead + "assembly: {level: 1}\nfaults:\n  - ";
+  const auto bad = [&](const std::string& entry) { return error_of(head + entry + "\n"); };
+  EXPECT_EQ(bad("{rotors: [0]}"), "x.yaml:4:5: faults[0].t_s: required key is missing");
+  EXPECT_EQ(bad("{t_s: 1}"), "x.yaml:4:5: faults[0].rotors: required key is missing");
+  EXPECT_EQ(bad("{t_s: 1, from_s: 2, to_s: 3, rotors: [0]}"),
+            "x.yaml:4:14: faults[0].from_s: give either t_s or from_s and to_s, not both");
+  EXPECT_EQ(bad("{from_s: 2, rotors: [0]}"), "x.yaml:4:5: faults[0].to_s: required key is missing");
+  EXPECT_EQ(bad("{from_s: 2, to_s: 1, rotors: [0]}"),
+            "x.yaml:4:17: faults[0].to_s: expected a time not before from_s (2 s), got 1");
+  EXPECT_EQ(bad("{t_s: -1, rotors: [0]}"), "x.yaml:4:6: faults[0].t_s: expected a number from 0 to 1e9 s, got -1");
+  EXPECT_EQ(bad("{t_s: 1, rotors: [16]}"),
+            "x.yaml:4:23: faults[0].rotors[0]: expected an integer from 0 to 15 (a level-1 assembly has 16 rotors, 4 per "
+            "module), got 16");
+  EXPECT_EQ(bad("{t_s: 1, rotors: [3, 3]}"), "x.yaml:4:26: faults[0].rotors[1]: rotor 3 is listed twice");
+  EXPECT_EQ(bad("{t_s: 1, rotors: []}"), "x.yaml:4:14: faults[0].rotors: expected a list of at least one rotor index, got an empty list");
+  EXPECT_EQ(bad("{t_s: 1, rotors: [0], module: 1}"),
+            "x.yaml:4:27: faults[0].module: give one of rotors, module (with k for one of its rotors) and random");
+  EXPECT_EQ(bad("{t_s: 1, k: 2}"), "x.yaml:4:14: faults[0].k: k picks a rotor of `module`: give module too");
+  EXPECT_EQ(bad("{t_s: 1, module: 1, k: 4}"), "x.yaml:4:25: faults[0].k: expected an integer from 0 to 3 (a module has rotors 0..3), got 4");
+  EXPECT_EQ(bad("{t_s: 1, random: 0}"),
+            "x.yaml:4:14: faults[0].random: expected an integer from 1 to 16 (a level-1 assembly has 16 rotors, 4 per module), got 0");
+  EXPECT_EQ(bad("{t_s: 1, rotors: [0], mode: broken}").substr(0, 42), "x.yaml:4:27: faults[0].mode: expected one ");
+  EXPECT_EQ(bad("{t_s: 1, rotors: [0], speed_rad_s: 300}"), "x.yaml:4:27: faults[0].speed_rad_s: speed_rad_s is for mode: stuck");
+  EXPECT_EQ(bad("{t_s: 1, rotors: [0], mode: stuck, speed_rad_s: 5000}"),
+            "x.yaml:4:40: faults[0].speed_rad_s: expected a number from 0 to 2930 rad/s (module.rotor.speed_max_rad_s), got 5000");
+  EXPECT_EQ(bad("{t_s: 1, rotors: [0], factor: 0.5}"), "x.yaml:4:27: faults[0].factor: factor is for mode: degraded");
+  EXPECT_EQ(bad("{t_s: 1, rotors: [0], mode: degraded, factor: 1}"),
+            "x.yaml:4:43: faults[0].factor: expected a number greater than 0 and less than 1, got 1");
+  EXPECT_EQ(bad("{t_s: 1, rotors: [0], detection: delayed}"), "x.yaml:4:5: faults[0].delay_s: required key is missing");
+  EXPECT_EQ(bad("{t_s: 1, rotors: [0], delay_s: 1}"), "x.yaml:4:27: faults[0].delay_s: delay_s is for detection: delayed");
+  EXPECT_EQ(bad("{t_s: 1, rotors: [0], detection: delayed, delay_s: 0}"),
+            "x.yaml:4:47: faults[0].delay_s: expected a number greater than 0 and at most 1e6 s, got 0");
+  EXPECT_EQ(bad("{t_s: 1, rotor: [0]}"), "x.yaml:4:14: faults[0]: unknown key \"rotor\"; did you mean \"rotors\"?");
 }
 
 }  // namespace

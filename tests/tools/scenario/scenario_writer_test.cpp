@@ -198,6 +198,26 @@ TEST(ScenarioWriter, DockingKeysRoundTrip) {
   EXPECT_EQ(resolved_yaml(again), text);
 }
 
+TEST(ScenarioWriter, FaultsRoundTrip) {
+  const Scenario loaded = parse_scenario(
+      "format: ftasim/1\nassembly: {level: 1}\nfaults:\n  - {t_s: 2, rotors: [0, 5]}\n"
+      "  - {from_s: 1, to_s: 3, module: 2, k: 3, mode: stuck, speed_rad_s: 400}\n"
+      "  - {t_s: 4, module: 1, mode: degraded, factor: 0.7, detection: delayed, delay_s: 0.25}\n"
+      "  - {t_s: 5, random: 3, mode: stuck, detection: never}\n",
+      "f.yaml");
+  const std::string text = resolved_yaml(loaded);
+  for (const char* line : {"faults:\n  - t_s: 2\n    rotors: [0, 5]\n    mode: off\n    detection: immediate\n",
+                           "  - from_s: 1\n    to_s: 3\n    module: 2\n    k: 3\n    mode: stuck\n    speed_rad_s: 400\n",
+                           "    mode: degraded\n    factor: 0.7\n    detection: delayed\n    delay_s: 0.25\n",
+                           "    random: 3\n    mode: stuck\n    # speed_rad_s: the speed the rotor had\n    detection: never\n"})
+    EXPECT_NE(text.find(line), std::string::npos) << line << "\nin\n" << text;
+  const Scenario again = parse_scenario(text, loaded.source);
+  EXPECT_EQ(again.faults, loaded.faults);
+  EXPECT_EQ(again, loaded);
+  EXPECT_EQ(resolved_yaml(again), text);
+  EXPECT_NE(resolved_yaml(parse_scenario("format: ftasim/1\n", "m.yaml")).find("\nfaults: []\n"), std::string::npos);
+}
+
 TEST(ScenarioWriter, PathRoundTrips) {
   const Scenario loaded = parse_scenario(
       "format: ftasim/1\nassembly: {level: 1}\ninitial:\n  - {first_module: 0, path: linear, waypoints: [{t_s: 5}]}\n"
