@@ -53,6 +53,8 @@ BodyWork make_body_work(const BodyDesign& b) {
   w.lower_F.resize(n);
   w.upper_F.resize(n);
   w.out_F.resize(n);
+  w.known_factor.assign(n, 1.0);
+  w.preferred_F.resize(n);
   return w;
 }
 
@@ -168,13 +170,25 @@ void control_body(const BodyDesign& b, BodyFlight& f, BodyWork& work, const Body
   cs.omega_B = cs.R_WB.transpose() * s.omega_W;
   f.wrench_cmd = b.lqr ? b.lqr->update(cs, f.setpoint) : b.pid->update(f.pid, cs, f.setpoint);
   const std::size_t n = b.rotor_count();
-  if (work.bounds_version != rotors.bounds_version) {  // squared bounds change only with faults
-    const auto& lower = rotors.lower_rad_s;
-    const auto& upper = rotors.upper_rad_s;
+  if (work.bounds_version != rotors.bounds_version) {  // the bounds change only with faults and crashes
+    // What the controller knows: a healthy rotor, or one whose fault is not detected, has its
+    // speed range; a known off one [0, 0], a known stuck one its speed, a known degraded one its
+    // range with thrust factor f (F = f w^2, so that its column of the effectiveness stays).
+    work.any_factor = false;
     for (std::size_t i = 0; i < n; ++i) {
       const std::size_t r = b.rotor_begin + i;
-      work.lower_F[i] = lower[r] * lower[r];
-      work.upper_F[i] = upper[r] * upper[r];
+      double lo = bank.min_speed_rad_s(r), hi = bank.max_speed_rad_s(r), f = 1.0;
+      switch (rotors.known[r]) {
+        case kFaultOff: lo = hi = 0.0; break;
+        case kFaultStuck: lo = hi = rotors.known_speed_rad_s[r]; break;
+        case kFaultDegraded: f = rotors.known_factor[r]; break;
+        default: break;
+      }
+      if (rotors.stopped[r]) lo = hi = 0.0;
+      work.lower_F[i] = f * (lo * lo);
+      work.upper_F[i] = f * (hi * hi);
+      work.known_factor[i] = f;
+      work.any_factor = work.any_factor || f != 1.0;
     }
     work.bounds_version = rotors.bounds_version;
   }
@@ -182,11 +196,16 @@ void control_body(const BodyDesign& b, BodyFlight& f, BodyWork& work, const Body
   Eigen::Vector4d wrench = f.wrench_cmd;
   wrench.tail<3>() -= bank.friction_torque_B(rotors, b.rotor_begin, b.rotor_end);
   // Preferred: the squared speeds the rotors have now (the smallest change from where they are).
-  const auto preferred = std::span<const double>(rotors.speed_sq_rad2_s2).subspan(b.rotor_begin, n);
+  std::span<const double> preferred = std::span<const double>(rotors.speed_sq_rad2_s2).subspan(b.rotor_begin, n);
+  if (work.any_factor) {
+    for (std::size_t i = 0; i < n; ++i) work.preferred_F[i] = work.known_factor[i] * preferred[i];
+    preferred = work.preferred_F;
+  }
   const assembly::AllocationResult result =
       b.allocator->allocate(wrench, work.lower_F, work.upper_F, preferred, work.out_F, work.allocation);
   f.saturated = result.saturated;
-  for (std::size_t i = 0; i < n; ++i) rotors.set_command(b.rotor_begin + i, std::sqrt(std::max(work.out_F[i], 0.0)));
+  for (std::size_t i = 0; i < n; ++i)
+    rotors.set_command(b.rotor_begin + i, std::sqrt(std::max(work.out_F[i] / work.known_factor[i], 0.0)));
 }
 
 Wrench body_loads_B(const BodyDesign& b, const BodyState& s, const assembly::DragSpec& drag, RotorBank& bank,

@@ -66,8 +66,13 @@ struct BodyFlight {
 // cache of the rotors' bounds (RotorState::bounds_version); the engine's allocators start cold
 // at every call (AllocatorOptions::warm_start off), so their workspace carries nothing either.
 struct BodyWork {
-  std::vector<double> lower_F, upper_F, out_F;  // squared speeds, rad^2/s^2
-  std::uint64_t bounds_version = static_cast<std::uint64_t>(-1);  // of lower_F, upper_F
+  // The allocation's variables F = f w^2 with f the thrust factor the controller knows of (1,
+  // or a known degraded rotor's): bounds and the result, rad^2/s^2.
+  std::vector<double> lower_F, upper_F, out_F;
+  std::vector<double> known_factor;   // f per rotor
+  std::vector<double> preferred_F;    // f w^2 now, when some f is not 1
+  bool any_factor = false;            // some rotor's f is not 1
+  std::uint64_t bounds_version = static_cast<std::uint64_t>(-1);  // of the above
   assembly::AllocatorWorkspace allocation;
 };
 

@@ -14,6 +14,11 @@ struct Overloaded : F... {
 
 std::string vec_json(const Eigen::Vector3d& v) { return fmt::format("[{},{},{}]", v.x(), v.y(), v.z()); }
 std::string pair_json(const std::array<BodyId, 2>& b) { return fmt::format("[{},{}]", b[0].value, b[1].value); }
+std::string ints_json(const std::vector<int>& v) {
+  std::string out = "[";
+  for (const int x : v) out += fmt::format("{}{}", out.size() > 1 ? "," : "", x);
+  return out + "]";
+}
 
 }  // namespace
 
@@ -33,6 +38,8 @@ std::string_view event_type(const Event& e) {
                         [](const event::Landed&) { return std::string_view("landed"); },
                         [](const event::Crashed&) { return std::string_view("crashed"); },
                         [](const event::TookOff&) { return std::string_view("took_off"); },
+                        [](const event::Fault&) { return std::string_view("fault"); },
+                        [](const event::FaultDetected&) { return std::string_view("fault_detected"); },
                         [](const event::End&) { return std::string_view("end"); },
                     },
                     e);
@@ -91,6 +98,14 @@ std::string event_json(const Event& e) {
           },
           [](const event::TookOff& o) {
             return fmt::format(R"({{"type":"took_off","t":{},"body":{}}})", o.t_s, o.body.value);
+          },
+          [](const event::Fault& f) {
+            return fmt::format(R"({{"type":"fault","t":{},"module":{},"rotors":{},"mode":"{}","detection":"{}"}})", f.t_s,
+                               f.module, ints_json(f.rotors), f.mode, f.detection);
+          },
+          [](const event::FaultDetected& f) {
+            return fmt::format(R"({{"type":"fault_detected","t":{},"module":{},"rotors":{},"mode":"{}"}})", f.t_s,
+                               f.module, ints_json(f.rotors), f.mode);
           },
           [](const event::End& e) {
             // `why` is the engine's own words (never a file's): no character needs escaping.

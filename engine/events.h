@@ -82,6 +82,20 @@ struct TookOff {
   double t_s = 0;
   BodyId body;
 };
+// Rotors of one module get a fault (`mode`: off, stuck, degraded; `detection`: immediate,
+// delayed, never), and the controller learns of it. Rotors by flat id 4 module + k.
+struct Fault {
+  double t_s = 0;
+  int module = 0;
+  std::vector<int> rotors;
+  std::string_view mode, detection;
+};
+struct FaultDetected {
+  double t_s = 0;
+  int module = 0;
+  std::vector<int> rotors;
+  std::string_view mode;
+};
 // The last event of every run: why it ended; `body` kNoBody when no body caused it.
 struct End {
   double t_s = 0;
@@ -93,7 +107,8 @@ struct End {
 }  // namespace event
 
 using Event = std::variant<event::Start, event::Waypoint, event::Capture, event::Release, event::BackedOff,
-                           event::Latch, event::Merge, event::Landed, event::Crashed, event::TookOff, event::End>;
+                           event::Latch, event::Merge, event::Landed, event::Crashed, event::TookOff, event::Fault,
+                           event::FaultDetected, event::End>;
 
 // The event's simulated time, s.
 double event_time_s(const Event& e);

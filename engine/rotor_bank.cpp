@@ -60,6 +60,11 @@ RotorState RotorBank::initial_state() const {
   s.upper_rad_s.assign(w_max_.begin(), w_max_.end());
   s.failed.assign(n, 0);
   s.stopped.assign(n, 0);
+  s.fault.assign(n, kNoFault);
+  s.known.assign(n, kNoFault);
+  s.thrust_factor.assign(n, 1.0);
+  s.known_speed_rad_s.assign(n, 0.0);
+  s.known_factor.assign(n, 1.0);
   return s;
 }
 
@@ -73,8 +78,15 @@ RotorState RotorBank::take_state(const RotorBank& old, const RotorState& o) cons
     const std::int32_t id = rotor_id_[i];
     if (id > max_id || old_index[static_cast<std::size_t>(id)] < 0) continue;
     const auto j = static_cast<std::size_t>(old_index[static_cast<std::size_t>(id)]);
-    if (o.failed[j]) set_failed(s, i, true);
-    if (o.stopped[j]) s.stop(i);
+    s.failed[i] = o.failed[j];
+    s.fault[i] = o.fault[j];
+    s.known[i] = o.known[j];
+    s.thrust_factor[i] = o.thrust_factor[j];
+    s.known_speed_rad_s[i] = o.known_speed_rad_s[j];
+    s.known_factor[i] = o.known_factor[j];
+    s.lower_rad_s[i] = o.lower_rad_s[j];
+    s.upper_rad_s[i] = o.upper_rad_s[j];
+    s.stopped[i] = o.stopped[j];
     s.speed_rad_s[i] = o.speed_rad_s[j];
     s.speed_sq_rad2_s2[i] = o.speed_sq_rad2_s2[j];
     s.accel_rad_s2[i] = o.accel_rad_s2[j];
@@ -85,13 +97,30 @@ RotorState RotorBank::take_state(const RotorBank& old, const RotorState& o) cons
   return s;
 }
 
-void RotorBank::set_failed(RotorState& s, std::size_t i, bool failed) const {
+void RotorBank::apply_fault(RotorState& s, std::size_t i, RotorFault mode, double speed_rad_s, double factor) const {
   ++s.bounds_version;
-  s.failed[i] = failed ? 1 : 0;
-  const bool off = failed || s.stopped[i];
-  s.lower_rad_s[i] = off ? 0.0 : w_min_[i];
-  s.upper_rad_s[i] = off ? 0.0 : w_max_[i];
+  s.fault[i] = mode;
+  s.failed[i] = mode == kNoFault ? 0 : 1;
+  s.thrust_factor[i] = mode == kFaultDegraded ? factor : 1.0;
+  double lo = w_min_[i], hi = w_max_[i];
+  if (mode == kFaultOff) lo = hi = 0.0;
+  if (mode == kFaultStuck) lo = hi = std::isnan(speed_rad_s) ? s.speed_rad_s[i] : speed_rad_s;
+  if (s.stopped[i]) lo = hi = 0.0;
+  s.lower_rad_s[i] = lo;
+  s.upper_rad_s[i] = hi;
   s.set_command(i, s.command_rad_s[i]);  // the command stays within the new bounds
+}
+
+void RotorBank::detect_fault(RotorState& s, std::size_t i) const {
+  ++s.bounds_version;
+  s.known[i] = s.fault[i];
+  s.known_speed_rad_s[i] = s.fault[i] == kFaultStuck ? s.upper_rad_s[i] : 0.0;
+  s.known_factor[i] = s.thrust_factor[i];
+}
+
+void RotorBank::set_failed(RotorState& s, std::size_t i, bool failed) const {
+  apply_fault(s, i, failed ? kFaultOff : kNoFault, 0.0, 1.0);
+  detect_fault(s, i);
 }
 
 void RotorBank::prepare_lag(double dt_s) {
@@ -150,7 +179,8 @@ struct RotorBank::Kernel {
     return w;
   }
 
-  // s (k_D w^2 + k_F w): reaction and bearing friction, signed by the spin.
+  // s (k_D w^2 + k_F w): reaction and bearing friction, signed by the spin. The callers pass w^2
+  // times the rotor's thrust factor (1, or a degraded rotor's), which scales thrust and reaction.
   template <class V>
   static V reaction(const RotorBank& r, std::size_t i, V w, V w2) {
     return load_as(V{}, r.spin_drag_, i) * w2 + load_as(V{}, r.spin_friction_, i) * w;
@@ -187,12 +217,13 @@ void RotorBank::update_motors(RotorState& s, double dt_s) {
       [&](std::size_t i) {
         Lanes w2, a;
         const Lanes w = Kernel::lag(*this, s, i, inv_dt, w2, a);
-        power_W += load_lanes(spin_.data() + i) * Kernel::reaction(*this, i, w, w2) * w;
+        const Lanes w2f = w2 * load_lanes(s.thrust_factor.data() + i);
+        power_W += load_lanes(spin_.data() + i) * Kernel::reaction(*this, i, w, w2f) * w;
       },
       [&](std::size_t i, std::size_t l) {
         double w2, a;
         const double w = Kernel::lag(*this, s, i, inv_dt, w2, a);
-        power_W[l] += spin_[i] * Kernel::reaction(*this, i, w, w2) * w;
+        power_W[l] += spin_[i] * Kernel::reaction(*this, i, w, w2 * s.thrust_factor[i]) * w;
       });
   s.shaft_energy_J += lanes_total(power_W) * dt_s;
 }
@@ -215,16 +246,18 @@ RotorSums RotorBank::advance_sums(RotorState& s, std::size_t begin, std::size_t 
       [&](std::size_t i) {
         Lanes w2, a;
         const Lanes w = Kernel::lag(*this, s, i, inv_dt, w2, a);
-        const Lanes react = Kernel::reaction(*this, i, w, w2);
+        const Lanes w2f = w2 * load_lanes(s.thrust_factor.data() + i);  // a degraded rotor's share
+        const Lanes react = Kernel::reaction(*this, i, w, w2f);
         power_W += load_lanes(spin_.data() + i) * react * w;
-        Kernel::wrench(*this, i, w, w2, a, react, [&](Lanes Accumulators::*sum, Lanes v) { sums.*sum += v; });
+        Kernel::wrench(*this, i, w, w2f, a, react, [&](Lanes Accumulators::*sum, Lanes v) { sums.*sum += v; });
       },
       [&](std::size_t i, std::size_t l) {
         double w2, a;
         const double w = Kernel::lag(*this, s, i, inv_dt, w2, a);
-        const double react = Kernel::reaction(*this, i, w, w2);
+        const double w2f = w2 * s.thrust_factor[i];
+        const double react = Kernel::reaction(*this, i, w, w2f);
         power_W[l] += spin_[i] * react * w;
-        Kernel::wrench(*this, i, w, w2, a, react, [&](Lanes Accumulators::*sum, double v) { (sums.*sum)[l] += v; });
+        Kernel::wrench(*this, i, w, w2f, a, react, [&](Lanes Accumulators::*sum, double v) { (sums.*sum)[l] += v; });
       });
   RotorSums out;
   out.fx = sums.fx, out.fy = sums.fy, out.fz = sums.fz, out.tx = sums.tx, out.ty = sums.ty, out.tz = sums.tz;
@@ -239,12 +272,13 @@ Wrench RotorBank::body_wrench(const RotorState& s, std::size_t begin, std::size_
   for_each_block(
       begin, end,
       [&](std::size_t i) {
-        const Lanes w = load_lanes(s.speed_rad_s.data() + i), w2 = load_lanes(s.speed_sq_rad2_s2.data() + i);
+        const Lanes w = load_lanes(s.speed_rad_s.data() + i),
+                    w2 = load_lanes(s.speed_sq_rad2_s2.data() + i) * load_lanes(s.thrust_factor.data() + i);
         Kernel::wrench(*this, i, w, w2, load_lanes(s.accel_rad_s2.data() + i), Kernel::reaction(*this, i, w, w2),
                        [&](Lanes Accumulators::*sum, Lanes v) { sums.*sum += v; });
       },
       [&](std::size_t i, std::size_t l) {
-        const double w = s.speed_rad_s[i], w2 = s.speed_sq_rad2_s2[i];
+        const double w = s.speed_rad_s[i], w2 = s.speed_sq_rad2_s2[i] * s.thrust_factor[i];
         Kernel::wrench(*this, i, w, w2, s.accel_rad_s2[i], Kernel::reaction(*this, i, w, w2),
                        [&](Lanes Accumulators::*sum, double v) { (sums.*sum)[l] += v; });
       });

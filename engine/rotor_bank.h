@@ -68,8 +68,17 @@ class RotorBank {
 
   std::span<const std::int32_t> rotor_id() const { return rotor_id_; }
   double max_speed_rad_s(std::size_t i) const { return w_max_[i]; }
-  // A fault's bounds: [0, 0] while failed (or stopped), the speed range otherwise; the command
-  // is clamped into them.
+  double min_speed_rad_s(std::size_t i) const { return w_min_[i]; }
+  // A fault as the rotor has it (the motor model obeys it from the next advance): off, bounds
+  // [0, 0] (it spins down through the lag); stuck, bounds [speed, speed] (`speed_rad_s` NaN: the
+  // speed it has); degraded, thrust and reaction torque times `factor`. The command is clamped
+  // into the new bounds; a stopped rotor (a crashed body's) stays at [0, 0]. The allocator knows
+  // nothing of it until detect_fault.
+  void apply_fault(RotorState& s, std::size_t i, RotorFault mode, double speed_rad_s, double factor) const;
+  // The controller learns of rotor i's fault: the allocator bounds it from then on to what it can
+  // still do (control_body).
+  void detect_fault(RotorState& s, std::size_t i) const;
+  // An off fault known at once (true), or a healthy rotor again (false).
   void set_failed(RotorState& s, std::size_t i, bool failed) const;
   // After a merge rebuilt the bank (bodies in a new order): the state in which every rotor takes
   // over the speed, command, acceleration, failure and stop of the rotor with the same flat id

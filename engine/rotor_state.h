@@ -8,12 +8,22 @@
 
 namespace ftasim::engine {
 
+// A rotor's fault (RotorState::fault and ::known): the values are those of scenario::FaultMode
+// plus one, 0 being none.
+enum RotorFault : std::uint8_t { kNoFault = 0, kFaultOff = 1, kFaultStuck = 2, kFaultDegraded = 3 };
+
 // Speeds, commands and bounds are rad/s; a rotor's bounds are its speed range, [0, 0] when failed
 // or stopped. Commands stay within the bounds (set_command clamps; RotorBank re-clamps when the
 // bounds change).
 struct RotorState {
   std::vector<double> speed_rad_s, speed_sq_rad2_s2, command_rad_s, accel_rad_s2, lower_rad_s, upper_rad_s;
   std::vector<std::uint8_t> failed, stopped;  // 1: failed (a fault) / stopped (a crashed body's)
+  // A fault as the rotor has it (RotorFault) and as the controller knows it (detection may come
+  // later, or never): the motor model obeys `fault` at once, the allocator only `known`.
+  std::vector<std::uint8_t> fault, known;
+  std::vector<double> thrust_factor;      // thrust and reaction torque multiplier (degraded: < 1)
+  std::vector<double> known_speed_rad_s;  // known stuck: the speed the allocator holds it at
+  std::vector<double> known_factor;       // known degraded: the factor the allocator counts with
   double shaft_energy_J = 0.0;                // aerodynamic and friction shaft energy so far
   // Changes whenever a rotor's bounds change, so that users can cache what depends on them: a
   // cache key, not state (not in the field list; a restored state starts it again, and the
@@ -25,7 +35,9 @@ struct RotorState {
   bool fits(std::size_t n) const {
     for (const auto* a : {&speed_rad_s, &speed_sq_rad2_s2, &command_rad_s, &accel_rad_s2, &lower_rad_s, &upper_rad_s})
       if (a->size() != n) return false;
-    return failed.size() == n && stopped.size() == n;
+    for (const auto* a : {&thrust_factor, &known_speed_rad_s, &known_factor})
+      if (a->size() != n) return false;
+    return failed.size() == n && stopped.size() == n && fault.size() == n && known.size() == n;
   }
 
   void set_command(std::size_t i, double w_rad_s) { command_rad_s[i] = std::clamp(w_rad_s, lower_rad_s[i], upper_rad_s[i]); }
@@ -59,6 +71,11 @@ void visit_fields(V& v, RotorState& s) {
   v(s.upper_rad_s);
   v(s.failed);
   v(s.stopped);
+  v(s.fault);
+  v(s.known);
+  v(s.thrust_factor);
+  v(s.known_speed_rad_s);
+  v(s.known_factor);
   v(s.shaft_energy_J);
 }
 

@@ -18,6 +18,7 @@
 #include "engine/drag.h"
 #include "engine/state_hash.h"
 #include "engine/merge.h"
+#include "engine/random_stream.h"
 
 namespace ftasim::engine {
 
@@ -54,6 +55,10 @@ Simulation::Simulation(const scenario::Scenario& scenario, int threads, Unstarte
   model_.control_every = std::llround(scenario.sim.physics_rate_hz / scenario.sim.control_rate_hz);
   model_.record_every = std::llround(scenario.sim.physics_rate_hz / scenario.sim.record_rate_hz);
   model_.total_steps = std::llround(scenario.sim.duration_s * scenario.sim.physics_rate_hz);
+  for (std::size_t i = 0; i < scenario.faults.size(); ++i) fault_order_.push_back(i);
+  std::stable_sort(fault_order_.begin(), fault_order_.end(), [&](std::size_t a, std::size_t b) {
+    return scenario.faults[a].armed_s() < scenario.faults[b].armed_s();
+  });
 }
 
 void Simulation::start() {
@@ -102,6 +107,7 @@ Eigen::Vector3d Simulation::body_position_W(int b) const {
 
 void Simulation::step() {
   if (state_.done) return;
+  if (faults_armed_ < fault_order_.size() || !state_.faults.empty()) inject_faults();
   // state_.motion holds the state at the start of this step: read at the end of the last one.
   if (state_.steps % model_.control_every == 0) {
     {
@@ -130,6 +136,93 @@ void Simulation::step() {
   if (state_.done || model_.pairs.empty()) return;
   StageTimer t(profile_, Stage::Dock);
   dock();
+}
+
+namespace {
+const char* fault_mode_name(std::uint8_t mode) {
+  return mode == kFaultStuck ? "stuck" : mode == kFaultDegraded ? "degraded" : "off";
+}
+const char* fault_detection_name(std::uint8_t d) {
+  switch (static_cast<scenario::FaultDetection>(d)) {
+    case scenario::FaultDetection::Delayed: return "delayed";
+    case scenario::FaultDetection::Never: return "never";
+    case scenario::FaultDetection::Immediate: break;
+  }
+  return "immediate";
+}
+}  // namespace
+
+void Simulation::arm_fault(const scenario::FaultSpec& f) {
+  // Its draws, in this order: the time (a window's), then the rotors (random ones).
+  RandomStream rng(scenario_.sim.seed, RandomPurpose::Faults, state_.fault_draws);
+  PendingFault p;
+  p.t_s = f.random_time ? rng.uniform(f.from_s, f.to_s) : f.t_s;
+  const int total = 4 * static_cast<int>(assembly::modules_in_level(scenario_.assembly.level));
+  switch (f.pick) {
+    case scenario::FaultPick::Rotors: p.rotors.assign(f.rotors.begin(), f.rotors.end()); break;
+    case scenario::FaultPick::ModuleRotor: p.rotors = {4 * f.module + f.k}; break;
+    case scenario::FaultPick::Module: p.rotors = {4 * f.module, 4 * f.module + 1, 4 * f.module + 2, 4 * f.module + 3}; break;
+    case scenario::FaultPick::Random: {
+      // The first `random` of a uniform shuffle (Fisher-Yates, one draw per rotor picked).
+      std::vector<std::int32_t> ids(static_cast<std::size_t>(total));
+      for (int i = 0; i < total; ++i) ids[static_cast<std::size_t>(i)] = i;
+      for (int i = 0; i < f.random; ++i) {
+        const auto j = static_cast<std::size_t>(i) + static_cast<std::size_t>(rng.below(static_cast<std::uint64_t>(total - i)));
+        std::swap(ids[static_cast<std::size_t>(i)], ids[j]);
+      }
+      p.rotors.assign(ids.begin(), ids.begin() + f.random);
+      break;
+    }
+  }
+  std::sort(p.rotors.begin(), p.rotors.end());
+  p.mode = static_cast<std::uint8_t>(static_cast<int>(f.mode) + 1);
+  if (f.speed_rad_s) p.speed_rad_s = *f.speed_rad_s;
+  p.factor = f.factor;
+  p.detection = static_cast<std::uint8_t>(f.detection);
+  if (f.detection == scenario::FaultDetection::Immediate) p.detect_s = p.t_s;
+  if (f.detection == scenario::FaultDetection::Delayed) p.detect_s = p.t_s + f.delay_s;
+  state_.fault_draws = rng.draws();
+  state_.faults.push_back(std::move(p));
+}
+
+void Simulation::inject_faults() {
+  const double t = time_s();
+  while (faults_armed_ < fault_order_.size() && scenario_.faults[fault_order_[faults_armed_]].armed_s() <= t)
+    arm_fault(scenario_.faults[fault_order_[faults_armed_++]]);
+  const RotorBank& bank = model_.rotors;
+  const auto ids = bank.rotor_id();
+  const auto index_of_rotor = [&](std::int32_t id) {
+    return static_cast<std::size_t>(std::find(ids.begin(), ids.end(), id) - ids.begin());
+  };
+  // One event per module hit, its rotors ascending.
+  const auto per_module = [&](const PendingFault& p, auto&& emit) {
+    for (std::size_t a = 0; a < p.rotors.size();) {
+      std::size_t b = a;
+      std::vector<int> rotors;
+      while (b < p.rotors.size() && p.rotors[b] / 4 == p.rotors[a] / 4) rotors.push_back(p.rotors[b++]);
+      emit(p.rotors[a] / 4, std::move(rotors));
+      a = b;
+    }
+  };
+  for (PendingFault& p : state_.faults) {
+    if (!p.struck && p.t_s <= t) {
+      p.struck = true;
+      for (const std::int32_t id : p.rotors)
+        bank.apply_fault(state_.rotors, index_of_rotor(id), static_cast<RotorFault>(p.mode), p.speed_rad_s, p.factor);
+      per_module(p, [&](int module, std::vector<int> rotors) {
+        events_.emplace_back(event::Fault{t, module, std::move(rotors), fault_mode_name(p.mode), fault_detection_name(p.detection)});
+      });
+    }
+    if (p.struck && !p.detected && p.detect_s <= t) {
+      p.detected = true;
+      for (const std::int32_t id : p.rotors) bank.detect_fault(state_.rotors, index_of_rotor(id));
+      per_module(p, [&](int module, std::vector<int> rotors) {
+        events_.emplace_back(event::FaultDetected{t, module, std::move(rotors), fault_mode_name(p.mode)});
+      });
+    }
+  }
+  // Done with: struck and detected. Undetected ones stay (never: for good).
+  std::erase_if(state_.faults, [](const PendingFault& p) { return p.struck && p.detected; });
 }
 
 void Simulation::plan_parallel_work() {
@@ -853,6 +946,20 @@ void Simulation::check_restored() const {
     if (static_cast<int>(d.latch.state()) < 0 || static_cast<int>(d.latch.state()) > static_cast<int>(LatchState::Latched))
       fail("an unknown latch state");
   if (state_.active_pairs != count_active(state_)) fail("a count of active latch pairs that is not theirs");
+  const RotorState& r = state_.rotors;
+  for (std::size_t i = 0; i < r.size(); ++i)
+    if (r.fault[i] > kFaultDegraded || r.known[i] > kFaultDegraded || !(r.thrust_factor[i] > 0.0 && r.thrust_factor[i] <= 1.0) ||
+        !(r.known_factor[i] > 0.0 && r.known_factor[i] <= 1.0))
+      fail("a rotor fault that is not one");
+  const auto total = static_cast<std::int32_t>(model_.rotors.size());
+  for (const PendingFault& f : state_.faults) {
+    if (f.mode < kFaultOff || f.mode > kFaultDegraded || f.detection > static_cast<std::uint8_t>(scenario::FaultDetection::Never) ||
+        !(f.factor > 0.0 && f.factor <= 1.0) || f.rotors.empty() || (f.detected && !f.struck))
+      fail("a pending rotor fault that is not one");
+    for (std::size_t k = 0; k < f.rotors.size(); ++k)
+      if (f.rotors[k] < 0 || f.rotors[k] >= total || (k > 0 && f.rotors[k] <= f.rotors[k - 1]))
+        fail("a pending rotor fault on rotors that do not exist");
+  }
 }
 
 Simulation::Simulation(const scenario::Scenario& scenario, std::string_view saved_state, const ScenarioSections& sections,
@@ -988,6 +1095,12 @@ void Simulation::restore(std::string_view body) {
       throw StateFileError("damaged: a body's state and its Bullet base disagree");
   }
   model_.merge_log = std::move(log);
+  // The faults armed by the last step's start: the others are this scenario's to arm.
+  if (state_.steps > 0) {
+    const double last_start_s = static_cast<double>(state_.steps - 1) * model_.dt_s;
+    while (faults_armed_ < fault_order_.size() && scenario_.faults[fault_order_[faults_armed_]].armed_s() <= last_start_s)
+      ++faults_armed_;
+  }
   events_.clear();  // the restored run's events are those after the state's time
   merge_wall_s_.clear();
   profile_ = StageProfile{};

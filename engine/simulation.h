@@ -144,6 +144,11 @@ class Simulation {
   struct Unstarted {};
   Simulation(const scenario::Scenario& scenario, int threads, Unstarted);
   void start();
+  // Rotor faults at the start of a step: the scenario's entries whose time has come are armed
+  // (their draws made), armed faults strike, struck ones are detected (events fault and
+  // fault_detected).
+  void inject_faults();
+  void arm_fault(const scenario::FaultSpec& spec);
   void monitor();
   void stop(RunStatus status, int body, std::string why);
   // The body hit the ground too hard: it lies there with its rotors stopped, its docking pairs
@@ -161,6 +166,11 @@ class Simulation {
   StageProfile profile_;
   std::vector<double> merge_wall_s_;
   WorldState restored_world_;  // restore: the world's state as read, until the world is rebuilt
+  // The scenario's faults in the order they are armed (by arm time, then as written), and how
+  // many of them are armed: derived from the steps taken (those armed by the last step's
+  // start), so not state; a continued run may have other faults after its state's time.
+  std::vector<std::size_t> fault_order_;
+  std::size_t faults_armed_ = 0;
 
   // The parallel stages' layout (plan_parallel_work) and per-step slots, sized at the start and at
   // merges: each task writes only its own slots, and reductions read them in a fixed order.

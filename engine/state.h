@@ -36,6 +36,33 @@ struct LatchPairState {
   bool active() const { return latch.state() != LatchState::Free || latch.backing_off() || !std::isnan(retry_since_s); }
 };
 
+// A fault of the scenario's `faults` once armed (its time and rotors drawn): until it has
+// struck and the controller has learnt of it (or for good, with detection never: kept so that a
+// continued run shows it).
+struct PendingFault {
+  double t_s = 0.0;                                               // when it strikes
+  double detect_s = std::numeric_limits<double>::infinity();      // when it is detected (inf: never)
+  std::vector<std::int32_t> rotors;                               // flat ids, ascending
+  std::uint8_t mode = kFaultOff;                                  // RotorFault
+  double speed_rad_s = std::numeric_limits<double>::quiet_NaN();  // stuck: NaN for the speed it has
+  double factor = 1.0;                                            // degraded
+  std::uint8_t detection = 0;                                     // scenario::FaultDetection
+  bool struck = false, detected = false;
+};
+
+template <class V>
+void visit_fields(V& v, PendingFault& f) {
+  v(f.t_s);
+  v(f.detect_s);
+  v(f.rotors);
+  v(f.mode);
+  v(f.speed_rad_s);
+  v(f.factor);
+  v(f.detection);
+  v(f.struck);
+  v(f.detected);
+}
+
 // Bullet is the integrator behind the adapter (engine/bullet/physics_world.h): `motion` is its
 // state of each body as sensed after the last step, and what Bullet keeps besides (its raw base
 // states and contact manifolds with their warm-start impulses) is saved and restored through the
@@ -53,6 +80,10 @@ struct State {
   std::vector<BodyFlight> bodies;    // per body: phase, script progress, setpoint, controller, ground
   RotorState rotors;                 // per rotor (Model::rotors' order)
   std::vector<LatchPairState> pairs;  // per latch pair (Model::pairs' order)
+  // Rotor faults: the faults stream's draws so far (RandomStream), and the faults armed and not
+  // yet done with, in the order armed.
+  std::uint64_t fault_draws = 0;
+  std::vector<PendingFault> faults;
 };
 
 template <class V>
@@ -122,6 +153,8 @@ void visit_state(V& v, const Model& m, State& s) {
     v(p.retry_from_W);
     v(p.retry_target_W);
   }
+  v(s.fault_draws);
+  v(s.faults);
 }
 
 }  // namespace ftasim::engine

@@ -34,6 +34,7 @@ add_executable(engine_tests
   engine/event_json_test.cpp
   engine/step_executor_test.cpp
   engine/simulation_ground_test.cpp
+  engine/simulation_faults_test.cpp
   engine/demand_test.cpp
   engine/simulation_docking_test.cpp
   engine/simulation_lqr_spec_test.cpp
