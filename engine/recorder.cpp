@@ -57,7 +57,7 @@ const std::vector<std::string>& timeseries_columns() {
       "pitch_deg",  "yaw_deg",      "vx_m_s",       "vy_m_s",       "vz_m_s",       "p_rad_s",
       "q_rad_s",    "r_rad_s",      "ref_x_m",      "ref_y_m",      "ref_z_m",      "ref_yaw_deg",
       "thrust_cmd_N", "thrust_max_N", "weight_N",   "rotor_speed_min_rad_s", "rotor_speed_mean_rad_s",
-      "rotor_speed_max_rad_s", "saturated"};
+      "rotor_speed_max_rad_s", "saturated", "rotors_failed", "rotors_degraded", "rotors_undetected"};
   return columns;
 }
 
@@ -137,23 +137,27 @@ void RunRecorder::record(const Simulation& sim) {
     const Eigen::Matrix3d R = s.q_WB.toRotationMatrix();
     const Eigen::Vector3d p = sim.body_position_W(b), rpy = rpy_deg(R), omega_B = R.transpose() * s.omega_W;
     double w_min = 1e300, w_max = 0, w_sum = 0, thrust_max = 0;
+    int failed = 0, degraded = 0, undetected = 0;
     for (std::size_t i = body.rotor_begin; i < body.rotor_end; ++i) {
       const double w = rotors.speed_rad_s[i];
       w_min = std::min(w_min, w);
       w_max = std::max(w_max, w);
       w_sum += w;
       const double top = rotors.upper_rad_s[i];
-      thrust_max += body.model.rotors[i - body.rotor_begin].efficiency * k_T * top * top;
+      thrust_max += body.model.rotors[i - body.rotor_begin].efficiency * k_T * top * top * rotors.thrust_factor[i];
+      failed += rotors.fault[i] == kFaultOff || rotors.fault[i] == kFaultStuck;
+      degraded += rotors.fault[i] == kFaultDegraded;
+      undetected += rotors.fault[i] != rotors.known[i];
     }
     const std::size_t n = body.rotor_end - body.rotor_begin;
     const Setpoint& sp = flight.setpoint;
     row_.clear();
-    fmt::format_to(std::back_inserter(row_), "{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{}\n",
+    fmt::format_to(std::back_inserter(row_), "{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{}\n",
                    t, body.id.value, p.x(), p.y(), p.z(), rpy.x(), rpy.y(), rpy.z(), s.velocity_W.x(), s.velocity_W.y(),
                    s.velocity_W.z(), omega_B.x(), omega_B.y(), omega_B.z(), sp.position_W.x(), sp.position_W.y(),
                    sp.position_W.z(), sp.yaw_rad * kRadToDeg, flight.wrench_cmd[0], thrust_max,
                    body.model.mass_kg() * kGravity, w_min, w_sum / static_cast<double>(n), w_max,
-                   flight.saturated ? 1 : 0);
+                   flight.saturated ? 1 : 0, failed, degraded, undetected);
     timeseries_->write(row_);
   }
   sim.module_poses(pose7_, body_of_module_);
