@@ -164,7 +164,10 @@ void RunRecorder::record(const Simulation& sim) {
   for (std::size_t i = 0; i < rotors.size(); ++i) {
     const std::size_t id = static_cast<std::size_t>(bank.rotor_id()[i]);
     speeds_[id] = rotors.speed_rad_s[i];
-    flags_[id] = static_cast<std::uint8_t>((rotors.failed[i] ? kRotorFailed : 0));
+    const std::uint8_t fault = rotors.fault[i];
+    flags_[id] = static_cast<std::uint8_t>((fault == kFaultOff ? kRotorFailed : 0) | (fault == kFaultStuck ? kRotorStuck : 0) |
+                                           (fault == kFaultDegraded ? kRotorDegraded : 0) |
+                                           (fault != rotors.known[i] ? kRotorUndetected : 0));
   }
   for (int b = 0; b < sim.body_count(); ++b) {
     if (!sim.flight(b).saturated) continue;

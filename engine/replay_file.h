@@ -19,11 +19,14 @@ namespace ftasim::engine {
 
 // The byte layout is docs/replay-format.md; these are the versions this code writes and reads.
 inline constexpr std::uint16_t kReplayVersionMajor = 1;  // readers reject a newer major version
-inline constexpr std::uint16_t kReplayVersionMinor = 0;  // additions only: readers accept any minor
+inline constexpr std::uint16_t kReplayVersionMinor = 1;  // additions only: readers accept any minor (1: fault bits)
 
 // Bits of a rotor's flags byte; bits 2..7 are reserved (written 0, ignored by readers).
-inline constexpr std::uint8_t kRotorFailed = 1u << 0;     // the rotor is failed (bounded to zero speed)
-inline constexpr std::uint8_t kRotorSaturated = 1u << 1;  // its command was clipped at a speed bound
+inline constexpr std::uint8_t kRotorFailed = 1u << 0;      // the rotor is out (off: bounded to zero speed)
+inline constexpr std::uint8_t kRotorSaturated = 1u << 1;   // its command was clipped at a speed bound
+inline constexpr std::uint8_t kRotorStuck = 1u << 2;       // since minor 1: held at one speed by a fault
+inline constexpr std::uint8_t kRotorDegraded = 1u << 3;    // since minor 1: its thrust reduced by a fault
+inline constexpr std::uint8_t kRotorUndetected = 1u << 4;  // since minor 1: the controller does not know its fault
 
 // A payload as drawn: a point mass at one vertex of one module.
 struct ReplayPayload {
@@ -65,7 +68,7 @@ struct ReplayFrameView {
   std::span<const float> module_pose;          // M x 7: centroid x y z [m], unit quaternion w x y z; world frame
   std::span<const float> rotor_speed_rad_s;    // R
   std::span<const std::uint16_t> module_body;  // M: the rigid body each module belongs to at this time
-  std::span<const std::uint8_t> rotor_flags;   // R: kRotorFailed | kRotorSaturated
+  std::span<const std::uint8_t> rotor_flags;   // R: kRotorFailed | kRotorSaturated | kRotorStuck | ...
 };
 
 // One event: the stored JSON object, with its "type" and "t" read out.

@@ -337,6 +337,12 @@ TEST(ReplayFile, ANewerMajorVersionIsRejectedAndANewerMinorRead) {
   const ReplayReader r((x.dir / "v1.3.ftr").string());
   EXPECT_EQ(r.version_minor(), 3);
   EXPECT_EQ(r.frame_count(), 4u);
+  // A replay of minor version 0 (before the rotor-fault flag bits) reads as it always did.
+  spit(x.dir / "v1.0.ftr", with_version(x.bytes, 1, 0));
+  const ReplayReader old((x.dir / "v1.0.ftr").string());
+  EXPECT_EQ(old.version_minor(), 0);
+  EXPECT_EQ(old.frame_count(), 4u);
+  EXPECT_EQ(old.frame(3).rotor_flags[0], r.frame(3).rotor_flags[0]);
   fs::remove_all(x.dir);
 }
 

@@ -67,6 +67,15 @@ ReplayScene::ReplayScene(const engine::ReplayReader& replay, const CameraRig& ri
   member_radius_m_ = std::max(style::kMemberRadius_m, style::kMemberRadius_px * rig.pixel_m());
   port_radius_m_ = std::max(style::kPortRadius_m, style::kPortRadius_px * rig.pixel_m());
 
+  for (const engine::ReplayEvent& e : replay.events()) {
+    if (e.type != "fault") continue;
+    const auto word = [&](const char* key) {
+      return e.data.contains(key) && e.data[key].is_string() ? e.data[key].get<std::string>() : std::string();
+    };
+    faults_stuck_ = faults_stuck_ || word("mode") == "stuck";
+    faults_degraded_ = faults_degraded_ || word("mode") == "degraded";
+    faults_undetected_ = faults_undetected_ || word("detection") != "immediate";
+  }
   // Where each event happened: the modules it names (or those of the bodies it names) at its frame.
   for (const engine::ReplayEvent& e : replay.events()) {
     if (!flashes_for(e.type) || replay.frame_count() == 0) continue;
@@ -229,14 +238,20 @@ void ReplayScene::add_rotors(const engine::ReplayFrameView& f, Scene& s) const {
       const int i = 4 * m + k;
       const Eigen::Vector3f centre = p.p + p.R * hubs_M_[k];
       const Eigen::Vector3f axis = p.R * axes_M_[k];
-      if (f.rotor_flags[i] & engine::kRotorFailed) {
-        s.disks.push_back({centre, axis, r, style::kFailedRotor, false});
-        // A black cross lying on the disk, just above it, in the disk's plane.
+      const std::uint8_t flags = f.rotor_flags[i];
+      if (flags & (engine::kRotorFailed | engine::kRotorStuck | engine::kRotorDegraded)) {
+        // A faulty rotor: off a red disk with a cross, stuck a magenta and degraded a brown disk
+        // with a bar, lying just above the disk in its plane; the mark yellow while the
+        // controller does not know of the fault.
+        const bool off = (flags & engine::kRotorFailed) != 0;
+        const Rgba disk = off ? style::kFailedRotor : (flags & engine::kRotorStuck) ? style::kStuckRotor : style::kDegradedRotor;
+        const Rgba mark = (flags & engine::kRotorUndetected) ? style::kUndetectedMark : style::kFailedCross;
+        s.disks.push_back({centre, axis, r, disk, false});
         const Eigen::Vector3f u = p.R * Eigen::Vector3f(0.7071f, 0.7071f, 0.0f), v = p.R * Eigen::Vector3f(-0.7071f, 0.7071f, 0.0f);
         const Eigen::Vector3f lift = 0.004f * axis;
         const float w = std::max(0.12f * r, 0.8f * rig_.pixel_m());
-        s.tubes.push_back({centre + lift - 0.9f * r * u, centre + lift + 0.9f * r * u, w, style::kFailedCross});
-        s.tubes.push_back({centre + lift - 0.9f * r * v, centre + lift + 0.9f * r * v, w, style::kFailedCross});
+        s.tubes.push_back({centre + lift - 0.9f * r * u, centre + lift + 0.9f * r * u, w, mark});
+        if (off) s.tubes.push_back({centre + lift - 0.9f * r * v, centre + lift + 0.9f * r * v, w, mark});
         continue;
       }
       // An unknown speed is flat grey like the failure's flat red: a signal, not a shade of the ramp.
@@ -399,8 +414,12 @@ void ReplayScene::add_flashes(double t_s, Scene& s) const {
 
 void ReplayScene::add_overlay(std::size_t frame, const engine::ReplayFrameView& f, Scene& s) const {
   const int size = std::max(11, height_px_ / 45);
-  int failed = 0;
-  for (std::uint8_t flag : f.rotor_flags) failed += (flag & engine::kRotorFailed) ? 1 : 0;
+  int failed = 0, stuck = 0, degraded = 0;
+  for (std::uint8_t flag : f.rotor_flags) {
+    failed += (flag & engine::kRotorFailed) ? 1 : 0;
+    stuck += (flag & engine::kRotorStuck) ? 1 : 0;
+    degraded += (flag & engine::kRotorDegraded) ? 1 : 0;
+  }
   const auto [largest, bodies] = body_count(f);
   int level = 0;
   while ((1 << (2 * (level + 1))) <= largest) ++level;
@@ -416,7 +435,9 @@ void ReplayScene::add_overlay(std::size_t frame, const engine::ReplayFrameView& 
       fmt::format("t {} s of {} s", seconds_text(f.t_s), seconds_text(replay_.duration_s())),
       fmt::format("{}: level {} reached, largest body {} of {} modules, {} bod{}", shown(replay_.header().scenario, 60),
                   level, largest, modules_, bodies, bodies == 1 ? "y" : "ies"),
-      fmt::format("rotors failed {} of {}   status {}", failed, 4 * modules_, status),
+      stuck + degraded == 0 ? fmt::format("rotors failed {} of {}   status {}", failed, 4 * modules_, status)
+                            : fmt::format("rotors off {}, stuck {}, degraded {} of {}   status {}", failed, stuck, degraded,
+                                          4 * modules_, status),
   };
   // Said only when it happens (a diverged flight's last frames), so other frames are as before.
   std::string unknown;
@@ -451,6 +472,13 @@ void ReplayScene::add_legend(Scene& s) const {
                                 {style::kPayload, "payload"}};
   // Only in frames that show one, so the legend of every other frame is as before.
   if (unknowns_.rotor_speeds > 0) entries.insert(entries.begin() + 1, {style::kUnknownRotor, "rotor speed not finite"});
+  // The fault kinds of this replay's faults, after the failed rotor (an older replay has none).
+  std::size_t after = 1;
+  if (faults_stuck_) entries.insert(entries.begin() + static_cast<std::ptrdiff_t>(after++), {style::kStuckRotor, "stuck rotor (bar)"});
+  if (faults_degraded_)
+    entries.insert(entries.begin() + static_cast<std::ptrdiff_t>(after++), {style::kDegradedRotor, "degraded rotor (bar)"});
+  if (faults_undetected_)
+    entries.insert(entries.begin() + static_cast<std::ptrdiff_t>(after++), {style::kUndetectedMark, "fault not detected (yellow mark)"});
   const int rows = 2 + static_cast<int>(entries.size());
   const int width = 30 * size * 3 / 5 + 3 * swatch;
   const int x0 = width_px_ - width - size, y0 = height_px_ - rows * line - 2 * size;

@@ -101,6 +101,8 @@ class ReplayScene {
   std::vector<Eigen::Vector3f> port_corners_;  // reused by add_ports
   std::vector<PortState> port_states_;
   Unknowns unknowns_;  // of the frame being built
+  // The fault kinds the replay's `fault` events name (for the legend: only those it shows).
+  bool faults_stuck_ = false, faults_degraded_ = false, faults_undetected_ = false;
   float member_radius_m_, port_radius_m_;
 };
 

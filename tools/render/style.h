@@ -54,6 +54,9 @@ inline Rgba rotor_colour(double speed_rad_s, double speed_max_rad_s) {
 }
 inline constexpr Rgba kFailedRotor{230, 25, 25, 255};    // pure strong red disk...
 inline constexpr Rgba kFailedCross{20, 20, 20, 255};     // ...with a black cross over it
+inline constexpr Rgba kStuckRotor{190, 40, 200, 255};    // magenta disk with a black bar: held at one speed
+inline constexpr Rgba kDegradedRotor{150, 95, 40, 255};  // brown disk with a black bar: reduced thrust
+inline constexpr Rgba kUndetectedMark{255, 214, 0, 255}; // the cross or bar yellow: the controller does not know
 
 inline constexpr Rgba kPortOpen{245, 245, 245, 255};      // white
 inline constexpr Rgba kPortCaptured{255, 176, 0, 255};    // amber: a capture is pulling it in

@@ -81,7 +81,7 @@ TEST(ReplayCommand, InfoJsonCountsWhatTheFileHolds) {
   EXPECT_EQ(j["events_by_type"], json({{"fault", 1}, {"merge", 2}}));
   EXPECT_EQ(j["status"], "crashed");
   EXPECT_EQ(j["file_size_bytes"], fs::file_size(path));
-  EXPECT_EQ(j["format_version"], "1.0");
+  EXPECT_EQ(j["format_version"], std::to_string(ftasim::engine::kReplayVersionMajor) + "." + std::to_string(ftasim::engine::kReplayVersionMinor));
   EXPECT_TRUE(r.err.empty()) << r.err;
   fs::remove_all(d);
 }

@@ -9,6 +9,8 @@
 #include <limits>
 #include <set>
 
+#include <tuple>
+
 #include <gtest/gtest.h>
 
 #include "assembly/tetrahedron.h"
@@ -184,6 +186,50 @@ void expect_module_covers_its_projection(bool coarse) {
 TEST(Renderer, ModuleCoversTheRegionItsProjectedVerticesPredict) { expect_module_covers_its_projection(false); }
 
 TEST(Renderer, CoarseRibbonsAndBillboardsCoverItToo) { expect_module_covers_its_projection(true); }
+
+// A stuck rotor whose fault the controller does not know: a magenta disk with one yellow bar; a
+// degraded one, known: a brown disk with a black bar. Only that rotor's pixels change.
+TEST(Renderer, StuckAndDegradedRotorsAreDrawnInTheirColours) {
+  context();
+  const Eigen::Vector3d centroid(0.0, 0.0, 1.0);
+  const auto header = test_header(1);
+  const auto healthy = level_modules({centroid}, 1400.0);
+  const std::string healthy_path = write_replay("healthy_sd", header, healthy);
+  constexpr int w = 480, h = 360;
+  Built a = module_only(healthy_path, CameraMode::Top, w, h);
+  Renderer r({w, h, AntiAliasing::None});
+  std::vector<std::uint8_t> before;
+  r.draw(a.scene, before);
+  for (const auto& [flags, disk, mark] : {std::tuple{std::uint8_t(engine::kRotorStuck | engine::kRotorUndetected), style::kStuckRotor, style::kUndetectedMark},
+                                          std::tuple{std::uint8_t(engine::kRotorDegraded), style::kDegradedRotor, style::kFailedCross}}) {
+    auto faulty = healthy;
+    faulty.flags[1] = flags;  // rotor 2
+    const std::string path = write_replay("faulty_sd", header, faulty);
+    Built b = module_only(path, CameraMode::Top, w, h);
+    std::vector<std::uint8_t> after;
+    r.draw(b.scene, after);
+    const Eigen::Vector3f hub = centroid.cast<float>() +
+                                Eigen::Vector3d(header.rotor_hub_m[1][0], header.rotor_hub_m[1][1], header.rotor_hub_m[1][2]).cast<float>();
+    const Projected centre = project(b.scene.camera, w, h, hub);
+    const Projected rim = project(b.scene.camera, w, h, hub + Eigen::Vector3f(static_cast<float>(header.rotor_radius_m), 0, 0));
+    const float radius_px = (rim.pixel - centre.pixel).norm();
+    int disk_px = 0, mark_px = 0, stray = 0;
+    for (int y = 0; y < h; ++y)
+      for (int x = 0; x < w; ++x) {
+        const Rgba p = pixel(after, w, x, y), q = pixel(before, w, x, y);
+        if (same_rgb(p, q)) continue;
+        if ((Eigen::Vector2f(x + 0.5f, y + 0.5f) - centre.pixel).norm() > radius_px + 1.5f) ++stray;
+        disk_px += same_rgb(p, disk);
+        // The mark is shaded: near its colour, not exact.
+        mark_px += std::abs(int(p[0]) - int(mark[0])) + std::abs(int(p[1]) - int(mark[1])) + std::abs(int(p[2]) - int(mark[2])) < 120;
+      }
+    EXPECT_EQ(stray, 0);
+    EXPECT_GT(disk_px, static_cast<int>(0.4f * 3.14159f * radius_px * radius_px));
+    EXPECT_GT(mark_px, 0);
+    std::filesystem::remove(path);
+  }
+  std::filesystem::remove(healthy_path);
+}
 
 TEST(Renderer, FailedRotorIsDrawnInTheFailureColour) {
   context();
