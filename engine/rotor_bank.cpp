@@ -78,19 +78,7 @@ RotorState RotorBank::take_state(const RotorBank& old, const RotorState& o) cons
     const std::int32_t id = rotor_id_[i];
     if (id > max_id || old_index[static_cast<std::size_t>(id)] < 0) continue;
     const auto j = static_cast<std::size_t>(old_index[static_cast<std::size_t>(id)]);
-    s.failed[i] = o.failed[j];
-    s.fault[i] = o.fault[j];
-    s.known[i] = o.known[j];
-    s.thrust_factor[i] = o.thrust_factor[j];
-    s.known_speed_rad_s[i] = o.known_speed_rad_s[j];
-    s.known_factor[i] = o.known_factor[j];
-    s.lower_rad_s[i] = o.lower_rad_s[j];
-    s.upper_rad_s[i] = o.upper_rad_s[j];
-    s.stopped[i] = o.stopped[j];
-    s.speed_rad_s[i] = o.speed_rad_s[j];
-    s.speed_sq_rad2_s2[i] = o.speed_sq_rad2_s2[j];
-    s.accel_rad_s2[i] = o.accel_rad_s2[j];
-    s.command_rad_s[i] = o.command_rad_s[j];
+    s.take_rotor(i, o, j);
   }
   s.shaft_energy_J = o.shaft_energy_J;
   s.bounds_version = o.bounds_version + 1;  // the bodies' cached squared bounds must be rebuilt

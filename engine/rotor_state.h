@@ -4,6 +4,7 @@
 #include <algorithm>
 #include <cstddef>
 #include <cstdint>
+#include <utility>
 #include <vector>
 
 namespace ftasim::engine {
@@ -59,6 +60,19 @@ struct RotorState {
     lower_rad_s[i] = upper_rad_s[i] = command_rad_s[i] = 0.0;
   }
   void add_shaft_energy(double energy_J) { shaft_energy_J += energy_J; }
+  // Rotor i takes over everything of rotor j of `o` (a merge's new rotor order): every per-rotor
+  // array above, listed once here.
+  void take_rotor(std::size_t i, const RotorState& o, std::size_t j) {
+    for (auto [to, from] : {std::pair{&speed_rad_s, &o.speed_rad_s}, std::pair{&speed_sq_rad2_s2, &o.speed_sq_rad2_s2},
+                            std::pair{&command_rad_s, &o.command_rad_s}, std::pair{&accel_rad_s2, &o.accel_rad_s2},
+                            std::pair{&lower_rad_s, &o.lower_rad_s}, std::pair{&upper_rad_s, &o.upper_rad_s},
+                            std::pair{&thrust_factor, &o.thrust_factor}, std::pair{&known_speed_rad_s, &o.known_speed_rad_s},
+                            std::pair{&known_factor, &o.known_factor}})
+      (*to)[i] = (*from)[j];
+    for (auto [to, from] : {std::pair{&failed, &o.failed}, std::pair{&stopped, &o.stopped}, std::pair{&fault, &o.fault},
+                            std::pair{&known, &o.known}})
+      (*to)[i] = (*from)[j];
+  }
 };
 
 template <class V>

@@ -9,6 +9,7 @@
 
 #include "assembly/fractal.h"
 #include "engine/random_stream.h"
+#include "tests/engine/test_scenarios.h"
 
 namespace ftasim::engine {
 namespace {
@@ -18,13 +19,7 @@ using scenario::FaultMode;
 using scenario::FaultPick;
 using scenario::FaultSpec;
 
-template <class T>
-std::vector<T> of_type(const std::vector<Event>& events) {
-  std::vector<T> out;
-  for (const Event& e : events)
-    if (const T* x = std::get_if<T>(&e)) out.push_back(*x);
-  return out;
-}
+using testing::of_type;
 
 // A 1-assembly (16 rotors) hovering at (0, 0, 3).
 scenario::Scenario hovering_level1(double duration_s) {
@@ -53,13 +48,19 @@ std::size_t bank_index(const Simulation& sim, int flat) {
   return static_cast<std::size_t>(std::find(ids.begin(), ids.end(), flat) - ids.begin());
 }
 
+struct Flight;
+Flight fly(Simulation& sim, double after_s, const std::function<void(const Simulation&)>& each_step = {});
+
+// The rotors the run's fault events name, in order, and the time of the last.
+std::pair<double, std::vector<int>> faulted_rotors(Simulation& sim);
+
 struct Flight {
   std::vector<Event> events;
   double max_tilt_after_deg = 0, max_error_after_m = 0;
 };
 
 // Flies to the end, recording the events and the worst tilt and position error after `after_s`.
-Flight fly(Simulation& sim, double after_s, const std::function<void(const Simulation&)>& each_step = {}) {
+Flight fly(Simulation& sim, double after_s, const std::function<void(const Simulation&)>& each_step) {
   Flight f;
   while (!sim.finished()) {
     sim.step();
@@ -70,6 +71,16 @@ Flight fly(Simulation& sim, double after_s, const std::function<void(const Simul
     f.max_error_after_m = std::max(f.max_error_after_m, sim.position_error_m());
   }
   return f;
+}
+
+std::pair<double, std::vector<int>> faulted_rotors(Simulation& sim) {
+  std::vector<int> rotors;
+  double t = -1;
+  for (const auto& e : of_type<event::Fault>(fly(sim, 0.0).events)) {
+    t = e.t_s;
+    rotors.insert(rotors.end(), e.rotors.begin(), e.rotors.end());
+  }
+  return {t, rotors};
 }
 
 TEST(SimulationFaults, AnOffRotorDetectedAtOnceStopsAndTheAssemblyHoversOn) {
@@ -214,13 +225,7 @@ TEST(SimulationFaults, SeededDrawsFollowTheDocumentedGeneratorAndTheSeed) {
     scenario::Scenario x = s;
     x.sim.seed = seed;
     Simulation sim(x);
-    std::vector<int> rotors;
-    double t = -1;
-    for (const auto& e : of_type<event::Fault>(fly(sim, 0.0).events)) {
-      t = e.t_s;
-      rotors.insert(rotors.end(), e.rotors.begin(), e.rotors.end());
-    }
-    return std::pair{t, rotors};
+    return faulted_rotors(sim);
   };
   // Independently: the time from the faults stream's first draw, the rotors a Fisher-Yates shuffle of
   // the next three; the fault strikes at the first step whose start is not before that time.
@@ -267,9 +272,7 @@ TEST(SimulationFaults, ASavedStateBetweenFaultAndDetectionContinuesIdentically) 
   scenario::Scenario other = s;
   other.sim.seed = 99;
   Simulation a(s), b(other);
-  std::vector<int> ra, rb;
-  for (const auto& e : of_type<event::Fault>(fly(a, 0).events)) ra.insert(ra.end(), e.rotors.begin(), e.rotors.end());
-  for (const auto& e : of_type<event::Fault>(fly(b, 0).events)) rb.insert(rb.end(), e.rotors.begin(), e.rotors.end());
+  const std::vector<int> ra = faulted_rotors(a).second, rb = faulted_rotors(b).second;
   EXPECT_EQ(ra.front(), 3);
   EXPECT_EQ(rb.front(), 3);
   EXPECT_NE(ra, rb);

@@ -23,13 +23,7 @@ void run(Simulation& sim, std::vector<Event>& events) {
   }
 }
 
-template <class T>
-std::vector<T> of_type(const std::vector<Event>& events) {
-  std::vector<T> out;
-  for (const Event& e : events)
-    if (const T* x = std::get_if<T>(&e)) out.push_back(*x);
-  return out;
-}
+using testing::of_type;
 
 using testing::rotors_off;
 

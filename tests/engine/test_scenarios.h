@@ -1,9 +1,22 @@
-// Scenarios the engine tests build in code: one whole n-assembly at rest.
+// Scenarios the engine tests build in code (one whole n-assembly at rest, rotors off), and picking events of one type.
 #pragma once
 
+#include <variant>
+#include <vector>
+
+#include "engine/events.h"
 #include "engine/scenario.h"
 
 namespace ftasim::engine::testing {
+
+// The events of type T among `events`, in order.
+template <class T>
+std::vector<T> of_type(const std::vector<Event>& events) {
+  std::vector<T> out;
+  for (const Event& e : events)
+    if (const T* x = std::get_if<T>(&e)) out.push_back(*x);
+  return out;
+}
 
 // A level-`level` target flown as one assembled body at the origin, every other key its default.
 inline scenario::Scenario scenario_of_level(int level) {
