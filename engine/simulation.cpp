@@ -175,6 +175,9 @@ void Simulation::arm_fault(const scenario::FaultSpec& f) {
     }
   }
   std::sort(p.rotors.begin(), p.rotors.end());
+  FTASIM_DEMAND(!p.rotors.empty() && p.rotors.front() >= 0 && p.rotors.back() < total &&
+                    std::adjacent_find(p.rotors.begin(), p.rotors.end()) == p.rotors.end(),
+                "a fault names distinct rotors of the assembly (the loader's rule)");
   p.mode = static_cast<std::uint8_t>(static_cast<int>(f.mode) + 1);
   if (f.speed_rad_s) p.speed_rad_s = *f.speed_rad_s;
   p.factor = f.factor;
