@@ -26,6 +26,8 @@ find_package(GTest REQUIRED)
 find_package(PkgConfig REQUIRED)
 # Double-precision Bullet only: a plain find_package(Bullet) silently gives the float32 build.
 pkg_check_modules(BULLET REQUIRED IMPORTED_TARGET bullet-float64)
+# COIN-OR Clp for the fault analysis's linear programs (assembly/hover_feasibility.*).
+pkg_check_modules(CLP REQUIRED IMPORTED_TARGET clp)
 # OMPL through its CMake config (its pkg-config file forces -std=c++14).
 find_package(ompl REQUIRED)
 

@@ -1,4 +1,4 @@
-# ftasim_assembly: what an assembly is and can do; pure math on Eigen (no Bullet, OMPL, TBB or EGL).
+# ftasim_assembly: what an assembly is and can do; pure math on Eigen and COIN-OR Clp (no Bullet, OMPL, TBB or EGL).
 add_library(ftasim_assembly STATIC
   tetrahedron.cpp
   module_geometry.cpp
@@ -11,5 +11,6 @@ add_library(ftasim_assembly STATIC
   truss.cpp
   allocation.cpp
   linearization.cpp
+  hover_feasibility.cpp
 )
-target_link_libraries(ftasim_assembly PUBLIC Eigen3::Eigen PRIVATE fmt::fmt)
+target_link_libraries(ftasim_assembly PUBLIC Eigen3::Eigen PRIVATE fmt::fmt PkgConfig::CLP)

@@ -1,0 +1,73 @@
+// The hover LP on COIN-OR Clp: four equality rows over the rotor thrusts.
+#include "assembly/hover_feasibility.h"
+
+#include <Eigen/Geometry>
+#include <coin/ClpSimplex.hpp>
+#include <coin/CoinPackedMatrix.hpp>
+
+#include <stdexcept>
+
+namespace ftasim::assembly {
+
+HoverProblem hover_problem(std::span<const Rotor> rotors, const Eigen::Vector3d& com_m, const RotorSpec& rotor,
+                           double weight_N, double identical_max_thrust_N) {
+  HoverProblem p;
+  p.weight_N = weight_N;
+  const Effectiveness b = effectiveness_matrix(rotors, com_m, rotor.k_thrust_N_per_rad2s2, rotor.k_drag_Nm_per_rad2s2);
+  p.per_thrust.resize(4, b.cols());
+  p.max_thrust_N.resize(static_cast<std::size_t>(b.cols()));
+  const double w_max2 = rotor.speed_max_rad_s * rotor.speed_max_rad_s;
+  for (Eigen::Index j = 0; j < b.cols(); ++j) {
+    const double eta = rotors[static_cast<std::size_t>(j)].efficiency;
+    p.per_thrust.col(j) = b.col(j) / (eta * rotor.k_thrust_N_per_rad2s2);
+    p.max_thrust_N[static_cast<std::size_t>(j)] = eta * rotor.k_thrust_N_per_rad2s2 * w_max2;
+    if (identical_max_thrust_N > 0.0) {
+      // The paper's rotors: the same thrust range and reaction ratio whatever the frame losses.
+      const Rotor& r = rotors[static_cast<std::size_t>(j)];
+      p.per_thrust(3, j) = (r.pos_m - com_m).cross(r.axis).z() - r.spin * rotor.k_drag_Nm_per_rad2s2 / rotor.k_thrust_N_per_rad2s2 * r.axis.z();
+      p.max_thrust_N[static_cast<std::size_t>(j)] = identical_max_thrust_N;
+    }
+  }
+  return p;
+}
+
+HoverFeasibility hover_feasibility(const HoverProblem& p, std::span<const int> failed) {
+  const int n = static_cast<int>(p.rotor_count());
+  std::vector<double> lower(static_cast<std::size_t>(n), 0.0), upper(p.max_thrust_N), objective(static_cast<std::size_t>(n), 0.0);
+  for (const int j : failed) {
+    if (j < 0 || j >= n) throw std::invalid_argument("hover_feasibility: a failed rotor index outside the rotor set");
+    upper[static_cast<std::size_t>(j)] = 0.0;
+  }
+  // Rows: thrust, roll, pitch, yaw; each an equality to the hover wrench.
+  CoinPackedMatrix matrix(true, 0, 0);  // column-ordered
+  matrix.setDimensions(4, 0);
+  for (int j = 0; j < n; ++j) {
+    int rows[4] = {0, 1, 2, 3};
+    double values[4];
+    int count = 0;
+    for (int r = 0; r < 4; ++r) {
+      const double v = p.per_thrust(r, j);
+      if (v == 0.0) continue;
+      rows[count] = r;
+      values[count++] = v;
+    }
+    matrix.appendCol(count, rows, values);
+  }
+  const double rhs[4] = {p.weight_N, 0.0, 0.0, 0.0};
+  ClpSimplex model;
+  model.setLogLevel(0);
+  model.loadProblem(matrix, lower.data(), upper.data(), objective.data(), rhs, rhs);
+  // Row scales differ (newtons against newton metres of a few centimetres' arm): Clp's own
+  // geometric scaling, and its default primal tolerance of 1e-7 on the scaled rows.
+  model.scaling(2);
+  model.primal();
+  HoverFeasibility out;
+  out.feasible = model.status() == 0 && model.primalFeasible();
+  if (out.feasible) {
+    const double* x = model.primalColumnSolution();
+    out.thrust_N.assign(x, x + n);
+  }
+  return out;
+}
+
+}  // namespace ftasim::assembly

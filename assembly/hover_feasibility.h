@@ -1,0 +1,44 @@
+// Hover feasibility of a rotor set with failed rotors: the linear program of PHYSICS.md section 6 over rotor thrusts, solved by COIN-OR Clp.
+#pragma once
+
+#include <span>
+#include <vector>
+
+#include <Eigen/Core>
+
+#include "assembly/allocation.h"
+#include "assembly/rotor_set.h"
+
+namespace ftasim::assembly {
+
+// Hover of a rigid rotor set, in rotor thrusts t_j (N): find 0 <= t_j <= max_thrust_N_j with
+// sum_j t_j c_j = (m g, 0, 0, 0), c_j the wrench of rotor j per newton of its thrust (thrust
+// along body z, roll, pitch, yaw torque about the centre of mass; for a rotor along +z at
+// (x_j, y_j) from the com, (1, y_j, -x_j, -s_j k_D / (eta_j k_T))). A failed rotor's bound is 0.
+// PHYSICS.md's fault model: no lower speed bound (w_min = 0, section 1b) and no bearing friction.
+struct HoverProblem {
+  Eigen::Matrix<double, 4, Eigen::Dynamic> per_thrust;  // c_j, column j
+  std::vector<double> max_thrust_N;                     // per rotor, with no failure
+  double weight_N = 0.0;
+  Eigen::Index rotor_count() const { return per_thrust.cols(); }
+};
+
+// From the effectiveness matrix (column j per F_j = w_j^2: eta_j k_T w_j^2 of thrust) and the
+// rotors' speed limit: c_j = b_j / (eta_j k_T), max thrust eta_j k_T w_max^2. With
+// identical_max_thrust_N > 0 the rotors are the paper's identical ones instead: bounds [0, T]
+// and one reaction ratio k_D / k_T for all (eta_j = 1 in the yaw row too).
+HoverProblem hover_problem(std::span<const Rotor> rotors, const Eigen::Vector3d& com_m, const RotorSpec& rotor,
+                           double weight_N, double identical_max_thrust_N = 0.0);
+
+struct HoverFeasibility {
+  bool feasible = false;
+  std::vector<double> thrust_N;  // a hover allocation when feasible (the LP's vertex), else empty
+};
+
+// The LP with the rotors of `failed` (indices, any order, repeats allowed) bounded to 0. Clp's
+// primal simplex from a zero objective, single-threaded: the same answer for the same input.
+// Independent of the flight allocator (assembly/allocation.h), which decides the same question
+// through its lexicographic least squares (can_hover; a test compares the two).
+HoverFeasibility hover_feasibility(const HoverProblem& p, std::span<const int> failed);
+
+}  // namespace ftasim::assembly
