@@ -5,6 +5,7 @@
 #include <coin/ClpSimplex.hpp>
 #include <coin/CoinPackedMatrix.hpp>
 
+#include <algorithm>
 #include <stdexcept>
 
 namespace ftasim::assembly {
@@ -31,42 +32,82 @@ HoverProblem hover_problem(std::span<const Rotor> rotors, const Eigen::Vector3d&
   return p;
 }
 
-HoverFeasibility hover_feasibility(const HoverProblem& p, std::span<const int> failed) {
+namespace {
+
+// The hover LP with row `free_row` (-1: none) unconstrained and `sense` times it minimised
+// (sense 0: no objective). Returns Clp's status (0 optimal) and, optimal, the point and the row.
+struct LpResult {
+  bool optimal = false;
+  std::vector<double> thrust_N;
+  double free_row_value = 0;
+};
+
+LpResult solve(const HoverProblem& p, std::span<const int> failed, int free_row, double sense) {
   const int n = static_cast<int>(p.rotor_count());
   std::vector<double> lower(static_cast<std::size_t>(n), 0.0), upper(p.max_thrust_N), objective(static_cast<std::size_t>(n), 0.0);
   for (const int j : failed) {
     if (j < 0 || j >= n) throw std::invalid_argument("hover_feasibility: a failed rotor index outside the rotor set");
     upper[static_cast<std::size_t>(j)] = 0.0;
   }
-  // Rows: thrust, roll, pitch, yaw; each an equality to the hover wrench.
+  // Rows: thrust, roll, pitch, yaw; each an equality to the hover wrench but the free one.
   CoinPackedMatrix matrix(true, 0, 0);  // column-ordered
   matrix.setDimensions(4, 0);
   for (int j = 0; j < n; ++j) {
-    int rows[4] = {0, 1, 2, 3};
+    int rows[4];
     double values[4];
     int count = 0;
     for (int r = 0; r < 4; ++r) {
       const double v = p.per_thrust(r, j);
+      if (r == free_row) objective[static_cast<std::size_t>(j)] = sense * v;
       if (v == 0.0) continue;
       rows[count] = r;
       values[count++] = v;
     }
     matrix.appendCol(count, rows, values);
   }
-  const double rhs[4] = {p.weight_N, 0.0, 0.0, 0.0};
+  double row_lower[4] = {p.weight_N, 0.0, 0.0, 0.0}, row_upper[4] = {p.weight_N, 0.0, 0.0, 0.0};
+  if (free_row >= 0) {
+    row_lower[free_row] = -COIN_DBL_MAX;
+    row_upper[free_row] = COIN_DBL_MAX;
+  }
   ClpSimplex model;
   model.setLogLevel(0);
-  model.loadProblem(matrix, lower.data(), upper.data(), objective.data(), rhs, rhs);
+  model.loadProblem(matrix, lower.data(), upper.data(), objective.data(), row_lower, row_upper);
   // Row scales differ (newtons against newton metres of a few centimetres' arm): Clp's own
   // geometric scaling, and its default primal tolerance of 1e-7 on the scaled rows.
   model.scaling(2);
-  model.primal();
-  HoverFeasibility out;
-  out.feasible = model.status() == 0 && model.primalFeasible();
-  if (out.feasible) {
+  // initialSolve: presolve and the method Clp picks. primal() alone, from the slack basis,
+  // stopped with status 0 short of the optimum on these maximisations (the closed-form test of
+  // the reserves found it), so it is not used.
+  model.initialSolve();
+  LpResult out;
+  out.optimal = model.status() == 0 && model.primalFeasible();
+  if (out.optimal) {
     const double* x = model.primalColumnSolution();
     out.thrust_N.assign(x, x + n);
+    for (int j = 0; free_row >= 0 && j < n; ++j) out.free_row_value += p.per_thrust(free_row, j) * x[j];
   }
+  return out;
+}
+
+}  // namespace
+
+HoverFeasibility hover_feasibility(const HoverProblem& p, std::span<const int> failed) {
+  LpResult r = solve(p, failed, -1, 0.0);
+  HoverFeasibility out;
+  out.feasible = r.optimal;
+  if (out.feasible) out.thrust_N = std::move(r.thrust_N);
+  return out;
+}
+
+HoverReserves hover_reserves(const HoverProblem& p, std::span<const int> failed) {
+  HoverReserves out;
+  if (!hover_feasibility(p, failed).feasible) return out;
+  const auto extreme = [&](int row, double sense) { return solve(p, failed, row, sense).free_row_value; };
+  out.thrust_up_N = std::max(0.0, extreme(0, -1.0) - p.weight_N);
+  out.thrust_down_N = std::max(0.0, p.weight_N - extreme(0, 1.0));
+  double* torque[3] = {&out.roll_Nm, &out.pitch_Nm, &out.yaw_Nm};
+  for (int row = 1; row < 4; ++row) *torque[row - 1] = std::max(0.0, std::min(extreme(row, -1.0), -extreme(row, 1.0)));
   return out;
 }
 

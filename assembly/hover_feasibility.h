@@ -36,9 +36,19 @@ struct HoverFeasibility {
 };
 
 // The LP with the rotors of `failed` (indices, any order, repeats allowed) bounded to 0. Clp's
-// primal simplex from a zero objective, single-threaded: the same answer for the same input.
+// initialSolve from a zero objective, single-threaded: the same answer for the same input.
 // Independent of the flight allocator (assembly/allocation.h), which decides the same question
 // through its lexicographic least squares (can_hover; a test compares the two).
 HoverFeasibility hover_feasibility(const HoverProblem& p, std::span<const int> failed);
+
+// What the rotors can add to the hover wrench along each axis while the other three stay at
+// hover (PHYSICS.md section 6): the largest thrust above and below the weight (N), and the
+// largest roll, pitch and yaw torque (N m) each the smaller of its two directions. Eight LPs
+// over the same constraints with one row freed and maximised or minimised. All zero when the
+// set cannot hover.
+struct HoverReserves {
+  double thrust_up_N = 0, thrust_down_N = 0, roll_Nm = 0, pitch_Nm = 0, yaw_Nm = 0;
+};
+HoverReserves hover_reserves(const HoverProblem& p, std::span<const int> failed);
 
 }  // namespace ftasim::assembly

@@ -110,6 +110,43 @@ TEST(HoverFeasibility, AgreesWithTheFlightAllocatorOverRandomFailureSets) {
   }
 }
 
+// Four rotors: the wrench fixes the thrusts, t = C^-1 w, so each reserve is where the first
+// rotor reaches a bound along t = C^-1 (hover + s e_row): a closed form against the LP's.
+TEST(HoverFeasibility, ReservesOfALoneTetracopterMatchTheirClosedForm) {
+  const Case c = make_case(0);
+  const Eigen::Matrix4d C = c.problem.per_thrust;
+  const auto lu = C.fullPivLu();
+  const Eigen::Vector4d hover = lu.solve(Eigen::Vector4d(c.problem.weight_N, 0, 0, 0));
+  // The largest s >= 0 with 0 <= hover + s d <= max along direction d.
+  const auto reach = [&](const Eigen::Vector4d& d) {
+    double s = 1e300;
+    for (int j = 0; j < 4; ++j) {
+      const double hi = c.problem.max_thrust_N[static_cast<std::size_t>(j)];
+      if (d(j) > 0) s = std::min(s, (hi - hover(j)) / d(j));
+      if (d(j) < 0) s = std::min(s, -hover(j) / d(j));
+    }
+    return s;
+  };
+  double expected[4][2];
+  for (int row = 0; row < 4; ++row) {
+    const Eigen::Vector4d d = lu.solve(Eigen::Vector4d::Unit(row));
+    expected[row][0] = reach(d);
+    expected[row][1] = reach(-d);
+  }
+  const HoverReserves r = hover_reserves(c.problem, {});
+  const double tol = 1e-7 * c.problem.weight_N;
+  EXPECT_NEAR(r.thrust_up_N, expected[0][0], tol);
+  EXPECT_NEAR(r.thrust_down_N, std::min(expected[0][1], c.problem.weight_N), tol);
+  EXPECT_NEAR(r.roll_Nm, std::min(expected[1][0], expected[1][1]), tol);
+  EXPECT_NEAR(r.pitch_Nm, std::min(expected[2][0], expected[2][1]), tol);
+  EXPECT_NEAR(r.yaw_Nm, std::min(expected[3][0], expected[3][1]), tol);
+  EXPECT_GT(r.yaw_Nm, 0.0);
+  // No hover, no reserve.
+  const HoverReserves none = hover_reserves(c.problem, std::vector<int>{0});
+  EXPECT_EQ(none.thrust_up_N, 0.0);
+  EXPECT_EQ(none.roll_Nm, 0.0);
+}
+
 TEST(HoverFeasibility, AFailedIndexOutsideTheSetIsRefused) {
   const Case c = make_case(0);
   EXPECT_THROW(hover_feasibility(c.problem, std::vector<int>{4}), std::invalid_argument);
