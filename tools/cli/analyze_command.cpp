@@ -1,5 +1,7 @@
 // `ftasim analyze ...`: the assembly's static figures (inertia, rotor disks, truss topology, hover linearisation) as a table or JSON.
+#include <algorithm>
 #include <cmath>
+#include <functional>
 #include <iostream>
 #include <optional>
 #include <string>
@@ -10,6 +12,8 @@
 
 #include "assembly/assembly_mass.h"
 #include "assembly/disks.h"
+#include "assembly/gravity.h"
+#include "assembly/hover_feasibility.h"
 #include "assembly/linearization.h"
 #include "assembly/module_geometry.h"
 #include "assembly/truss.h"
@@ -31,6 +35,10 @@ struct AnalyzeOptions {
   std::optional<int> level;
   std::string scenario_path;
   bool json = false;
+  // analyze hover
+  std::string failed;                         // comma-separated flat rotor indices
+  std::optional<double> mass_kg;              // instead of the assembly's own
+  std::optional<double> rotor_max_thrust_N;   // the paper's identical rotors
 };
 
 // The module parameters and level to analyse: the scenario's when one is given, else the defaults.
@@ -191,14 +199,91 @@ int analyze_linearize(const AnalyzeOptions& o) {
   return kExitOk;
 }
 
+// A finite number in [lo, hi] (CLI11's Range lets NaN through: its comparisons are false).
+CLI::Validator finite_in(double lo, double hi, const char* unit) {
+  return CLI::Validator(
+      [lo, hi, unit](std::string& text) -> std::string {
+        double value = 0.0;
+        if (CLI::detail::lexical_cast(text, value) && std::isfinite(value) && value >= lo && value <= hi) return {};
+        return fmt::format("expected a number from {} to {} {}, got {}", lo, hi, unit, text);
+      },
+      "NUMBER");
+}
+
+// --failed 0,5,10: distinct flat rotor indices of a rotor set of `rotors`.
+std::vector<int> parse_failed(const std::string& text, int rotors) {
+  std::vector<int> out;
+  if (text.empty()) return out;
+  std::size_t at = 0;
+  for (;;) {
+    const std::size_t comma = text.find(',', at);
+    const std::string item = text.substr(at, comma == std::string::npos ? std::string::npos : comma - at);
+    std::size_t used = 0;
+    long long v = -1;
+    try {
+      v = std::stoll(item, &used);
+    } catch (const std::exception&) {
+      used = 0;
+    }
+    if (item.empty() || used != item.size() || item.find_first_not_of("0123456789") != std::string::npos)
+      throw CLI::ValidationError("--failed", fmt::format("expected comma-separated rotor indices such as 0,5,10, got \"{}\"", item));
+    if (v >= rotors)
+      throw CLI::ValidationError("--failed", fmt::format("rotor {} does not exist: the assembly has rotors 0..{}", v, rotors - 1));
+    if (std::find(out.begin(), out.end(), static_cast<int>(v)) != out.end())
+      throw CLI::ValidationError("--failed", fmt::format("rotor {} is listed twice", v));
+    out.push_back(static_cast<int>(v));
+    if (comma == std::string::npos) break;
+    at = comma + 1;
+  }
+  return out;
+}
+
+int analyze_hover(const AnalyzeOptions& o) {
+  AnalyzeInput in = resolve(o);
+  // PHYSICS.md's fault model: no lower speed bound (section 1b).
+  in.module.rotor.speed_min_rad_s = 0.0;
+  const assembly::AssemblyMass mass = assembly::assembly_mass(in.module, in.level);
+  const std::vector<assembly::Rotor> rotors = assembly::assembly_rotors(in.module, in.level);
+  const int n = static_cast<int>(rotors.size());
+  const std::vector<int> failed = parse_failed(o.failed, n);
+  const double mass_kg = o.mass_kg ? *o.mass_kg : mass.total.mass_kg;
+  const assembly::HoverProblem problem = assembly::hover_problem(rotors, mass.total.com_m, in.module.rotor,
+                                                                 mass_kg * assembly::kGravity_m_s2,
+                                                                 o.rotor_max_thrust_N ? *o.rotor_max_thrust_N : 0.0);
+  const assembly::HoverFeasibility h = assembly::hover_feasibility(problem, failed);
+  const assembly::HoverReserves r = assembly::hover_reserves(problem, failed);
+  if (o.json) {
+    json j;
+    j["level"] = in.level;
+    j["rotors"] = n;
+    j["mass_kg"] = mass_kg;
+    j["failed"] = failed;
+    j["feasible"] = h.feasible;
+    j["reserves"] = {{"thrust_up_N", r.thrust_up_N}, {"thrust_down_N", r.thrust_down_N}, {"roll_Nm", r.roll_Nm},
+                     {"pitch_Nm", r.pitch_Nm}, {"yaw_Nm", r.yaw_Nm}};
+    j["rotor_thrust_N"] = h.feasible ? json(h.thrust_N) : json(nullptr);
+    std::cout << j.dump(2) << '\n';
+    return kExitOk;
+  }
+  fmt::print("{}-assembly: {} rotors, {:.6f} kg, {} failed{}: hover {}\n", in.level, n, mass_kg, failed.size(),
+             o.rotor_max_thrust_N ? fmt::format(" (identical rotors of {} N)", *o.rotor_max_thrust_N) : "",
+             h.feasible ? "feasible" : "NOT feasible");
+  if (!h.feasible) return kExitOk;
+  fmt::print("{:<28}{:>12.6f} N up, {:.6f} N down\n", "thrust reserve", r.thrust_up_N, r.thrust_down_N);
+  fmt::print("{:<28}{:>12.6f} {:>12.6f} {:>12.6f}  (roll, pitch, yaw; the smaller direction)\n", "torque reserve [N m]",
+             r.roll_Nm, r.pitch_Nm, r.yaw_Nm);
+  return kExitOk;
+}
+
 CLI::App* add_verb(CLI::App& analyze, Action& action, const char* name, const char* help,
-                   int (*run)(const AnalyzeOptions&)) {
+                   int (*run)(const AnalyzeOptions&), const std::function<void(CLI::App&, AnalyzeOptions&)>& extra = {}) {
   auto options = std::make_shared<AnalyzeOptions>();
   CLI::App* verb = analyze.add_subcommand(name, help);
   verb->add_option("--level", options->level, "assembly level n (4^n modules)")
       ->check(CLI::Range(0, scenario::kMaxLevel));
   verb->add_option("--scenario", options->scenario_path, "use this scenario file's module parameters and level");
   verb->add_flag("--json", options->json, "print one JSON object instead of a table");
+  if (extra) extra(*verb, *options);
   verb->callback([&action, options, run] { action = [options, run] { return run(*options); }; });
   return verb;
 }
@@ -213,6 +298,16 @@ void add_analyze_commands(CLI::App& app, Action& action) {
            analyze_disks);
   add_verb(*analyze, action, "topology", "the assembly as a truss: members, joints, static determinacy",
            analyze_topology);
+  add_verb(*analyze, action, "hover",
+           "hover feasibility and reserves of an n-assembly with failed rotors (the LP of PHYSICS.md section 6)",
+           analyze_hover, [](CLI::App& verb, AnalyzeOptions& o) {
+             verb.add_option("--failed", o.failed, "failed rotors: comma-separated flat indices 4 module + k, e.g. 0,5,10");
+             verb.add_option("--mass-kg", o.mass_kg, "the mass to hold up instead of the assembly's own")
+                 ->check(finite_in(1e-6, 1e9, "kg"));
+             verb.add_option("--rotor-max-thrust-N", o.rotor_max_thrust_N,
+                             "identical rotors of this maximum thrust (one reaction ratio k_D / k_T, no frame losses)")
+                 ->check(finite_in(1e-9, 1e9, "N"));
+           });
   add_verb(*analyze, action, "linearize",
            "hover linearisation A, B (rotor-speed inputs), checked against finite differences of the engine",
            analyze_linearize);

@@ -126,8 +126,42 @@ TEST(Cli, AnalyzeTopologyJson) {
   EXPECT_EQ(j["statically_determinate"], true);
 }
 
+TEST(Cli, AnalyzeHoverJson) {
+  const Result r = run_ftasim("analyze hover --level 1 --failed 0,5 --json");
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  const json j = parse_json_stdout(r);
+  EXPECT_EQ(j["level"], 1);
+  EXPECT_EQ(j["rotors"], 16);
+  EXPECT_NEAR(j["mass_kg"].get<double>(), 3.1, 1e-12);
+  EXPECT_EQ(j["failed"], json({0, 5}));
+  EXPECT_EQ(j["feasible"], true);
+  // The allocation holds the weight with the failed rotors at zero.
+  ASSERT_EQ(j["rotor_thrust_N"].size(), 16u);
+  double total = 0;
+  for (const auto& t : j["rotor_thrust_N"]) total += t.get<double>();
+  EXPECT_NEAR(total, 3.1 * 9.80665, 1e-6);
+  EXPECT_NEAR(j["rotor_thrust_N"][0].get<double>(), 0.0, 1e-9);
+  EXPECT_NEAR(j["rotor_thrust_N"][5].get<double>(), 0.0, 1e-9);
+  for (const char* key : {"thrust_up_N", "thrust_down_N", "roll_Nm", "pitch_Nm", "yaw_Nm"}) EXPECT_GT(j["reserves"][key].get<double>(), 0.0) << key;
+  // Failures only take authority away: every reserve of the healthy set is at least as large.
+  const json healthy = parse_json_stdout(run_ftasim("analyze hover --level 1 --json"));
+  EXPECT_EQ(healthy["failed"], json::array());
+  for (const char* key : {"thrust_up_N", "roll_Nm", "pitch_Nm", "yaw_Nm"})
+    EXPECT_GE(healthy["reserves"][key].get<double>(), j["reserves"][key].get<double>() - 1e-9) << key;
+  // A lone Tetracopter with a rotor failed cannot hover (PHYSICS.md section 6); a heavier load
+  // than the rotors carry neither.
+  const json lone = parse_json_stdout(run_ftasim("analyze hover --level 0 --failed 2 --json"));
+  EXPECT_EQ(lone["feasible"], false);
+  EXPECT_TRUE(lone["rotor_thrust_N"].is_null());
+  EXPECT_EQ(lone["reserves"]["roll_Nm"], 0.0);
+  EXPECT_EQ(parse_json_stdout(run_ftasim("analyze hover --level 1 --mass-kg 100 --json"))["feasible"], false);
+  // The paper's identical rotors: with 2 N each, 16 rotors lift at most 32 N.
+  EXPECT_EQ(parse_json_stdout(run_ftasim("analyze hover --level 1 --rotor-max-thrust-N 2 --json"))["feasible"], true);
+  EXPECT_EQ(parse_json_stdout(run_ftasim("analyze hover --level 1 --rotor-max-thrust-N 1.8 --json"))["feasible"], false);
+}
+
 TEST(Cli, AnalyzeTablesAreReadable) {
-  for (const char* verb : {"inertia", "disks", "topology"}) {
+  for (const char* verb : {"inertia", "disks", "topology", "hover"}) {
     const Result r = run_ftasim(std::string("analyze ") + verb + " --level 2");
     EXPECT_EQ(r.exit_code, 0) << verb << ": " << r.err;
     EXPECT_NE(r.out.find("2-assembly"), std::string::npos) << verb;
@@ -150,7 +184,10 @@ TEST(Cli, AnalyzeTakesModuleParametersFromAScenario) {
 
 TEST(Cli, BadFlagsExitTwoWithOneLine) {
   for (const char* args : {"analyze inertia --level 9", "analyze inertia --level x", "analyze disks --bogus",
-                           "analyze topology", "run", "frobnicate", "run scenarios/default.yaml --seed -3"}) {
+                           "analyze topology", "run", "frobnicate", "run scenarios/default.yaml --seed -3",
+                           "analyze hover --level 1 --failed 16", "analyze hover --level 1 --failed 1,1",
+                           "analyze hover --level 1 --failed 1,,2", "analyze hover --level 1 --failed -1",
+                           "analyze hover --level 1 --mass-kg 0", "analyze hover --level 1 --rotor-max-thrust-N nan"}) {
     const Result r = run_ftasim(args);
     EXPECT_EQ(r.exit_code, 2) << args;
     EXPECT_EQ(lines(r.err), 1) << args << ": " << r.err;
