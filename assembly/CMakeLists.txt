@@ -12,5 +12,6 @@ add_library(ftasim_assembly STATIC
   allocation.cpp
   linearization.cpp
   hover_feasibility.cpp
+  control_margin.cpp
 )
 target_link_libraries(ftasim_assembly PUBLIC Eigen3::Eigen PRIVATE fmt::fmt PkgConfig::CLP)

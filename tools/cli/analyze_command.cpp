@@ -12,6 +12,7 @@
 
 #include "assembly/assembly_mass.h"
 #include "assembly/disks.h"
+#include "assembly/control_margin.h"
 #include "assembly/gravity.h"
 #include "assembly/hover_feasibility.h"
 #include "assembly/linearization.h"
@@ -252,6 +253,10 @@ int analyze_hover(const AnalyzeOptions& o) {
                                                                  o.rotor_max_thrust_N ? *o.rotor_max_thrust_N : 0.0);
   const assembly::HoverFeasibility h = assembly::hover_feasibility(problem, failed);
   const assembly::HoverReserves r = assembly::hover_reserves(problem, failed);
+  // The exact margin visits every triple of rotors: up to level 3 (2.7 million triples, about 2 s).
+  constexpr int kExactMarginLevel = 3;
+  const bool exact_margin = in.level <= kExactMarginLevel;
+  const double margin = exact_margin ? assembly::control_margin(problem, failed) : 0.0;
   if (o.json) {
     json j;
     j["level"] = in.level;
@@ -259,6 +264,7 @@ int analyze_hover(const AnalyzeOptions& o) {
     j["mass_kg"] = mass_kg;
     j["failed"] = failed;
     j["feasible"] = h.feasible;
+    if (exact_margin) j["control_margin"] = margin;
     j["reserves"] = {{"thrust_up_N", r.thrust_up_N}, {"thrust_down_N", r.thrust_down_N}, {"roll_Nm", r.roll_Nm},
                      {"pitch_Nm", r.pitch_Nm}, {"yaw_Nm", r.yaw_Nm}};
     j["rotor_thrust_N"] = h.feasible ? json(h.thrust_N) : json(nullptr);
@@ -268,6 +274,7 @@ int analyze_hover(const AnalyzeOptions& o) {
   fmt::print("{}-assembly: {} rotors, {:.6f} kg, {} failed{}: hover {}\n", in.level, n, mass_kg, failed.size(),
              o.rotor_max_thrust_N ? fmt::format(" (identical rotors of {} N)", *o.rotor_max_thrust_N) : "",
              h.feasible ? "feasible" : "NOT feasible");
+  if (exact_margin) fmt::print("{:<28}{:>12.6f}  (available control authority index, N and N m mixed)\n", "control margin", margin);
   if (!h.feasible) return kExitOk;
   fmt::print("{:<28}{:>12.6f} N up, {:.6f} N down\n", "thrust reserve", r.thrust_up_N, r.thrust_down_N);
   fmt::print("{:<28}{:>12.6f} {:>12.6f} {:>12.6f}  (roll, pitch, yaw; the smaller direction)\n", "torque reserve [N m]",

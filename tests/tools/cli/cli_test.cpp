@@ -143,6 +143,12 @@ TEST(Cli, AnalyzeHoverJson) {
   EXPECT_NEAR(j["rotor_thrust_N"][0].get<double>(), 0.0, 1e-9);
   EXPECT_NEAR(j["rotor_thrust_N"][5].get<double>(), 0.0, 1e-9);
   for (const char* key : {"thrust_up_N", "thrust_down_N", "roll_Nm", "pitch_Nm", "yaw_Nm"}) EXPECT_GT(j["reserves"][key].get<double>(), 0.0) << key;
+  // The margin: positive while hover is feasible, and no larger than any reserve (each reserve
+  // is a distance from G to the boundary along one axis).
+  ASSERT_TRUE(j.contains("control_margin"));
+  const double margin = j["control_margin"].get<double>();
+  EXPECT_GT(margin, 0.0);
+  for (const char* key : {"roll_Nm", "pitch_Nm", "yaw_Nm", "thrust_up_N"}) EXPECT_LE(margin, j["reserves"][key].get<double>() + 1e-9) << key;
   // Failures only take authority away: every reserve of the healthy set is at least as large.
   const json healthy = parse_json_stdout(run_ftasim("analyze hover --level 1 --json"));
   EXPECT_EQ(healthy["failed"], json::array());
@@ -152,6 +158,7 @@ TEST(Cli, AnalyzeHoverJson) {
   // than the rotors carry neither.
   const json lone = parse_json_stdout(run_ftasim("analyze hover --level 0 --failed 2 --json"));
   EXPECT_EQ(lone["feasible"], false);
+  EXPECT_LT(lone["control_margin"].get<double>(), 0.0);
   EXPECT_TRUE(lone["rotor_thrust_N"].is_null());
   EXPECT_EQ(lone["reserves"]["roll_Nm"], 0.0);
   EXPECT_EQ(parse_json_stdout(run_ftasim("analyze hover --level 1 --mass-kg 100 --json"))["feasible"], false);

@@ -1,0 +1,84 @@
+// Tests of assembly/control_margin: the parallelotope's closed form, the sign against the hover LP, and every direction's support above the margin.
+#include "assembly/control_margin.h"
+
+#include <algorithm>
+#include <numeric>
+#include <random>
+
+#include <Eigen/LU>
+#include <gtest/gtest.h>
+
+#include "assembly/assembly_mass.h"
+#include "assembly/module_spec.h"
+
+namespace ftasim::assembly {
+namespace {
+
+constexpr double kG_m_s2 = 9.80665;
+
+HoverProblem problem_of_level(int level) {
+  ModuleSpec spec;
+  const AssemblyMass mass = assembly_mass(spec, level);
+  return hover_problem(assembly_rotors(spec, level), mass.total.com_m, spec.rotor, mass.total.mass_kg * kG_m_s2);
+}
+
+// Four rotors make a parallelotope {C t : 0 <= t <= max}: its facets are t_j = 0 and t_j = max_j,
+// and G's distance to the hyperplane (C^-1 x)_j = const is |(C^-1 G)_j - const| / |row j of C^-1|.
+TEST(ControlMargin, ALoneTetracopterMatchesTheParallelotopeClosedForm) {
+  const HoverProblem p = problem_of_level(0);
+  const Eigen::Matrix4d C = p.per_thrust;
+  const Eigen::Matrix4d inv = C.inverse();
+  const Eigen::Vector4d t = inv * Eigen::Vector4d(p.weight_N, 0, 0, 0);
+  double expected = 1e300;
+  for (int j = 0; j < 4; ++j) {
+    const double row = inv.row(j).norm();
+    expected = std::min({expected, t(j) / row, (p.max_thrust_N[static_cast<std::size_t>(j)] - t(j)) / row});
+  }
+  EXPECT_GT(expected, 0.0);
+  EXPECT_NEAR(control_margin(p, {}), expected, 1e-12 * p.weight_N);
+  // With a rotor failed the set is flat (three generators): G lies off it, the margin negative.
+  for (int k = 0; k < 4; ++k) EXPECT_LT(control_margin(p, std::vector<int>{k}), 0.0) << k;
+}
+
+// The margin is the minimum over all directions u of h(u) - u.G; every direction's value is at
+// least the margin, and the margin's sign is the LP's feasibility.
+TEST(ControlMargin, SignMatchesTheHoverLpAndNoDirectionBeatsIt) {
+  const HoverProblem p = problem_of_level(1);
+  const auto n = static_cast<int>(p.rotor_count());
+  std::mt19937_64 rng(7);
+  std::normal_distribution<double> normal;
+  int positive = 0, negative = 0;
+  for (int trial = 0; trial < 60; ++trial) {
+    const int k = static_cast<int>(rng() % 10);
+    std::vector<int> ids(static_cast<std::size_t>(n));
+    std::iota(ids.begin(), ids.end(), 0);
+    std::shuffle(ids.begin(), ids.end(), rng);
+    const std::vector<int> failed(ids.begin(), ids.begin() + k);
+    const double margin = control_margin(p, failed);
+    const bool feasible = hover_feasibility(p, failed).feasible;
+    if (std::abs(margin) > 1e-9 * p.weight_N) {
+      EXPECT_EQ(margin > 0, feasible) << k << " failed, margin " << margin;
+    }
+    (margin > 0 ? positive : negative) += 1;
+    for (int d = 0; d < 200; ++d) {
+      Eigen::Vector4d u(normal(rng), normal(rng), normal(rng), normal(rng));
+      u.normalize();
+      double h = 0.0;
+      for (int j = 0; j < n; ++j) {
+        if (std::find(failed.begin(), failed.end(), j) != failed.end()) continue;
+        h += p.max_thrust_N[static_cast<std::size_t>(j)] * std::max(0.0, u.dot(p.per_thrust.col(j)));
+      }
+      ASSERT_GE(h - u(0) * p.weight_N, margin - 1e-9 * p.weight_N) << "trial " << trial;
+    }
+  }
+  EXPECT_GT(positive, 10);
+  EXPECT_GT(negative, 5);
+  // Failures only shrink the set: the healthy margin is the largest (one rotor may leave the
+  // binding facet where it was; a whole module does not).
+  const double healthy = control_margin(p, {});
+  EXPECT_GE(healthy, control_margin(p, std::vector<int>{0}));
+  EXPECT_GT(healthy, control_margin(p, std::vector<int>{0, 1, 2, 3}) + 1e-3);
+}
+
+}  // namespace
+}  // namespace ftasim::assembly
