@@ -49,22 +49,26 @@ LpResult solve(const HoverProblem& p, std::span<const int> failed, int free_row,
     if (j < 0 || j >= n) throw std::invalid_argument("hover_feasibility: a failed rotor index outside the rotor set");
     upper[static_cast<std::size_t>(j)] = 0.0;
   }
-  // Rows: thrust, roll, pitch, yaw; each an equality to the hover wrench but the free one.
-  CoinPackedMatrix matrix(true, 0, 0);  // column-ordered
-  matrix.setDimensions(4, 0);
+  // Rows: thrust, roll, pitch, yaw; each an equality to the hover wrench but the free one. The
+  // matrix column by column in one go (appending columns one at a time grew it quadratically:
+  // 0.1 s for 4096 rotors).
+  std::vector<CoinBigIndex> starts{0};
+  std::vector<int> rows;
+  std::vector<double> values;
   for (int j = 0; j < n; ++j) {
-    int rows[4];
-    double values[4];
-    int count = 0;
     for (int r = 0; r < 4; ++r) {
       const double v = p.per_thrust(r, j);
       if (r == free_row) objective[static_cast<std::size_t>(j)] = sense * v;
       if (v == 0.0) continue;
-      rows[count] = r;
-      values[count++] = v;
+      rows.push_back(r);
+      values.push_back(v);
     }
-    matrix.appendCol(count, rows, values);
+    starts.push_back(static_cast<CoinBigIndex>(rows.size()));
   }
+  std::vector<int> lengths(static_cast<std::size_t>(n));
+  for (int j = 0; j < n; ++j) lengths[static_cast<std::size_t>(j)] = static_cast<int>(starts[static_cast<std::size_t>(j) + 1] - starts[static_cast<std::size_t>(j)]);
+  const CoinPackedMatrix matrix(true, 4, n, static_cast<CoinBigIndex>(values.size()), values.data(), rows.data(), starts.data(),
+                                lengths.data());
   double row_lower[4] = {p.weight_N, 0.0, 0.0, 0.0}, row_upper[4] = {p.weight_N, 0.0, 0.0, 0.0};
   if (free_row >= 0) {
     row_lower[free_row] = -COIN_DBL_MAX;
