@@ -278,5 +278,30 @@ TEST(SimulationFaults, ASavedStateBetweenFaultAndDetectionContinuesIdentically) 
   EXPECT_NE(ra, rb);
 }
 
+// A continued run takes the faults armed after the saved time from the scenario it continues
+// with: a fault dropped from it does not happen, one added after the time does, one added
+// before the time does not (it would have been armed already).
+TEST(SimulationFaults, AContinuedRunArmsTheFaultsOfItsOwnScenarioAfterTheSavedTime) {
+  scenario::Scenario s = hovering_level1(3.0);
+  s.faults = {off_at(1.0, {3})};
+  const ScenarioSections sections = {{"all", 1}};
+  Simulation original(s);
+  while (original.time_s() < 0.5 - 1e-9) original.step();
+  const std::string saved = original.save_state(sections);
+  scenario::Scenario other = s;
+  other.faults = {off_at(0.2, {9}), off_at(2.0, {7})};
+  Simulation continued(other, saved, sections);
+  std::vector<int> hit;
+  std::vector<double> when;
+  for (const auto& e : of_type<event::Fault>(fly(continued, 0.0).events)) {
+    hit.insert(hit.end(), e.rotors.begin(), e.rotors.end());
+    when.push_back(e.t_s);
+  }
+  EXPECT_EQ(hit, std::vector<int>{7});
+  ASSERT_EQ(when.size(), 1u);
+  EXPECT_DOUBLE_EQ(when[0], 2.0);
+  EXPECT_EQ(continued.rotor_state().fault[bank_index(continued, 3)], kNoFault);
+}
+
 }  // namespace
 }  // namespace ftasim::engine
