@@ -80,5 +80,70 @@ TEST(ControlMargin, SignMatchesTheHoverLpAndNoDirectionBeatsIt) {
   EXPECT_GT(healthy, control_margin(p, std::vector<int>{0, 1, 2, 3}) + 1e-3);
 }
 
+// The independent check: the same polytope from its 2^n vertices. Every hyperplane through four
+// affinely independent vertices with all the vertices on one side is a facet of their hull; the
+// margin is the smallest of (offset - n.G) over those. For 5 and 6 live rotors of a 1-assembly
+// (32 and 64 vertices: every quadruple), feasible and not.
+TEST(ControlMargin, EqualsTheMarginOfTheVertexHull) {
+  const HoverProblem p = problem_of_level(1);
+  const auto n = static_cast<int>(p.rotor_count());
+  const Eigen::Vector4d G(p.weight_N, 0, 0, 0);
+  std::mt19937_64 rng(11);
+  int checked = 0;
+  for (int trial = 0; trial < 6; ++trial) {
+    const int live = 5 + trial % 2;
+    std::vector<int> ids(static_cast<std::size_t>(n));
+    std::iota(ids.begin(), ids.end(), 0);
+    std::shuffle(ids.begin(), ids.end(), rng);
+    const std::vector<int> failed(ids.begin() + live, ids.end());
+    // The vertices: every subset of the live generators at their maximum.
+    std::vector<Eigen::Vector4d> v;
+    for (int mask = 0; mask < (1 << live); ++mask) {
+      Eigen::Vector4d x = Eigen::Vector4d::Zero();
+      for (int b = 0; b < live; ++b)
+        if (mask & (1 << b)) x += p.max_thrust_N[static_cast<std::size_t>(ids[static_cast<std::size_t>(b)])] *
+                                  p.per_thrust.col(ids[static_cast<std::size_t>(b)]);
+      v.push_back(x);
+    }
+    double hull = 1e300, scale = 0;
+    for (const auto& x : v) scale = std::max(scale, x.norm());
+    const std::size_t m = v.size();
+    for (std::size_t a = 0; a < m; ++a)
+      for (std::size_t b = a + 1; b < m; ++b)
+        for (std::size_t c = b + 1; c < m; ++c)
+          for (std::size_t d = c + 1; d < m; ++d) {
+            Eigen::Matrix<double, 3, 4> e;
+            e.row(0) = (v[b] - v[a]).transpose();
+            e.row(1) = (v[c] - v[a]).transpose();
+            e.row(2) = (v[d] - v[a]).transpose();
+            // The normal: the null space of the three differences (cofactors).
+            Eigen::Vector4d normal;
+            for (int k = 0; k < 4; ++k) {
+              Eigen::Matrix3d minor;
+              for (int r = 0, col = 0; col < 4; ++col) {
+                if (col == k) continue;
+                minor.col(r++) = e.col(col);
+              }
+              normal(k) = (k % 2 == 0 ? 1.0 : -1.0) * minor.determinant();
+            }
+            if (!(normal.norm() > 1e-9 * scale * scale * scale)) continue;
+            normal.normalize();
+            const double offset = normal.dot(v[a]);
+            double above = -1e300, below = 1e300;
+            for (const auto& x : v) {
+              above = std::max(above, normal.dot(x) - offset);
+              below = std::min(below, normal.dot(x) - offset);
+            }
+            const double tol = 1e-9 * scale;
+            if (above <= tol) hull = std::min(hull, offset - normal.dot(G));     // all below: outward normal
+            if (below >= -tol) hull = std::min(hull, -offset + normal.dot(G));  // all above: -normal outward
+          }
+    const double margin = control_margin(p, failed);
+    EXPECT_NEAR(margin, hull, 1e-9 * p.weight_N) << live << " live rotors, trial " << trial;
+    ++checked;
+  }
+  EXPECT_EQ(checked, 6);
+}
+
 }  // namespace
 }  // namespace ftasim::assembly
