@@ -177,18 +177,18 @@ void control_body(const BodyDesign& b, BodyFlight& f, BodyWork& work, const Body
     work.any_factor = false;
     for (std::size_t i = 0; i < n; ++i) {
       const std::size_t r = b.rotor_begin + i;
-      double lo = bank.min_speed_rad_s(r), hi = bank.max_speed_rad_s(r), f = 1.0;
+      double lo = bank.min_speed_rad_s(r), hi = bank.max_speed_rad_s(r), factor = 1.0;
       switch (rotors.known[r]) {
         case kFaultOff: lo = hi = 0.0; break;
         case kFaultStuck: lo = hi = rotors.known_speed_rad_s[r]; break;
-        case kFaultDegraded: f = rotors.known_factor[r]; break;
+        case kFaultDegraded: factor = rotors.known_factor[r]; break;
         default: break;
       }
       if (rotors.stopped[r]) lo = hi = 0.0;
-      work.lower_F[i] = f * (lo * lo);
-      work.upper_F[i] = f * (hi * hi);
-      work.known_factor[i] = f;
-      work.any_factor = work.any_factor || f != 1.0;
+      work.lower_F[i] = factor * (lo * lo);
+      work.upper_F[i] = factor * (hi * hi);
+      work.known_factor[i] = factor;
+      work.any_factor = work.any_factor || factor != 1.0;
     }
     work.bounds_version = rotors.bounds_version;
   }
