@@ -127,6 +127,13 @@ add_test(NAME plot_script
           ${CMAKE_BINARY_DIR}/plot_script_out)
 set_tests_properties(plot_script PROPERTIES LABELS tools TIMEOUT 300)
 
+# tools/fault_tolerance_study.py end to end on a few sets of level 1: it must draw its figure
+# through `ftasim analyze hover` (a broken key or flag exits 2).
+add_test(NAME fault_tolerance_study
+  COMMAND python3 ${PROJECT_SOURCE_DIR}/tools/fault_tolerance_study.py $<TARGET_FILE:ftasim> --levels 1 --sets 3
+          --out ${CMAKE_BINARY_DIR}/fault_tolerance_study.png)
+set_tests_properties(fault_tolerance_study PROPERTIES LABELS tools TIMEOUT 300)
+
 # One test per file of scenarios/ (globbed, so a new file is covered): `ftasim run` must exit 0
 # and end as tests/tools/scenario_expectations.json says (default: "status": "ok", no crash,
 # final_position_error_m below 0.05 m; tests/tools/scenario_runs_test.py).
