@@ -104,9 +104,9 @@ HoverFeasibility hover_feasibility(const HoverProblem& p, std::span<const int> f
   return out;
 }
 
-HoverReserves hover_reserves(const HoverProblem& p, std::span<const int> failed) {
+HoverReserves hover_reserves(const HoverProblem& p, std::span<const int> failed, const HoverFeasibility& hover) {
   HoverReserves out;
-  if (!hover_feasibility(p, failed).feasible) return out;
+  if (!hover.feasible) return out;
   const auto extreme = [&](int row, double sense) { return solve(p, failed, row, sense).free_row_value; };
   out.thrust_up_N = std::max(0.0, extreme(0, -1.0) - p.weight_N);
   out.thrust_down_N = std::max(0.0, p.weight_N - extreme(0, 1.0));

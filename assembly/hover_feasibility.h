@@ -45,10 +45,10 @@ HoverFeasibility hover_feasibility(const HoverProblem& p, std::span<const int> f
 // hover (PHYSICS.md section 6): the largest thrust above and below the weight (N), and the
 // largest roll, pitch and yaw torque (N m) each the smaller of its two directions. Eight LPs
 // over the same constraints with one row freed and maximised or minimised. All zero when the
-// set cannot hover.
+// set cannot hover: `hover` is hover_feasibility(p, failed), which the caller has already.
 struct HoverReserves {
   double thrust_up_N = 0, thrust_down_N = 0, roll_Nm = 0, pitch_Nm = 0, yaw_Nm = 0;
 };
-HoverReserves hover_reserves(const HoverProblem& p, std::span<const int> failed);
+HoverReserves hover_reserves(const HoverProblem& p, std::span<const int> failed, const HoverFeasibility& hover);
 
 }  // namespace ftasim::assembly

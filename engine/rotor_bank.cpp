@@ -58,7 +58,6 @@ RotorState RotorBank::initial_state() const {
   s.accel_rad_s2.assign(n, 0.0);
   s.lower_rad_s.assign(w_min_.begin(), w_min_.end());
   s.upper_rad_s.assign(w_max_.begin(), w_max_.end());
-  s.failed.assign(n, 0);
   s.stopped.assign(n, 0);
   s.fault.assign(n, kNoFault);
   s.known.assign(n, kNoFault);
@@ -88,7 +87,6 @@ RotorState RotorBank::take_state(const RotorBank& old, const RotorState& o) cons
 void RotorBank::apply_fault(RotorState& s, std::size_t i, RotorFault mode, double speed_rad_s, double factor) const {
   ++s.bounds_version;
   s.fault[i] = mode;
-  s.failed[i] = mode == kNoFault ? 0 : 1;
   s.thrust_factor[i] = mode == kFaultDegraded ? factor : 1.0;
   double lo = w_min_[i], hi = w_max_[i];
   if (mode == kFaultOff) lo = hi = 0.0;

@@ -13,12 +13,12 @@ namespace ftasim::engine {
 // plus one, 0 being none.
 enum RotorFault : std::uint8_t { kNoFault = 0, kFaultOff = 1, kFaultStuck = 2, kFaultDegraded = 3 };
 
-// Speeds, commands and bounds are rad/s; a rotor's bounds are its speed range, [0, 0] when failed
+// Speeds, commands and bounds are rad/s; a rotor's bounds are its speed range, [0, 0] when off
 // or stopped. Commands stay within the bounds (set_command clamps; RotorBank re-clamps when the
 // bounds change).
 struct RotorState {
   std::vector<double> speed_rad_s, speed_sq_rad2_s2, command_rad_s, accel_rad_s2, lower_rad_s, upper_rad_s;
-  std::vector<std::uint8_t> failed, stopped;  // 1: failed (a fault) / stopped (a crashed body's)
+  std::vector<std::uint8_t> stopped;  // 1: stopped (a crashed body's rotor, not a fault)
   // A fault as the rotor has it (RotorFault) and as the controller knows it (detection may come
   // later, or never): the motor model obeys `fault` at once, the allocator only `known`.
   std::vector<std::uint8_t> fault, known;
@@ -38,7 +38,7 @@ struct RotorState {
       if (a->size() != n) return false;
     for (const auto* a : {&thrust_factor, &known_speed_rad_s, &known_factor})
       if (a->size() != n) return false;
-    return failed.size() == n && stopped.size() == n && fault.size() == n && known.size() == n;
+    return stopped.size() == n && fault.size() == n && known.size() == n;
   }
 
   void set_command(std::size_t i, double w_rad_s) { command_rad_s[i] = std::clamp(w_rad_s, lower_rad_s[i], upper_rad_s[i]); }
@@ -53,13 +53,15 @@ struct RotorState {
     for (std::size_t i = 0; i < size(); ++i) set_speed(i, command_rad_s[i]);
   }
   // The rotor of a crashed body: disarmed for good (bounds [0, 0], command 0, spinning down
-  // through the motor lag), not a fault: `failed` stays as it was.
+  // through the motor lag), not a fault: `fault` stays as it was.
   void stop(std::size_t i) {
     ++bounds_version;
     stopped[i] = 1;
     lower_rad_s[i] = upper_rad_s[i] = command_rad_s[i] = 0.0;
   }
   void add_shaft_energy(double energy_J) { shaft_energy_J += energy_J; }
+  // Whether rotor i has a fault of any mode (detected or not).
+  bool has_fault(std::size_t i) const { return fault[i] != kNoFault; }
   // Rotor i takes over everything of rotor j of `o` (a merge's new rotor order): every per-rotor
   // array above, listed once here.
   void take_rotor(std::size_t i, const RotorState& o, std::size_t j) {
@@ -69,8 +71,7 @@ struct RotorState {
                             std::pair{&thrust_factor, &o.thrust_factor}, std::pair{&known_speed_rad_s, &o.known_speed_rad_s},
                             std::pair{&known_factor, &o.known_factor}})
       (*to)[i] = (*from)[j];
-    for (auto [to, from] : {std::pair{&failed, &o.failed}, std::pair{&stopped, &o.stopped}, std::pair{&fault, &o.fault},
-                            std::pair{&known, &o.known}})
+    for (auto [to, from] : {std::pair{&stopped, &o.stopped}, std::pair{&fault, &o.fault}, std::pair{&known, &o.known}})
       (*to)[i] = (*from)[j];
   }
 };
@@ -83,7 +84,6 @@ void visit_fields(V& v, RotorState& s) {
   v(s.accel_rad_s2);
   v(s.lower_rad_s);
   v(s.upper_rad_s);
-  v(s.failed);
   v(s.stopped);
   v(s.fault);
   v(s.known);

@@ -90,6 +90,13 @@ enum class FaultMode { Off, Stuck, Degraded };
 // When the controller learns of it: at once, `delay_s` later, or never (then the allocator goes
 // on commanding the rotor as if it were healthy).
 enum class FaultDetection { Immediate, Delayed, Never };
+// Their words in scenario files, events and the resolved file.
+inline const char* fault_mode_word(FaultMode m) {
+  return m == FaultMode::Stuck ? "stuck" : m == FaultMode::Degraded ? "degraded" : "off";
+}
+inline const char* fault_detection_word(FaultDetection d) {
+  return d == FaultDetection::Delayed ? "delayed" : d == FaultDetection::Never ? "never" : "immediate";
+}
 // Which rotors one fault hits.
 enum class FaultPick { Rotors, ModuleRotor, Module, Random };
 

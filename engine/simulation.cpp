@@ -139,17 +139,9 @@ void Simulation::step() {
 }
 
 namespace {
-const char* fault_mode_name(std::uint8_t mode) {
-  return mode == kFaultStuck ? "stuck" : mode == kFaultDegraded ? "degraded" : "off";
-}
-const char* fault_detection_name(std::uint8_t d) {
-  switch (static_cast<scenario::FaultDetection>(d)) {
-    case scenario::FaultDetection::Delayed: return "delayed";
-    case scenario::FaultDetection::Never: return "never";
-    case scenario::FaultDetection::Immediate: break;
-  }
-  return "immediate";
-}
+// PendingFault's stored codes (RotorFault, FaultDetection) as the outputs' words.
+const char* fault_mode_name(std::uint8_t mode) { return scenario::fault_mode_word(static_cast<scenario::FaultMode>(mode - 1)); }
+const char* fault_detection_name(std::uint8_t d) { return scenario::fault_detection_word(static_cast<scenario::FaultDetection>(d)); }
 }  // namespace
 
 void Simulation::arm_fault(const scenario::FaultSpec& f) {

@@ -133,7 +133,7 @@ TEST(HoverFeasibility, ReservesOfALoneTetracopterMatchTheirClosedForm) {
     expected[row][0] = reach(d);
     expected[row][1] = reach(-d);
   }
-  const HoverReserves r = hover_reserves(c.problem, {});
+  const HoverReserves r = hover_reserves(c.problem, {}, hover_feasibility(c.problem, {}));
   const double tol = 1e-7 * c.problem.weight_N;
   EXPECT_NEAR(r.thrust_up_N, expected[0][0], tol);
   EXPECT_NEAR(r.thrust_down_N, std::min(expected[0][1], c.problem.weight_N), tol);
@@ -142,7 +142,8 @@ TEST(HoverFeasibility, ReservesOfALoneTetracopterMatchTheirClosedForm) {
   EXPECT_NEAR(r.yaw_Nm, std::min(expected[3][0], expected[3][1]), tol);
   EXPECT_GT(r.yaw_Nm, 0.0);
   // No hover, no reserve.
-  const HoverReserves none = hover_reserves(c.problem, std::vector<int>{0});
+  const std::vector<int> one{0};
+  const HoverReserves none = hover_reserves(c.problem, one, hover_feasibility(c.problem, one));
   EXPECT_EQ(none.thrust_up_N, 0.0);
   EXPECT_EQ(none.roll_Nm, 0.0);
 }

@@ -121,7 +121,7 @@ TEST(RotorBank, TakeStateFollowsTheFlatIds) {
   const RotorState s = bank.take_state(old_bank, old_state);
   ASSERT_TRUE(s.fits(4));
   EXPECT_EQ(s.speed_rad_s, (std::vector<double>{1200.0, 0.0, 1000.0, 1100.0}));
-  EXPECT_EQ(s.failed, (std::vector<std::uint8_t>{0, 0, 0, 1}));
+  EXPECT_EQ(s.fault, (std::vector<std::uint8_t>{kNoFault, kNoFault, kNoFault, kFaultOff}));
   EXPECT_EQ(s.upper_rad_s[3], 0.0);
   EXPECT_EQ(s.upper_rad_s[2], spec.speed_max_rad_s);
   EXPECT_EQ(s.shaft_energy_J, 7.5);

@@ -108,7 +108,7 @@ TEST(SimulationFaults, AnOffRotorDetectedAtOnceStopsAndTheAssemblyHoversOn) {
   EXPECT_EQ(sim.rotor_state().command_rad_s[r], 0.0);
   EXPECT_EQ(sim.rotor_state().fault[r], kFaultOff);
   EXPECT_EQ(sim.rotor_state().known[r], kFaultOff);
-  EXPECT_TRUE(sim.rotor_state().failed[r]);
+  EXPECT_TRUE(sim.rotor_state().has_fault(r));
   EXPECT_LT(f.max_tilt_after_deg, 30.0);
   EXPECT_LT(sim.position_error_m(), 0.05);
 }

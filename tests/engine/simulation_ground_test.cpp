@@ -223,7 +223,7 @@ TEST(SimulationGround, ACrashedBodyLiesStillWhileTheOthersFlyOn) {
       for (std::size_t i = body.rotor_begin; i < body.rotor_end; ++i) {
         EXPECT_EQ(sim.rotor_state().upper_rad_s[i], 0.0);
         EXPECT_LT(sim.rotor_state().speed_rad_s[i], 1e-3);  // stopped through the motor lag
-        EXPECT_FALSE(sim.rotor_state().failed[i]);            // a crash is not a rotor fault
+        EXPECT_FALSE(sim.rotor_state().has_fault(i));            // a crash is not a rotor fault
       }
       EXPECT_LT(sim.body_state(b).velocity_W.norm(), 0.05);
       continue;

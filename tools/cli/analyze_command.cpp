@@ -252,7 +252,7 @@ int analyze_hover(const AnalyzeOptions& o) {
                                                                  mass_kg * assembly::kGravity_m_s2,
                                                                  o.rotor_max_thrust_N ? *o.rotor_max_thrust_N : 0.0);
   const assembly::HoverFeasibility h = assembly::hover_feasibility(problem, failed);
-  const assembly::HoverReserves r = assembly::hover_reserves(problem, failed);
+  const assembly::HoverReserves r = assembly::hover_reserves(problem, failed, h);
   // The exact margin visits every triple of rotors: up to level 3 (2.7 million triples, about 2 s).
   constexpr int kExactMarginLevel = 3;
   const bool exact_margin = in.level <= kExactMarginLevel;

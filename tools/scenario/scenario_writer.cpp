@@ -222,14 +222,13 @@ std::string resolved_yaml(const Scenario& s) {
       case FaultPick::Module: o.integer(2, "module", f.module); break;
       case FaultPick::Random: o.integer(2, "random", f.random); break;
     }
-    o.word(2, "mode", f.mode == FaultMode::Off ? "off" : f.mode == FaultMode::Stuck ? "stuck" : "degraded");
+    o.word(2, "mode", fault_mode_word(f.mode));
     if (f.mode == FaultMode::Stuck) {
       if (f.speed_rad_s) o.number(2, "speed_rad_s", *f.speed_rad_s);
       else o.line(2, "# speed_rad_s: the speed the rotor had");
     }
     if (f.mode == FaultMode::Degraded) o.number(2, "factor", f.factor);
-    o.word(2, "detection", f.detection == FaultDetection::Immediate ? "immediate"
-                           : f.detection == FaultDetection::Delayed ? "delayed" : "never");
+    o.word(2, "detection", fault_detection_word(f.detection));
     if (f.detection == FaultDetection::Delayed) o.number(2, "delay_s", f.delay_s);
   }
   write_controller(o, s.controller);
