@@ -13,5 +13,8 @@ add_library(ftasim_assembly STATIC
   linearization.cpp
   hover_feasibility.cpp
   control_margin.cpp
+  hover_points.cpp
+  zonotope_normals.cpp
+  fatal_failures.cpp
 )
 target_link_libraries(ftasim_assembly PUBLIC Eigen3::Eigen PRIVATE fmt::fmt PkgConfig::CLP)

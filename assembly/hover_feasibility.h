@@ -51,4 +51,20 @@ struct HoverReserves {
 };
 HoverReserves hover_reserves(const HoverProblem& p, std::span<const int> failed, const HoverFeasibility& hover);
 
+// The central hover: the allocation whose smallest distance to a bound, min over the live rotors
+// of min(t_j, max_j - t_j), is largest (an LP over t and that distance). Not feasible when the
+// set cannot hover. With yaw_free_group_rotors > 0, also each group of that many consecutive
+// rotors makes no yaw torque of its own (a sub-assembly's share of the hover without yaw).
+struct HoverCentre {
+  bool feasible = false;
+  std::vector<double> thrust_N;
+  double slack_N = 0.0;
+};
+HoverCentre central_hover(const HoverProblem& p, std::span<const int> failed, int yaw_free_group_rotors = 0);
+
+// |G - z| (2-norm, thrust N and torque N m together) for the attainable wrench z nearest the
+// hover wrench G in the 1-norm (an LP): at least G's distance to the attainable set; 0 when the
+// set can hover.
+double nearest_attainable_distance(const HoverProblem& p, std::span<const int> failed);
+
 }  // namespace ftasim::assembly

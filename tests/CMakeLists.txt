@@ -15,6 +15,7 @@ add_executable(assembly_tests
   assembly/linearization_test.cpp
   assembly/hover_feasibility_test.cpp
   assembly/control_margin_test.cpp
+  assembly/fatal_failures_test.cpp
 )
 target_link_libraries(assembly_tests PRIVATE ftasim_assembly GTest::gtest_main)
 gtest_discover_tests(assembly_tests PROPERTIES LABELS "assembly" DISCOVERY_TIMEOUT 60)
@@ -133,6 +134,12 @@ add_test(NAME fault_tolerance_study
   COMMAND python3 ${PROJECT_SOURCE_DIR}/tools/fault_tolerance_study.py $<TARGET_FILE:ftasim> --levels 1 --sets 3
           --out ${CMAKE_BINARY_DIR}/fault_tolerance_study.png)
 set_tests_properties(fault_tolerance_study PROPERTIES LABELS tools TIMEOUT 300)
+
+# The control margin against Qhull's hull of the zonotope's 2^n vertices, 4 to 10 live rotors
+# (tests/tools/control_margin_hull_test.py; scipy from tools/deps.sh).
+add_test(NAME control_margin_hull
+  COMMAND python3 ${CMAKE_CURRENT_SOURCE_DIR}/tools/control_margin_hull_test.py $<TARGET_FILE:ftasim>)
+set_tests_properties(control_margin_hull PROPERTIES LABELS tools TIMEOUT 300)
 
 # One test per file of scenarios/ (globbed, so a new file is covered): `ftasim run` must exit 0
 # and end as tests/tools/scenario_expectations.json says (default: "status": "ok", no crash,

@@ -23,7 +23,7 @@ PACKAGES=(
   # tests and benchmarks (MuJoCo is the benchmark baseline)
   libgtest-dev libgmock-dev libbenchmark-dev libmujoco-dev
   # plotting scripts
-  python3 python3-numpy python3-matplotlib
+  python3 python3-numpy python3-matplotlib python3-scipy
 )
 
 missing=()

@@ -147,3 +147,50 @@ TEST(ControlMargin, EqualsTheMarginOfTheVertexHull) {
 
 }  // namespace
 }  // namespace ftasim::assembly
+
+namespace ftasim::assembly {
+namespace {
+
+// The certified interval holds the exact margin: level 2 cut into 1-assemblies (16 rotors) and
+// level 3 into 2-assemblies, healthy and with failure sets that keep hover and that do not.
+TEST(ControlMarginBounds, IntervalHoldsTheExactMargin) {
+  struct Case {
+    int level, group;
+    std::vector<int> failed;
+  };
+  const std::vector<Case> cases = {{2, 16, {}},
+                                   {2, 16, {0, 1, 2, 3}},
+                                   {2, 16, {5, 9, 22, 40, 41, 63}},
+                                   {2, 16, {16, 17, 18, 19, 20, 21, 22, 23, 24, 25, 26, 27, 28, 29, 30, 31, 53, 55}},
+                                   {3, 64, {}}};
+  int inside = 0, outside = 0;
+  for (const Case& c : cases) {
+    const HoverProblem p = problem_of_level(c.level);
+    const HoverFeasibility h = hover_feasibility(p, c.failed);
+    const HoverReserves r = hover_reserves(p, c.failed, h);
+    const double exact = control_margin(p, c.failed);
+    MarginBudget budget;
+    budget.group_rotors = c.group;
+    budget.node_limit = 2000;
+    const MarginBounds b = control_margin_bounds(p, c.failed, budget, h.feasible ? &r : nullptr);
+    const double tol = 1e-9 * p.weight_N;
+    EXPECT_LE(b.lower, exact + tol) << c.level << " with " << c.failed.size() << " failed";
+    EXPECT_GE(b.upper, exact - tol) << c.level << " with " << c.failed.size() << " failed";
+    EXPECT_EQ(b.lower > 0, h.feasible);
+    (h.feasible ? inside : outside) += 1;
+    if (c.failed.empty() && c.group == 64) {
+      // On a healthy assembly cut into 2-assemblies the split closes the interval (levels 4 and 5
+      // too: docs/faults.md).
+      EXPECT_NEAR(b.lower, exact, 1e-9 * exact);
+      EXPECT_NEAR(b.upper, exact, 1e-9 * exact);
+    } else if (c.failed.empty()) {
+      // 1-assemblies are thinner in yaw each than their sum: within a few per cent.
+      EXPECT_GT(b.lower, 0.95 * exact);
+    }
+  }
+  EXPECT_GE(inside, 3);
+  EXPECT_GE(outside, 1);
+}
+
+}  // namespace
+}  // namespace ftasim::assembly

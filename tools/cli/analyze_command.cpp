@@ -1,5 +1,7 @@
 // `ftasim analyze ...`: the assembly's static figures (inertia, rotor disks, truss topology, hover linearisation) as a table or JSON.
 #include <algorithm>
+#include <cstdint>
+#include <span>
 #include <cmath>
 #include <functional>
 #include <iostream>
@@ -11,8 +13,9 @@
 #include <nlohmann/json.hpp>
 
 #include "assembly/assembly_mass.h"
-#include "assembly/disks.h"
 #include "assembly/control_margin.h"
+#include "assembly/disks.h"
+#include "assembly/fatal_failures.h"
 #include "assembly/gravity.h"
 #include "assembly/hover_feasibility.h"
 #include "assembly/linearization.h"
@@ -40,6 +43,9 @@ struct AnalyzeOptions {
   std::string failed;                         // comma-separated flat rotor indices
   std::optional<double> mass_kg;              // instead of the assembly's own
   std::optional<double> rotor_max_thrust_N;   // the paper's identical rotors
+  // analyze faults
+  std::int64_t node_limit = 200'000;
+  std::optional<double> time_limit_s;
 };
 
 // The module parameters and level to analyse: the scenario's when one is given, else the defaults.
@@ -239,46 +245,150 @@ std::vector<int> parse_failed(const std::string& text, int rotors) {
   return out;
 }
 
+// The fault analysis's rotor set: PHYSICS.md's fault model (no lower speed bound, section 1b),
+// the assembly's own mass or --mass-kg, frame-loss bounds or --rotor-max-thrust-N's identical rotors.
+struct FaultInput {
+  AnalyzeInput in;
+  std::vector<assembly::Rotor> rotors;
+  double mass_kg = 0;
+  assembly::HoverProblem problem;
+};
+
+FaultInput fault_input(const AnalyzeOptions& o) {
+  FaultInput f;
+  f.in = resolve(o);
+  f.in.module.rotor.speed_min_rad_s = 0.0;
+  const assembly::AssemblyMass mass = assembly::assembly_mass(f.in.module, f.in.level);
+  f.rotors = assembly::assembly_rotors(f.in.module, f.in.level);
+  f.mass_kg = o.mass_kg ? *o.mass_kg : mass.total.mass_kg;
+  f.problem = assembly::hover_problem(f.rotors, mass.total.com_m, f.in.module.rotor, f.mass_kg * assembly::kGravity_m_s2,
+                                      o.rotor_max_thrust_N ? *o.rotor_max_thrust_N : 0.0);
+  return f;
+}
+
+// The exact margin visits every triple of rotors: up to level 3 (2.7 million triples, about 2 s);
+// beyond, the certified interval of assembly::control_margin_bounds.
+constexpr int kExactMarginLevel = 3;
+
+struct MarginReport {
+  std::optional<double> exact;
+  double lower = 0, upper = 0;
+};
+
+MarginReport margin_report(const FaultInput& f, std::span<const int> failed, const assembly::HoverReserves* reserves) {
+  MarginReport m;
+  if (f.in.level <= kExactMarginLevel) {
+    m.exact = m.lower = m.upper = assembly::control_margin(f.problem, failed);
+  } else {
+    const assembly::MarginBounds b = assembly::control_margin_bounds(f.problem, failed, {}, reserves);
+    m.lower = b.lower;
+    m.upper = b.upper;
+  }
+  return m;
+}
+
+void put_margin(json& j, const char* exact_key, const char* lower_key, const char* upper_key, const MarginReport& m) {
+  j[exact_key] = m.exact ? json(*m.exact) : json(nullptr);
+  j[lower_key] = m.lower;
+  j[upper_key] = m.upper;
+}
+
 int analyze_hover(const AnalyzeOptions& o) {
-  AnalyzeInput in = resolve(o);
-  // PHYSICS.md's fault model: no lower speed bound (section 1b).
-  in.module.rotor.speed_min_rad_s = 0.0;
-  const assembly::AssemblyMass mass = assembly::assembly_mass(in.module, in.level);
-  const std::vector<assembly::Rotor> rotors = assembly::assembly_rotors(in.module, in.level);
-  const int n = static_cast<int>(rotors.size());
+  const FaultInput f = fault_input(o);
+  const int n = static_cast<int>(f.rotors.size());
   const std::vector<int> failed = parse_failed(o.failed, n);
-  const double mass_kg = o.mass_kg ? *o.mass_kg : mass.total.mass_kg;
-  const assembly::HoverProblem problem = assembly::hover_problem(rotors, mass.total.com_m, in.module.rotor,
-                                                                 mass_kg * assembly::kGravity_m_s2,
-                                                                 o.rotor_max_thrust_N ? *o.rotor_max_thrust_N : 0.0);
-  const assembly::HoverFeasibility h = assembly::hover_feasibility(problem, failed);
-  const assembly::HoverReserves r = assembly::hover_reserves(problem, failed, h);
-  // The exact margin visits every triple of rotors: up to level 3 (2.7 million triples, about 2 s).
-  constexpr int kExactMarginLevel = 3;
-  const bool exact_margin = in.level <= kExactMarginLevel;
-  const double margin = exact_margin ? assembly::control_margin(problem, failed) : 0.0;
+  const assembly::HoverFeasibility h = assembly::hover_feasibility(f.problem, failed);
+  const assembly::HoverReserves r = assembly::hover_reserves(f.problem, failed, h);
+  const MarginReport margin = margin_report(f, failed, h.feasible ? &r : nullptr);
   if (o.json) {
     json j;
-    j["level"] = in.level;
+    j["level"] = f.in.level;
     j["rotors"] = n;
-    j["mass_kg"] = mass_kg;
+    j["mass_kg"] = f.mass_kg;
     j["failed"] = failed;
     j["feasible"] = h.feasible;
-    if (exact_margin) j["control_margin"] = margin;
+    put_margin(j, "control_margin", "control_margin_lower", "control_margin_upper", margin);
     j["reserves"] = {{"thrust_up_N", r.thrust_up_N}, {"thrust_down_N", r.thrust_down_N}, {"roll_Nm", r.roll_Nm},
                      {"pitch_Nm", r.pitch_Nm}, {"yaw_Nm", r.yaw_Nm}};
     j["rotor_thrust_N"] = h.feasible ? json(h.thrust_N) : json(nullptr);
     std::cout << j.dump(2) << '\n';
     return kExitOk;
   }
-  fmt::print("{}-assembly: {} rotors, {:.6f} kg, {} failed{}: hover {}\n", in.level, n, mass_kg, failed.size(),
+  fmt::print("{}-assembly: {} rotors, {:.6f} kg, {} failed{}: hover {}\n", f.in.level, n, f.mass_kg, failed.size(),
              o.rotor_max_thrust_N ? fmt::format(" (identical rotors of {} N)", *o.rotor_max_thrust_N) : "",
              h.feasible ? "feasible" : "NOT feasible");
-  if (exact_margin) fmt::print("{:<28}{:>12.6f}  (available control authority index, N and N m mixed)\n", "control margin", margin);
+  if (margin.exact)
+    fmt::print("{:<28}{:>12.6f}  (available control authority index, N and N m mixed)\n", "control margin", *margin.exact);
+  else
+    fmt::print("{:<28}{:>12.6f} to {:.6f}  (certified interval of the available control authority index)\n",
+               "control margin", margin.lower, margin.upper);
   if (!h.feasible) return kExitOk;
   fmt::print("{:<28}{:>12.6f} N up, {:.6f} N down\n", "thrust reserve", r.thrust_up_N, r.thrust_down_N);
   fmt::print("{:<28}{:>12.6f} {:>12.6f} {:>12.6f}  (roll, pitch, yaw; the smaller direction)\n", "torque reserve [N m]",
              r.roll_Nm, r.pitch_Nm, r.yaw_Nm);
+  return kExitOk;
+}
+
+// Level 1 (16 rotors) by exhaustive search over failure sets with the symmetry reduction; larger
+// sets by the facet-normal pass (exact up to 256 rotors) or its bounds.
+constexpr int kExhaustiveMaxRotors = 16;
+
+int analyze_faults(const AnalyzeOptions& o) {
+  const FaultInput f = fault_input(o);
+  const int n = static_cast<int>(f.rotors.size());
+  assembly::FatalSearch search;
+  if (n <= kExhaustiveMaxRotors) {
+    const auto symmetries = assembly::hover_symmetries(f.problem);
+    search = assembly::exhaustive_min_fatal(f.problem, symmetries, n);
+  } else {
+    assembly::FatalBudget budget;
+    budget.node_limit = o.node_limit;
+    budget.time_limit_s = o.time_limit_s ? *o.time_limit_s : 0.0;
+    search = assembly::min_fatal_failures(f.problem, budget);
+  }
+  const MarginReport healthy = margin_report(f, {}, nullptr);
+  if (o.json) {
+    json j;
+    j["level"] = f.in.level;
+    j["rotors"] = n;
+    j["mass_kg"] = f.mass_kg;
+    j["min_fatal"] = search.upper_bound;
+    j["example_fatal_set"] = search.example_fatal_set;
+    j["lower_bound"] = search.lower_bound;
+    j["upper_bound"] = search.upper_bound;
+    j["proven"] = search.proven;
+    j["lower_bound_by"] = search.lower_bound_by;
+    j["nodes"] = search.nodes;
+    j["time_limited"] = search.time_limited;
+    put_margin(j, "control_margin_healthy", "control_margin_healthy_lower", "control_margin_healthy_upper", healthy);
+    json geometry = json::array();
+    for (int i = 0; i < n; ++i) {
+      const assembly::Rotor& r = f.rotors[static_cast<std::size_t>(i)];
+      geometry.push_back({{"index", i},
+                          {"module", i / 4},
+                          {"position_m", output::vector_json(r.pos_m)},
+                          {"spin", r.spin},
+                          {"max_thrust_N", f.problem.max_thrust_N[static_cast<std::size_t>(i)]},
+                          {"yaw_per_thrust_m", f.problem.per_thrust(3, i)}});
+    }
+    j["rotors_geometry"] = geometry;
+    std::cout << j.dump(2) << '\n';
+    return kExitOk;
+  }
+  fmt::print("{}-assembly: {} rotors, {:.6f} kg{}\n", f.in.level, n, f.mass_kg,
+             o.rotor_max_thrust_N ? fmt::format(", identical rotors of {} N", *o.rotor_max_thrust_N) : "");
+  if (search.proven)
+    fmt::print("{:<28}{}  (proved by {})\n", "minimum fatal failures", search.upper_bound, search.lower_bound_by);
+  else
+    fmt::print("{:<28}{} to {}  (lower bound by {}{})\n", "minimum fatal failures", search.lower_bound, search.upper_bound,
+               search.lower_bound_by, search.time_limited ? "; cut short by --time-limit-s" : "");
+  std::string set;
+  for (const int j : search.example_fatal_set) set += fmt::format("{}{}", set.empty() ? "" : ",", j);
+  fmt::print("{:<28}{}\n", "example fatal set", set.empty() ? "(none: the healthy set cannot hover)" : set);
+  if (healthy.exact)
+    fmt::print("{:<28}{:>12.6f}\n", "healthy control margin", *healthy.exact);
+  else
+    fmt::print("{:<28}{:>12.6f} to {:.6f}\n", "healthy control margin", healthy.lower, healthy.upper);
   return kExitOk;
 }
 
@@ -305,15 +415,29 @@ void add_analyze_commands(CLI::App& app, Action& action) {
            analyze_disks);
   add_verb(*analyze, action, "topology", "the assembly as a truss: members, joints, static determinacy",
            analyze_topology);
+  const auto fault_flags = [](CLI::App& verb, AnalyzeOptions& o) {
+    verb.add_option("--mass-kg", o.mass_kg, "the mass to hold up instead of the assembly's own")
+        ->check(finite_in(1e-6, 1e9, "kg"));
+    verb.add_option("--rotor-max-thrust-N", o.rotor_max_thrust_N,
+                    "identical rotors of this maximum thrust (one reaction ratio k_D / k_T, no frame losses)")
+        ->check(finite_in(1e-9, 1e9, "N"));
+  };
   add_verb(*analyze, action, "hover",
            "hover feasibility and reserves of an n-assembly with failed rotors (the LP of PHYSICS.md section 6)",
-           analyze_hover, [](CLI::App& verb, AnalyzeOptions& o) {
+           analyze_hover, [fault_flags](CLI::App& verb, AnalyzeOptions& o) {
              verb.add_option("--failed", o.failed, "failed rotors: comma-separated flat indices 4 module + k, e.g. 0,5,10");
-             verb.add_option("--mass-kg", o.mass_kg, "the mass to hold up instead of the assembly's own")
-                 ->check(finite_in(1e-6, 1e9, "kg"));
-             verb.add_option("--rotor-max-thrust-N", o.rotor_max_thrust_N,
-                             "identical rotors of this maximum thrust (one reaction ratio k_D / k_T, no frame losses)")
-                 ->check(finite_in(1e-9, 1e9, "N"));
+             fault_flags(verb, o);
+           });
+  add_verb(*analyze, action, "faults",
+           "the fewest rotor failures that make hover impossible: exact up to level 3, certified bounds beyond",
+           analyze_faults, [fault_flags](CLI::App& verb, AnalyzeOptions& o) {
+             fault_flags(verb, o);
+             verb.add_option("--node-limit", o.node_limit,
+                             "beyond level 3: facet normals the bound search may visit (the deterministic budget)")
+                 ->check(CLI::Range(std::int64_t{1}, std::int64_t{1'000'000'000}));
+             verb.add_option("--time-limit-s", o.time_limit_s,
+                             "optional wall-clock cap on that search (its answer then depends on the machine)")
+                 ->check(finite_in(1e-3, 1e7, "s"));
            });
   add_verb(*analyze, action, "linearize",
            "hover linearisation A, B (rotor-speed inputs), checked against finite differences of the engine",

@@ -167,8 +167,63 @@ TEST(Cli, AnalyzeHoverJson) {
   EXPECT_EQ(parse_json_stdout(run_ftasim("analyze hover --level 1 --rotor-max-thrust-N 1.8 --json"))["feasible"], false);
 }
 
+TEST(Cli, AnalyzeHoverBeyondLevelThreeGivesTheCertifiedInterval) {
+  const json j = parse_json_stdout(run_ftasim("analyze hover --level 4 --failed 0,1,2,3 --json"));
+  EXPECT_TRUE(j["control_margin"].is_null());
+  const double lower = j["control_margin_lower"].get<double>(), upper = j["control_margin_upper"].get<double>();
+  EXPECT_GT(lower, 0.0);
+  EXPECT_LE(lower, upper);
+  EXPECT_LE(upper, j["reserves"]["yaw_Nm"].get<double>() + 1e-9);
+  // Up to level 3 the exact value is all three keys.
+  const json exact = parse_json_stdout(run_ftasim("analyze hover --level 1 --json"));
+  EXPECT_EQ(exact["control_margin"], exact["control_margin_lower"]);
+  EXPECT_EQ(exact["control_margin"], exact["control_margin_upper"]);
+}
+
+TEST(Cli, AnalyzeFaultsJson) {
+  const json j = parse_json_stdout(run_ftasim("analyze faults --level 1 --json"));
+  EXPECT_EQ(j["level"], 1);
+  EXPECT_EQ(j["rotors"], 16);
+  EXPECT_EQ(j["proven"], true);
+  EXPECT_EQ(j["lower_bound_by"], "exhaustive");
+  EXPECT_EQ(j["time_limited"], false);
+  const int min_fatal = j["min_fatal"].get<int>();
+  EXPECT_EQ(j["lower_bound"], min_fatal);
+  EXPECT_EQ(j["upper_bound"], min_fatal);
+  ASSERT_EQ(j["example_fatal_set"].size(), static_cast<std::size_t>(min_fatal));
+  EXPECT_GT(min_fatal, 1);
+  // The example, asked of analyze hover: infeasible; one rotor fewer of it: feasible.
+  std::string set, smaller;
+  for (const auto& r : j["example_fatal_set"]) set += (set.empty() ? "" : ",") + std::to_string(r.get<int>());
+  smaller = set.substr(set.find(',') + 1);
+  EXPECT_EQ(parse_json_stdout(run_ftasim("analyze hover --level 1 --failed " + set + " --json"))["feasible"], false);
+  EXPECT_EQ(parse_json_stdout(run_ftasim("analyze hover --level 1 --failed " + smaller + " --json"))["feasible"], true);
+  EXPECT_GT(j["control_margin_healthy"].get<double>(), 0.0);
+  ASSERT_EQ(j["rotors_geometry"].size(), 16u);
+  const json& r5 = j["rotors_geometry"][5];
+  EXPECT_EQ(r5["index"], 5);
+  EXPECT_EQ(r5["module"], 1);
+  EXPECT_EQ(r5["position_m"].size(), 3u);
+  EXPECT_EQ(std::abs(r5["spin"].get<int>()), 1);
+  EXPECT_GT(r5["max_thrust_N"].get<double>(), 0.0);
+  EXPECT_NE(r5["yaw_per_thrust_m"].get<double>(), 0.0);
+  // Heavier, it takes fewer failures (PHYSICS.md section 6); level 2 by the facet pass.
+  const json heavy = parse_json_stdout(run_ftasim("analyze faults --level 1 --mass-kg 5 --json"));
+  EXPECT_LT(heavy["min_fatal"].get<int>(), min_fatal);
+  const json two = parse_json_stdout(run_ftasim("analyze faults --level 2 --json"));
+  EXPECT_EQ(two["lower_bound_by"], "facets");
+  EXPECT_EQ(two["proven"], true);
+  // Beyond level 3: bounds, with the budget honoured and the answer marked unproven.
+  const json four = parse_json_stdout(run_ftasim("analyze faults --level 4 --node-limit 500 --json"));
+  EXPECT_EQ(four["proven"], false);
+  EXPECT_LE(four["nodes"].get<int>(), 500);
+  EXPECT_LT(four["lower_bound"].get<int>(), four["upper_bound"].get<int>());
+  EXPECT_TRUE(four["control_margin_healthy"].is_null());
+  EXPECT_GT(four["control_margin_healthy_lower"].get<double>(), 0.0);
+}
+
 TEST(Cli, AnalyzeTablesAreReadable) {
-  for (const char* verb : {"inertia", "disks", "topology", "hover"}) {
+  for (const char* verb : {"inertia", "disks", "topology", "hover", "faults"}) {
     const Result r = run_ftasim(std::string("analyze ") + verb + " --level 2");
     EXPECT_EQ(r.exit_code, 0) << verb << ": " << r.err;
     EXPECT_NE(r.out.find("2-assembly"), std::string::npos) << verb;
@@ -194,7 +249,9 @@ TEST(Cli, BadFlagsExitTwoWithOneLine) {
                            "analyze topology", "run", "frobnicate", "run scenarios/default.yaml --seed -3",
                            "analyze hover --level 1 --failed 16", "analyze hover --level 1 --failed 1,1",
                            "analyze hover --level 1 --failed 1,,2", "analyze hover --level 1 --failed -1",
-                           "analyze hover --level 1 --mass-kg 0", "analyze hover --level 1 --rotor-max-thrust-N nan"}) {
+                           "analyze hover --level 1 --mass-kg 0", "analyze hover --level 1 --rotor-max-thrust-N nan",
+                           "analyze faults --level 2 --node-limit 0", "analyze faults --level 2 --time-limit-s nan",
+                           "analyze faults --level 2 --failed 1", "analyze faults --level 2 --mass-kg -1"}) {
     const Result r = run_ftasim(args);
     EXPECT_EQ(r.exit_code, 2) << args;
     EXPECT_EQ(lines(r.err), 1) << args << ": " << r.err;

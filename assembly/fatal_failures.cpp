@@ -1,0 +1,317 @@
+// The minimum fatal failure set: subset search with symmetry, the facet-normal pass, and the bounds beyond it.
+#include "assembly/fatal_failures.h"
+
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+#include <limits>
+#include <numeric>
+#include <stdexcept>
+
+#include "assembly/control_margin.h"
+#include "assembly/zonotope_normals.h"
+
+namespace ftasim::assembly {
+
+std::vector<std::vector<int>> hover_symmetries(const HoverProblem& p) {
+  const Eigen::Index n = p.rotor_count();
+  const double scale = p.per_thrust.cwiseAbs().maxCoeff();
+  const double tol = 1e-9 * scale;
+  std::vector<std::vector<int>> out;
+  std::vector<int> identity(static_cast<std::size_t>(n));
+  std::iota(identity.begin(), identity.end(), 0);
+  out.push_back(identity);
+  constexpr double kPi = 3.14159265358979323846;
+  for (int reflect = 0; reflect < 2; ++reflect)
+    for (int k = 0; k < 12; ++k)
+      for (const double yaw_sign : {1.0, -1.0}) {
+        if (reflect == 0 && k == 0 && yaw_sign > 0) continue;  // the identity, already first
+        const double a = k * kPi / 6.0, c = std::cos(a), s = std::sin(a);
+        Eigen::Matrix2d R;
+        if (reflect) R << c, s, s, -c; else R << c, -s, s, c;
+        std::vector<int> sigma(static_cast<std::size_t>(n), -1);
+        std::vector<char> taken(static_cast<std::size_t>(n), 0);
+        bool ok = true;
+        for (Eigen::Index j = 0; j < n && ok; ++j) {
+          Eigen::Vector4d image;
+          image << p.per_thrust(0, j), R * p.per_thrust.block<2, 1>(1, j), yaw_sign * p.per_thrust(3, j);
+          ok = false;
+          for (Eigen::Index i = 0; i < n; ++i) {
+            if (taken[static_cast<std::size_t>(i)]) continue;
+            if ((p.per_thrust.col(i) - image).cwiseAbs().maxCoeff() > tol) continue;
+            if (std::abs(p.max_thrust_N[static_cast<std::size_t>(i)] - p.max_thrust_N[static_cast<std::size_t>(j)]) >
+                1e-9 * p.max_thrust_N[static_cast<std::size_t>(j)])
+              continue;
+            sigma[static_cast<std::size_t>(j)] = static_cast<int>(i);
+            taken[static_cast<std::size_t>(i)] = 1;
+            ok = true;
+            break;
+          }
+        }
+        if (ok && std::find(out.begin(), out.end(), sigma) == out.end()) out.push_back(std::move(sigma));
+      }
+  return out;
+}
+
+FatalSearch exhaustive_min_fatal(const HoverProblem& p, std::span<const std::vector<int>> symmetries, int max_size) {
+  const int n = static_cast<int>(p.rotor_count());
+  FatalSearch out;
+  out.lower_bound_by = "exhaustive";
+  if (!hover_feasibility(p, {}).feasible) {
+    out.proven = true;  // nothing to fail: the healthy set cannot hover
+    return out;
+  }
+  std::vector<int> set, image;
+  for (int k = 1; k <= std::min(max_size, n); ++k) {
+    // k-subsets in lexicographic order; a set is checked only when no symmetry maps it to a
+    // lexicographically smaller one (its orbit's representative).
+    set.resize(static_cast<std::size_t>(k));
+    std::iota(set.begin(), set.end(), 0);
+    for (;;) {
+      bool canonical = true;
+      for (std::size_t s = 1; s < symmetries.size() && canonical; ++s) {
+        image.clear();
+        for (const int j : set) image.push_back(symmetries[s][static_cast<std::size_t>(j)]);
+        std::sort(image.begin(), image.end());
+        canonical = !std::lexicographical_compare(image.begin(), image.end(), set.begin(), set.end());
+      }
+      if (canonical) {
+        ++out.nodes;
+        if (!hover_feasibility(p, set).feasible) {
+          out.lower_bound = out.upper_bound = k;
+          out.example_fatal_set = set;
+          out.proven = true;
+          return out;
+        }
+      }
+      // Next combination.
+      int i = k - 1;
+      while (i >= 0 && set[static_cast<std::size_t>(i)] == n - k + i) --i;
+      if (i < 0) break;
+      ++set[static_cast<std::size_t>(i)];
+      for (int r = i + 1; r < k; ++r) set[static_cast<std::size_t>(r)] = set[static_cast<std::size_t>(r) - 1] + 1;
+    }
+    out.lower_bound = k + 1;  // every set of size k keeps hover
+  }
+  return out;
+}
+
+namespace {
+
+// The fewest rotors whose removal puts G outside {z : n.z <= h(n)}: contributions a_j =
+// max_j max(0, n.c_j) (in `a`, modified), removed largest first until the rest, sum(a) - removed,
+// falls below n.G by more than the tolerance. Returns INT_MAX when that takes `cap` or more.
+int greedy_count(std::vector<double>& a, double total, double n_dot_G, double tol, int cap, double largest) {
+  const double need = total - n_dot_G + tol;  // removed must exceed this
+  if (need < 0) return 0;
+  if (cap <= 1 || static_cast<double>(cap - 1) * largest <= need) return std::numeric_limits<int>::max();
+  const auto m = std::min<std::size_t>(static_cast<std::size_t>(cap - 1), a.size());
+  std::nth_element(a.begin(), a.begin() + static_cast<std::ptrdiff_t>(m - 1), a.end(), std::greater<>());
+  std::sort(a.begin(), a.begin() + static_cast<std::ptrdiff_t>(m), std::greater<>());
+  double removed = 0.0;
+  for (std::size_t i = 0; i < m; ++i) {
+    removed += a[i];
+    if (removed > need) return static_cast<int>(i) + 1;
+  }
+  return std::numeric_limits<int>::max();
+}
+
+// The greedy set itself for normal n: the indices of the largest contributions, ascending.
+std::vector<int> greedy_set(const ZonotopeGenerators& z, const Eigen::Vector4d& n, int count) {
+  std::vector<std::pair<double, int>> a;
+  for (std::size_t j = 0; j < z.size(); ++j) a.emplace_back(std::max(0.0, n.dot(z.edge(j))), z.rotor[j]);
+  std::stable_sort(a.begin(), a.end(), [](const auto& x, const auto& y) { return x.first > y.first; });
+  std::vector<int> out;
+  for (int i = 0; i < count; ++i) out.push_back(a[static_cast<std::size_t>(i)].second);
+  std::sort(out.begin(), out.end());
+  return out;
+}
+
+// The search state shared by the exact pass and the bounded search: the best count so far and
+// the normal that gave it.
+struct Best {
+  int count = std::numeric_limits<int>::max();
+  Eigen::Vector4d normal = Eigen::Vector4d::Zero();
+};
+
+// Both signs of one unit normal: updates `best`. `a` is scratch of the generators' size.
+void visit_normal(const ZonotopeGenerators& z, const Eigen::Vector4d& n, const Eigen::Vector4d& G, double tol,
+                  std::vector<double>& plus, std::vector<double>& minus, Best& best) {
+  plus.clear();
+  minus.clear();
+  double total_plus = 0, total_minus = 0, max_plus = 0, max_minus = 0;
+  for (std::size_t j = 0; j < z.size(); ++j) {
+    const double d = n.dot(z.edge(j));
+    if (d > 0) {
+      plus.push_back(d);
+      total_plus += d;
+      max_plus = std::max(max_plus, d);
+    } else if (d < 0) {
+      minus.push_back(-d);
+      total_minus -= d;
+      max_minus = std::max(max_minus, -d);
+    }
+  }
+  const double at = n.dot(G);
+  const int up = greedy_count(plus, total_plus, at, tol, best.count, max_plus);
+  if (up < best.count) best = {up, n};
+  const int down = greedy_count(minus, total_minus, -at, tol, best.count, max_minus);
+  if (down < best.count) best = {down, -n};
+}
+
+// How many of normal n's largest contributions it takes to put G outside {z : n.z <= h(n)},
+// the last one counted by the fraction of it needed: a score that falls smoothly as a search
+// nears a normal with fewer failures.
+double fractional_count(const ZonotopeGenerators& z, const Eigen::Vector4d& n, const Eigen::Vector4d& G) {
+  std::vector<double> a;
+  double total = 0;
+  for (std::size_t j = 0; j < z.size(); ++j) {
+    const double d = n.dot(z.edge(j));
+    if (d > 0) {
+      a.push_back(d);
+      total += d;
+    }
+  }
+  double need = total - n.dot(G);
+  if (need < 0) return 0.0;
+  std::sort(a.begin(), a.end(), std::greater<>());
+  for (std::size_t i = 0; i < a.size(); ++i) {
+    if (a[i] >= need) return static_cast<double>(i) + need / a[i];
+    need -= a[i];
+  }
+  return static_cast<double>(a.size()) + 1.0;
+}
+
+// 2-assemblies: small enough for the exact facet pass (41 664 triples each).
+constexpr int kGroupRotors = 64;
+
+// A certified lower bound beyond the exact pass, from control_margin_bounds' split of the
+// healthy hover into groups of 64 rotors: G = sum G_g, a ball of radius r_g about each G_g inside
+// its group's zonotope. Fail a set F: G_g minus the failed rotors' share sum_{j in F} t_j c_j is
+// still attainable by its group, and the groups F does not touch keep their balls, whose radii
+// add up; so G stays attainable when |sum_{j in F} t_j c_j| <= the sum of the untouched groups'
+// r_g. With |F| = k that holds whenever the k largest t_j |c_j| sum to no more than the total
+// of r_g less its k largest: every such k keeps hover. A second, cruder bound: F is fatal only
+// if h_F(n) > h(n) - n.G >= d (the healthy margin's lower bound) for some unit n, and h_F(n) is
+// at most the sum over F of max_j |c_j|. The larger of the two.
+int sub_assembly_lower_bound(const HoverProblem& p, const ZonotopeGenerators& z) {
+  MarginBudget groups;
+  groups.group_rotors = kGroupRotors;
+  const MarginBounds d = control_margin_bounds(p, {}, groups);
+  const auto descending = [](std::vector<double> v) {
+    std::sort(v.begin(), v.end(), std::greater<>());
+    return v;
+  };
+  // Crude: no set whose k largest reaches sum to d or less is fatal.
+  std::vector<double> reach;
+  for (std::size_t j = 0; j < z.size(); ++j) reach.push_back(z.edge(j).norm());
+  reach = descending(reach);
+  int crude = 0;
+  for (double sum = 0; crude < static_cast<int>(reach.size()) && sum + reach[static_cast<std::size_t>(crude)] <= d.lower;)
+    sum += reach[static_cast<std::size_t>(crude++)];
+  int split = 0;
+  if (!d.split_thrust_N.empty()) {
+    std::vector<double> share;
+    for (Eigen::Index j = 0; j < p.rotor_count(); ++j)
+      share.push_back(d.split_thrust_N[static_cast<std::size_t>(j)] * p.per_thrust.col(j).norm());
+    share = descending(share);
+    const std::vector<double> radii = descending(d.group_margins);
+    double total_r = 0;
+    for (const double r : radii) total_r += r;
+    double lost = 0, untouched = total_r;
+    for (std::size_t k = 0; k < share.size(); ++k) {
+      lost += share[k];
+      if (k < radii.size()) untouched -= radii[k];
+      if (lost > untouched) break;
+      split = static_cast<int>(k) + 1;  // every set of k + 1 rotors keeps hover
+    }
+  }
+  // Per group: a failure set that leaves every group able to carry its own share G_g keeps
+  // hover (G = sum G_g); a group of 64 rotors keeps G_g against any fewer failures than its own
+  // exact minimum (the facet pass on its generators with G_g for G). So no set smaller than the
+  // smallest group minimum is fatal.
+  int per_group = 0;
+  if (!d.split_thrust_N.empty()) {
+    per_group = std::numeric_limits<int>::max();
+    const Eigen::Index n = p.rotor_count();
+    const double tol = 1e-9 * p.weight_N;
+    std::vector<double> plus, minus;
+    for (Eigen::Index first = 0; first < n; first += kGroupRotors) {
+      const Eigen::Index last = std::min<Eigen::Index>(n, first + kGroupRotors);
+      std::vector<int> others;
+      for (Eigen::Index j = 0; j < n; ++j)
+        if (j < first || j >= last) others.push_back(static_cast<int>(j));
+      const ZonotopeGenerators zg = zonotope_generators(p, others);
+      Eigen::Vector4d Gg = Eigen::Vector4d::Zero();
+      for (Eigen::Index j = first; j < last; ++j) Gg += d.split_thrust_N[static_cast<std::size_t>(j)] * p.per_thrust.col(j);
+      Best best;
+      for_each_facet_normal(zg, [&](const Eigen::Vector4d& normal) { visit_normal(zg, normal, Gg, tol, plus, minus, best); });
+      per_group = std::min(per_group, best.count);
+    }
+    per_group -= 1;  // every set of this size keeps hover
+  }
+  return std::max({crude, split, per_group}) + 1;
+}
+
+}  // namespace
+
+FatalSearch min_fatal_failures(const HoverProblem& p, const FatalBudget& budget, int exact_rotor_limit) {
+  const auto start = std::chrono::steady_clock::now();
+  const ZonotopeGenerators z = zonotope_generators(p, {});
+  const Eigen::Vector4d G(p.weight_N, 0, 0, 0);
+  // Fatal means G outside the live zonotope by more than this (in N along a unit normal): the
+  // hover LP's own tolerance is 1e-7 on its scaled rows.
+  const double tol = 1e-9 * p.weight_N;
+  FatalSearch out;
+  if (!hover_feasibility(p, {}).feasible) {
+    out.proven = true;
+    out.lower_bound_by = "facets";
+    return out;
+  }
+  Best best;
+  std::vector<double> plus, minus;
+  plus.reserve(z.size());
+  minus.reserve(z.size());
+  const bool exact = static_cast<int>(z.size()) <= exact_rotor_limit;
+  if (exact) {
+    for_each_facet_normal(z, [&](const Eigen::Vector4d& n) {
+      ++out.nodes;
+      visit_normal(z, n, G, tol, plus, minus, best);
+    });
+    out.lower_bound = best.count;
+    out.lower_bound_by = "facets";
+  } else {
+    // Beyond the exact pass: a local search over facet normals, scored by the fractional
+    // greedy count (how many of the largest contributions, the last one in part, it takes),
+    // budgeted by node_limit and the optional time cap.
+    const auto out_of_time = [&] {
+      if (budget.time_limit_s <= 0) return false;
+      const double s = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+      return s > budget.time_limit_s;
+    };
+    out.nodes = local_facet_search(
+        z, budget.node_limit,
+        [&](const Eigen::Vector4d& n) {
+          visit_normal(z, n, G, tol, plus, minus, best);
+          return std::min(fractional_count(z, n, G), fractional_count(z, -n, G));
+        },
+        [&] {
+          if (!out_of_time()) return true;
+          out.time_limited = true;
+          return false;
+        });
+    out.lower_bound = sub_assembly_lower_bound(p, z);
+    out.lower_bound_by = "sub-assemblies";
+  }
+  if (best.count == std::numeric_limits<int>::max()) throw std::logic_error("min_fatal_failures: no separating normal found");
+  out.example_fatal_set = greedy_set(z, best.normal, best.count);
+  out.upper_bound = best.count;
+  out.lower_bound = std::min(out.lower_bound, out.upper_bound);
+  out.proven = out.lower_bound == out.upper_bound;
+  // The certificate, independently: the hover LP on the example.
+  if (hover_feasibility(p, out.example_fatal_set).feasible)
+    throw std::logic_error("min_fatal_failures: the hover LP finds the example fatal set feasible");
+  return out;
+}
+
+}  // namespace ftasim::assembly

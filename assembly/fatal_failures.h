@@ -1,0 +1,49 @@
+// The smallest rotor-failure sets that make hover impossible: exact from the zonotope's facet normals, by exhaustive subset search with symmetry, and certified bounds where neither reaches.
+#pragma once
+
+#include <cstdint>
+#include <span>
+#include <string>
+#include <vector>
+
+#include "assembly/hover_feasibility.h"
+
+namespace ftasim::assembly {
+
+// The rotor permutations that map the hover problem onto itself: sigma with c_sigma(j) = M c_j
+// and max_sigma(j) = max_j for one M = diag(1, R, s), R a rotation or reflection of the
+// horizontal torque plane (by a multiple of 30 deg) and s = +-1 on yaw; M fixes the hover
+// wrench, so a failure set F is fatal exactly when sigma(F) is. The identity first.
+std::vector<std::vector<int>> hover_symmetries(const HoverProblem& p);
+
+struct FatalSearch {
+  int lower_bound = 0;              // every failure set smaller than this keeps hover feasible (proved)
+  int upper_bound = 0;              // = example_fatal_set.size()
+  std::vector<int> example_fatal_set;  // flat indices, ascending; the hover LP finds it infeasible
+  bool proven = false;              // lower_bound == upper_bound
+  bool time_limited = false;        // the time cap, not the node budget, ended the search
+  std::string lower_bound_by;       // "exhaustive", "facets" or "sub-assemblies"
+  std::int64_t nodes = 0;           // failure sets checked (exhaustive) or facet normals visited
+};
+
+struct FatalBudget {
+  std::int64_t node_limit = 200'000;  // normals the bound search visits where the exact pass is out of reach
+  double time_limit_s = 0.0;          // 0: none; otherwise a cap that makes the answer machine-dependent
+};
+
+// Exhaustive: every failure set of size 1, 2, ... in increasing size, one per orbit of
+// `symmetries`, until one is infeasible by the hover LP (or max_size is passed: then
+// upper_bound is 0 and example_fatal_set empty). Meant for a few tens of rotors.
+FatalSearch exhaustive_min_fatal(const HoverProblem& p, std::span<const std::vector<int>> symmetries, int max_size);
+
+// Exact from the facets: F is fatal exactly when some facet of the live rotors' zonotope
+// separates G, and every facet normal n is orthogonal to three live generators; for a given n
+// the fewest failures that put G outside {z : n.z <= h(n)} are the rotors with the largest
+// contributions max_j max(0, n.c_j), taken greedily. So the minimum over all C(N, 3) triples'
+// normals (both signs) of that greedy count is the minimum fatal set size: every triple's
+// normal visited (2.7 million at 256 rotors, a few seconds), no search tree. Beyond
+// `exact_rotor_limit` rotors: an upper bound from a local search over normals (budget's
+// node_limit) and a lower bound from the healthy set's certified control margin.
+FatalSearch min_fatal_failures(const HoverProblem& p, const FatalBudget& budget = {}, int exact_rotor_limit = 256);
+
+}  // namespace ftasim::assembly
