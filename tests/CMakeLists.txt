@@ -38,6 +38,7 @@ add_executable(engine_tests
   engine/step_executor_test.cpp
   engine/simulation_ground_test.cpp
   engine/simulation_faults_test.cpp
+  engine/fault_agreement_test.cpp
   engine/demand_test.cpp
   engine/simulation_docking_test.cpp
   engine/simulation_lqr_spec_test.cpp
@@ -131,9 +132,16 @@ set_tests_properties(plot_script PROPERTIES LABELS tools TIMEOUT 300)
 # tools/fault_tolerance_study.py end to end on a few sets of level 1: it must draw its figure
 # through `ftasim analyze hover` (a broken key or flag exits 2).
 add_test(NAME fault_tolerance_study
-  COMMAND python3 ${PROJECT_SOURCE_DIR}/tools/fault_tolerance_study.py $<TARGET_FILE:ftasim> --levels 1 --sets 3
+  COMMAND python3 ${PROJECT_SOURCE_DIR}/tools/fault_tolerance_study.py $<TARGET_FILE:ftasim> --levels 1 --sets 3 --level3-sets 1
           --out ${CMAKE_BINARY_DIR}/fault_tolerance_study.png)
 set_tests_properties(fault_tolerance_study PROPERTIES LABELS tools TIMEOUT 300)
+
+# tools/fault_analysis_plots.py end to end on level 1 at two masses: its figure through
+# `ftasim analyze faults` and `analyze hover` (a broken key or flag exits 2).
+add_test(NAME fault_analysis_plots
+  COMMAND python3 ${PROJECT_SOURCE_DIR}/tools/fault_analysis_plots.py $<TARGET_FILE:ftasim> --levels 1 --masses 1 1.5
+          --out ${CMAKE_BINARY_DIR}/fault_analysis_plots.png)
+set_tests_properties(fault_analysis_plots PROPERTIES LABELS tools TIMEOUT 300)
 
 # The control margin against Qhull's hull of the zonotope's 2^n vertices, 4 to 10 live rotors
 # (tests/tools/control_margin_hull_test.py; scipy from tools/deps.sh).

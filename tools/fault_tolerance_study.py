@@ -1,11 +1,12 @@
 #!/usr/bin/env python3
 """How many random rotor failures an n-assembly survives: the fraction of k-failure sets that keep hover feasible, and with margin.
 
-    python3 tools/fault_tolerance_study.py FTASIM [--out PNG] [--levels 1 2] [--sets N] [--seed S] [--dpi N]
+    python3 tools/fault_tolerance_study.py FTASIM [--out PNG] [--levels 1 2 3] [--sets N] [--level3-sets N] [--seed S] [--dpi N]
 
 FTASIM is the ftasim binary (build/ftasim after `make`). For each level and each k from 1 to the
 rotor count (in steps, up to where no set survives), the script draws N distinct k-failure
-sets (default 200) uniformly at random and asks `FTASIM analyze hover --level L --failed ...
+sets (default 200; at level 3 --level3-sets, default 50: its exact margin costs about 1.5 s a
+set) uniformly at random and asks `FTASIM analyze hover --level L --failed ...
 --json` whether each can hover (the LP of PHYSICS.md section 6 with w_min = 0) and its control
 margin (the available control authority index, exact for levels up to 3). It prints, per level
 and k, the fraction feasible and the fraction whose margin is above a quarter of the healthy
@@ -76,8 +77,9 @@ def main():
     p = argparse.ArgumentParser(prog=PROG, description="fraction of random k-failure sets that keep hover feasible")
     p.add_argument("ftasim")
     p.add_argument("--out", default="docs/img/fault_tolerance_levels.png")
-    p.add_argument("--levels", type=int, nargs="+", default=[1, 2])
+    p.add_argument("--levels", type=int, nargs="+", default=[1, 2, 3])
     p.add_argument("--sets", type=int, default=200)
+    p.add_argument("--level3-sets", type=int, default=50)
     p.add_argument("--seed", type=int, default=1)
     p.add_argument("--dpi", type=int, default=110)
     o = p.parse_args()
@@ -85,24 +87,26 @@ def main():
         fail(f"{o.ftasim}: no such file (build it with make)")
     if any(level < 0 or level > 3 for level in o.levels):
         fail("--levels: 0 to 3 (the exact control margin's range)")
-    if o.sets < 1:
-        fail("--sets: at least 1")
+    if o.sets < 1 or o.level3_sets < 1:
+        fail("--sets and --level3-sets: at least 1")
     rng = np.random.Generator(np.random.PCG64(o.seed))
     fig, ax = plt.subplots(1, 2, figsize=(11, 4.2))
     print("| level | rotors | healthy margin | k | feasible | margin > 1/4 healthy |")
     print("|---|---|---|---|---|---|")
     for level in o.levels:
-        rotors, margin, rows = study(o.ftasim, level, o.sets, rng)
+        sets = o.level3_sets if level == 3 else o.sets
+        rotors, margin, rows = study(o.ftasim, level, sets, rng)
         for k, f, m in rows:
             print(f"| {level} | {rotors} | {margin:.4f} | {k} | {f:.3f} | {m:.3f} |")
         x = [k / rotors for k, _, _ in rows]
-        ax[0].plot(x, [f for _, f, _ in rows], "o-", label=f"level {level} ({rotors} rotors)")
-        ax[1].plot(x, [m for _, _, m in rows], "o-", label=f"level {level} ({rotors} rotors)")
+        label = f"level {level} ({rotors} rotors, {sets} sets per k)"
+        ax[0].plot(x, [f for _, f, _ in rows], "o-", label=label)
+        ax[1].plot(x, [m for _, _, m in rows], "o-", label=label)
     ax[0].set_title("hover feasible (LP, w_min = 0)")
     ax[1].set_title(f"control margin above {MARGIN_SHARE:g} of the healthy one")
     for a in ax:
         a.set_xlabel("failed rotors / rotors (random sets)")
-        a.set_ylabel(f"fraction of {o.sets} sets")
+        a.set_ylabel("fraction of the sets drawn")
         a.set_ylim(-0.02, 1.02)
         a.grid(alpha=0.3)
         a.legend()

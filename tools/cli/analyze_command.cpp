@@ -368,6 +368,7 @@ int analyze_faults(const AnalyzeOptions& o) {
                           {"module", i / 4},
                           {"position_m", output::vector_json(r.pos_m)},
                           {"spin", r.spin},
+                          {"efficiency", r.efficiency},
                           {"max_thrust_N", f.problem.max_thrust_N[static_cast<std::size_t>(i)]},
                           {"yaw_per_thrust_m", f.problem.per_thrust(3, i)}});
     }
