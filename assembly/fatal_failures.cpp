@@ -99,14 +99,21 @@ FatalSearch exhaustive_min_fatal(const HoverProblem& p, std::span<const std::vec
 namespace {
 
 // The fewest rotors whose removal puts G outside {z : n.z <= h(n)}: contributions a_j =
-// max_j max(0, n.c_j) (in `a`, modified), removed largest first until the rest, sum(a) - removed,
-// falls below n.G by more than the tolerance. Returns INT_MAX when that takes `cap` or more.
-int greedy_count(std::vector<double>& a, double total, double n_dot_G, double tol, int cap, double largest) {
+// max_j max(0, n.c_j) (in `a`, reordered), removed largest first until the rest, sum(a) -
+// removed, falls below n.G by more than the tolerance. Returns INT_MAX when that takes `cap` or
+// more. Most normals are rejected before any selection: the m = cap - 1 largest sum to at most
+// m max_j a_j and (Cauchy-Schwarz) at most sqrt(m sum_j a_j^2); then unsorted, by their sum.
+int greedy_count(std::vector<double>& a, double total, double total_sq, double n_dot_G, double tol, int cap, double largest) {
   const double need = total - n_dot_G + tol;  // removed must exceed this
   if (need < 0) return 0;
-  if (cap <= 1 || static_cast<double>(cap - 1) * largest <= need) return std::numeric_limits<int>::max();
+  if (cap <= 1) return std::numeric_limits<int>::max();
+  const double m_cap = static_cast<double>(cap - 1);
+  if (m_cap * largest <= need || m_cap * total_sq <= need * need) return std::numeric_limits<int>::max();
   const auto m = std::min<std::size_t>(static_cast<std::size_t>(cap - 1), a.size());
   std::nth_element(a.begin(), a.begin() + static_cast<std::ptrdiff_t>(m - 1), a.end(), std::greater<>());
+  double top = 0.0;
+  for (std::size_t i = 0; i < m; ++i) top += a[i];
+  if (top <= need) return std::numeric_limits<int>::max();
   std::sort(a.begin(), a.begin() + static_cast<std::ptrdiff_t>(m), std::greater<>());
   double removed = 0.0;
   for (std::size_t i = 0; i < m; ++i) {
@@ -139,23 +146,25 @@ void visit_normal(const ZonotopeGenerators& z, const Eigen::Vector4d& n, const E
                   std::vector<double>& plus, std::vector<double>& minus, Best& best) {
   plus.clear();
   minus.clear();
-  double total_plus = 0, total_minus = 0, max_plus = 0, max_minus = 0;
+  double total_plus = 0, total_minus = 0, sq_plus = 0, sq_minus = 0, max_plus = 0, max_minus = 0;
   for (std::size_t j = 0; j < z.size(); ++j) {
     const double d = n.dot(z.edge(j));
     if (d > 0) {
       plus.push_back(d);
       total_plus += d;
+      sq_plus += d * d;
       max_plus = std::max(max_plus, d);
     } else if (d < 0) {
       minus.push_back(-d);
       total_minus -= d;
+      sq_minus += d * d;
       max_minus = std::max(max_minus, -d);
     }
   }
   const double at = n.dot(G);
-  const int up = greedy_count(plus, total_plus, at, tol, best.count, max_plus);
+  const int up = greedy_count(plus, total_plus, sq_plus, at, tol, best.count, max_plus);
   if (up < best.count) best = {up, n};
-  const int down = greedy_count(minus, total_minus, -at, tol, best.count, max_minus);
+  const int down = greedy_count(minus, total_minus, sq_minus, -at, tol, best.count, max_minus);
   if (down < best.count) best = {down, -n};
 }
 
@@ -185,75 +194,64 @@ double fractional_count(const ZonotopeGenerators& z, const Eigen::Vector4d& n, c
 // 2-assemblies: small enough for the exact facet pass (41 664 triples each).
 constexpr int kGroupRotors = 64;
 
-// A certified lower bound beyond the exact pass, from control_margin_bounds' split of the
-// healthy hover into groups of 64 rotors: G = sum G_g, a ball of radius r_g about each G_g inside
-// its group's zonotope. Fail a set F: G_g minus the failed rotors' share sum_{j in F} t_j c_j is
-// still attainable by its group, and the groups F does not touch keep their balls, whose radii
-// add up; so G stays attainable when |sum_{j in F} t_j c_j| <= the sum of the untouched groups'
-// r_g. With |F| = k that holds whenever the k largest t_j |c_j| sum to no more than the total
-// of r_g less its k largest: every such k keeps hover. A second, cruder bound: F is fatal only
-// if h_F(n) > h(n) - n.G >= d (the healthy margin's lower bound) for some unit n, and h_F(n) is
-// at most the sum over F of max_j |c_j|. The larger of the two.
-int sub_assembly_lower_bound(const HoverProblem& p, const ZonotopeGenerators& z) {
+// Certified lower bounds beyond the exact pass, from control_margin_bounds' split of the healthy
+// hover t into groups of 64 rotors (2-assemblies): G = sum G_g, G_g = sum over g of t_j c_j.
+// Fail a set F; a group g it touches can still make G_g - D_g, D_g = sum over F in g of t_j c_j
+// (its other rotors as they were), and a group it leaves alone keeps all of its zonotope Z_g.
+// The larger of two consequences:
+//  - balls: each Z_g holds a ball of radius r_g about G_g (its exact margin there), and balls
+//    add up; G stays attainable when |D| <= the untouched groups' sum of r_g. For |F| = k the
+//    worst case is the k largest t_j |c_j| against the total less the k largest r_g.
+//  - whole groups: a group keeps G_g itself against fewer failures than its own exact minimum
+//    (the facet pass with G_g for G), so no set smaller than the smallest group minimum is fatal.
+int sub_assembly_lower_bound(const HoverProblem& p) {
   MarginBudget groups;
   groups.group_rotors = kGroupRotors;
   const MarginBounds d = control_margin_bounds(p, {}, groups);
+  if (d.split_thrust_N.empty()) return 1;
   const auto descending = [](std::vector<double> v) {
     std::sort(v.begin(), v.end(), std::greater<>());
     return v;
   };
-  // Crude: no set whose k largest reaches sum to d or less is fatal.
-  std::vector<double> reach;
-  for (std::size_t j = 0; j < z.size(); ++j) reach.push_back(z.edge(j).norm());
-  reach = descending(reach);
-  int crude = 0;
-  for (double sum = 0; crude < static_cast<int>(reach.size()) && sum + reach[static_cast<std::size_t>(crude)] <= d.lower;)
-    sum += reach[static_cast<std::size_t>(crude++)];
-  int split = 0;
-  if (!d.split_thrust_N.empty()) {
-    std::vector<double> share;
-    for (Eigen::Index j = 0; j < p.rotor_count(); ++j)
-      share.push_back(d.split_thrust_N[static_cast<std::size_t>(j)] * p.per_thrust.col(j).norm());
-    share = descending(share);
-    const std::vector<double> radii = descending(d.group_margins);
-    double total_r = 0;
-    for (const double r : radii) total_r += r;
-    double lost = 0, untouched = total_r;
-    for (std::size_t k = 0; k < share.size(); ++k) {
-      lost += share[k];
-      if (k < radii.size()) untouched -= radii[k];
-      if (lost > untouched) break;
-      split = static_cast<int>(k) + 1;  // every set of k + 1 rotors keeps hover
-    }
+  const Eigen::Index n = p.rotor_count();
+  // Per group: its exact minimum.
+  int per_group = std::numeric_limits<int>::max();
+  const double tol = 1e-9 * p.weight_N;
+  std::vector<double> plus, minus;
+  for (Eigen::Index first = 0; first < n; first += kGroupRotors) {
+    const Eigen::Index last = std::min<Eigen::Index>(n, first + kGroupRotors);
+    std::vector<int> others;
+    for (Eigen::Index j = 0; j < n; ++j)
+      if (j < first || j >= last) others.push_back(static_cast<int>(j));
+    const ZonotopeGenerators zg = zonotope_generators(p, others);
+    Eigen::Vector4d Gg = Eigen::Vector4d::Zero();
+    for (Eigen::Index j = first; j < last; ++j) Gg += d.split_thrust_N[static_cast<std::size_t>(j)] * p.per_thrust.col(j);
+    Best best;
+    for_each_facet_normal(zg, [&](const Eigen::Vector4d& normal) { visit_normal(zg, normal, Gg, tol, plus, minus, best); });
+    per_group = std::min(per_group, best.count);
   }
-  // Per group: a failure set that leaves every group able to carry its own share G_g keeps
-  // hover (G = sum G_g); a group of 64 rotors keeps G_g against any fewer failures than its own
-  // exact minimum (the facet pass on its generators with G_g for G). So no set smaller than the
-  // smallest group minimum is fatal.
-  int per_group = 0;
-  if (!d.split_thrust_N.empty()) {
-    per_group = std::numeric_limits<int>::max();
-    const Eigen::Index n = p.rotor_count();
-    const double tol = 1e-9 * p.weight_N;
-    std::vector<double> plus, minus;
-    for (Eigen::Index first = 0; first < n; first += kGroupRotors) {
-      const Eigen::Index last = std::min<Eigen::Index>(n, first + kGroupRotors);
-      std::vector<int> others;
-      for (Eigen::Index j = 0; j < n; ++j)
-        if (j < first || j >= last) others.push_back(static_cast<int>(j));
-      const ZonotopeGenerators zg = zonotope_generators(p, others);
-      Eigen::Vector4d Gg = Eigen::Vector4d::Zero();
-      for (Eigen::Index j = first; j < last; ++j) Gg += d.split_thrust_N[static_cast<std::size_t>(j)] * p.per_thrust.col(j);
-      Best best;
-      for_each_facet_normal(zg, [&](const Eigen::Vector4d& normal) { visit_normal(zg, normal, Gg, tol, plus, minus, best); });
-      per_group = std::min(per_group, best.count);
-    }
-    per_group -= 1;  // every set of this size keeps hover
+  const int by_group = per_group - 1;  // every set of this size keeps hover
+  // Balls.
+  std::vector<double> share;
+  for (Eigen::Index j = 0; j < n; ++j) share.push_back(d.split_thrust_N[static_cast<std::size_t>(j)] * p.per_thrust.col(j).norm());
+  share = descending(share);
+  const std::vector<double> radii = descending(d.group_margins);
+  int by_balls = 0;
+  double untouched = 0, lost = 0;
+  for (const double r : radii) untouched += r;
+  for (std::size_t k = 0; k < share.size(); ++k) {
+    lost += share[k];
+    if (k < radii.size()) untouched -= radii[k];
+    if (lost > untouched) break;
+    by_balls = static_cast<int>(k) + 1;
   }
-  return std::max({crude, split, per_group}) + 1;
+  return std::max(by_group, by_balls) + 1;
 }
 
 }  // namespace
+
+// Normals the local search visits before the exact pass.
+constexpr std::int64_t kSeedNodes = 2000;
 
 FatalSearch min_fatal_failures(const HoverProblem& p, const FatalBudget& budget, int exact_rotor_limit) {
   const auto start = std::chrono::steady_clock::now();
@@ -274,6 +272,15 @@ FatalSearch min_fatal_failures(const HoverProblem& p, const FatalBudget& budget,
   minus.reserve(z.size());
   const bool exact = static_cast<int>(z.size()) <= exact_rotor_limit;
   if (exact) {
+    // A short local search first gives the pass a good count to beat, so that its cheap
+    // rejections work from the start; the pass alone decides the answer.
+    local_facet_search(
+        z, kSeedNodes,
+        [&](const Eigen::Vector4d& n) {
+          visit_normal(z, n, G, tol, plus, minus, best);
+          return std::min(fractional_count(z, n, G), fractional_count(z, -n, G));
+        },
+        [] { return true; });
     for_each_facet_normal(z, [&](const Eigen::Vector4d& n) {
       ++out.nodes;
       visit_normal(z, n, G, tol, plus, minus, best);
@@ -300,7 +307,7 @@ FatalSearch min_fatal_failures(const HoverProblem& p, const FatalBudget& budget,
           out.time_limited = true;
           return false;
         });
-    out.lower_bound = sub_assembly_lower_bound(p, z);
+    out.lower_bound = sub_assembly_lower_bound(p);
     out.lower_bound_by = "sub-assemblies";
   }
   if (best.count == std::numeric_limits<int>::max()) throw std::logic_error("min_fatal_failures: no separating normal found");

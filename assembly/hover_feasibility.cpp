@@ -1,6 +1,9 @@
 // The hover LP on COIN-OR Clp: four equality rows over the rotor thrusts.
 #include "assembly/hover_feasibility.h"
 
+#include "assembly/assembly_mass.h"
+#include "assembly/gravity.h"
+
 #include <Eigen/Geometry>
 #include <coin/ClpSimplex.hpp>
 #include <coin/CoinPackedMatrix.hpp>
@@ -30,6 +33,13 @@ HoverProblem hover_problem(std::span<const Rotor> rotors, const Eigen::Vector3d&
     }
   }
   return p;
+}
+
+HoverProblem fault_analysis_problem(ModuleSpec spec, int level, double mass_kg, double identical_max_thrust_N) {
+  spec.rotor.speed_min_rad_s = 0.0;
+  const AssemblyMass mass = assembly_mass(spec, level);
+  return hover_problem(assembly_rotors(spec, level), mass.total.com_m, spec.rotor,
+                       (mass_kg > 0.0 ? mass_kg : mass.total.mass_kg) * kGravity_m_s2, identical_max_thrust_N);
 }
 
 namespace {

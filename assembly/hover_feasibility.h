@@ -7,6 +7,7 @@
 #include <Eigen/Core>
 
 #include "assembly/allocation.h"
+#include "assembly/module_spec.h"
 #include "assembly/rotor_set.h"
 
 namespace ftasim::assembly {
@@ -29,6 +30,11 @@ struct HoverProblem {
 // and one reaction ratio k_D / k_T for all (eta_j = 1 in the yaw row too).
 HoverProblem hover_problem(std::span<const Rotor> rotors, const Eigen::Vector3d& com_m, const RotorSpec& rotor,
                            double weight_N, double identical_max_thrust_N = 0.0);
+
+// The fault analysis's problem for an n-assembly of `spec`'s modules, as PHYSICS.md section 6
+// poses it: no lower speed bound (w_min = 0, section 1b), the assembly's own mass unless mass_kg
+// > 0, frame-loss bounds unless identical_max_thrust_N > 0 (as in hover_problem).
+HoverProblem fault_analysis_problem(ModuleSpec spec, int level, double mass_kg = 0.0, double identical_max_thrust_N = 0.0);
 
 struct HoverFeasibility {
   bool feasible = false;

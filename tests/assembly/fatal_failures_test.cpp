@@ -7,21 +7,13 @@
 
 #include <gtest/gtest.h>
 
-#include "assembly/assembly_mass.h"
 #include "assembly/module_spec.h"
 
 namespace ftasim::assembly {
 namespace {
 
-constexpr double kG_m_s2 = 9.80665;
-
-// PHYSICS.md's fault model (w_min = 0): frame-loss bounds, or identical rotors of T newtons.
 HoverProblem fault_problem(int level, double mass_kg = 0.0, double identical_N = 0.0) {
-  ModuleSpec spec;
-  spec.rotor.speed_min_rad_s = 0.0;
-  const AssemblyMass mass = assembly_mass(spec, level);
-  return hover_problem(assembly_rotors(spec, level), mass.total.com_m, spec.rotor,
-                       (mass_kg > 0 ? mass_kg : mass.total.mass_kg) * kG_m_s2, identical_N);
+  return fault_analysis_problem(ModuleSpec{}, level, mass_kg, identical_N);
 }
 
 // Two independent exact answers at level 1: every failure set in increasing size by the hover

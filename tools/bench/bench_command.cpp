@@ -1,4 +1,4 @@
-// `ftasim bench hover|free|merge`: scene-level flight timings of ftasim and of the MuJoCo baseline of the same scene, and merge timings.
+// `ftasim bench hover|free|merge|state` (and render, faults): scene-level flight timings of ftasim and of the MuJoCo baseline of the same scene, and merge timings.
 #include <algorithm>
 #include <chrono>
 #include <cmath>
@@ -18,6 +18,7 @@
 #include "tools/bench/hover_bench.h"
 #include "tools/scenario/scenario_digest.h"
 #include "tools/bench/mujoco_scene.h"
+#include "tools/bench/faults_bench.h"
 #include "tools/bench/render_bench.h"
 #include "tools/cli/commands.h"
 
@@ -283,6 +284,7 @@ void add_bench_commands(CLI::App& app, Action& action) {
   CLI::App* bench_cmd = app.add_subcommand("bench", "scene-level flight timings, ftasim against MuJoCo 2.2.2");
   bench_cmd->require_subcommand(1);
   bench::add_render_bench(*bench_cmd, action);
+  bench::add_faults_bench(*bench_cmd, action);
 
   auto hover = std::make_shared<BenchOptions>();
   CLI::App* h = bench_cmd->add_subcommand("hover", "one n-assembly hovering under its controller");

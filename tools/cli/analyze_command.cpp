@@ -257,12 +257,9 @@ struct FaultInput {
 FaultInput fault_input(const AnalyzeOptions& o) {
   FaultInput f;
   f.in = resolve(o);
-  f.in.module.rotor.speed_min_rad_s = 0.0;
-  const assembly::AssemblyMass mass = assembly::assembly_mass(f.in.module, f.in.level);
   f.rotors = assembly::assembly_rotors(f.in.module, f.in.level);
-  f.mass_kg = o.mass_kg ? *o.mass_kg : mass.total.mass_kg;
-  f.problem = assembly::hover_problem(f.rotors, mass.total.com_m, f.in.module.rotor, f.mass_kg * assembly::kGravity_m_s2,
-                                      o.rotor_max_thrust_N ? *o.rotor_max_thrust_N : 0.0);
+  f.mass_kg = o.mass_kg ? *o.mass_kg : assembly::assembly_mass(f.in.module, f.in.level).total.mass_kg;
+  f.problem = assembly::fault_analysis_problem(f.in.module, f.in.level, f.mass_kg, o.rotor_max_thrust_N ? *o.rotor_max_thrust_N : 0.0);
   return f;
 }
 

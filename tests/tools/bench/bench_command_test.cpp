@@ -125,3 +125,26 @@ TEST(BenchCommand, RenderJsonCountsTheScenesInstances) {
 }
 
 }  // namespace
+
+namespace {
+
+// `bench faults` up to level 2: every task's row, its time and the answer it gave (the exact
+// minimum of level 1 is the exhaustive search's, of level 2 the facet pass's; both proven).
+TEST(BenchCommand, FaultsJsonListsEachTaskWithItsAnswer) {
+  const Result r = ftasim("bench faults --max-level 2 --json");
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  const json j = json::parse(r.out);
+  EXPECT_EQ(j["scene"], "faults");
+  ASSERT_EQ(j["tasks"].size(), 2u);
+  for (const auto& t : j["tasks"]) {
+    EXPECT_GT(t["wall_s"].get<double>(), 0.0);
+    EXPECT_LE(t["level"].get<int>(), 2);
+    EXPECT_EQ(t["answer"]["proven"], true);
+    EXPECT_GT(t["answer"]["min_fatal"].get<int>(), 1);
+  }
+  EXPECT_EQ(j["tasks"][0]["task"], "min_fatal_exhaustive");
+  EXPECT_EQ(j["tasks"][1]["rotors"], 64);
+  EXPECT_EQ(ftasim("bench faults --max-level 0").exit_code, 2);
+}
+
+}  // namespace
