@@ -2,6 +2,8 @@
 #include "assembly/fatal_failures.h"
 
 #include <algorithm>
+#include <array>
+#include <functional>
 #include <chrono>
 #include <cmath>
 #include <limits>
@@ -248,7 +250,128 @@ int sub_assembly_lower_bound(const HoverProblem& p) {
   return std::max(by_group, by_balls) + 1;
 }
 
+// A certified lower bound on the minimum over all unit directions n of the greedy count k(n)
+// (the fewest rotors whose removal puts G outside {z : n.z <= h(n)}), which is the minimum fatal
+// set size: a fatal F has a separating facet normal n with k(n) <= |F|. Branch and bound over
+// the sphere: the eight cells of the 4-cube's surface projected onto it, split eight ways. Over
+// a cell whose directions lie within angle d of its centre u (d the largest angle to a corner:
+// u.x / |x| is quasi-concave, so its minimum over the box is at a corner), each n.c_j lies
+// between |c_j| cos(theta_j + d) and |c_j| cos(theta_j - d), theta_j the angle from u to c_j;
+// so contribution j is at most abar_j = max_j max(0, |c_j| cos(theta_j - d)) and h(n) - n.G is
+// at least the sum of the contributions' lower ends less |G| cos(theta_G - d); no n of the cell
+// has k(n) below the greedy count of abar against that. Each cell's centre is scored exactly too (an upper bound and
+// its fatal set). Best first by the cell's bound; cells that cannot beat the best count are
+// dropped. Returns the smallest bound of the cells left open (the best count when none is).
+// The eight first cells are evaluated whatever the budget.
+int direction_branch_and_bound(const ZonotopeGenerators& z, const Eigen::Vector4d& G, double tol, std::int64_t node_limit,
+                               const std::function<bool()>& keep_going, Best& best, std::int64_t& nodes) {
+  const std::size_t m = z.size();
+  std::vector<Eigen::Vector4d> unit(m);
+  std::vector<double> length(m);
+  for (std::size_t j = 0; j < m; ++j) {
+    const Eigen::Vector4d e = z.edge(j);
+    length[j] = e.norm();
+    unit[j] = length[j] > 0 ? Eigen::Vector4d(e / length[j]) : Eigen::Vector4d::Zero();
+  }
+  const double g_norm = G.norm();
+  const Eigen::Vector4d g_unit = g_norm > 0 ? Eigen::Vector4d(G / g_norm) : Eigen::Vector4d::Zero();
+  struct Cell {
+    int bound;
+    int axis;
+    double sign;
+    std::array<double, 3> lo, hi;
+  };
+  const auto point = [](const Cell& c, const std::array<double, 3>& x) {
+    Eigen::Vector4d v;
+    for (int i = 0, k = 0; i < 4; ++i) v(i) = i == c.axis ? c.sign : x[static_cast<std::size_t>(k++)];
+    return v;
+  };
+  std::vector<double> abar(m), scratch, plus, minus;
+  // The cell's lower bound on k, and its centre scored exactly.
+  const auto evaluate = [&](Cell& c) {
+    ++nodes;
+    std::array<double, 3> mid;
+    for (int k = 0; k < 3; ++k) mid[static_cast<std::size_t>(k)] = 0.5 * (c.lo[static_cast<std::size_t>(k)] + c.hi[static_cast<std::size_t>(k)]);
+    const Eigen::Vector4d u = point(c, mid).normalized();
+    visit_normal(z, u, G, tol, plus, minus, best);
+    double cos_d = 1.0;
+    for (int corner = 0; corner < 8; ++corner) {
+      std::array<double, 3> x;
+      for (int k = 0; k < 3; ++k) x[static_cast<std::size_t>(k)] = (corner >> k & 1) ? c.hi[static_cast<std::size_t>(k)] : c.lo[static_cast<std::size_t>(k)];
+      cos_d = std::min(cos_d, u.dot(point(c, x).normalized()));
+    }
+    const double sin_d = std::sqrt(std::max(0.0, 1.0 - cos_d * cos_d));
+    // The largest and smallest of n.v over the cap for a unit v at cosine ct from u.
+    const auto upper = [&](double ct) {
+      return ct >= cos_d ? 1.0 : ct * cos_d + std::sqrt(std::max(0.0, 1.0 - ct * ct)) * sin_d;
+    };
+    const auto lower = [&](double ct) {
+      return ct <= -cos_d ? -1.0 : ct * cos_d - std::sqrt(std::max(0.0, 1.0 - ct * ct)) * sin_d;
+    };
+    double support_low = 0, total_sq = 0, largest = 0;
+    for (std::size_t j = 0; j < m; ++j) {
+      const double ct = u.dot(unit[j]);
+      abar[j] = length[j] * std::max(0.0, upper(ct));
+      support_low += length[j] * std::max(0.0, lower(ct));
+      total_sq += abar[j] * abar[j];
+      largest = std::max(largest, abar[j]);
+    }
+    const double phi_low = support_low - g_norm * upper(u.dot(g_unit));
+    // greedy_count's "need" is total - n_dot_G + tol: here phi_low + tol.
+    scratch = abar;
+    c.bound = greedy_count(scratch, phi_low, total_sq, 0.0, tol, best.count, largest);
+  };
+  const auto worse = [](const Cell& a, const Cell& b) { return a.bound > b.bound; };
+  std::vector<Cell> open;
+  for (int axis = 0; axis < 4; ++axis)
+    for (const double sign : {1.0, -1.0}) {
+      Cell c{0, axis, sign, {-1, -1, -1}, {1, 1, 1}};
+      evaluate(c);
+      if (c.bound < best.count) {
+        open.push_back(c);
+        std::push_heap(open.begin(), open.end(), worse);
+      }
+    }
+  // A cell splits into eight evaluated at once: it splits only while the budget has room for them.
+  while (!open.empty() && open.front().bound < best.count && nodes + 8 <= node_limit && keep_going()) {
+    std::pop_heap(open.begin(), open.end(), worse);
+    const Cell parent = open.back();
+    open.pop_back();
+    for (int child = 0; child < 8; ++child) {
+      Cell c = parent;
+      for (int k = 0; k < 3; ++k) {
+        const double mid = 0.5 * (parent.lo[static_cast<std::size_t>(k)] + parent.hi[static_cast<std::size_t>(k)]);
+        (child >> k & 1 ? c.lo : c.hi)[static_cast<std::size_t>(k)] = mid;
+      }
+      evaluate(c);
+      if (c.bound < best.count) {
+        open.push_back(c);
+        std::push_heap(open.begin(), open.end(), worse);
+      }
+    }
+  }
+  // Cells dropped could not beat the best count; the open ones are bounded by their bound.
+  int lower_bound = best.count;
+  for (const Cell& c : open) lower_bound = std::min(lower_bound, c.bound);
+  return lower_bound;
+}
+
 }  // namespace
+
+FatalSearch direction_search_min_fatal(const HoverProblem& p, std::int64_t node_limit) {
+  const ZonotopeGenerators z = zonotope_generators(p, {});
+  const Eigen::Vector4d G(p.weight_N, 0, 0, 0);
+  FatalSearch out;
+  out.lower_bound_by = "directions";
+  Best best;
+  out.lower_bound = direction_branch_and_bound(z, G, 1e-9 * p.weight_N, node_limit, [] { return true; }, best, out.nodes);
+  if (best.count == std::numeric_limits<int>::max()) return out;  // no fatal set seen within the budget
+  out.upper_bound = best.count;
+  out.example_fatal_set = greedy_set(z, best.normal, best.count);
+  out.lower_bound = std::min(out.lower_bound, out.upper_bound);
+  out.proven = out.lower_bound == out.upper_bound;
+  return out;
+}
 
 // Normals the local search visits before the exact pass.
 constexpr std::int64_t kSeedNodes = 2000;
@@ -273,9 +396,10 @@ FatalSearch min_fatal_failures(const HoverProblem& p, const FatalBudget& budget,
   const bool exact = static_cast<int>(z.size()) <= exact_rotor_limit;
   if (exact) {
     // A short local search first gives the pass a good count to beat, so that its cheap
-    // rejections work from the start; the pass alone decides the answer.
+    // rejections work from the start (where the pass is long enough for it to pay); the pass
+    // alone decides the answer.
     local_facet_search(
-        z, kSeedNodes,
+        z, z.size() > 64 ? kSeedNodes : 0,
         [&](const Eigen::Vector4d& n) {
           visit_normal(z, n, G, tol, plus, minus, best);
           return std::min(fractional_count(z, n, G), fractional_count(z, -n, G));
@@ -290,25 +414,32 @@ FatalSearch min_fatal_failures(const HoverProblem& p, const FatalBudget& budget,
   } else {
     // Beyond the exact pass: a local search over facet normals, scored by the fractional
     // greedy count (how many of the largest contributions, the last one in part, it takes),
-    // budgeted by node_limit and the optional time cap.
+    // with a quarter of node_limit, then the branch and bound over directions with the rest;
+    // both stop at the optional time cap.
     const auto out_of_time = [&] {
       if (budget.time_limit_s <= 0) return false;
       const double s = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
       return s > budget.time_limit_s;
     };
+    const std::function<bool()> keep_going = [&] {
+      if (!out_of_time()) return true;
+      out.time_limited = true;
+      return false;
+    };
     out.nodes = local_facet_search(
-        z, budget.node_limit,
+        z, std::max<std::int64_t>(1, budget.node_limit / 4),
         [&](const Eigen::Vector4d& n) {
           visit_normal(z, n, G, tol, plus, minus, best);
           return std::min(fractional_count(z, n, G), fractional_count(z, -n, G));
         },
-        [&] {
-          if (!out_of_time()) return true;
-          out.time_limited = true;
-          return false;
-        });
-    out.lower_bound = sub_assembly_lower_bound(p);
-    out.lower_bound_by = "sub-assemblies";
+        keep_going);
+    // The sub-assembly bound too; the larger lower bound is reported.
+    std::int64_t bb_nodes = 0;
+    const int by_directions = direction_branch_and_bound(z, G, tol, budget.node_limit - out.nodes, keep_going, best, bb_nodes);
+    out.nodes += bb_nodes;
+    const int by_groups = sub_assembly_lower_bound(p);
+    out.lower_bound = std::max(by_directions, by_groups);
+    out.lower_bound_by = by_directions >= by_groups ? "directions" : "sub-assemblies";
   }
   if (best.count == std::numeric_limits<int>::max()) throw std::logic_error("min_fatal_failures: no separating normal found");
   out.example_fatal_set = greedy_set(z, best.normal, best.count);

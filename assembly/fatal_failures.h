@@ -22,12 +22,14 @@ struct FatalSearch {
   std::vector<int> example_fatal_set;  // flat indices, ascending; the hover LP finds it infeasible
   bool proven = false;              // lower_bound == upper_bound
   bool time_limited = false;        // the time cap, not the node budget, ended the search
-  std::string lower_bound_by;       // "exhaustive", "facets" or "sub-assemblies"
+  std::string lower_bound_by;       // "exhaustive", "facets", "directions" or "sub-assemblies"
   std::int64_t nodes = 0;           // failure sets checked (exhaustive) or facet normals visited
 };
 
 struct FatalBudget {
-  std::int64_t node_limit = 200'000;  // normals the bound search visits where the exact pass is out of reach
+  // Where the exact pass is out of reach: facet normals the local search scores (a quarter) and
+  // direction cells the branch and bound evaluates (the rest), in all.
+  std::int64_t node_limit = 200'000;
   double time_limit_s = 0.0;          // 0: none; otherwise a cap that makes the answer machine-dependent
 };
 
@@ -42,8 +44,15 @@ FatalSearch exhaustive_min_fatal(const HoverProblem& p, std::span<const std::vec
 // contributions max_j max(0, n.c_j), taken greedily. So the minimum over all C(N, 3) triples'
 // normals (both signs) of that greedy count is the minimum fatal set size: every triple's
 // normal visited (2.7 million at 256 rotors, a few seconds), no search tree. Beyond
-// `exact_rotor_limit` rotors: an upper bound from a local search over normals (budget's
-// node_limit) and a lower bound from the healthy set's certified control margin.
+// `exact_rotor_limit` rotors: an upper bound from a local search over normals and the branch
+// and bound over directions (direction_search_min_fatal), node_limit between them, and lower
+// bounds from that branch and bound and from sub-assemblies, the larger reported.
 FatalSearch min_fatal_failures(const HoverProblem& p, const FatalBudget& budget = {}, int exact_rotor_limit = 256);
+
+// The third path, on its own: branch and bound over the sphere of directions (each cell's bound
+// on the greedy count from the range of every n.c_j over it; fatal_failures.cpp), node_limit
+// cells, with the best fatal set seen at the cells' centres. min_fatal_failures uses it beyond
+// the exact pass; alone it checks the other two where they reach.
+FatalSearch direction_search_min_fatal(const HoverProblem& p, std::int64_t node_limit);
 
 }  // namespace ftasim::assembly

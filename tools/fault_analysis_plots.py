@@ -50,6 +50,11 @@ def margin_of(hover):
     return m if m is not None else hover["control_margin_lower"]
 
 
+# Where a rotor sits: its module (the top one, a corner of the base, or between) and its place
+# in the module (the top rotor above the module's three bottom ones).
+CATEGORIES = [(m, r) for m in ("top", "corner", "middle") for r in ("top", "bottom")]
+
+
 def module_class(geometry, level):
     """'top', 'corner' or 'middle' per module: by its centre's height and distance from the axis."""
     centres = {}
@@ -157,31 +162,35 @@ def main():
         ax[1, 0].plot(range(len(path)), path, "o-", label=f"level {level} ({n} rotors)")
         rc, mc = rotor_class(geometry), module_class(geometry, level)
         order = sorted(singles, key=lambda j: singles[j])
-        colours = {"top": "tab:red", "corner": "tab:blue", "middle": "tab:green"}
-        markers = {"top": "^", "bottom": "v"}
-        for rank, j in enumerate(order):
-            m = geometry[j]["module"]
-            ax[1, 1].scatter(rank / (n - 1), singles[j] / faults["control_margin_healthy"],
-                             c=colours[mc[m]], marker=markers[rc[j]], s=22 if level == 1 else 12,
-                             alpha=0.9 if level == 1 else 0.5)
+        # One column per kind of rotor (its module's place, its place in the module), the
+        # levels side by side: the margin each single failure leaves, as a share of the healthy.
+        shift = -0.15 if level == 1 else 0.15
+        for j in range(n):
+            kind = CATEGORIES.index((mc[geometry[j]["module"]], rc[j]))
+            ax[1, 1].scatter(kind + shift, singles[j] / faults["control_margin_healthy"], s=18,
+                             c="tab:blue" if level == 1 else "tab:orange", alpha=0.6)
+        for kind, (module, rotor) in enumerate(CATEGORIES):
+            values = [singles[j] / faults["control_margin_healthy"] for j in range(n)
+                      if (mc[geometry[j]["module"]], rc[j]) == (module, rotor)]
+            if values:
+                print(f"level {level}: {rotor} rotor of a {module} module: {len(values)} rotors, margin left "
+                      f"{min(values):.4f} to {max(values):.4f} of the healthy")
         print(f"level {level}: single failure leaving the least margin: rotor {order[0]} "
               f"({rc[order[0]]} rotor of a {mc[geometry[order[0]]['module']]} module), "
               f"the most: rotor {order[-1]} ({rc[order[-1]]} rotor of a {mc[geometry[order[-1]]['module']]} module)")
+        ax[1, 1].scatter([], [], c="tab:blue" if level == 1 else "tab:orange", label=f"level {level}")
     ax[1, 0].axhline(0, color="k", lw=0.8)
     ax[1, 0].set_title("margin as the worst rotor fails, one after another")
     ax[1, 0].set_xlabel("failed rotors")
     ax[1, 0].set_ylabel("control margin")
     ax[1, 0].grid(alpha=0.3)
     ax[1, 0].legend(fontsize=8)
-    for name, colour in (("top module", "tab:red"), ("corner module", "tab:blue"), ("middle module", "tab:green")):
-        ax[1, 1].scatter([], [], c=colour, label=name)
-    for name, marker in (("module's top rotor", "^"), ("a bottom rotor", "v")):
-        ax[1, 1].scatter([], [], c="grey", marker=marker, label=name)
-    ax[1, 1].set_title("one rotor failed: margin left (levels 1 large, 2 small marks)")
-    ax[1, 1].set_xlabel("rank (worst first) / rotors")
+    ax[1, 1].set_xticks(range(len(CATEGORIES)))
+    ax[1, 1].set_xticklabels([f"{m} module\n{r} rotor" for m, r in CATEGORIES], fontsize=7)
+    ax[1, 1].set_title("one rotor failed: the margin it leaves, by where the rotor sits")
     ax[1, 1].set_ylabel("margin / healthy margin")
     ax[1, 1].grid(alpha=0.3)
-    ax[1, 1].legend(fontsize=7)
+    ax[1, 1].legend(fontsize=8)
     fig.suptitle("Static fault analysis (ftasim analyze faults / hover; PHYSICS.md section 6, w_min = 0)")
     fig.tight_layout()
     save_figure(fig, o.out, o.dpi, fail)

@@ -113,7 +113,7 @@ TEST(FatalFailures, BoundsBeyondTheExactPassBracketTheExactAnswer) {
   FatalBudget budget;
   budget.node_limit = 3000;
   const FatalSearch bounded = min_fatal_failures(p, budget, 16);
-  EXPECT_EQ(bounded.lower_bound_by, "sub-assemblies");
+  EXPECT_TRUE(bounded.lower_bound_by == "sub-assemblies" || bounded.lower_bound_by == "directions") << bounded.lower_bound_by;
   EXPECT_GE(bounded.lower_bound, 2);
   EXPECT_LE(bounded.lower_bound, exact.upper_bound);
   EXPECT_GE(bounded.upper_bound, exact.upper_bound);
@@ -127,6 +127,30 @@ TEST(FatalFailures, BoundsBeyondTheExactPassBracketTheExactAnswer) {
   EXPECT_GE(b3.lower_bound, 2);
   EXPECT_LE(b3.lower_bound, b3.upper_bound);
   EXPECT_FALSE(hover_feasibility(p3, b3.example_fatal_set).feasible);
+}
+
+// The branch and bound over directions alone: its interval holds the exact answers of levels 1
+// and 2 (and the heavier 1-assembly's), its example is fatal, and its lower bound rises with
+// the budget (level 2: 8 of 18 at 100 000 cells, 14 at a million; its cells' bounds lose the
+// margin's worth of support over an angle the zonotope's size turns into newtons, so a small
+// assembly's thin margin needs the finest cells).
+TEST(FatalFailures, DirectionBranchAndBoundBracketsTheExactAnswers) {
+  for (const auto& [level, mass_kg] : std::vector<std::pair<int, double>>{{1, 0.0}, {1, 5.0}, {2, 0.0}}) {
+    const HoverProblem p = fault_problem(level, mass_kg);
+    const int exact = min_fatal_failures(p).upper_bound;
+    const FatalSearch few = direction_search_min_fatal(p, 5'000), more = direction_search_min_fatal(p, 100'000);
+    for (const FatalSearch* s : {&few, &more}) {
+      EXPECT_LE(s->lower_bound, exact) << level;
+      ASSERT_GE(s->upper_bound, exact) << level;
+      EXPECT_FALSE(hover_feasibility(p, s->example_fatal_set).feasible) << level;
+    }
+    EXPECT_GE(more.lower_bound, few.lower_bound);
+    EXPECT_LE(more.nodes, 100'000);
+    if (level == 2) {
+      EXPECT_GT(more.lower_bound, few.lower_bound);
+      EXPECT_GE(more.lower_bound, 4);
+    }
+  }
 }
 
 }  // namespace

@@ -431,7 +431,7 @@ void add_analyze_commands(CLI::App& app, Action& action) {
            analyze_faults, [fault_flags](CLI::App& verb, AnalyzeOptions& o) {
              fault_flags(verb, o);
              verb.add_option("--node-limit", o.node_limit,
-                             "beyond level 3: facet normals the bound search may visit (the deterministic budget)")
+                             "beyond level 3: facet normals and direction cells the bound search may visit (the deterministic budget, default 200000)")
                  ->check(CLI::Range(std::int64_t{1}, std::int64_t{1'000'000'000}));
              verb.add_option("--time-limit-s", o.time_limit_s,
                              "optional wall-clock cap on that search (its answer then depends on the machine)")
