@@ -197,6 +197,7 @@ nlohmann::json run_summary(const Simulation& sim) {
   j["status"] = status_name(sim.status());
   j["final_position_error_m"] = sim.position_error_m();
   j["max_tilt_deg"] = sim.max_tilt_deg();
+  j["max_yaw_rate_deg_s"] = sim.max_yaw_rate_deg_s();
   j["rotor_energy_J"] = sim.rotor_state().shaft_energy_J;
   j["bodies"] = sim.body_count();
   j["modules"] = sim.module_count();

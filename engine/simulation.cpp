@@ -543,6 +543,9 @@ void Simulation::monitor() {
     }
     const double tilt = tilt_deg_[bi];
     state_.max_tilt_deg = std::max(state_.max_tilt_deg, tilt);
+    // A body that loses yaw authority (a rotor fault) spins up level: the tilt never shows it.
+    const double yaw_rate = std::abs((s.q_WB.conjugate() * s.omega_W).z()) * (180.0 / std::numbers::pi);
+    state_.max_yaw_rate_deg_s = std::max(state_.max_yaw_rate_deg_s, yaw_rate);
     if (tilt > 90.0) {
       stop(RunStatus::LostControl, b, fmt::format("tilt {:.0f} deg", tilt));
       return;

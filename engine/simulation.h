@@ -87,6 +87,7 @@ class Simulation {
   // Ok, or why the run stopped early.
   RunStatus status() const { return state_.status; }
   double max_tilt_deg() const { return state_.max_tilt_deg; }
+  double max_yaw_rate_deg_s() const { return state_.max_yaw_rate_deg_s; }
   // Distance of each body's geometric centre from its setpoint (the altitude difference only in
   // attitude guidance, which does not hold x and y), largest over the bodies that did not crash.
   double position_error_m() const;

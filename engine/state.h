@@ -73,6 +73,7 @@ struct State {
   RunStatus status = RunStatus::Ok;
   // The run's accumulators and counts.
   double max_tilt_deg = 0.0;
+  double max_yaw_rate_deg_s = 0.0;  // |rate about the body's z axis|, the largest of any flying body
   int merges = 0, captures_failed = 0, bodies_crashed = 0;
   int active_pairs = 0;      // pairs for which LatchPairState::active(): the others are looked at on control steps
   BodyId next_body_id{0};    // the id of the next body made
@@ -113,6 +114,7 @@ void visit_state(V& v, const Model& m, State& s) {
   v(s.done);
   v(s.status);
   v(s.max_tilt_deg);
+  v(s.max_yaw_rate_deg_s);
   v(s.merges);
   v(s.captures_failed);
   v(s.bodies_crashed);

@@ -133,6 +133,16 @@ TEST(SimulationFaults, ALoneTetracopterLosesHoverWithARotorOff) {
   std::printf("status %s, yaw rate up to %.0f deg/s, position error %.2f m\n", std::string(status_name(sim.status())).c_str(),
               max_yaw_rate_deg_s, sim.position_error_m());
   EXPECT_TRUE(sim.status() != RunStatus::Ok || max_yaw_rate_deg_s > 90.0);
+  // The run's own accumulator (summary.json's max_yaw_rate_deg_s) saw the same spin: about the
+  // body's z axis, which stays near the world's at this tilt.
+  EXPECT_GT(sim.max_yaw_rate_deg_s(), 90.0);
+  EXPECT_NEAR(sim.max_yaw_rate_deg_s(), max_yaw_rate_deg_s, 0.02 * max_yaw_rate_deg_s);
+  // A healthy hover does not turn.
+  scenario::Scenario healthy = s;
+  healthy.faults.clear();
+  Simulation calm(healthy);
+  fly(calm, 0.0);
+  EXPECT_LT(calm.max_yaw_rate_deg_s(), 0.1);
 }
 
 TEST(SimulationFaults, DetectionDelayedOrNeverKeepsTheRotorInTheAllocation) {
