@@ -5,7 +5,8 @@
 
 Runs `FTASIM run SCENARIO --out OUT_DIR`, checks that it exits 0 and that OUT_DIR/summary.json
 holds what EXPECTATIONS_JSON (tests/tools/scenario_expectations.json) says for that file: its own
-entry, else the default (status "ok", no body crashed, final_position_error_m below 0.05 m).
+entry, else the default (status "ok", no body crashed, final_position_error_m below 0.05 m);
+an entry's "at_least" maps summary keys to the least value each may have.
 Every entry must name a file beside SCENARIO, so that a renamed scenario cannot leave a stale
 expectation behind. Prints the run's wall time and the figures checked. Standard library only.
 """
@@ -23,6 +24,12 @@ def check(summary, expected):
     """The failures of summary.json against one expectation entry."""
     failures = []
     for key, want in expected.items():
+        if key == "at_least":  # {summary key: the least value it may have}
+            for name, least in want.items():
+                value = summary.get(name)
+                if not isinstance(value, (int, float)) or isinstance(value, bool) or not value >= least:
+                    failures.append(f"{name} is {json.dumps(value)}, expected at least {least}")
+            continue
         if key == "max_final_position_error_m":
             if want is None:
                 continue
@@ -73,7 +80,8 @@ def main(argv):
         print(f"FAIL: {message}", file=sys.stderr)
     if not failures:
         print("as expected: " + ", ".join(f"{k} {json.dumps(summary.get(k, v))}" for k, v in expected.items()
-                                          if k != "max_final_position_error_m")
+                                          if k not in ("max_final_position_error_m", "at_least"))
+              + "".join(f", {k} {summary[k]:.6g} (at least {v})" for k, v in expected.get("at_least", {}).items())
               + f", final_position_error_m {summary['final_position_error_m']:.3g} m")
     return 1 if failures else 0
 
