@@ -194,7 +194,10 @@ TEST(Cli, AnalyzeFaultsJson) {
   EXPECT_GT(min_fatal, 1);
   // The example, asked of analyze hover: infeasible; one rotor fewer of it: feasible.
   std::string set, smaller;
-  for (const auto& r : j["example_fatal_set"]) set += (set.empty() ? "" : ",") + std::to_string(r.get<int>());
+  for (const auto& r : j["example_fatal_set"]) {
+    if (!set.empty()) set += ',';
+    set += std::to_string(r.get<int>());
+  }
   smaller = set.substr(set.find(',') + 1);
   EXPECT_EQ(parse_json_stdout(run_ftasim("analyze hover --level 1 --failed " + set + " --json"))["feasible"], false);
   EXPECT_EQ(parse_json_stdout(run_ftasim("analyze hover --level 1 --failed " + smaller + " --json"))["feasible"], true);
@@ -220,6 +223,12 @@ TEST(Cli, AnalyzeFaultsJson) {
   EXPECT_LT(four["lower_bound"].get<int>(), four["upper_bound"].get<int>());
   EXPECT_TRUE(four["control_margin_healthy"].is_null());
   EXPECT_GT(four["control_margin_healthy_lower"].get<double>(), 0.0);
+  // A time cap that cuts the search short says so (its answer then depends on the machine),
+  // and still gives a fatal set and bounds in order.
+  const json capped = parse_json_stdout(run_ftasim("analyze faults --level 4 --time-limit-s 0.001 --json"));
+  EXPECT_EQ(capped["time_limited"], true);
+  EXPECT_LE(capped["lower_bound"].get<int>(), capped["upper_bound"].get<int>());
+  EXPECT_EQ(capped["example_fatal_set"].size(), capped["upper_bound"].get<std::size_t>());
 }
 
 TEST(Cli, AnalyzeTablesAreReadable) {
