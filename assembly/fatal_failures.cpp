@@ -257,10 +257,10 @@ int sub_assembly_lower_bound(const HoverProblem& p) {
 // a cell whose directions lie within angle d of its centre u (d the largest angle to a corner:
 // u.x / |x| is quasi-concave, so its minimum over the box is at a corner), each n.c_j lies
 // between |c_j| cos(theta_j + d) and |c_j| cos(theta_j - d), theta_j the angle from u to c_j;
-// so contribution j is at most abar_j = max_j max(0, |c_j| cos(theta_j - d)) and h(n) - n.G is
-// at least the sum of the contributions' lower ends less |G| cos(theta_G - d); no n of the cell
-// has k(n) below the greedy count of abar against that. Each cell's centre is scored exactly too (an upper bound and
-// its fatal set). Best first by the cell's bound; cells that cannot beat the best count are
+// so contribution j is at least max_j max(0, |c_j| cos(theta_j + d)) and n.G at most
+// |G| cos(theta_G - d), and no n of the cell has k(n) below the greedy count of those lower ends
+// against that upper end. Each cell's centre is scored exactly too (an upper bound and its
+// fatal set). Best first by the cell's bound; cells that cannot beat the best count are
 // dropped. Returns the smallest bound of the cells left open (the best count when none is).
 // The eight first cells are evaluated whatever the budget.
 int direction_branch_and_bound(const ZonotopeGenerators& z, const Eigen::Vector4d& G, double tol, std::int64_t node_limit,
@@ -286,7 +286,7 @@ int direction_branch_and_bound(const ZonotopeGenerators& z, const Eigen::Vector4
     for (int i = 0, k = 0; i < 4; ++i) v(i) = i == c.axis ? c.sign : x[static_cast<std::size_t>(k++)];
     return v;
   };
-  std::vector<double> abar(m), scratch, plus, minus;
+  std::vector<double> alow(m), plus, minus;
   // The cell's lower bound on k, and its centre scored exactly.
   const auto evaluate = [&](Cell& c) {
     ++nodes;
@@ -308,18 +308,19 @@ int direction_branch_and_bound(const ZonotopeGenerators& z, const Eigen::Vector4
     const auto lower = [&](double ct) {
       return ct <= -cos_d ? -1.0 : ct * cos_d - std::sqrt(std::max(0.0, 1.0 - ct * ct)) * sin_d;
     };
-    double support_low = 0, total_sq = 0, largest = 0;
+    // k(n) > m for every n of the cell when even the smallest possible contributions, less
+    // their m largest, stay at or above the largest possible n.G: the greedy count on the
+    // contributions' lower ends against n.G's upper end (the N - m smallest of a_j(n) sum to at
+    // least the N - m smallest of their lower ends).
+    double total = 0, total_sq = 0, largest = 0;
     for (std::size_t j = 0; j < m; ++j) {
-      const double ct = u.dot(unit[j]);
-      abar[j] = length[j] * std::max(0.0, upper(ct));
-      support_low += length[j] * std::max(0.0, lower(ct));
-      total_sq += abar[j] * abar[j];
-      largest = std::max(largest, abar[j]);
+      const double low = length[j] * std::max(0.0, lower(u.dot(unit[j])));
+      alow[j] = low;
+      total += low;
+      total_sq += low * low;
+      largest = std::max(largest, low);
     }
-    const double phi_low = support_low - g_norm * upper(u.dot(g_unit));
-    // greedy_count's "need" is total - n_dot_G + tol: here phi_low + tol.
-    scratch = abar;
-    c.bound = greedy_count(scratch, phi_low, total_sq, 0.0, tol, best.count, largest);
+    c.bound = greedy_count(alow, total, total_sq, g_norm * upper(u.dot(g_unit)), tol, best.count, largest);
   };
   const auto worse = [](const Cell& a, const Cell& b) { return a.bound > b.bound; };
   std::vector<Cell> open;

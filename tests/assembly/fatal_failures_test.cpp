@@ -131,9 +131,9 @@ TEST(FatalFailures, BoundsBeyondTheExactPassBracketTheExactAnswer) {
 
 // The branch and bound over directions alone: its interval holds the exact answers of levels 1
 // and 2 (and the heavier 1-assembly's), its example is fatal, and its lower bound rises with
-// the budget (level 2: 8 of 18 at 100 000 cells, 14 at a million; its cells' bounds lose the
-// margin's worth of support over an angle the zonotope's size turns into newtons, so a small
-// assembly's thin margin needs the finest cells).
+// the budget (level 2: nothing proved at 5 000 cells, 13 of 18 at 100 000, 17 at two million;
+// a cell's bound loses what the contributions can change over its angle, which the zonotope's
+// size makes large against a small assembly's thin margin).
 TEST(FatalFailures, DirectionBranchAndBoundBracketsTheExactAnswers) {
   for (const auto& [level, mass_kg] : std::vector<std::pair<int, double>>{{1, 0.0}, {1, 5.0}, {2, 0.0}}) {
     const HoverProblem p = fault_problem(level, mass_kg);
@@ -148,7 +148,7 @@ TEST(FatalFailures, DirectionBranchAndBoundBracketsTheExactAnswers) {
     EXPECT_LE(more.nodes, 100'000);
     if (level == 2) {
       EXPECT_GT(more.lower_bound, few.lower_bound);
-      EXPECT_GE(more.lower_bound, 4);
+      EXPECT_GE(more.lower_bound, 10);
     }
   }
 }
