@@ -17,9 +17,7 @@ python3-numpy python3-matplotlib); problems are one line on stderr with exit sta
 """
 
 import argparse
-import json
 import os
-import subprocess
 import sys
 
 PROG = "fault_analysis_plots.py"
@@ -31,6 +29,7 @@ def fail(message):
 
 
 sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
+import system_python  # noqa: E402
 from system_python import require_numpy_and_matplotlib, save_figure  # noqa: E402
 
 require_numpy_and_matplotlib(fail, "FTASIM_FAULT_PLOTS_REEXEC")
@@ -38,11 +37,7 @@ import numpy as np  # noqa: E402
 import matplotlib.pyplot as plt  # noqa: E402
 
 def ftasim_json(ftasim, *args):
-    cmd = [ftasim, *map(str, args), "--json"]
-    r = subprocess.run(cmd, capture_output=True, text=True)
-    if r.returncode != 0:
-        fail(f"{' '.join(cmd)}: exit {r.returncode}: {r.stderr.strip()}")
-    return json.loads(r.stdout)
+    return system_python.ftasim_json(ftasim, args, fail)
 
 
 def margin_of(hover):

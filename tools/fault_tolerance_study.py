@@ -20,9 +20,7 @@ exit status 2.
 """
 
 import argparse
-import json
 import os
-import subprocess
 import sys
 
 PROG = "fault_tolerance_study.py"
@@ -35,7 +33,7 @@ def fail(message):
 
 
 sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
-from system_python import require_numpy_and_matplotlib, save_figure  # noqa: E402
+from system_python import ftasim_json, require_numpy_and_matplotlib, save_figure  # noqa: E402
 
 require_numpy_and_matplotlib(fail, "FTASIM_STUDY_REEXEC")
 import numpy as np  # noqa: E402
@@ -45,13 +43,10 @@ MARGIN_SHARE = 0.25  # of the healthy assembly's margin
 
 
 def analyze(ftasim, level, failed):
-    args = [ftasim, "analyze", "hover", "--level", str(level), "--json"]
+    args = ["analyze", "hover", "--level", level]
     if failed:
         args += ["--failed", ",".join(str(int(j)) for j in failed)]
-    r = subprocess.run(args, capture_output=True, text=True)
-    if r.returncode != 0:
-        fail(f"{' '.join(args)}: exit {r.returncode}: {r.stderr.strip()}")
-    return json.loads(r.stdout)
+    return ftasim_json(ftasim, args, fail)
 
 
 def study(ftasim, level, sets, rng):

@@ -5,7 +5,9 @@ Under a Python of its own (pyenv, a virtualenv) the Debian packages are not impo
 scripts run again under the system's interpreter, which has them once tools/deps.sh has run.
 """
 
+import json
 import os
+import subprocess
 import sys
 
 
@@ -41,3 +43,13 @@ def save_figure(fig, path, dpi, fail):
         fail(f"{path}: cannot write: {e.strerror}")
     finally:
         plt.close(fig)
+
+
+def ftasim_json(ftasim, args, fail):
+    """Run `ftasim ARGS --json` and return its one JSON object; fail(message) with the command,
+    its exit status and its one-line error when it does not exit 0."""
+    cmd = [ftasim, *map(str, args), "--json"]
+    r = subprocess.run(cmd, capture_output=True, text=True)
+    if r.returncode != 0:
+        fail(f"{' '.join(cmd)}: exit {r.returncode}: {r.stderr.strip()}")
+    return json.loads(r.stdout)

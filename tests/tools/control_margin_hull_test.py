@@ -14,12 +14,11 @@ mismatch, 2 when it cannot run.
 """
 
 import itertools
-import json
 import os
-import subprocess
 import sys
 
 sys.path.insert(0, os.path.join(os.path.dirname(os.path.abspath(__file__)), "..", "..", "tools"))
+import system_python  # noqa: E402
 from system_python import require_numpy_and_matplotlib  # noqa: E402
 
 
@@ -40,10 +39,7 @@ G_M_S2 = 9.80665
 
 
 def ftasim_json(ftasim, *args):
-    r = subprocess.run([ftasim, *args, "--json"], capture_output=True, text=True)
-    if r.returncode != 0:
-        fail(f"{' '.join(args)}: exit {r.returncode}: {r.stderr.strip()}")
-    return json.loads(r.stdout)
+    return system_python.ftasim_json(ftasim, args, fail)
 
 
 def main():
