@@ -1,5 +1,6 @@
 """What the tools' plotting scripts share: the Debian interpreter (re-run under /usr/bin/python3
-when numpy or matplotlib is missing) and writing a figure that is never half-written.
+when numpy or matplotlib is missing), writing a figure that is never half-written, and running
+ftasim for its JSON.
 
 Under a Python of its own (pyenv, a virtualenv) the Debian packages are not importable: the
 scripts run again under the system's interpreter, which has them once tools/deps.sh has run.
