@@ -5,6 +5,7 @@
 #include <cmath>
 #include <functional>
 #include <limits>
+#include <stdexcept>
 #include <vector>
 
 #include <Eigen/Cholesky>
@@ -48,28 +49,29 @@ ExactMargin exact_margin(const ZonotopeGenerators& z, const Eigen::Vector4d& G) 
 }
 
 // The least-squares hover over the live rotors, t = A^T (A A^T)^-1 b with A the four hover rows
-// (and, with group_rotors > 0, each group's yaw row, held at zero): thrust spread as evenly as
-// the equalities allow, so that each group's share looks like a hover of its own. Feasible when
-// it lies within the bounds.
+// (with group_rotors > 0, each group's yaw row, held at zero, in place of the whole yaw row,
+// their sum): thrust spread as evenly as the equalities allow, so that each group's share looks
+// like a hover of its own. Feasible when it lies within the bounds.
 HoverCentre least_norm_hover(const HoverProblem& p, std::span<const int> failed, int group_rotors) {
   const Eigen::Index n = p.rotor_count();
   std::vector<char> dead(static_cast<std::size_t>(n), 0);
   for (const int j : failed) dead[static_cast<std::size_t>(j)] = 1;
   const Eigen::Index groups = group_rotors > 0 ? (n + group_rotors - 1) / group_rotors : 0;
-  Eigen::MatrixXd A = Eigen::MatrixXd::Zero(4 + groups, n);
+  const Eigen::Index whole_rows = groups > 0 ? 3 : 4;  // thrust, roll, pitch (and yaw without groups)
+  Eigen::MatrixXd A = Eigen::MatrixXd::Zero(whole_rows + groups, n);
   for (Eigen::Index j = 0; j < n; ++j) {
     if (dead[static_cast<std::size_t>(j)]) continue;
-    A.block<4, 1>(0, j) = p.per_thrust.col(j);
-    if (groups > 0) A(4 + j / group_rotors, j) = p.per_thrust(3, j);
+    A.block(0, j, whole_rows, 1) = p.per_thrust.block(0, j, whole_rows, 1);
+    if (groups > 0) A(whole_rows + j / group_rotors, j) = p.per_thrust(3, j);
   }
-  Eigen::VectorXd b = Eigen::VectorXd::Zero(4 + groups);
+  Eigen::VectorXd b = Eigen::VectorXd::Zero(whole_rows + groups);
   b(0) = p.weight_N;
   const Eigen::MatrixXd AAt = A * A.transpose();
   const Eigen::LDLT<Eigen::MatrixXd> ldlt(AAt);
   HoverCentre out;
   if (ldlt.info() != Eigen::Success) return out;
   const Eigen::VectorXd t = A.transpose() * ldlt.solve(b);
-  if (!((A * t - b).norm() <= 1e-9 * p.weight_N)) return out;  // the rows were dependent
+  if (!((A * t - b).norm() <= 1e-9 * p.weight_N)) return out;  // dependent rows (a group with no live rotor)
   for (Eigen::Index j = 0; j < n; ++j)
     if (t(j) < 0.0 || t(j) > p.max_thrust_N[static_cast<std::size_t>(j)]) return out;
   out.feasible = true;
@@ -97,7 +99,7 @@ MarginBounds control_margin_bounds(const HoverProblem& p, std::span<const int> f
   const int group = std::max(1, budget.group_rotors);
   // Upper first (the splits below stop once the lower bound meets it): the ray from G along
   // each axis leaves Z no nearer than Z's boundary is; then the facet search.
-  if (reserves != nullptr && hover_feasibility(p, failed).feasible)
+  if (reserves != nullptr)
     out.upper = std::min({reserves->thrust_up_N, reserves->thrust_down_N, reserves->roll_Nm, reserves->pitch_Nm, reserves->yaw_Nm});
   out.nodes += local_facet_search(z, budget.node_limit, consider, [] { return true; });
   // Lower, G inside Z: Z is the Minkowski sum of its sub-assemblies' zonotopes Z_g, and G the
@@ -111,9 +113,15 @@ MarginBounds control_margin_bounds(const HoverProblem& p, std::span<const int> f
   // the groups' yaw rows, for sets whose least-squares hover leaves the bounds.
   const Eigen::Index n = p.rotor_count();
   std::vector<double> radii;
+  double residual = 0.0;
   const auto split_bound = [&](const HoverCentre& split) {
     double sum = 0.0;
     radii.clear();
+    // The split's shares sum to G only to rounding (and the LP's tolerance): the balls are about
+    // G + e, so they hold a ball about G of |e| less.
+    Eigen::Vector4d total = -G;
+    for (Eigen::Index j = 0; j < n; ++j) total += split.thrust_N[static_cast<std::size_t>(j)] * p.per_thrust.col(j);
+    residual = total.norm();
     std::vector<int> dead_or_other;
     for (Eigen::Index first = 0; first < n; first += group) {
       const Eigen::Index last = std::min<Eigen::Index>(n, first + group);
@@ -131,7 +139,7 @@ MarginBounds control_margin_bounds(const HoverProblem& p, std::span<const int> f
       // The group's tightest normal is a facet normal of Z too (three of its generators).
       if (m.normal.squaredNorm() > 0) consider(m.normal);
     }
-    return sum;
+    return sum - residual;
   };
   const auto closed = [&] { return out.lower >= out.upper - 1e-12 * std::abs(out.upper); };
   bool inside = false;
@@ -148,6 +156,7 @@ MarginBounds control_margin_bounds(const HoverProblem& p, std::span<const int> f
       out.lower = sum;
       out.split_thrust_N = t.thrust_N;
       out.group_margins = radii;
+      out.split_residual = residual;
     }
   }
   if (!inside) {
@@ -155,7 +164,10 @@ MarginBounds control_margin_bounds(const HoverProblem& p, std::span<const int> f
     // |G - z| for the attainable z nearest G in the 1-norm.
     out.lower = -nearest_attainable_distance(p, failed);
   }
-  // Rounding can put the sum a few ulps above the facet found.
+  // Rounding can put the sum a few ulps above the facet found; more than that is a broken bound.
+  const double scale = std::max(1.0, std::abs(out.upper));
+  if (out.lower > out.upper + 1e-9 * scale)
+    throw std::logic_error("control_margin_bounds: the lower bound exceeds a facet's value");
   out.lower = std::min(out.lower, out.upper);
   return out;
 }

@@ -21,14 +21,17 @@ double control_margin(const HoverProblem& p, std::span<const int> failed);
 
 // Where C(n, 3) is out of reach: lower <= control_margin <= upper, from a fixed amount of work.
 //  lower, G inside Z: Z is the Minkowski sum of the zonotopes of consecutive groups of
-//    group_rotors rotors (sub-assemblies: 64 rotors are a 2-assembly); split G by the central
-//    hover (the allocation farthest from its bounds) into the groups' shares G_g, each G_g has
-//    its group's exact margin r_g >= 0 and the sum of r_g is a radius about G inside Z.
+//    group_rotors rotors (sub-assemblies: 64 rotors are a 2-assembly); split G by a hover into
+//    the groups' shares G_g (the least-squares hover with each group's yaw held at zero, the
+//    plain least-squares one, then central hovers from LPs, until the bounds meet), each G_g
+//    has its group's exact margin r_g >= 0, and the sum of r_g less the split's residual
+//    |sum G_g - G| is a radius about G inside Z.
 //  lower, G outside Z: minus |G - z|, z the attainable wrench nearest G in the 1-norm (an LP).
 //  upper: the smallest facet value found: the groups' tightest facet normals (facets of Z as
 //    well), then a local search over facet normals of node_limit normals (zonotope_normals.h);
-//    with the reserves given, also the smallest per-axis reserve (the ray from G along an axis
-//    leaves Z no nearer than Z's boundary is).
+//    with the reserves given (the set's, which it has only when it can hover), also the
+//    smallest per-axis reserve (the ray from G along an axis leaves Z no nearer than Z's
+//    boundary is).
 struct MarginBudget {
   int group_rotors = 64;
   std::int64_t node_limit = 20'000;
@@ -36,8 +39,10 @@ struct MarginBudget {
 struct MarginBounds {
   double lower = 0.0, upper = 0.0;
   std::int64_t nodes = 0;  // facet normals evaluated
-  // G inside Z: the split that gave `lower` (a hover, t_j per rotor) and each group's r_g.
+  // G inside Z: the split that gave `lower` (a hover, t_j per rotor), each group's r_g, and
+  // |sum of the shares - G| (N and N m, to rounding).
   std::vector<double> split_thrust_N, group_margins;
+  double split_residual = 0.0;
 };
 MarginBounds control_margin_bounds(const HoverProblem& p, std::span<const int> failed, const MarginBudget& budget = {},
                                    const HoverReserves* reserves = nullptr);

@@ -108,7 +108,7 @@ namespace {
 int greedy_count(std::vector<double>& a, double total, double total_sq, double n_dot_G, double tol, int cap, double largest) {
   const double need = total - n_dot_G + tol;  // removed must exceed this
   if (need < 0) return 0;
-  if (cap <= 1) return std::numeric_limits<int>::max();
+  if (cap <= 1 || a.empty() || !(need >= 0)) return std::numeric_limits<int>::max();  // (a NaN normal too)
   const double m_cap = static_cast<double>(cap - 1);
   if (m_cap * largest <= need || m_cap * total_sq <= need * need) return std::numeric_limits<int>::max();
   const auto m = std::min<std::size_t>(static_cast<std::size_t>(cap - 1), a.size());
@@ -141,9 +141,12 @@ std::vector<int> greedy_set(const ZonotopeGenerators& z, const Eigen::Vector4d& 
 struct Best {
   int count = std::numeric_limits<int>::max();
   Eigen::Vector4d normal = Eigen::Vector4d::Zero();
+  // The smallest facet value min(h(n) - n.G, h(-n) + n.G) seen: the control margin once every
+  // facet normal has been visited.
+  double margin = std::numeric_limits<double>::infinity();
 };
 
-// Both signs of one unit normal: updates `best`. `a` is scratch of the generators' size.
+// Both signs of one unit normal: updates `best`; `plus` and `minus` are scratch.
 void visit_normal(const ZonotopeGenerators& z, const Eigen::Vector4d& n, const Eigen::Vector4d& G, double tol,
                   std::vector<double>& plus, std::vector<double>& minus, Best& best) {
   plus.clear();
@@ -164,6 +167,7 @@ void visit_normal(const ZonotopeGenerators& z, const Eigen::Vector4d& n, const E
     }
   }
   const double at = n.dot(G);
+  best.margin = std::min({best.margin, total_plus - at, total_minus + at});
   const int up = greedy_count(plus, total_plus, sq_plus, at, tol, best.count, max_plus);
   if (up < best.count) best = {up, n};
   const int down = greedy_count(minus, total_minus, sq_minus, -at, tol, best.count, max_minus);
@@ -206,19 +210,24 @@ constexpr int kGroupRotors = 64;
 //    worst case is the k largest t_j |c_j| against the total less the k largest r_g.
 //  - whole groups: a group keeps G_g itself against fewer failures than its own exact minimum
 //    (the facet pass with G_g for G), so no set smaller than the smallest group minimum is fatal.
-int sub_assembly_lower_bound(const HoverProblem& p) {
+// The split's residual |sum G_g - G| counts against both: the balls' radii, and the groups'
+// shares, whose sum is G only to within it (so it must be within the fatal tolerance, and the
+// groups' minima are counted with none). `d` returns the healthy margin's bounds (with the
+// reserves, as analyze hover gives them), which the split comes from.
+int sub_assembly_lower_bound(const HoverProblem& p, double tol, MarginBounds& d) {
   MarginBudget groups;
   groups.group_rotors = kGroupRotors;
-  const MarginBounds d = control_margin_bounds(p, {}, groups);
+  const HoverFeasibility hover = hover_feasibility(p, {});
+  const HoverReserves reserves = hover_reserves(p, {}, hover);
+  d = control_margin_bounds(p, {}, groups, hover.feasible ? &reserves : nullptr);
   if (d.split_thrust_N.empty()) return 1;
   const auto descending = [](std::vector<double> v) {
     std::sort(v.begin(), v.end(), std::greater<>());
     return v;
   };
   const Eigen::Index n = p.rotor_count();
-  // Per group: its exact minimum.
+  // Per group: its exact minimum, counted with no tolerance.
   int per_group = std::numeric_limits<int>::max();
-  const double tol = 1e-9 * p.weight_N;
   std::vector<double> plus, minus;
   for (Eigen::Index first = 0; first < n; first += kGroupRotors) {
     const Eigen::Index last = std::min<Eigen::Index>(n, first + kGroupRotors);
@@ -229,10 +238,10 @@ int sub_assembly_lower_bound(const HoverProblem& p) {
     Eigen::Vector4d Gg = Eigen::Vector4d::Zero();
     for (Eigen::Index j = first; j < last; ++j) Gg += d.split_thrust_N[static_cast<std::size_t>(j)] * p.per_thrust.col(j);
     Best best;
-    for_each_facet_normal(zg, [&](const Eigen::Vector4d& normal) { visit_normal(zg, normal, Gg, tol, plus, minus, best); });
+    for_each_facet_normal(zg, [&](const Eigen::Vector4d& normal) { visit_normal(zg, normal, Gg, 0.0, plus, minus, best); });
     per_group = std::min(per_group, best.count);
   }
-  const int by_group = per_group - 1;  // every set of this size keeps hover
+  const int by_group = d.split_residual <= tol ? per_group - 1 : 0;  // every set of this size keeps hover
   // Balls.
   std::vector<double> share;
   for (Eigen::Index j = 0; j < n; ++j) share.push_back(d.split_thrust_N[static_cast<std::size_t>(j)] * p.per_thrust.col(j).norm());
@@ -244,7 +253,7 @@ int sub_assembly_lower_bound(const HoverProblem& p) {
   for (std::size_t k = 0; k < share.size(); ++k) {
     lost += share[k];
     if (k < radii.size()) untouched -= radii[k];
-    if (lost > untouched) break;
+    if (lost + d.split_residual > untouched) break;
     by_balls = static_cast<int>(k) + 1;
   }
   return std::max(by_group, by_balls) + 1;
@@ -345,6 +354,7 @@ int direction_branch_and_bound(const ZonotopeGenerators& z, const Eigen::Vector4
         (child >> k & 1 ? c.lo : c.hi)[static_cast<std::size_t>(k)] = mid;
       }
       evaluate(c);
+      c.bound = std::max(c.bound, parent.bound);  // a child's directions are its parent's
       if (c.bound < best.count) {
         open.push_back(c);
         std::push_heap(open.begin(), open.end(), worse);
@@ -377,80 +387,84 @@ FatalSearch direction_search_min_fatal(const HoverProblem& p, std::int64_t node_
 // Normals the local search visits before the exact pass.
 constexpr std::int64_t kSeedNodes = 2000;
 
-FatalSearch min_fatal_failures(const HoverProblem& p, const FatalBudget& budget, int exact_rotor_limit) {
+namespace {
+
+// The search with one fatal tolerance (min_fatal_failures below); the example not yet re-checked.
+FatalSearch min_fatal_with(const HoverProblem& p, const FatalBudget& budget, int exact_rotor_limit, double tol) {
   const auto start = std::chrono::steady_clock::now();
   const ZonotopeGenerators z = zonotope_generators(p, {});
   const Eigen::Vector4d G(p.weight_N, 0, 0, 0);
-  // Fatal means G outside the live zonotope by more than this (in N along a unit normal): the
-  // hover LP's own tolerance is 1e-7 on its scaled rows.
-  const double tol = 1e-9 * p.weight_N;
   FatalSearch out;
-  if (!hover_feasibility(p, {}).feasible) {
-    out.proven = true;
-    out.lower_bound_by = "facets";
-    return out;
-  }
   Best best;
   std::vector<double> plus, minus;
   plus.reserve(z.size());
   minus.reserve(z.size());
-  const bool exact = static_cast<int>(z.size()) <= exact_rotor_limit;
-  if (exact) {
+  // The local search's score: the fractional greedy count (how many of the largest
+  // contributions, the last one in part, it takes), the smaller of the two signs.
+  const auto score = [&](const Eigen::Vector4d& n) {
+    visit_normal(z, n, G, tol, plus, minus, best);
+    return std::min(fractional_count(z, n, G), fractional_count(z, -n, G));
+  };
+  if (static_cast<int>(z.size()) <= exact_rotor_limit) {
     // A short local search first gives the pass a good count to beat, so that its cheap
     // rejections work from the start (where the pass is long enough for it to pay); the pass
     // alone decides the answer.
-    local_facet_search(
-        z, z.size() > 64 ? kSeedNodes : 0,
-        [&](const Eigen::Vector4d& n) {
-          visit_normal(z, n, G, tol, plus, minus, best);
-          return std::min(fractional_count(z, n, G), fractional_count(z, -n, G));
-        },
-        [] { return true; });
+    if (z.size() > 64) local_facet_search(z, kSeedNodes, score, [] { return true; });
     for_each_facet_normal(z, [&](const Eigen::Vector4d& n) {
       ++out.nodes;
       visit_normal(z, n, G, tol, plus, minus, best);
     });
     out.lower_bound = best.count;
     out.lower_bound_by = "facets";
+    out.healthy_margin_lower = out.healthy_margin_upper = best.margin;
   } else {
-    // Beyond the exact pass: a local search over facet normals, scored by the fractional
-    // greedy count (how many of the largest contributions, the last one in part, it takes),
-    // with a quarter of node_limit, then the branch and bound over directions with the rest;
-    // both stop at the optional time cap.
-    const auto out_of_time = [&] {
-      if (budget.time_limit_s <= 0) return false;
-      const double s = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
-      return s > budget.time_limit_s;
-    };
+    // Beyond the exact pass: the local search with a quarter of node_limit, then the branch and
+    // bound over directions with the rest, both stopping at the optional time cap; then the
+    // sub-assembly bound (outside the cap: a fixed amount of work). The larger lower bound is
+    // reported.
     const std::function<bool()> keep_going = [&] {
-      if (!out_of_time()) return true;
+      if (budget.time_limit_s <= 0) return true;
+      if (std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count() <= budget.time_limit_s) return true;
       out.time_limited = true;
       return false;
     };
-    out.nodes = local_facet_search(
-        z, std::max<std::int64_t>(1, budget.node_limit / 4),
-        [&](const Eigen::Vector4d& n) {
-          visit_normal(z, n, G, tol, plus, minus, best);
-          return std::min(fractional_count(z, n, G), fractional_count(z, -n, G));
-        },
-        keep_going);
-    // The sub-assembly bound too; the larger lower bound is reported.
+    out.nodes = local_facet_search(z, std::max<std::int64_t>(1, budget.node_limit / 4), score, keep_going);
     std::int64_t bb_nodes = 0;
     const int by_directions = direction_branch_and_bound(z, G, tol, budget.node_limit - out.nodes, keep_going, best, bb_nodes);
     out.nodes += bb_nodes;
-    const int by_groups = sub_assembly_lower_bound(p);
+    MarginBounds healthy;
+    const int by_groups = sub_assembly_lower_bound(p, tol, healthy);
     out.lower_bound = std::max(by_directions, by_groups);
     out.lower_bound_by = by_directions >= by_groups ? "directions" : "sub-assemblies";
+    out.healthy_margin_lower = healthy.lower;
+    out.healthy_margin_upper = healthy.upper;
   }
   if (best.count == std::numeric_limits<int>::max()) throw std::logic_error("min_fatal_failures: no separating normal found");
   out.example_fatal_set = greedy_set(z, best.normal, best.count);
   out.upper_bound = best.count;
   out.lower_bound = std::min(out.lower_bound, out.upper_bound);
   out.proven = out.lower_bound == out.upper_bound;
-  // The certificate, independently: the hover LP on the example.
-  if (hover_feasibility(p, out.example_fatal_set).feasible)
-    throw std::logic_error("min_fatal_failures: the hover LP finds the example fatal set feasible");
   return out;
+}
+
+}  // namespace
+
+FatalSearch min_fatal_failures(const HoverProblem& p, const FatalBudget& budget, int exact_rotor_limit) {
+  FatalSearch out;
+  if (!hover_feasibility(p, {}).feasible) {
+    out.proven = true;
+    out.lower_bound_by = "hover LP";  // the healthy set cannot hover: nothing to fail
+    return out;
+  }
+  // Fatal means G outside the live zonotope by more than 1e-9 of the weight along a unit
+  // normal. The hover LP, which re-checks the example, decides with its own tolerance (1e-7 on
+  // its scaled rows): where a set is fatal by less than that, the LP still finds it feasible, and
+  // the search runs again with the tolerance at 1e-6 of the weight, fatal by a margin the LP sees.
+  for (const double share : {1e-9, 1e-6}) {
+    out = min_fatal_with(p, budget, exact_rotor_limit, share * p.weight_N);
+    if (!hover_feasibility(p, out.example_fatal_set).feasible) return out;
+  }
+  throw std::logic_error("min_fatal_failures: the hover LP finds the example fatal set feasible");
 }
 
 }  // namespace ftasim::assembly

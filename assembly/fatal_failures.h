@@ -2,6 +2,7 @@
 #pragma once
 
 #include <cstdint>
+#include <limits>
 #include <span>
 #include <string>
 #include <vector>
@@ -22,8 +23,12 @@ struct FatalSearch {
   std::vector<int> example_fatal_set;  // flat indices, ascending; the hover LP finds it infeasible
   bool proven = false;              // lower_bound == upper_bound
   bool time_limited = false;        // the time cap, not the node budget, ended the search
-  std::string lower_bound_by;       // "exhaustive", "facets", "directions" or "sub-assemblies"
-  std::int64_t nodes = 0;           // failure sets checked (exhaustive) or facet normals visited
+  std::string lower_bound_by;       // "exhaustive", "facets", "directions", "sub-assemblies" or "hover LP"
+  std::int64_t nodes = 0;  // failure sets checked (exhaustive), facet normals of the pass, or normals and cells beyond
+  // The healthy set's control margin, from the same work: exact (both equal) after the facet
+  // pass, control_margin_bounds' interval beyond it; NaN from the exhaustive search.
+  double healthy_margin_lower = std::numeric_limits<double>::quiet_NaN();
+  double healthy_margin_upper = std::numeric_limits<double>::quiet_NaN();
 };
 
 struct FatalBudget {

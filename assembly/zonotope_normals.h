@@ -34,11 +34,11 @@ void for_each_facet_normal(const ZonotopeGenerators& z, const std::function<void
 
 // A deterministic local search over facet normals for where the exact pass is out of reach:
 // `score(n)` (smaller better, both signs of n are the caller's) is evaluated on seed triples
-// (each module's first three rotors, i.e. generators 4m, 4m+1, 4m+2 and so on round the set)
-// and then, from the best normal found so far, on its neighbours: one of the three generators
-// swapped for one of the `width` generators nearest the facet's plane. It stops after
-// node_limit normals, when no neighbour improves, or when `keep_going` says so; returns the
-// number of normals scored.
+// (generators 4i, 4i + 1, 4i + 2: with no rotor failed, each module's first three rotors), then,
+// from each seed in order of its score, a descent: to the best of its neighbours (one of the
+// three generators swapped for one of the `width` generators nearest the facet's plane) while
+// that improves, then on to the next seed. It stops after node_limit normals or when
+// `keep_going` says so; returns the number of normals scored.
 std::int64_t local_facet_search(const ZonotopeGenerators& z, std::int64_t node_limit,
                                 const std::function<double(const Eigen::Vector4d&)>& score,
                                 const std::function<bool()>& keep_going, int width = 24);

@@ -36,22 +36,18 @@ struct Task {
 };
 
 int run_faults_bench(const FaultsBenchFlags& o) {
+  const auto facet_pass = [](const assembly::HoverProblem& p) {
+    const auto s = assembly::min_fatal_failures(p);
+    return json{{"min_fatal", s.upper_bound}, {"proven", s.proven}};
+  };
   const std::vector<Task> tasks = {
       {"min_fatal_exhaustive", 1, 1.0,
        [](const assembly::HoverProblem& p) {
          const auto s = assembly::exhaustive_min_fatal(p, assembly::hover_symmetries(p), 16);
          return json{{"min_fatal", s.upper_bound}, {"proven", s.proven}};
        }},
-      {"min_fatal_facets", 2, 60.0,
-       [](const assembly::HoverProblem& p) {
-         const auto s = assembly::min_fatal_failures(p);
-         return json{{"min_fatal", s.upper_bound}, {"proven", s.proven}};
-       }},
-      {"min_fatal_facets", 3, 60.0,
-       [](const assembly::HoverProblem& p) {
-         const auto s = assembly::min_fatal_failures(p);
-         return json{{"min_fatal", s.upper_bound}, {"proven", s.proven}};
-       }},
+      {"min_fatal_facets", 2, 60.0, facet_pass},
+      {"min_fatal_facets", 3, 60.0, facet_pass},
       {"control_margin_exact", 3, 10.0,
        [](const assembly::HoverProblem& p) { return json{{"control_margin", assembly::control_margin(p, {})}}; }},
       {"feasibility_and_reserves", 5, 1.0,

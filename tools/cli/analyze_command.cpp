@@ -44,7 +44,7 @@ struct AnalyzeOptions {
   std::optional<double> mass_kg;              // instead of the assembly's own
   std::optional<double> rotor_max_thrust_N;   // the paper's identical rotors
   // analyze faults
-  std::int64_t node_limit = 200'000;
+  std::int64_t node_limit = assembly::FatalBudget{}.node_limit;
   std::optional<double> time_limit_s;
 };
 
@@ -263,7 +263,7 @@ FaultInput fault_input(const AnalyzeOptions& o) {
   return f;
 }
 
-// The exact margin visits every triple of rotors: up to level 3 (2.7 million triples, about 2 s);
+// The exact margin visits every triple of rotors: up to level 3 (2.7 million triples, about 1 s);
 // beyond, the certified interval of assembly::control_margin_bounds.
 constexpr int kExactMarginLevel = 3;
 
@@ -326,6 +326,10 @@ int analyze_hover(const AnalyzeOptions& o) {
   return kExitOk;
 }
 
+// The most nodes --node-limit allows: the branch and bound keeps up to one open cell (64 bytes)
+// per node, so 50 million is about 3 GB at worst.
+constexpr std::int64_t kMaxNodeLimit = 50'000'000;
+
 // Level 1 (16 rotors) by exhaustive search over failure sets with the symmetry reduction; larger
 // sets by the facet-normal pass (exact up to 256 rotors) or its bounds.
 constexpr int kExhaustiveMaxRotors = 16;
@@ -343,7 +347,16 @@ int analyze_faults(const AnalyzeOptions& o) {
     budget.time_limit_s = o.time_limit_s ? *o.time_limit_s : 0.0;
     search = assembly::min_fatal_failures(f.problem, budget);
   }
-  const MarginReport healthy = margin_report(f, {}, nullptr);
+  // The healthy margin: the search's own (the facet pass visits every facet; beyond it, the
+  // interval analyze hover gives), or, after the exhaustive search, exact from the facets.
+  MarginReport healthy;
+  if (std::isnan(search.healthy_margin_lower)) {
+    healthy = margin_report(f, {}, nullptr);
+  } else {
+    healthy.lower = search.healthy_margin_lower;
+    healthy.upper = search.healthy_margin_upper;
+    if (healthy.lower == healthy.upper && f.in.level <= kExactMarginLevel) healthy.exact = healthy.lower;
+  }
   if (o.json) {
     json j;
     j["level"] = f.in.level;
@@ -432,7 +445,7 @@ void add_analyze_commands(CLI::App& app, Action& action) {
              fault_flags(verb, o);
              verb.add_option("--node-limit", o.node_limit,
                              "beyond level 3: facet normals and direction cells the bound search may visit (the deterministic budget, default 200000)")
-                 ->check(CLI::Range(std::int64_t{1}, std::int64_t{1'000'000'000}));
+                 ->check(CLI::Range(std::int64_t{1}, kMaxNodeLimit));
              verb.add_option("--time-limit-s", o.time_limit_s,
                              "optional wall-clock cap on that search (its answer then depends on the machine)")
                  ->check(finite_in(1e-3, 1e7, "s"));
