@@ -2,11 +2,10 @@
 #include "assembly/hover_feasibility.h"
 
 #include "assembly/assembly_mass.h"
+#include "assembly/column_lp.h"
 #include "assembly/gravity.h"
 
 #include <Eigen/Geometry>
-#include <coin/ClpSimplex.hpp>
-#include <coin/CoinPackedMatrix.hpp>
 
 #include <algorithm>
 #include <stdexcept>
@@ -54,52 +53,23 @@ struct LpResult {
 
 LpResult solve(const HoverProblem& p, std::span<const int> failed, int free_row, double sense) {
   const int n = static_cast<int>(p.rotor_count());
-  std::vector<double> lower(static_cast<std::size_t>(n), 0.0), upper(p.max_thrust_N), objective(static_cast<std::size_t>(n), 0.0);
-  for (const int j : failed) {
-    if (j < 0 || j >= n) throw std::invalid_argument("hover_feasibility: a failed rotor index outside the rotor set");
-    upper[static_cast<std::size_t>(j)] = 0.0;
+  const std::vector<double> upper = detail::live_upper(p, failed);
+  // Rows: thrust, roll, pitch, yaw; each an equality to the hover wrench but the free one.
+  detail::ColumnLp lp;
+  for (int r = 0; r < 4; ++r) {
+    const double g = r == 0 ? p.weight_N : 0.0;
+    if (r == free_row) lp.add_row(-COIN_DBL_MAX, COIN_DBL_MAX); else lp.add_row(g, g);
   }
-  // Rows: thrust, roll, pitch, yaw; each an equality to the hover wrench but the free one. The
-  // matrix column by column in one go (appending columns one at a time grew it quadratically:
-  // 0.1 s for 4096 rotors).
-  std::vector<CoinBigIndex> starts{0};
-  std::vector<int> rows;
-  std::vector<double> values;
   for (int j = 0; j < n; ++j) {
-    for (int r = 0; r < 4; ++r) {
-      const double v = p.per_thrust(r, j);
-      if (r == free_row) objective[static_cast<std::size_t>(j)] = sense * v;
-      if (v == 0.0) continue;
-      rows.push_back(r);
-      values.push_back(v);
-    }
-    starts.push_back(static_cast<CoinBigIndex>(rows.size()));
+    lp.add_column({{0, p.per_thrust(0, j)}, {1, p.per_thrust(1, j)}, {2, p.per_thrust(2, j)}, {3, p.per_thrust(3, j)}}, 0.0,
+                  upper[static_cast<std::size_t>(j)], free_row >= 0 ? sense * p.per_thrust(free_row, j) : 0.0);
   }
-  std::vector<int> lengths(static_cast<std::size_t>(n));
-  for (int j = 0; j < n; ++j) lengths[static_cast<std::size_t>(j)] = static_cast<int>(starts[static_cast<std::size_t>(j) + 1] - starts[static_cast<std::size_t>(j)]);
-  const CoinPackedMatrix matrix(true, 4, n, static_cast<CoinBigIndex>(values.size()), values.data(), rows.data(), starts.data(),
-                                lengths.data());
-  double row_lower[4] = {p.weight_N, 0.0, 0.0, 0.0}, row_upper[4] = {p.weight_N, 0.0, 0.0, 0.0};
-  if (free_row >= 0) {
-    row_lower[free_row] = -COIN_DBL_MAX;
-    row_upper[free_row] = COIN_DBL_MAX;
-  }
-  ClpSimplex model;
-  model.setLogLevel(0);
-  model.loadProblem(matrix, lower.data(), upper.data(), objective.data(), row_lower, row_upper);
-  // Row scales differ (newtons against newton metres of a few centimetres' arm): Clp's own
-  // geometric scaling, and its default primal tolerance of 1e-7 on the scaled rows.
-  model.scaling(2);
-  // initialSolve: presolve and the method Clp picks. primal() alone, from the slack basis,
-  // stopped with status 0 short of the optimum on these maximisations (the closed-form test of
-  // the reserves found it), so it is not used.
-  model.initialSolve();
   LpResult out;
-  out.optimal = model.status() == 0 && model.primalFeasible();
+  const std::vector<double> x = lp.solve();
+  out.optimal = !x.empty();
   if (out.optimal) {
-    const double* x = model.primalColumnSolution();
-    out.thrust_N.assign(x, x + n);
-    for (int j = 0; free_row >= 0 && j < n; ++j) out.free_row_value += p.per_thrust(free_row, j) * x[j];
+    out.thrust_N = x;
+    for (int j = 0; free_row >= 0 && j < n; ++j) out.free_row_value += p.per_thrust(free_row, j) * x[static_cast<std::size_t>(j)];
   }
   return out;
 }

@@ -1,68 +1,15 @@
 // Two more LPs over the hover problem on COIN-OR Clp: the central hover and the attainable wrench nearest the hover wrench.
-#include <coin/ClpSimplex.hpp>
-#include <coin/CoinPackedMatrix.hpp>
-
 #include <cmath>
 #include <stdexcept>
 
+#include "assembly/column_lp.h"
 #include "assembly/hover_feasibility.h"
 
 namespace ftasim::assembly {
 
-namespace {
+using detail::ColumnLp;
+using detail::live_upper;
 
-// An LP built column by column: each column its (row, value) entries, bounds and cost.
-struct ColumnLp {
-  int rows = 0;
-  std::vector<CoinBigIndex> starts{0};
-  std::vector<int> row_index;
-  std::vector<double> values, lower, upper, cost, row_lower, row_upper;
-
-  void add_row(double lo, double hi) {
-    row_lower.push_back(lo);
-    row_upper.push_back(hi);
-    ++rows;
-  }
-  void add_column(const std::vector<std::pair<int, double>>& entries, double lo, double hi, double c) {
-    for (const auto& [r, v] : entries) {
-      if (v == 0.0) continue;
-      row_index.push_back(r);
-      values.push_back(v);
-    }
-    starts.push_back(static_cast<CoinBigIndex>(row_index.size()));
-    lower.push_back(lo);
-    upper.push_back(hi);
-    cost.push_back(c);
-  }
-  // Clp's initialSolve with its geometric scaling, as the feasibility LP; the columns' values
-  // when optimal, else empty.
-  std::vector<double> solve() const {
-    const int cols = static_cast<int>(lower.size());
-    std::vector<int> lengths(static_cast<std::size_t>(cols));
-    for (int j = 0; j < cols; ++j) lengths[static_cast<std::size_t>(j)] = static_cast<int>(starts[static_cast<std::size_t>(j) + 1] - starts[static_cast<std::size_t>(j)]);
-    const CoinPackedMatrix matrix(true, rows, cols, static_cast<CoinBigIndex>(values.size()), values.data(), row_index.data(),
-                                  starts.data(), lengths.data());
-    ClpSimplex model;
-    model.setLogLevel(0);
-    model.loadProblem(matrix, lower.data(), upper.data(), cost.data(), row_lower.data(), row_upper.data());
-    model.scaling(2);
-    model.initialSolve();
-    if (model.status() != 0 || !model.primalFeasible()) return {};
-    const double* x = model.primalColumnSolution();
-    return std::vector<double>(x, x + cols);
-  }
-};
-
-std::vector<double> live_upper(const HoverProblem& p, std::span<const int> failed) {
-  std::vector<double> upper(p.max_thrust_N);
-  for (const int j : failed) {
-    if (j < 0 || j >= static_cast<int>(upper.size())) throw std::invalid_argument("hover LP: a failed rotor index outside the rotor set");
-    upper[static_cast<std::size_t>(j)] = 0.0;
-  }
-  return upper;
-}
-
-}  // namespace
 
 HoverCentre central_hover(const HoverProblem& p, std::span<const int> failed, int yaw_free_group_rotors) {
   const int n = static_cast<int>(p.rotor_count());
