@@ -35,6 +35,7 @@ include_directories(${PROJECT_SOURCE_DIR})
 
 add_subdirectory(assembly)
 add_subdirectory(engine)
+add_subdirectory(planning)
 add_subdirectory(tools)
 
 enable_testing()

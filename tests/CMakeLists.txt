@@ -20,6 +20,12 @@ add_executable(assembly_tests
 target_link_libraries(assembly_tests PRIVATE ftasim_assembly GTest::gtest_main)
 gtest_discover_tests(assembly_tests PROPERTIES LABELS "assembly" DISCOVERY_TIMEOUT 60)
 
+add_executable(planning_tests
+  planning/assignment_test.cpp
+)
+target_link_libraries(planning_tests PRIVATE ftasim_planning GTest::gtest_main)
+gtest_discover_tests(planning_tests PROPERTIES LABELS "planning" DISCOVERY_TIMEOUT 60)
+
 add_executable(engine_tests
   engine/replay_file_test.cpp
   engine/input_file_test.cpp
