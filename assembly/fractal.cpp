@@ -10,6 +10,15 @@ LatticePoint module_centre_lattice(ModuleId m, int level) {
   return c;
 }
 
+LatticePoint group_centre_lattice(int level, int first_module, int target_level) {
+  // As module_centre_lattice, with only the digits above `level`: sub-assembly d at level l+1 is
+  // translated by 2^l r p_d, r = 2 r_a.
+  LatticePoint c;
+  const ModuleId m{first_module};
+  for (int l = level; l < target_level; ++l) c.add(module_digit(m, l), std::int64_t{2} << l);
+  return c;
+}
+
 LatticePoint submodule_centre_lattice(ModuleId m, int level, int s) {
   return module_centre_lattice(m, level).add(s, 1);
 }

@@ -17,6 +17,12 @@ namespace ftasim::assembly {
 // Centre of module m of an n-assembly: sum over l of 2^(l+1) p_{d_l}.
 LatticePoint module_centre_lattice(ModuleId m, int level);
 
+// The centre of the level-`level` group that holds module `first_module` (the module ids of one
+// group are consecutive: the base-4 digits above `level` name it), relative to the centre of
+// the level-`target_level` assembly: module_centre_lattice at level 0, the assembly's centre
+// (the origin) at target_level. The planner and the docking rule both place groups by it.
+LatticePoint group_centre_lattice(int level, int first_module, int target_level);
+
 // Centre of submodule s (0..3) of module m, and vertex j (0..3) of that submodule.
 LatticePoint submodule_centre_lattice(ModuleId m, int level, int s);
 

@@ -53,15 +53,6 @@ Eigen::Vector3d clamped(const Eigen::Vector3d& v, double bound) {
 
 }  // namespace
 
-assembly::LatticePoint group_centre_lattice(int level, int first_module, int target_level) {
-  // As module_centre_lattice, with only the digits above `level`: sub-assembly d at level l+1 is
-  // translated by 2^l r p_d, r = 2 r_a.
-  assembly::LatticePoint c;
-  const assembly::ModuleId m{first_module};
-  for (int l = level; l < target_level; ++l) c.add(assembly::module_digit(m, l), std::int64_t{2} << l);
-  return c;
-}
-
 std::optional<DockingPair> docking_pair(const BodyModel& a, const BodyModel& b, int target_level) {
   if (a.modules.empty() || b.modules.empty() || target_level < 1) return std::nullopt;
   const std::int64_t total = assembly::modules_in_level(target_level);
@@ -121,8 +112,8 @@ std::optional<DockingPair> docking_pair(const BodyModel& a, const BodyModel& b, 
   // The slot: exact on the lattice, then in metres (a module's circumradius is 2 r_a).
   const BodyModel& arr = *bodies[pair.arriving];
   const BodyModel& rec = *bodies[pair.receiving];
-  const assembly::LatticePoint ga = group_centre_lattice(arr.level, arr.first_module, target_level);
-  const assembly::LatticePoint gr = group_centre_lattice(rec.level, rec.first_module, target_level);
+  const assembly::LatticePoint ga = assembly::group_centre_lattice(arr.level, arr.first_module, target_level);
+  const assembly::LatticePoint gr = assembly::group_centre_lattice(rec.level, rec.first_module, target_level);
   for (int i = 0; i < 3; ++i) pair.slot_lattice.c[i] = ga.c[i] - gr.c[i];
   assert(a.module_circumradius_m > 0 && a.module_circumradius_m == b.module_circumradius_m);
   pair.slot_offset_m = pair.slot_lattice.position(0.5 * a.module_circumradius_m);

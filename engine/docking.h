@@ -51,10 +51,6 @@ struct DockingPair {
 // sub-assembly. Frame G of each body is the centre of its group (`level`, `first_module`).
 std::optional<DockingPair> docking_pair(const BodyModel& a, const BodyModel& b, int target_level);
 
-// The centre of the level-`level` group that holds module `first_module`, relative to the centre
-// of the level-`target_level` assembly, in lattice units of r_a (module_centre_lattice at level 0).
-assembly::LatticePoint group_centre_lattice(int level, int first_module, int target_level);
-
 // How far the arriving body is from its slot pose. Every quantity is relative: the receiving
 // body may move and turn.
 struct DockingMeasure {

@@ -1120,7 +1120,7 @@ Simulation::SlotErrors Simulation::slot_errors() const {
   const BodyDesign& r = model_.bodies[ref];
   const BodyState& rs = state_.motion[ref];
   const double unit_m = assembly::module_geometry(scenario_.module).submodule_circumradius_m;
-  const assembly::LatticePoint ref_centre = group_centre_lattice(r.model.level, r.model.first_module, target);
+  const assembly::LatticePoint ref_centre = assembly::group_centre_lattice(r.model.level, r.model.first_module, target);
   const Eigen::Vector3d ref_G = body_position_W(static_cast<int>(ref));
   for (std::size_t bi = 0; bi < model_.bodies.size(); ++bi) {
     const BodyDesign& b = model_.bodies[bi];

@@ -110,3 +110,29 @@ TEST(Fractal, PortsSitAtTheMidpointsOfTheGroupEdges) {
 
 }  // namespace
 }  // namespace ftasim::assembly
+
+namespace ftasim::assembly {
+namespace {
+
+// A group's centre is the centroid of its modules' centres (the fractal is symmetric about
+// every group's centre), its own module's centre at level 0, and the origin for the whole.
+TEST(Fractal, GroupCentreIsTheCentroidOfItsModules) {
+  const int target = 3;
+  for (int level = 0; level <= target; ++level) {
+    const int size = 1 << (2 * level);
+    for (int first = 0; first < (1 << (2 * target)); first += size) {
+      std::int64_t sum[3] = {0, 0, 0};
+      for (int m = first; m < first + size; ++m) {
+        const LatticePoint c = module_centre_lattice(ModuleId{m}, target);
+        for (int i = 0; i < 3; ++i) sum[i] += c.c[i];
+      }
+      const LatticePoint g = group_centre_lattice(level, first, target);
+      for (int i = 0; i < 3; ++i) EXPECT_EQ(g.c[i] * size, sum[i]) << level << " " << first << " " << i;
+    }
+  }
+  EXPECT_EQ(group_centre_lattice(0, 37, target), module_centre_lattice(ModuleId{37}, target));
+  EXPECT_EQ(group_centre_lattice(target, 0, target), LatticePoint{});
+}
+
+}  // namespace
+}  // namespace ftasim::assembly

@@ -43,7 +43,7 @@ BodyModel partial_body(const scenario::Scenario& s, int level, int first_module,
   p.level = level;
   p.first_module = first_module;
   std::vector<assembly::MassProperties> parts;
-  const LatticePoint group = group_centre_lattice(level, first_module, s.assembly.level);
+  const LatticePoint group = assembly::group_centre_lattice(level, first_module, s.assembly.level);
   for (const int m : modules) {
     const BodyModel one = group_body(s, 0, m);
     p.module_circumradius_m = one.module_circumradius_m;
@@ -141,7 +141,7 @@ TEST(DockingPair, TwoLevel1AssembliesDockAtALevel2Port) {
   EXPECT_EQ(last->arriving_sub, 3);
   EXPECT_EQ(last->ports.size(), 3u);
   for (const auto& port : last->ports) EXPECT_EQ(port.level, 2);
-  EXPECT_EQ(last->slot_lattice, group_centre_lattice(1, 12, 2));  // the receiver's G is the 2-assembly's centre
+  EXPECT_EQ(last->slot_lattice, assembly::group_centre_lattice(1, 12, 2));  // the receiver's G is the 2-assembly's centre
 }
 
 TEST(DockingPair, APartialGroupReceivesItsLastModuleClosingThreePorts) {

@@ -79,7 +79,7 @@ scenario::Scenario merge_scenario(int level, scenario::Representation representa
     // Sub-assembly 1 starts 2.5 cm out along its slot direction (inside the capture envelope,
     // outside contact: touching vertices would make Bullet push the bodies apart); 2 and 3 wait
     // 0.5 m out and fly in at 0.1 m/s in turn, so that each merge is one arrival.
-    const Eigen::Vector3d slot = engine::group_centre_lattice(level - 1, body.first_module, level).position(unit_m) +
+    const Eigen::Vector3d slot = assembly::group_centre_lattice(level - 1, body.first_module, level).position(unit_m) +
                                  Eigen::Vector3d(0, 0, kHoverAltitude_m);
     const Eigen::Vector3d axis = (slot - Eigen::Vector3d(0, 0, kHoverAltitude_m)).normalized();
     const auto arr = [](const Eigen::Vector3d& v) { return std::array<double, 3>{v.x(), v.y(), v.z()}; };
