@@ -24,29 +24,32 @@ struct Reference {
   bool feasible = false;
 };
 
+// The 1-assembly's margin with each slot's candidate in it (candidate_of_slot), the faulty ones'
+// rotors failed or derated: computed directly from the hover problem.
+double margin_with(const std::vector<int>& candidate_of_slot, std::span<const FaultyModule> faulty) {
+  assembly::HoverProblem p = assembly::fault_analysis_problem(assembly::ModuleSpec{}, 1);
+  std::vector<int> failed;
+  for (int s = 0; s < 4; ++s)
+    for (const FaultyModule& f : faulty) {
+      if (f.module != candidate_of_slot[static_cast<std::size_t>(s)]) continue;
+      for (int k = 0; k < 4; ++k) {
+        if (f.thrust_factor[static_cast<std::size_t>(k)] == 0.0) failed.push_back(4 * s + k);
+        else p.max_thrust_N[static_cast<std::size_t>(4 * s + k)] *= f.thrust_factor[static_cast<std::size_t>(k)];
+      }
+    }
+  return assembly::control_margin(p, failed);
+}
+
 Reference exhaustive(const Eigen::MatrixXd& cost, std::span<const FaultyModule> faulty, double share) {
-  const assembly::HoverProblem base = assembly::fault_analysis_problem(assembly::ModuleSpec{}, 1);
-  const double healthy = assembly::control_margin(base, {});
+  const double healthy = assembly::control_margin(assembly::fault_analysis_problem(assembly::ModuleSpec{}, 1), {});
   const int candidates = static_cast<int>(cost.cols());
   std::vector<int> pick(static_cast<std::size_t>(candidates));
   std::iota(pick.begin(), pick.end(), 0);
   Reference best;
   do {
-    assembly::HoverProblem p = base;
-    std::vector<int> failed;
     double total = 0;
-    for (int s = 0; s < 4; ++s) {
-      const int c = pick[static_cast<std::size_t>(s)];
-      total += cost(s, c);
-      for (const FaultyModule& f : faulty) {
-        if (f.module != c) continue;
-        for (int k = 0; k < 4; ++k) {
-          if (f.thrust_factor[static_cast<std::size_t>(k)] == 0.0) failed.push_back(4 * s + k);
-          else p.max_thrust_N[static_cast<std::size_t>(4 * s + k)] *= f.thrust_factor[static_cast<std::size_t>(k)];
-        }
-      }
-    }
-    const double margin = assembly::control_margin(p, failed);
+    for (int s = 0; s < 4; ++s) total += cost(s, pick[static_cast<std::size_t>(s)]);
+    const double margin = margin_with(pick, faulty);
     if (margin < share * healthy) continue;
     const double tie = best.feasible ? 1e-9 * std::max(1.0, std::abs(best.margin)) : 0.0;
     if (!best.feasible || margin > best.margin + tie) {
@@ -56,20 +59,6 @@ Reference exhaustive(const Eigen::MatrixXd& cost, std::span<const FaultyModule> 
     }
   } while (std::next_permutation(pick.begin(), pick.end()));
   return best;
-}
-
-// The chosen assignment's own margin, recomputed from its slots.
-double margin_of(const Assignment& a, std::span<const FaultyModule> faulty) {
-  assembly::HoverProblem p = assembly::fault_analysis_problem(assembly::ModuleSpec{}, 1);
-  std::vector<int> failed;
-  for (int s = 0; s < 4; ++s)
-    for (const FaultyModule& f : faulty)
-      if (f.module == a.candidate_of_slot[static_cast<std::size_t>(s)])
-        for (int k = 0; k < 4; ++k) {
-          if (f.thrust_factor[static_cast<std::size_t>(k)] == 0.0) failed.push_back(4 * s + k);
-          else p.max_thrust_N[static_cast<std::size_t>(4 * s + k)] *= f.thrust_factor[static_cast<std::size_t>(k)];
-        }
-  return assembly::control_margin(p, failed);
 }
 
 TEST(FaultAwareAssignment, MatchesExhaustiveEnumerationWithOneAndTwoFaultyModulesAndASpare) {
@@ -95,7 +84,7 @@ TEST(FaultAwareAssignment, MatchesExhaustiveEnumerationWithOneAndTwoFaultyModule
         if (!ref.feasible) continue;
         EXPECT_NEAR(a.margin, ref.margin, 1e-9) << faulty_count << " faulty, " << candidates << " candidates, trial " << trial;
         EXPECT_NEAR(a.assignment.total_cost, ref.cost, 1e-9) << faulty_count << " faulty, trial " << trial;
-        EXPECT_NEAR(margin_of(a.assignment, faulty), a.margin, 1e-12);
+        EXPECT_NEAR(margin_with(a.assignment.candidate_of_slot, faulty), a.margin, 1e-12);
         EXPECT_LE(a.margin, a.healthy_margin + 1e-12);  // equal where the derated rotor is off the binding facet
         const auto& slots = a.assignment.candidate_of_slot;
         spare_used += std::any_of(faulty.begin(), faulty.end(), [&](const FaultyModule& f) {
@@ -108,15 +97,20 @@ TEST(FaultAwareAssignment, MatchesExhaustiveEnumerationWithOneAndTwoFaultyModule
   EXPECT_GT(spare_used, 0);
 }
 
+// One candidate, `module`, with all four rotors off.
+std::vector<FaultyModule> dead_module(int module) {
+  FaultyModule f;
+  f.module = module;
+  f.thrust_factor = {0.0, 0.0, 0.0, 0.0};
+  return {f};
+}
+
 TEST(FaultAwareAssignment, ADeadModuleGoesToTheOneSlotWhereTheAssemblyStillHovers) {
   // A module with all four rotors off in a 1-assembly of exactly four candidates: it must take a
   // slot, and only the top one (slot 3) leaves the assembly able to hover (analyze hover: the
   // three lower modules' four rotors are each fatal, the top module's leave 0.93 of the margin).
   Eigen::MatrixXd cost = Eigen::MatrixXd::Ones(4, 4);
-  FaultyModule dead;
-  dead.module = 2;
-  dead.thrust_factor = {0.0, 0.0, 0.0, 0.0};
-  const std::vector<FaultyModule> faulty{dead};
+  const std::vector<FaultyModule> faulty = dead_module(2);
   const FaultAwareAssignment a = fault_aware_assignment(assembly::ModuleSpec{}, 1, cost, faulty, 0.25);
   ASSERT_TRUE(a.assignment.feasible);
   EXPECT_EQ(a.assignment.candidate_of_slot[3], 2);
@@ -138,10 +132,7 @@ TEST(FaultAwareAssignment, LevelTwoPutsADeadModuleWhereTheMarginIsHighest) {
   // 1-assembly, flown alone before the last docking, keeps a quarter of a healthy one's margin,
   // and there the finished margin chosen is the largest (each slot's computed directly).
   const Eigen::MatrixXd cost = Eigen::MatrixXd::Ones(16, 16);
-  FaultyModule f;
-  f.module = 5;
-  f.thrust_factor = {0.0, 0.0, 0.0, 0.0};
-  const std::vector<FaultyModule> faulty{f};
+  const std::vector<FaultyModule> faulty = dead_module(5);
   const FaultAwareAssignment a = fault_aware_assignment(assembly::ModuleSpec{}, 2, cost, faulty, 0.25);
   ASSERT_TRUE(a.assignment.feasible);
   EXPECT_EQ(a.placements, 17);  // 16 slots and the spare's option (no spare here: not admissible)
