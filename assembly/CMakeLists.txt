@@ -5,6 +5,7 @@ add_library(ftasim_assembly STATIC
   module_parts.cpp
   mass_properties.cpp
   fractal.cpp
+  docking_pair.cpp
   assembly_mass.cpp
   rotor_set.cpp
   disks.cpp
