@@ -106,6 +106,7 @@ FaultAwareAssignment fault_aware_assignment(const assembly::ModuleSpec& spec, in
           return;
     }
     const double margin = margins.margin(level, derated_in_group(level, 0));
+    if (margin < min_margin_share * best.healthy_margin) return;  // the finished one (a lone module at level 0)
     const double tie = best.assignment.feasible ? 1e-9 * std::max(1.0, std::abs(best_margin)) : 0.0;
     if (margin < best_margin - tie) return;
     // The healthy candidates on the free slots, optimally.

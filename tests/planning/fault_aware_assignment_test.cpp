@@ -158,5 +158,20 @@ TEST(FaultAwareAssignment, LevelTwoPutsADeadModuleWhereTheMarginIsHighest) {
   EXPECT_EQ(a.assignment.total_cost, 16.0);
 }
 
+// A level-0 target is one module: a faulty candidate takes it only if it keeps its share alone
+// (a lone Tetracopter with a rotor off cannot hover at all), else a healthy spare does.
+TEST(FaultAwareAssignment, ALoneModuleTargetTakesTheHealthyCandidate) {
+  FaultyModule weak;
+  weak.module = 0;
+  weak.thrust_factor = {1.0, 0.0, 1.0, 1.0};
+  const std::vector<FaultyModule> faulty{weak};
+  Eigen::MatrixXd cost(1, 2);
+  cost << 1.0, 5.0;  // the faulty one is the cheaper
+  const FaultAwareAssignment a = fault_aware_assignment(assembly::ModuleSpec{}, 0, cost, faulty, 0.25);
+  ASSERT_TRUE(a.assignment.feasible);
+  EXPECT_EQ(a.assignment.candidate_of_slot[0], 1);
+  EXPECT_FALSE(fault_aware_assignment(assembly::ModuleSpec{}, 0, Eigen::MatrixXd::Ones(1, 1), faulty, 0.25).assignment.feasible);
+}
+
 }  // namespace
 }  // namespace ftasim::planning
