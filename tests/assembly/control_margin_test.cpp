@@ -8,19 +8,12 @@
 #include <Eigen/LU>
 #include <gtest/gtest.h>
 
-#include "assembly/assembly_mass.h"
 #include "assembly/module_spec.h"
 
 namespace ftasim::assembly {
 namespace {
 
-constexpr double kG_m_s2 = 9.80665;
-
-HoverProblem problem_of_level(int level) {
-  ModuleSpec spec;
-  const AssemblyMass mass = assembly_mass(spec, level);
-  return hover_problem(assembly_rotors(spec, level), mass.total.com_m, spec.rotor, mass.total.mass_kg * kG_m_s2);
-}
+HoverProblem problem_of_level(int level) { return fault_analysis_problem(ModuleSpec{}, level); }
 
 // Four rotors make a parallelotope {C t : 0 <= t <= max}: its facets are t_j = 0 and t_j = max_j,
 // and G's distance to the hyperplane (C^-1 x)_j = const is |(C^-1 G)_j - const| / |row j of C^-1|.

@@ -14,8 +14,6 @@
 namespace ftasim::assembly {
 namespace {
 
-constexpr double kG_m_s2 = 9.80665;
-
 struct Case {
   ModuleSpec spec;
   AssemblyMass mass;
@@ -30,7 +28,7 @@ Case make_case(int level) {
   c.mass = assembly_mass(c.spec, level);
   c.rotors = assembly_rotors(c.spec, level);
   const RotorSpec& r = c.spec.rotor;
-  c.problem = hover_problem(c.rotors, c.mass.total.com_m, r, c.mass.total.mass_kg * kG_m_s2);
+  c.problem = fault_analysis_problem(c.spec, level);
   c.b = effectiveness_matrix(c.rotors, c.mass.total.com_m, r.k_thrust_N_per_rad2s2, r.k_drag_Nm_per_rad2s2);
   return c;
 }

@@ -42,6 +42,17 @@ FaultSpec off_at(double t_s, std::vector<int> rotors, FaultDetection detection =
   return f;
 }
 
+// `count` rotors drawn from the seed go off at a time drawn in [from_s, to_s], known at once.
+FaultSpec random_off(double from_s, double to_s, int count) {
+  FaultSpec f;
+  f.random_time = true;
+  f.from_s = from_s;
+  f.to_s = to_s;
+  f.pick = FaultPick::Random;
+  f.random = count;
+  return f;
+}
+
 // Index in the bank of the rotor with this flat id.
 std::size_t bank_index(const Simulation& sim, int flat) {
   const auto ids = sim.rotors().rotor_id();
@@ -224,13 +235,7 @@ TEST(SimulationFaults, ADetectedDegradedRotorIsAllocatedItsReducedThrust) {
 
 TEST(SimulationFaults, SeededDrawsFollowTheDocumentedGeneratorAndTheSeed) {
   scenario::Scenario s = hovering_level1(3.0);
-  FaultSpec f;
-  f.random_time = true;
-  f.from_s = 0.5;
-  f.to_s = 1.5;
-  f.pick = FaultPick::Random;
-  f.random = 3;
-  s.faults = {f};
+  s.faults = {random_off(0.5, 1.5, 3)};
   const auto drawn = [&](std::uint64_t seed) {
     scenario::Scenario x = s;
     x.sim.seed = seed;
@@ -258,13 +263,7 @@ TEST(SimulationFaults, SeededDrawsFollowTheDocumentedGeneratorAndTheSeed) {
 
 TEST(SimulationFaults, ASavedStateBetweenFaultAndDetectionContinuesIdentically) {
   scenario::Scenario s = hovering_level1(3.0);
-  FaultSpec late;
-  late.random_time = true;
-  late.from_s = 1.5;
-  late.to_s = 2.0;
-  late.pick = FaultPick::Random;
-  late.random = 2;
-  s.faults = {off_at(1.0, {3}, FaultDetection::Delayed, 0.5), late};
+  s.faults = {off_at(1.0, {3}, FaultDetection::Delayed, 0.5), random_off(1.5, 2.0, 2)};
   const ScenarioSections sections = {{"all", 1}};
   Simulation original(s);
   while (original.time_s() < 1.2 - 1e-9) original.step();
