@@ -6,6 +6,7 @@ add_library(ftasim_assembly STATIC
   mass_properties.cpp
   fractal.cpp
   docking_pair.cpp
+  flight_spline.cpp
   assembly_mass.cpp
   rotor_set.cpp
   disks.cpp

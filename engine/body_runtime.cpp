@@ -43,7 +43,23 @@ BodyDesign make_body_design(const scenario::Scenario& scenario, const scenario::
   else
     b.pid.emplace(scenario.controller.pid, b.model.mass_kg(), b.model.mass_G.inertia_kgm2, control_dt_s);
   b.allocator.emplace(std::move(effectiveness));
+  if (init.path == scenario::Path::Spline && !init.waypoints.empty()) b.spline.emplace(flight_spline_of(init));
   return b;
+}
+
+assembly::FlightSpline flight_spline_of(const scenario::InitialBody& init) {
+  std::vector<double> t;
+  std::vector<Eigen::Vector4d> p;
+  // From the start pose at t = 0 (level, its start yaw), unless the first waypoint is at 0.
+  if (init.waypoints.empty() || init.waypoints.front().t_s > 0.0) {
+    t.push_back(0.0);
+    p.emplace_back(init.position_m[0], init.position_m[1], init.position_m[2], init.rpy_deg[2]);
+  }
+  for (const scenario::Waypoint& w : init.waypoints) {
+    t.push_back(w.t_s);
+    p.emplace_back(w.position_m[0], w.position_m[1], w.position_m[2], w.yaw_deg);
+  }
+  return assembly::FlightSpline(t, p);
 }
 
 BodyWork make_body_work(const BodyDesign& b) {
@@ -114,6 +130,29 @@ bool guide_body(const BodyDesign& b, BodyFlight& flight, double t_s) {
   }
   const bool changed = i != flight.waypoint || !flight.setpoint_set;
   const bool first = i == BodyFlight::kNoWaypoint;
+  if (spec.path == scenario::Path::Spline) {
+    // Along the spline: position, velocity and acceleration from the curve until its last knot,
+    // then the last waypoint holds.
+    if (!b.spline) {  // no waypoints: the start pose holds
+      if (!changed) return false;
+      flight.setpoint = hold_setpoint(spec, start_waypoint(spec));
+      flight.waypoint = i;
+      flight.setpoint_set = true;
+      return false;
+    }
+    if (!changed && t_s >= b.spline->end_s()) return false;  // holding the last waypoint
+    const assembly::FlightSpline::Sample x = b.spline->at(t_s);
+    Setpoint& sp = flight.setpoint;
+    sp.guidance = spec.guidance;
+    sp.position_W = x.value.head<3>();
+    sp.velocity_W = x.rate.head<3>();
+    sp.acceleration_W = x.accel.head<3>();
+    sp.yaw_rad = x.value[3] / kRadToDeg;
+    sp.attitude_WB = rotation_from_rpy_deg({0.0, 0.0, x.value[3]});
+    flight.waypoint = i;
+    flight.setpoint_set = true;
+    return changed && !first;
+  }
   if (spec.path == scenario::Path::Steps) {
     if (!changed) return false;  // the setpoint holds
     flight.setpoint = hold_setpoint(spec, first ? start_waypoint(spec) : wps[i]);

@@ -8,6 +8,7 @@
 #include <Eigen/Core>
 
 #include "assembly/allocation.h"
+#include "assembly/flight_spline.h"
 #include "engine/body_id.h"
 #include "engine/body_model.h"
 #include "engine/body_state.h"
@@ -35,6 +36,8 @@ struct BodyDesign {
   std::optional<assembly::Allocator> allocator;
   std::optional<CascadedPid> pid;     // the controller: one of these two
   std::optional<LqrController> lqr;
+  // `path: spline`: the curve through the start pose and the waypoints (compiled with the body).
+  std::optional<assembly::FlightSpline> spline;
 
   std::size_t rotor_count() const { return rotor_end - rotor_begin; }
 };
@@ -82,6 +85,9 @@ BodyState initial_state(const BodyModel& model, const scenario::InitialBody& ini
 
 // A body's design: appends its rotors to `rotors` and builds its allocator and the scenario's
 // controller (PID or LQR) for a control period of control_dt_s. Its id is left to the caller.
+// The spline a `path: spline` body flies: its start pose at t = 0 (unless its first waypoint is
+// at 0), then its waypoints' positions and yaws at their times (docs/scenarios.md).
+assembly::FlightSpline flight_spline_of(const scenario::InitialBody& init);
 BodyDesign make_body_design(const scenario::Scenario& scenario, const scenario::InitialBody& init, BodyModel model,
                             int world_index, RotorBank& rotors, double control_dt_s);
 // Its control scratch, sized for its rotors.

@@ -50,7 +50,12 @@ enum class Guidance { Position, Attitude };
 // minimum-jerk profile s = 10 u^3 - 15 u^4 + 6 u^5 of the segment's time fraction u: it starts
 // and stops with zero velocity and acceleration (1.875 times the mean speed at mid-segment),
 // so a body arrives without the overshoot a linear path's velocity step causes.
-enum class Path { Steps, Linear, Smooth };
+// Spline: through all its waypoints (and the start pose at t = 0) on one clamped C2 cubic
+// spline (assembly/flight_spline.h) without stopping at them: it starts from rest, stops only at
+// the last waypoint and where a waypoint repeats the one before (a stop held until the repeat),
+// and its velocity and acceleration are fed forward as a smooth path's. Position guidance only.
+// The planner's transfers are written as spline paths.
+enum class Path { Steps, Linear, Smooth, Spline };
 
 // One body at the start: an assembled `level`-assembly made of modules
 // first_module .. first_module + 4^level - 1 (first_module a multiple of 4^level),

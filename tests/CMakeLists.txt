@@ -17,6 +17,7 @@ add_executable(assembly_tests
   assembly/control_margin_test.cpp
   assembly/fatal_failures_test.cpp
   assembly/docking_pair_test.cpp
+  assembly/flight_spline_test.cpp
 )
 target_link_libraries(assembly_tests PRIVATE ftasim_assembly GTest::gtest_main)
 gtest_discover_tests(assembly_tests PROPERTIES LABELS "assembly" DISCOVERY_TIMEOUT 60)

@@ -110,6 +110,42 @@ TEST(GuideBody, SmoothPathFollowsTheMinimumJerkProfile) {
   EXPECT_EQ(b.flight.setpoint.velocity_W, Eigen::Vector3d::Zero());
 }
 
+TEST(GuideBody, SplinePathFliesItsCurveThroughTheWaypointsAndHoldsTheLast) {
+  const scenario::InitialBody spec = two_segments(Path::Spline);
+  Guided b = runtime(spec);
+  b.design.spline.emplace(flight_spline_of(spec));
+  const assembly::FlightSpline& curve = *b.design.spline;
+  ASSERT_EQ(curve.knots(), 3u);  // the start pose at 0, then both waypoints
+  EXPECT_EQ(curve.values()[0], Eigen::Vector4d(0.0, 0.0, 1.0, 0.0));
+  EXPECT_EQ(curve.values()[2], Eigen::Vector4d(0.5, 1.0, 2.0, 450.0));
+  for (const double t : {0.0, 0.7, 1.3, 2.6, 3.9}) {
+    EXPECT_EQ(guide_body(b, t), false) << t;
+    const auto x = curve.at(t);
+    EXPECT_EQ(b.flight.setpoint.position_W, Eigen::Vector3d(x.value.head<3>())) << t;
+    EXPECT_EQ(b.flight.setpoint.velocity_W, Eigen::Vector3d(x.rate.head<3>())) << t;
+    EXPECT_EQ(b.flight.setpoint.acceleration_W, Eigen::Vector3d(x.accel.head<3>())) << t;
+    EXPECT_DOUBLE_EQ(b.flight.setpoint.yaw_rad, x.value[3] * kDeg) << t;
+    if (t == 1.3) break;  // the waypoint at 2 s takes over next
+  }
+  // Waypoint 0 takes over as the reference passes it, still moving (the spline does not stop).
+  EXPECT_TRUE(guide_body(b, 2.0));
+  EXPECT_EQ(b.flight.waypoint, 0u);
+  EXPECT_EQ(b.flight.setpoint.position_W, Eigen::Vector3d(0.5, 0.0, 1.0));
+  EXPECT_GT(b.flight.setpoint.velocity_W.norm(), 0.2);
+  EXPECT_FALSE(guide_body(b, 3.0));
+  EXPECT_EQ(b.flight.setpoint.position_W, Eigen::Vector3d(curve.at(3.0).value.head<3>()));
+  // After the last waypoint: it holds, at rest.
+  EXPECT_TRUE(guide_body(b, 4.0));
+  EXPECT_EQ(b.flight.waypoint, 1u);
+  for (const double t : {4.5, 100.0}) {
+    EXPECT_FALSE(guide_body(b, t));
+    EXPECT_EQ(b.flight.setpoint.position_W, Eigen::Vector3d(0.5, 1.0, 2.0)) << t;
+    EXPECT_EQ(b.flight.setpoint.velocity_W, Eigen::Vector3d::Zero()) << t;
+    EXPECT_EQ(b.flight.setpoint.acceleration_W, Eigen::Vector3d::Zero()) << t;
+    EXPECT_DOUBLE_EQ(b.flight.setpoint.yaw_rad, 450.0 * kDeg) << t;
+  }
+}
+
 TEST(GuideBody, LinearPathAdvancesOverSkippedWaypoints) {
   // A guidance call may come after several waypoints' times: it lands on the right segment.
   const scenario::InitialBody spec = two_segments(Path::Linear);
@@ -300,6 +336,50 @@ TEST(GuideBody, SmoothApproachArrivesWithoutTheLinearOvershoot) {
   EXPECT_LT(smooth.overshoot_m, 0.005);
   EXPECT_LT(smooth.final_error_m, 0.005);
   EXPECT_LT(smooth.max_speed_m_s, 0.2);  // 1.875 x 0.1 m/s at mid-way, tracked
+}
+
+// ---- closed loop: a tour through five waypoints, spline against linear ----
+
+// The largest distance of a Tetracopter from its reference point over the tour's moving part
+// (from 0.5 s to the last waypoint), flying the waypoints with `path`; `reference` gives the
+// reference position at t.
+template <class Reference>
+double tour_tracking_error_m(Path path, Reference reference) {
+  scenario::Scenario s;
+  scenario::InitialBody b;
+  b.position_m = {0.0, 0.0, 3.0};
+  b.path = path;
+  b.waypoints = {Waypoint{2.0, {1.0, 0.0, 3.0}, 0.0, {}}, Waypoint{3.5, {2.0, 1.0, 3.0}, 30.0, {}},
+                 Waypoint{5.0, {2.0, 2.0, 3.5}, 60.0, {}}, Waypoint{7.0, {1.0, 3.0, 3.5}, 90.0, {}},
+                 Waypoint{9.0, {0.0, 2.0, 3.0}, 90.0, {}}};
+  s.initial = {b};
+  s.sim.duration_s = 9.0;
+  Simulation sim(s);
+  double worst = 0.0;
+  while (!sim.finished()) {
+    sim.step();
+    const double t = sim.time_s();
+    if (t >= 0.5) worst = std::max(worst, (sim.body_position_W(0) - reference(s.initial[0], t)).norm());
+  }
+  EXPECT_EQ(sim.status(), engine::RunStatus::Ok);
+  return worst;
+}
+
+TEST(GuideBody, SplineTourIsTrackedCloserThanTheSameTourFlownLinear) {
+  // The spline's velocity and acceleration are continuous and fed forward: the body follows the
+  // curve within a few centimetres at about 1 m/s (measured: 1 to 3 cm along the way, 5.2 cm at
+  // worst in the last second's braking to the stop). The linear path turns its velocity at once
+  // at each waypoint, and the body cuts the corners by more.
+  const double spline = tour_tracking_error_m(Path::Spline, [](const scenario::InitialBody& spec, double t) {
+    return Eigen::Vector3d(flight_spline_of(spec).at(t).value.head<3>());
+  });
+  const double linear = tour_tracking_error_m(Path::Linear, [](const scenario::InitialBody& spec, double t) {
+    Guided g = runtime(spec);
+    engine::guide_body(g.design, g.flight, t);
+    return g.flight.setpoint.position_W;
+  });
+  EXPECT_LT(spline, 0.06);
+  EXPECT_GT(linear, 2.0 * spline);
 }
 
 }  // namespace

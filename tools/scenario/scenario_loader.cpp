@@ -270,9 +270,12 @@ std::vector<InitialBody> read_initial(MapReader& root, const assembly::ModuleSpe
     m.read("velocity_m_s", body.velocity_m_s, ranges::kVelocity);
     m.read("angular_velocity_rad_s", body.angular_velocity_rad_s, ranges::kAngularVelocity);
     m.read("guidance", body.guidance, {{"position", Guidance::Position}, {"attitude", Guidance::Attitude}});
-    m.read("path", body.path, {{"steps", Path::Steps}, {"linear", Path::Linear}, {"smooth", Path::Smooth}});
+    m.read("path", body.path,
+           {{"steps", Path::Steps}, {"linear", Path::Linear}, {"smooth", Path::Smooth}, {"spline", Path::Spline}});
     const std::optional<Value> waypoints = m.get("waypoints");  // read below, once the body's keys are known good
     m.finish();  // before the block checks: a misspelt "level" would make them misleading
+    if (body.path == Path::Spline && body.guidance == Guidance::Attitude)
+      m.fail("path", "a spline path flies positions and yaw: it needs `guidance: position`");
     const int size = modules_in(body.level);
     if (body.first_module % size != 0)  // aligned and below total, so the whole block fits
       m.expected("first_module", fmt::format("a multiple of {} (a level-{} body starts at a multiple of 4^{})",

@@ -58,7 +58,9 @@ const char* representation_word(Representation r) { return r == Representation::
 
 const char* guidance_word(Guidance g) { return g == Guidance::Attitude ? "attitude" : "position"; }
 
-const char* path_word(Path p) { return p == Path::Linear ? "linear" : p == Path::Smooth ? "smooth" : "steps"; }
+const char* path_word(Path p) {
+  return p == Path::Linear ? "linear" : p == Path::Smooth ? "smooth" : p == Path::Spline ? "spline" : "steps";
+}
 
 const char* controller_word(ControllerType c) { return c == ControllerType::Lqr ? "lqr" : "pid"; }
 

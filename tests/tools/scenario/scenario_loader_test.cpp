@@ -901,7 +901,7 @@ TEST(ScenarioLoader, GuidanceIsPositionOrAttitude) {
             "x.yaml:3:5: initial[0].guidance: expected one of position, attitude, got 1");
 }
 
-TEST(ScenarioLoader, PathIsStepsLinearOrSmooth) {
+TEST(ScenarioLoader, PathIsStepsLinearSmoothOrSpline) {
   const Scenario s = parse_scenario(kHead + R"(assembly: {level: 1}
 initial:
   - {first_module: 0, path: linear, waypoints: [{t_s: 5, position_m: [0.5, 0, 1]}]}
@@ -916,12 +916,16 @@ initial:
   EXPECT_EQ(s.initial[2].guidance, Guidance::Attitude);
   EXPECT_EQ(s.initial[3].path, Path::Smooth);
   EXPECT_EQ(parse_scenario(kHead, "x.yaml").initial[0].path, Path::Steps);  // the default
-  EXPECT_EQ(error_of(kHead + "initial:\n  - path: spline\n"),
-            "x.yaml:3:5: initial[0].path: expected one of steps, linear, smooth, got \"spline\"");
+  EXPECT_EQ(parse_scenario(kHead + "initial:\n  - path: spline\n", "x.yaml").initial[0].path, Path::Spline);
+  EXPECT_EQ(error_of(kHead + "initial:\n  - path: splines\n"),
+            "x.yaml:3:5: initial[0].path: expected one of steps, linear, smooth, spline, got \"splines\"");
   EXPECT_EQ(error_of(kHead + "initial:\n  - path: Linear\n"),
-            "x.yaml:3:5: initial[0].path: expected one of steps, linear, smooth, got \"Linear\"");
+            "x.yaml:3:5: initial[0].path: expected one of steps, linear, smooth, spline, got \"Linear\"");
   EXPECT_EQ(error_of(kHead + "initial:\n  - {position_m: [0, 0, 1], path: [linear]}\n"),
-            "x.yaml:3:29: initial[0].path: expected one of steps, linear, smooth, got a list");
+            "x.yaml:3:29: initial[0].path: expected one of steps, linear, smooth, spline, got a list");
+  // A spline flies positions: not with attitude guidance.
+  EXPECT_EQ(error_of(kHead + "initial:\n  - {guidance: attitude,\n     path: spline}\n"),
+            "x.yaml:4:6: initial[0].path: a spline path flies positions and yaw: it needs `guidance: position`");
   EXPECT_EQ(error_of(kHead + "initial:\n  - pth: linear\n"),
             "x.yaml:3:5: initial[0]: unknown key \"pth\"; did you mean \"path\"?");
 }

@@ -222,18 +222,19 @@ TEST(ScenarioWriter, PathRoundTrips) {
   const Scenario loaded = parse_scenario(
       "format: ftasim/1\nassembly: {level: 1}\ninitial:\n  - {first_module: 0, path: linear, waypoints: [{t_s: 5}]}\n"
       "  - {first_module: 1, position_m: [3, 0, 1], guidance: attitude, path: smooth}\n"
-      "  - {first_module: 2, position_m: [-3, 0, 1], path: steps}\n  - {first_module: 3, position_m: [0, 3, 1]}\n",
+      "  - {first_module: 2, position_m: [-3, 0, 1], path: steps}\n  - {first_module: 3, position_m: [0, 3, 1], path: spline}\n",
       "p.yaml");
   const std::string text = resolved_yaml(loaded);
   for (const char* line : {"    guidance: position\n    path: linear\n    waypoints:\n",
                            "    guidance: attitude\n    path: smooth\n    waypoints: []\n",
-                           "    guidance: position\n    path: steps\n    waypoints: []\n"})
+                           "    guidance: position\n    path: steps\n    waypoints: []\n",
+                           "    guidance: position\n    path: spline\n    waypoints: []\n"})
     EXPECT_NE(text.find(line), std::string::npos) << line << "\nin\n" << text;
   const Scenario again = parse_scenario(text, loaded.source);
   EXPECT_EQ(again.initial[0].path, Path::Linear);
   EXPECT_EQ(again.initial[1].path, Path::Smooth);
   EXPECT_EQ(again.initial[2].path, Path::Steps);
-  EXPECT_EQ(again.initial[3].path, Path::Steps);
+  EXPECT_EQ(again.initial[3].path, Path::Spline);
   EXPECT_EQ(again, loaded);
   EXPECT_EQ(resolved_yaml(again), text);
   // The default is written too (the resolved file shows every key).
