@@ -234,6 +234,39 @@ struct SimSpec {
   bool operator==(const SimSpec&) const = default;
 };
 
+// A static obstacle of the field (`obstacles:`): a box (its centre, its full lengths along its own
+// axes, turned by yaw_deg about the vertical) or a vertical cylinder (its centre, radius and
+// height). Bodies collide with it as with the ground; the planner keeps clear of it.
+enum class ObstacleShape { Box, Cylinder };
+struct Obstacle {
+  ObstacleShape shape = ObstacleShape::Box;
+  std::array<double, 3> centre_m = {0.0, 0.0, 0.0};
+  std::array<double, 3> size_m = {1.0, 1.0, 1.0};  // box
+  double yaw_deg = 0.0;                           // box
+  double radius_m = 0.5;                          // cylinder
+  double height_m = 1.0;                          // cylinder
+
+  bool operator==(const Obstacle&) const = default;
+};
+
+// The planner's settings (`planning:`, docs/scenarios.md): which OMPL planner, how many of its
+// iterations a query may take (a count, never a wall time, so that a plan does not depend on the
+// machine), the clearance kept beyond each body's bounding sphere, the transfers' speed and
+// acceleration limits, the staging stand-off (none: docking.standoff_m) and the final approach's
+// speed along the slot axis.
+enum class Planner { RrtConnect, RrtStar };
+struct PlanningSpec {
+  Planner planner = Planner::RrtConnect;
+  int iterations = 20000;
+  double clearance_m = 0.15;
+  double max_speed_m_s = 1.0;
+  double max_acceleration_m_s2 = 1.0;
+  std::optional<double> standoff_m;
+  double approach_speed_m_s = 0.1;
+
+  bool operator==(const PlanningSpec&) const = default;
+};
+
 struct OutputsSpec {
   std::string dir = "out";  // used when the command line gives no --out
 

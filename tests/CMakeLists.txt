@@ -25,6 +25,9 @@ gtest_discover_tests(assembly_tests PROPERTIES LABELS "assembly" DISCOVERY_TIMEO
 add_executable(planning_tests
   planning/assignment_test.cpp
   planning/fault_aware_assignment_test.cpp
+  planning/airspace_test.cpp
+  planning/transfer_timing_test.cpp
+  planning/transfer_planner_test.cpp
 )
 target_link_libraries(planning_tests PRIVATE ftasim_planning GTest::gtest_main)
 gtest_discover_tests(planning_tests PROPERTIES LABELS "planning" DISCOVERY_TIMEOUT 60)

@@ -42,6 +42,11 @@ ADAPTER_ENGINE_HEADERS = {
 }
 # The adapter's public face: Bullet-free, the one adapter header the rest may include.
 ADAPTER_PUBLIC = ("physics_world.h",)
+# planning/ decides on assembly/'s math and OMPL: of the engine it reads only the Spec's plain
+# types (engine/scenario.h: obstacles, planning settings) and the simulator's one documented
+# generator (engine/random_stream.h, header-only), and nothing of Bullet, TBB, EGL or tools/.
+PLANNING_ENGINE_HEADERS = {"engine/scenario.h", "engine/random_stream.h"}
+PLANNING_FORBIDDEN = re.compile(r"^(tbb/|oneapi/|EGL/|GLES\d*/|GL/|tools/)")
 # The replay leaf includes only its own headers and the Spec's constants (engine/scenario.h,
 # header-only: replay_file.cpp bounds a replay's level by scenario::kMaxLevel).
 REPLAY_EXTRA = {"engine/scenario.h"}
@@ -95,6 +100,10 @@ def check_includes(root, adapter_dir, replay_headers):
                 out.append(f"{where}: outside the adapter only {', '.join(sorted(adapter_public))} may be included")
             if under(rel, "assembly") and ASSEMBLY_FORBIDDEN.match(inc):
                 out.append(f"{where}: assembly/ includes only Eigen, the standard library and itself")
+            if under(rel, "planning") and (PLANNING_FORBIDDEN.match(inc) or
+                                           (inc.startswith("engine/") and inc not in PLANNING_ENGINE_HEADERS)):
+                out.append(f"{where}: planning/ includes only assembly/, OMPL, Eigen, the standard library, itself "
+                           f"and {', '.join(sorted(PLANNING_ENGINE_HEADERS))}")
             if in_adapter and inc.startswith("engine/") and not under(inc, adapter_dir) and inc not in ADAPTER_ENGINE_HEADERS:
                 out.append(f"{where}: the adapter reads only the engine's data headers "
                            f"({', '.join(sorted(ADAPTER_ENGINE_HEADERS))})")
@@ -149,6 +158,8 @@ def self_test():
         "engine/replay_file.cpp": '#include "engine/replay_file.h"\n#include "engine/scenario.h"\n',
         "tests/engine/bullet/t.cpp": "#include <BulletDynamics/Featherstone/btMultiBody.h>\n",
         "tools/render/r.cpp": '#include "engine/replay_file.h"\n#include "tools/render/scene.h"\n',
+        "planning/p.cpp": '#include <ompl/base/State.h>\n#include "assembly/fractal.h"\n#include "engine/scenario.h"\n'
+                          '#include "engine/random_stream.h"\n#include "planning/q.h"\n',
     }
     planted = {
         "a Bullet header in the engine": ("engine/docking.cpp", "#include <BulletDynamics/Featherstone/btMultiBody.h>\n"),
@@ -165,6 +176,10 @@ def self_test():
         "the adapter in the renderer's tests": ("tests/tools/render/z_test.cpp", '#include "engine/bullet/physics_world.h"\n'),
         "tools in the renderer": ("tools/render/z.h", '#include "tools/scenario/scenario_loader.h"\n'),
         "the engine in the replay leaf": ("engine/replay_file.cpp", '#include "engine/recorder.h"\n'),
+        "the engine in planning": ("planning/p.cpp", '#include "engine/simulation.h"\n'),
+        "TBB in planning": ("planning/p.h", "#include <oneapi/tbb/parallel_for.h>\n"),
+        "tools in planning": ("planning/p.h", '#include "tools/scenario/scenario_loader.h"\n'),
+        "Bullet in planning": ("planning/p.cpp", "#include <btBulletDynamicsCommon.h>\n"),
     }
 
     def run(files):
