@@ -34,7 +34,8 @@ constexpr PhiloxCounter philox4x32_10(PhiloxCounter c, PhiloxKey k) {
 // one purpose never changes another's. The values are part of the documented generator
 // (docs/architecture.md): never renumber one.
 enum class RandomPurpose : std::uint32_t {
-  Faults = 1,  // rotor-fault times and rotors (scenario `faults`)
+  Faults = 1,    // rotor-fault times and rotors (scenario `faults`)
+  Planning = 2,  // the seed of each OMPL query of a self-assembly plan, in the plan's order
 };
 
 // Draw n of purpose p under seed s is the n-th 64-bit word of the sequence

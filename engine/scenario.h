@@ -16,9 +16,20 @@ inline constexpr int kMaxLevel = 6;  // 4^6 modules, 16 384 rotors
 
 enum class Representation { Collapsed, Links };  // one body with a compound collider, or one multibody
 
+// Where the target assembly is to be (`assembly.goal`): its geometric centre and heading. With a
+// goal the scenario is a self-assembly: the planner assigns the modules to the slots and flies
+// them there (planning/assembly_plan.h).
+struct GoalSpec {
+  std::array<double, 3> position_m = {0.0, 0.0, 3.0};
+  double yaw_deg = 0.0;
+
+  bool operator==(const GoalSpec&) const = default;
+};
+
 struct AssemblySpec {
   int level = 0;  // the target assembly: 4^level modules
   Representation representation = Representation::Collapsed;
+  std::optional<GoalSpec> goal;
 
   bool operator==(const AssemblySpec&) const = default;
 };
@@ -63,6 +74,8 @@ enum class Path { Steps, Linear, Smooth, Spline };
 struct InitialBody {
   int level = 0;
   int first_module = 0;
+  // `first_module: free` (self-assembly only): the planner chooses the module's slot.
+  bool free_slot = false;
   std::array<double, 3> position_m = {0.0, 0.0, 0.0};  // geometric centre of the body, world frame
   std::array<double, 3> rpy_deg = {0.0, 0.0, 0.0};     // roll, pitch, yaw (Z-Y-X)
   std::array<double, 3> velocity_m_s = {0.0, 0.0, 0.0};         // world frame
@@ -287,6 +300,7 @@ struct Scenario {
   DockingSpec docking;
   SimSpec sim;
   OutputsSpec outputs;
+  PlanningSpec planning;  // read and written only with assembly.goal
 
   bool operator==(const Scenario&) const = default;
 };

@@ -64,7 +64,7 @@ double Airspace::static_distance_m(const Eigen::Vector3d& p) const {
 }
 
 bool Airspace::overlaps(const Reservation& r, const Window& w) const {
-  if (r.owner == w.owner || (w.also_ignore >= 0 && r.owner == w.also_ignore)) return false;
+  if (w.ignores(r.owner)) return false;
   return r.begin_s <= w.end_s && w.begin_s <= r.end_s;
 }
 

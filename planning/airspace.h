@@ -24,12 +24,14 @@ struct Reservation {
   std::vector<Eigen::Vector3d> centres;
 };
 
-// The time window [begin_s, end_s] of a query and whose reservations it ignores (its own, and
-// for a final approach the receiving body's).
+// The time window [begin_s, end_s] of a query and whose reservations it ignores: owners
+// ignore_first .. ignore_first + ignore_count - 1 (its own; a group's, which are its modules'
+// consecutive ids; for a final approach the whole group it joins).
 struct Window {
   double begin_s = 0.0, end_s = 0.0;
-  int owner = -1;
-  int also_ignore = -1;
+  int ignore_first = -1;
+  int ignore_count = 0;
+  bool ignores(int owner) const { return owner >= ignore_first && owner - ignore_first < ignore_count; }
 };
 
 class Airspace {
@@ -38,6 +40,9 @@ class Airspace {
   Airspace(std::vector<scenario::Obstacle> obstacles, Eigen::Vector3d bounds_min_m, Eigen::Vector3d bounds_max_m);
 
   void reserve(Reservation r);
+  // Ends reservation i at end_s (a provisional one, reserved until further notice, once its
+  // body is known to leave).
+  void end_reservation(std::size_t i, double end_s) { reservations_[i].end_s = end_s; }
   const std::vector<Reservation>& reservations() const { return reservations_; }
   const std::vector<scenario::Obstacle>& obstacles() const { return obstacles_; }
   const Eigen::Vector3d& bounds_min_m() const { return lo_; }

@@ -51,8 +51,9 @@ void quiet_ompl() {
   std::call_once(once, [] { ompl::msg::setLogLevel(ompl::msg::LOG_NONE); });
 }
 
-// The planner keeps this much more clearance than the check of the flown curve asks for: the
-// timed curve cuts each corner by up to about 8 cm (planning/transfer_timing.h).
+// The planner keeps this much more clearance than the check of the flown curve asks for (the
+// timed curve cuts each corner by up to about 8 cm, planning/transfer_timing.h), tapered to
+// none at the transfer's ends (planning_clearance).
 constexpr double kPlanInflation_m = 0.1;
 // Spacing of the checks along a straight segment and OMPL's motion checks.
 constexpr double kMotionCheck_m = 0.02;
@@ -63,11 +64,21 @@ constexpr double kWaitMargin_s = 0.05;
 // OMPL's extension step.
 constexpr double kRange_m = 1.5;
 
-bool segment_free(const Airspace& air, const Eigen::Vector3d& a, const Eigen::Vector3d& b, double radius, double clearance,
-                  const Window& w) {
+// The clearance the planner keeps at p: the full inflation away from the transfer's ends,
+// tapering to none at them (a staging point may lie just at the clearance from its group).
+constexpr double kTaper_m = 0.5;
+double planning_clearance(const TransferRequest& req, double clearance, const Eigen::Vector3d& p) {
+  const double near = std::min((p - req.start_m).norm(), (p - req.goal_m).norm());
+  return clearance + kPlanInflation_m * std::min(1.0, near / kTaper_m);
+}
+
+bool segment_free(const Airspace& air, const TransferRequest& req, double clearance, const Window& w) {
+  const Eigen::Vector3d a = req.start_m, b = req.goal_m;
   const int n = std::max(1, static_cast<int>(std::ceil((b - a).norm() / kMotionCheck_m)));
-  for (int k = 0; k <= n; ++k)
-    if (!air.free(a + (b - a) * (static_cast<double>(k) / n), radius, clearance, w)) return false;
+  for (int k = 0; k <= n; ++k) {
+    const Eigen::Vector3d p = a + (b - a) * (static_cast<double>(k) / n);
+    if (!air.free(p, req.radius_m, planning_clearance(req, clearance, p), w)) return false;
+  }
   return true;
 }
 
@@ -87,10 +98,10 @@ std::optional<std::vector<Eigen::Vector3d>> ompl_path(const Airspace& air, const
   space->setStateSamplerAllocator(
       [seed](const ob::StateSpace* s) -> ob::StateSamplerPtr { return std::make_shared<SeededSampler>(s, seed); });
   auto si = std::make_shared<ob::SpaceInformation>(space);
-  const double radius = req.radius_m;
-  si->setStateValidityChecker([&air, &w, radius, clearance](const ob::State* s) {
+  si->setStateValidityChecker([&air, &w, &req, clearance](const ob::State* s) {
     const double* v = s->as<ob::RealVectorStateSpace::StateType>()->values;
-    return air.free(Eigen::Vector3d(v[0], v[1], v[2]), radius, clearance, w);
+    const Eigen::Vector3d p(v[0], v[1], v[2]);
+    return air.free(p, req.radius_m, planning_clearance(req, clearance, p), w);
   });
   si->setStateValidityCheckingResolution(std::min(1.0, kMotionCheck_m / space->getMaximumExtent()));
   si->setup();
@@ -138,7 +149,7 @@ std::optional<std::vector<Eigen::Vector3d>> ompl_path(const Airspace& air, const
 std::optional<double> next_release_s(const Airspace& air, const Window& w, double after) {
   std::optional<double> best;
   for (const Reservation& r : air.reservations()) {
-    if (r.owner == w.owner || (w.also_ignore >= 0 && r.owner == w.also_ignore)) continue;
+    if (w.ignores(r.owner)) continue;
     if (r.begin_s > w.end_s || r.end_s < w.begin_s || r.end_s <= after) continue;
     if (!best || r.end_s < *best) best = r.end_s;
   }
@@ -155,7 +166,7 @@ double polyline_length(const std::vector<Eigen::Vector3d>& p) {
 
 double first_conflict_s(const Airspace& airspace, const TimedCurve& curve, const TransferRequest& request,
                         double clearance_m, double window_begin_s, double window_end_s) {
-  const Window w{window_begin_s, window_end_s, request.owner, request.also_ignore};
+  const Window w{window_begin_s, window_end_s, request.ignore_first, request.ignore_count};
   const double t0 = curve.begin_s(), t1 = curve.end_s();
   const int n = static_cast<int>(std::ceil((t1 - t0) / kCurveCheckStep_s));
   for (int k = 0; k <= n; ++k) {
@@ -181,7 +192,6 @@ Reservation transfer_reservation(const Transfer& transfer, int owner, double rad
 Transfer plan_transfer(const Airspace& airspace, const TransferRequest& req, const scenario::PlanningSpec& settings) {
   Transfer out;
   const double clearance = settings.clearance_m;
-  const double plan_clearance = clearance + kPlanInflation_m;
   const TimingLimits limits{settings.max_speed_m_s, settings.max_acceleration_m_s2};
   const double direct_m = (req.goal_m - req.start_m).norm();
   if (!(direct_m > 1e-9)) {
@@ -205,17 +215,17 @@ Transfer plan_transfer(const Airspace& airspace, const TransferRequest& req, con
     double horizon = depart + 1.5 * direct_s + 2.0;
     bool wait = false;
     for (int widen = 0; widen < 4 && !wait; ++widen) {
-      const Window w{depart, horizon, req.owner, req.also_ignore};
+      const Window w{depart, horizon, req.ignore_first, req.ignore_count};
       std::vector<Eigen::Vector3d> poly;
       std::string planner = "straight";
       if (!airspace.free(req.start_m, req.radius_m, clearance, w) || !airspace.free(req.goal_m, req.radius_m, clearance, w)) {
         wait = true;  // someone holds the start or the goal in this window
         break;
       }
-      if (segment_free(airspace, req.start_m, req.goal_m, req.radius_m, plan_clearance, w)) {
+      if (segment_free(airspace, req, clearance, w)) {
         poly = direct;
       } else {
-        auto found = ompl_path(airspace, req, settings, w, plan_clearance, out.iterations);
+        auto found = ompl_path(airspace, req, settings, w, clearance, out.iterations);
         if (!found) {
           wait = true;
           break;
@@ -252,7 +262,7 @@ Transfer plan_transfer(const Airspace& airspace, const TransferRequest& req, con
       wait = true;
     }
     // Wait for the next reservation in the way to end, and try again.
-    const std::optional<double> release = next_release_s(airspace, Window{depart, horizon, req.owner, req.also_ignore}, depart);
+    const std::optional<double> release = next_release_s(airspace, Window{depart, horizon, req.ignore_first, req.ignore_count}, depart);
     if (!release) {
       out.why = "no free path within " + std::to_string(settings.iterations) + " iterations, and nothing in the way to wait for";
       return out;

@@ -14,8 +14,10 @@
 namespace ftasim::planning {
 
 struct TransferRequest {
-  int owner = 0;  // the body (its reservations do not block it)
-  int also_ignore = -1;  // another body's reservations not to avoid (a final approach's receiver)
+  // Whose reservations do not block it: owners ignore_first .. + ignore_count - 1 (the body's
+  // own; a group's: its modules' ids).
+  int ignore_first = 0;
+  int ignore_count = 1;
   Eigen::Vector3d start_m = Eigen::Vector3d::Zero(), goal_m = Eigen::Vector3d::Zero();
   double start_yaw_deg = 0.0, goal_yaw_deg = 0.0;
   double radius_m = 0.5;          // the body's bounding sphere
@@ -50,8 +52,8 @@ inline constexpr double kCurveCheckStep_s = 0.05;
 // airspace (it is only read).
 Transfer plan_transfer(const Airspace& airspace, const TransferRequest& request, const scenario::PlanningSpec& settings);
 
-// The volume the transfer holds: its body's sphere along the curve's 0.05 s samples over
-// [depart_s, arrive_s].
+// The volume the transfer holds for `owner`: its body's sphere along the curve's 0.05 s samples
+// over [depart_s, arrive_s].
 Reservation transfer_reservation(const Transfer& transfer, int owner, double radius_m);
 
 // Whether every 0.05 s sample of the curve over [begin, end] is free for the request's body in

@@ -48,7 +48,7 @@ void place_knots(std::span<const Eigen::Vector3d> poly, double spacing, double c
     // The straight part from a to b (a is already in when k > 0 and an arc ended there).
     const double len = (b - a).norm();
     const int pieces = std::max(1, static_cast<int>(std::ceil(len / spacing)));
-    for (int i = 1; i <= pieces; ++i) add(a + (b - a) * (static_cast<double>(i) / pieces), kStraight);
+    for (int i = 1; i <= pieces; ++i) add(i == pieces ? b : Eigen::Vector3d(a + (b - a) * (static_cast<double>(i) / pieces)), kStraight);
     if (k + 1 == m - 1) break;
     if (arm[k + 1] == 0.0) continue;  // the vertex itself is b
     // The arc round vertex k + 1, from b (tangent to dir) to the next segment's start.

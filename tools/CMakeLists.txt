@@ -9,6 +9,8 @@ add_library(ftasim_tools STATIC
   scenario/scenario_writer.cpp
   scenario/scenario_digest.cpp
   scenario/rotor_commands_csv.cpp
+  plan/scenario_plan.cpp
+  cli/plan_command.cpp
   output/output_folder.cpp
   cli/interrupt.cpp
   cli/run_progress.cpp
@@ -27,7 +29,7 @@ add_library(ftasim_tools STATIC
 # profile.json names the version and build type of the binary that timed the run.
 set_source_files_properties(cli/run_profile.cpp PROPERTIES COMPILE_DEFINITIONS
   "FTASIM_VERSION=\"${PROJECT_VERSION}\";FTASIM_BUILD_TYPE=\"$<CONFIG>\"")
-target_link_libraries(ftasim_tools PUBLIC ftasim_engine ftasim_assembly ftasim_render yaml-cpp CLI11::CLI11 nlohmann_json::nlohmann_json fmt::fmt)
+target_link_libraries(ftasim_tools PUBLIC ftasim_engine ftasim_assembly ftasim_planning ftasim_render yaml-cpp CLI11::CLI11 nlohmann_json::nlohmann_json fmt::fmt)
 # MuJoCo 2.2.2, the baseline of `ftasim bench`; its headers stay inside tools/bench/mujoco_scene.cpp
 # (an imported target: they are system headers, so its warnings stay out of ours).
 # Debian's config also names /usr/include/libqhull_r/ (from libqhull-dev, which mujoco.h never

@@ -13,6 +13,7 @@ int main(int argc, char** argv) {
   app.require_subcommand(1);
   Action action;
   add_run_command(app, action);
+  add_plan_command(app, action);
   add_analyze_commands(app, action);
   add_replay_commands(app, action);
   add_bench_commands(app, action);

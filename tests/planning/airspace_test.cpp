@@ -120,14 +120,15 @@ TEST(Airspace, AReservationBlocksOnlyWindowsThatOverlapItAndNotItsOwner) {
   r.centres = {Eigen::Vector3d(3, -3, 2), Eigen::Vector3d(3, 3, 2)};  // a swept segment
   air.reserve(r);
   const Eigen::Vector3d beside(4.1, 0.0, 2.0);  // 1.1 m from the segment: 0.1 short of 0.5 + 0.5 + 0.15
-  EXPECT_FALSE(air.free(beside, 0.5, 0.15, Window{7.0, 9.0, 1}));
-  EXPECT_FALSE(air.free(beside, 0.5, 0.15, Window{0.0, 5.0, 1}));  // touching windows overlap
-  EXPECT_TRUE(air.free(beside, 0.5, 0.15, Window{0.0, 4.9, 1}));
-  EXPECT_TRUE(air.free(beside, 0.5, 0.15, Window{8.1, 20.0, 1}));
-  EXPECT_TRUE(air.free(beside, 0.5, 0.15, Window{6.0, 7.0, 2}));      // its own
-  EXPECT_TRUE(air.free(beside, 0.5, 0.15, Window{6.0, 7.0, 1, 2}));   // ignored (a final approach's receiver)
-  EXPECT_TRUE(air.free(Eigen::Vector3d(4.2, 0, 2), 0.5, 0.15, Window{7.0, 9.0, 1}));
-  EXPECT_EQ(air.blocking(beside, 0.5, 0.15, Window{7.0, 9.0, 1}), std::vector<int>{0});
+  EXPECT_FALSE(air.free(beside, 0.5, 0.15, Window{7.0, 9.0, 1, 1}));
+  EXPECT_FALSE(air.free(beside, 0.5, 0.15, Window{0.0, 5.0, 1, 1}));  // touching windows overlap
+  EXPECT_TRUE(air.free(beside, 0.5, 0.15, Window{0.0, 4.9, 1, 1}));
+  EXPECT_TRUE(air.free(beside, 0.5, 0.15, Window{8.1, 20.0, 1, 1}));
+  EXPECT_TRUE(air.free(beside, 0.5, 0.15, Window{6.0, 7.0, 2, 1}));   // its own
+  EXPECT_TRUE(air.free(beside, 0.5, 0.15, Window{6.0, 7.0, 0, 4}));   // a group's, owners 0..3
+  EXPECT_FALSE(air.free(beside, 0.5, 0.15, Window{6.0, 7.0, 3, 4}));  // owners 3..6
+  EXPECT_TRUE(air.free(Eigen::Vector3d(4.2, 0, 2), 0.5, 0.15, Window{7.0, 9.0, 1, 1}));
+  EXPECT_EQ(air.blocking(beside, 0.5, 0.15, Window{7.0, 9.0, 1, 1}), std::vector<int>{0});
   EXPECT_NEAR(air.reservation_distance_m(air.reservations()[0], beside), 0.6, 1e-12);
 }
 

@@ -24,7 +24,7 @@ Airspace open_field(std::vector<scenario::Obstacle> obstacles = {}) {
 
 TransferRequest request(Eigen::Vector3d from, Eigen::Vector3d to, int owner = 0, std::uint32_t seed = 11) {
   TransferRequest r;
-  r.owner = owner;
+  r.ignore_first = owner;
   r.start_m = from;
   r.goal_m = to;
   r.radius_m = 0.35;

@@ -19,5 +19,6 @@ void add_analyze_commands(CLI::App& app, Action& action);
 void add_replay_commands(CLI::App& app, Action& action);
 void add_bench_commands(CLI::App& app, Action& action);
 void add_render_command(CLI::App& app, Action& action);
+void add_plan_command(CLI::App& app, Action& action);
 
 }  // namespace ftasim::cli

@@ -25,6 +25,7 @@
 #include "tools/output/json_eigen.h"
 #include "tools/output/output_folder.h"
 #include "engine/scenario.h"
+#include "tools/plan/scenario_plan.h"
 #include "tools/scenario/scenario_digest.h"
 #include "tools/scenario/scenario_loader.h"
 #include "tools/scenario/scenario_writer.h"
@@ -101,8 +102,18 @@ int run(const RunOptions& o) {
     std::cerr << engine::printable("ftasim: --seed: " + scenario::seed_error_message(*o.seed)) << '\n';
     return kExitBadInput;
   }
-  scenario::Scenario s = scenario::load_scenario(o.scenario_path);
-  if (seed) s.sim.seed = *seed;
+  scenario::Scenario loaded = scenario::load_scenario(o.scenario_path);
+  if (seed) loaded.sim.seed = *seed;
+  // A self-assembly is planned first, then its plan flies (planned.yaml: the same flight).
+  std::optional<plan::PlannedScenario> planned;
+  if (loaded.assembly.goal) {
+    planned = plan::plan_scenario(loaded);
+    if (!planned->plan.planned) {
+      std::cerr << engine::printable(fmt::format("ftasim run: {}: no plan: {}", o.scenario_path, planned->plan.why)) << '\n';
+      return kExitFailure;
+    }
+  }
+  scenario::Scenario& s = planned ? planned->scripted : loaded;
   std::optional<int> threads = default_thread_count();
   if (o.threads && !(threads = parse_thread_count(*o.threads))) {
     std::cerr << engine::printable("ftasim: --threads: " + thread_count_error(*o.threads)) << '\n';
@@ -149,7 +160,7 @@ int run(const RunOptions& o) {
     return kExitBadInput;
   }
   // Everything is computed before the first byte is written: a rejected scenario leaves no outputs.
-  const std::string resolved = scenario::resolved_yaml(s);
+  const std::string resolved = scenario::resolved_yaml(loaded);
   const std::string model =
       model_summary(s).dump(2, ' ', false, nlohmann::json::error_handler_t::replace) + "\n";
   const engine::ScenarioSections sections = scenario::scenario_sections(s);
@@ -189,6 +200,10 @@ int run(const RunOptions& o) {
   engine::RunRecorder recorder(dir, sim);
   recorder.add_file("scenario.resolved.yaml", resolved);
   recorder.add_file("model.json", model);
+  if (planned) {
+    recorder.add_file("plan.json", plan::plan_json(loaded, *planned).dump(2, ' ', false, nlohmann::json::error_handler_t::replace) + "\n");
+    recorder.add_file("planned.yaml", scenario::resolved_yaml(s));
+  }
   // A run's first row is its start; a continued run's, the state's time if a row falls there
   // (the rows after it are those the saved run wrote).
   if (!o.from_state || sim.record_due()) recorder.record(sim);
@@ -241,8 +256,8 @@ int run(const RunOptions& o) {
   }
   fmt::print("status {} after {:.9g} s: position error {:.4f} m, max tilt {:.2f} deg\n", summary["status"].get<std::string>(),
              sim.time_s(), summary["final_position_error_m"].get<double>(), summary["max_tilt_deg"].get<double>());
-  fmt::print("outputs in {}/: summary.json timeseries.csv events.jsonl replay.ftr scenario.resolved.yaml model.json{}\n",
-             engine::printable(dir), o.profile ? " profile.json" : "");
+  fmt::print("outputs in {}/: summary.json timeseries.csv events.jsonl replay.ftr scenario.resolved.yaml model.json{}{}\n",
+             engine::printable(dir), planned ? " plan.json planned.yaml" : "", o.profile ? " profile.json" : "");
   if (o.profile) fmt::print("{}", profile_table(profile));
   return kExitOk;
 }

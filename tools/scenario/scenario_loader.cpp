@@ -84,6 +84,10 @@ constexpr Range kSubRate{1e-3, 1e6, "Hz"};  // control_rate_hz, record_rate_hz (
 // Steps of a run: Simulation counts them in an int64 and takes time as steps * dt, exact while
 // the count is exactly a double.
 constexpr double kMaxSteps = 9007199254740992.0;  // 2^53
+constexpr Range kClearance{0.0, 10.0, "m"};
+constexpr Range kPlanSpeed{0.01, 20.0, "m/s"};
+constexpr Range kPlanAcceleration{0.01, 20.0, "m/s^2"};
+constexpr Range kStandoff{0.05, 20.0, "m"};
 }  // namespace ranges
 
 void read_geometry(MapReader& m, assembly::GeometrySpec& g) {
@@ -170,10 +174,37 @@ void read_module(MapReader& m, assembly::ModuleSpec& spec) {
   m.section("tube", [&](MapReader& r) { read_tube(r, spec.tube); });
 }
 
+void read_goal(MapReader& m, GoalSpec& g) {
+  m.read("position_m", g.position_m, ranges::kPosition);
+  m.read("yaw_deg", g.yaw_deg, ranges::kAttitude);
+}
+
 void read_assembly(MapReader& m, AssemblySpec& a) {
   m.read("level", a.level, 0, kMaxLevel);
   m.read("representation", a.representation,
          {{"collapsed", Representation::Collapsed}, {"links", Representation::Links}});
+  if (m.has("goal")) {
+    a.goal.emplace();
+    m.section("goal", [&](MapReader& r) { read_goal(r, *a.goal); });
+  }
+  m.finish();
+  if (a.goal && a.level < 1) m.fail("goal", "a self-assembly needs a target of level 1 or more (assembly.level)");
+}
+
+// The planner's settings (self-assembly only).
+void read_planning(MapReader& m, PlanningSpec& p, const DockingSpec& docking) {
+  m.read("planner", p.planner, {{"rrtconnect", Planner::RrtConnect}, {"rrtstar", Planner::RrtStar}});
+  m.read("iterations", p.iterations, 1, 10000000, "OMPL iterations per query");
+  m.read("clearance_m", p.clearance_m, ranges::kClearance);
+  m.read("max_speed_m_s", p.max_speed_m_s, ranges::kPlanSpeed);
+  m.read("max_acceleration_m_s2", p.max_acceleration_m_s2, ranges::kPlanAcceleration);
+  double standoff = docking.standoff_m;
+  if (m.read("standoff_m", standoff, ranges::kStandoff)) p.standoff_m = standoff;
+  m.read("approach_speed_m_s", p.approach_speed_m_s, NumberRule::Positive);
+  m.finish();
+  if (!(p.approach_speed_m_s < docking.capture_closing_speed_m_s))
+    m.expected("approach_speed_m_s", fmt::format("a speed below docking.capture_closing_speed_m_s ({} m/s)",
+                                                 number_text(docking.capture_closing_speed_m_s)));
 }
 
 // A body's scripted reference. Omitted fields are filled in from the body's start (so that the
@@ -246,8 +277,9 @@ std::array<double, 3> start_position_m(const std::optional<Value>& position, con
 // The bodies at the start: aligned blocks of modules that together make the assembly once each.
 // `places` gets where each body is reported (its position_m, else its entry).
 std::vector<InitialBody> read_initial(MapReader& root, const assembly::ModuleSpec& module, int assembly_level,
-                                      std::vector<Place>& places) {
+                                      bool goal, std::vector<Place>& places) {
   const std::optional<Value> list = root.get("initial");
+  if (!list && goal) root.fail("initial", "a self-assembly (assembly.goal) lists its modules in `initial`");
   if (!list) {
     InitialBody whole;
     whole.level = assembly_level;
@@ -255,15 +287,25 @@ std::vector<InitialBody> read_initial(MapReader& root, const assembly::ModuleSpe
     places = {root.place()};
     return {whole};
   }
-  const int total = modules_in(assembly_level);
+  const std::vector<Value> items = list->items();
+  // With a goal every entry is one module, and there may be more than the target needs (spares).
+  const int total = goal ? std::max(modules_in(assembly_level), static_cast<int>(items.size())) : modules_in(assembly_level);
   std::vector<int> owner(static_cast<std::size_t>(total), -1);  // which body holds each module
   std::vector<InitialBody> bodies;
-  const std::vector<Value> items = list->items();
   for (std::size_t i = 0; i < items.size(); ++i) {
     MapReader m(items[i]);
     InitialBody body;
-    m.read("level", body.level, 0, assembly_level, "the assembly's level");
-    m.read("first_module", body.first_module, 0, total - 1, module_count_note(assembly_level));
+    m.read("level", body.level, 0, goal ? 0 : assembly_level,
+           goal ? "a self-assembly's modules start apart: level 0" : "the assembly's level");
+    if (const std::optional<Value> first = m.get("first_module")) {
+      if (first->node().IsScalar() && first->node().Scalar() == "free") {
+        if (!goal) first->fail("`free` needs assembly.goal: the planner assigns the slots of a self-assembly");
+        body.free_slot = true;
+        body.first_module = -1;
+      } else {
+        body.first_module = static_cast<int>(first->integer(0, total - 1, goal ? "the modules' count less one" : module_count_note(assembly_level)));
+      }
+    }
     const std::optional<Value> position = m.get("position_m");
     m.read("on_ground", body.on_ground, {{"true", true}, {"false", false}});
     m.read("rpy_deg", body.rpy_deg, ranges::kAttitude);
@@ -277,6 +319,13 @@ std::vector<InitialBody> read_initial(MapReader& root, const assembly::ModuleSpe
     if (body.path == Path::Spline && body.guidance == Guidance::Attitude)
       m.fail("path", "a spline path flies positions and yaw: it needs `guidance: position`");
     const int size = modules_in(body.level);
+    if (body.free_slot) {
+      body.position_m = start_position_m(position, module, body);
+      if (waypoints && !waypoints->items().empty()) m.fail("waypoints", "a module the planner flies (first_module: free) has no waypoints of its own");
+      bodies.push_back(body);
+      places.push_back(m.place("position_m"));
+      continue;
+    }
     if (body.first_module % size != 0)  // aligned and below total, so the whole block fits
       m.expected("first_module", fmt::format("a multiple of {} (a level-{} body starts at a multiple of 4^{})",
                                              size, body.level, body.level));
@@ -297,6 +346,12 @@ std::vector<InitialBody> read_initial(MapReader& root, const assembly::ModuleSpe
     if (waypoints) body.waypoints = read_waypoints(*waypoints, body);
     bodies.push_back(body);
     places.push_back(m.place("position_m"));
+  }
+  if (goal) {
+    if (static_cast<int>(items.size()) < modules_in(assembly_level))
+      list->fail(fmt::format("a level-{} self-assembly needs at least {} modules, {} listed", assembly_level,
+                             modules_in(assembly_level), items.size()));
+    return bodies;  // the planner gives the free ones the ids nobody took
   }
   for (int id = 0; id < total; ++id)
     if (owner[static_cast<std::size_t>(id)] < 0)
@@ -563,7 +618,7 @@ Scenario read_root(const YAML::Node& root_node, const std::string& file) {
   // a wrong level in `initial`, and "fromat" as a missing format. Every section listed here is
   // read below (the loader test reads a file that has them all).
   for (const char* key : {"name", "description", "module", "assembly", "initial", "payloads", "faults", "controller",
-                          "docking", "sim", "outputs"})
+                          "docking", "planning", "sim", "outputs"})
     root.has(key);
   root.finish();
   root.require("format");
@@ -572,21 +627,35 @@ Scenario read_root(const YAML::Node& root_node, const std::string& file) {
   root.section("module", [&](MapReader& m) { read_module(m, s.module); });
   root.section("assembly", [&](MapReader& m) { read_assembly(m, s.assembly); });
   std::vector<Place> body_places;
-  s.initial = read_initial(root, s.module, s.assembly.level, body_places);
+  s.initial = read_initial(root, s.module, s.assembly.level, s.assembly.goal.has_value(), body_places);
+  // A self-assembly's module ids are the planner's: payloads and faults by module id do not
+  // apply to it.
   s.payloads = read_payloads(root, s.assembly.level);
   s.faults = read_faults(root, s.module, s.assembly.level);
+  if (s.assembly.goal)
+    for (const auto& [key, given] : {std::pair{"payloads", !s.payloads.empty()}, std::pair{"faults", !s.faults.empty()}})
+      if (given)
+        root.fail(key, fmt::format("`{}` names modules by id, which a self-assembly's planner assigns (assembly.goal)", key));
   root.section("controller", [&](MapReader& m) { read_controller(m, s.controller); });
   root.section("docking", [&](MapReader& m) { read_docking(m, s.docking); });
+  if (root.has("planning") && !s.assembly.goal)
+    root.fail("planning", "the planner's settings need assembly.goal (a self-assembly)");
+  root.section("planning", [&](MapReader& m) { read_planning(m, s.planning, s.docking); });
   root.section("sim", [&](MapReader& m) { read_sim(m, s.sim, file, s.assembly.level); });
   root.section("outputs", [&](MapReader& m) { read_outputs(m, s.outputs); });
   root.finish();
   // Whether an LQR exists depends on the weights and on each body together (a spread of about
   // 1e4 between the Bryson sizes already puts slow modes too near the imaginary axis to
   // separate): design it here, so that a hopeless set of weights is an error at its key.
+  // A module the planner places gets its slot later; its body is the same wherever it goes, so
+  // the checks below compile it under its entry's index.
+  Scenario placed = s;
+  for (std::size_t b = 0; b < placed.initial.size(); ++b)
+    if (placed.initial[b].free_slot) placed.initial[b].first_module = static_cast<int>(b);
   if (s.controller.type == ControllerType::Lqr)
     for (std::size_t b = 0; b < s.initial.size(); ++b) {
       try {
-        engine::design_body_lqr(s, engine::compile_body(s, s.initial[b]));
+        engine::design_body_lqr(placed, engine::compile_body(placed, placed.initial[b]));
       } catch (const std::invalid_argument& e) {
         root.fail("controller", fmt::format("the LQR weights give no stabilising gain for initial[{}] ({}); bring the "
                                             "controller.lqr sizes closer together",
@@ -595,7 +664,7 @@ Scenario read_root(const YAML::Node& root_node, const std::string& file) {
     }
   // Last, as the simulation would build them: bodies inside the ground or each other would fly
   // on from there (a body 5 m under the ground flew "ok" under it).
-  const std::vector<engine::InitialOverlap> overlaps = engine::initial_overlaps(s);
+  const std::vector<engine::InitialOverlap> overlaps = engine::initial_overlaps(placed);
   if (!overlaps.empty()) {
     const engine::InitialOverlap& o = overlaps.front();
     const Place where = body_places[static_cast<std::size_t>(o.body)];

@@ -180,10 +180,18 @@ std::string resolved_yaml(const Scenario& s) {
   o.line(0, "assembly:");
   o.integer(1, "level", s.assembly.level);
   o.word(1, "representation", representation_word(s.assembly.representation));
+  if (s.assembly.goal) {
+    o.line(1, "goal:");
+    o.list(2, "position_m", s.assembly.goal->position_m);
+    o.number(2, "yaw_deg", s.assembly.goal->yaw_deg);
+  }
   o.line(0, s.initial.empty() ? "initial: []" : "initial:");
   for (const InitialBody& b : s.initial) {
     o.integer(1, "- level", b.level);
-    o.integer(2, "first_module", b.first_module);
+    if (b.free_slot)
+      o.word(2, "first_module", "free");
+    else
+      o.integer(2, "first_module", b.first_module);
     o.list(2, "position_m", b.position_m);
     o.list(2, "rpy_deg", b.rpy_deg);
     o.list(2, "velocity_m_s", b.velocity_m_s);
@@ -235,6 +243,19 @@ std::string resolved_yaml(const Scenario& s) {
   }
   write_controller(o, s.controller);
   write_docking(o, s.docking);
+  if (s.assembly.goal) {  // the planner's settings: a self-assembly's only
+    o.line(0, "planning:");
+    o.word(1, "planner", s.planning.planner == Planner::RrtStar ? "rrtstar" : "rrtconnect");
+    o.integer(1, "iterations", s.planning.iterations);
+    o.number(1, "clearance_m", s.planning.clearance_m);
+    o.number(1, "max_speed_m_s", s.planning.max_speed_m_s);
+    o.number(1, "max_acceleration_m_s2", s.planning.max_acceleration_m_s2);
+    if (s.planning.standoff_m)
+      o.number(1, "standoff_m", *s.planning.standoff_m);
+    else
+      o.line(1, "# standoff_m: docking.standoff_m");
+    o.number(1, "approach_speed_m_s", s.planning.approach_speed_m_s);
+  }
   o.line(0, "sim:");
   o.number(1, "duration_s", s.sim.duration_s);
   o.number(1, "physics_rate_hz", s.sim.physics_rate_hz);

@@ -1409,3 +1409,72 @@ TEST(ScenarioLoaderFaults, EachBadEntryNamesItsKey) {
 
 }  // namespace
 }  // namespace ftasim::scenario
+
+namespace ftasim::scenario {
+namespace {
+
+// ---- self-assembly: assembly.goal, first_module: free, planning ----
+
+const std::string kGoal = "format: ftasim/1\nassembly: {level: 1, goal: {position_m: [1, 2, 3], yaw_deg: 30}}\n";
+const std::string kFour =
+    "initial:\n"
+    "  - {first_module: free, on_ground: true, position_m: [-2, -2]}\n"
+    "  - {first_module: free, on_ground: true, position_m: [2, -2]}\n"
+    "  - {first_module: 2, on_ground: true, position_m: [2, 2]}\n"
+    "  - {first_module: free, position_m: [-2, 2, 1.5]}\n";
+
+TEST(ScenarioLoader, AGoalMakesASelfAssemblyOfFreeModules) {
+  const Scenario s = parse_scenario(kGoal + kFour + "planning: {planner: rrtstar, iterations: 500, clearance_m: 0.2, "
+                                                    "max_speed_m_s: 1.5, max_acceleration_m_s2: 0.8, standoff_m: 0.6, "
+                                                    "approach_speed_m_s: 0.08}\n",
+                                    "x.yaml");
+  ASSERT_TRUE(s.assembly.goal.has_value());
+  EXPECT_EQ(s.assembly.goal->position_m, (std::array<double, 3>{1, 2, 3}));
+  EXPECT_EQ(s.assembly.goal->yaw_deg, 30.0);
+  ASSERT_EQ(s.initial.size(), 4u);
+  EXPECT_TRUE(s.initial[0].free_slot);
+  EXPECT_FALSE(s.initial[2].free_slot);
+  EXPECT_EQ(s.initial[2].first_module, 2);
+  EXPECT_TRUE(s.initial[3].free_slot);
+  EXPECT_EQ(s.planning.planner, Planner::RrtStar);
+  EXPECT_EQ(s.planning.iterations, 500);
+  EXPECT_EQ(s.planning.clearance_m, 0.2);
+  EXPECT_EQ(s.planning.max_speed_m_s, 1.5);
+  EXPECT_EQ(s.planning.max_acceleration_m_s2, 0.8);
+  EXPECT_EQ(s.planning.standoff_m, 0.6);
+  EXPECT_EQ(s.planning.approach_speed_m_s, 0.08);
+  // The defaults, and more modules than the target needs (spares) are allowed.
+  const Scenario d = parse_scenario(kGoal + kFour + "  - {first_module: free, position_m: [0, 5, 1.5]}\n", "x.yaml");
+  EXPECT_EQ(d.initial.size(), 5u);
+  EXPECT_EQ(d.planning, PlanningSpec{});
+  EXPECT_FALSE(d.planning.standoff_m.has_value());
+}
+
+TEST(ScenarioLoader, SelfAssemblyRulesNameTheKey) {
+  EXPECT_EQ(error_of(kHead + "initial:\n  - {first_module: free}\n"),
+            "x.yaml:3:6: initial[0].first_module: `free` needs assembly.goal: the planner assigns the slots of a self-assembly");
+  EXPECT_EQ(error_of(kHead + "assembly: {goal: {position_m: [0, 0, 3]}}\n"),
+            "x.yaml:2:12: assembly.goal: a self-assembly needs a target of level 1 or more (assembly.level)");
+  EXPECT_EQ(error_of(kGoal), "x.yaml:1:1: initial: a self-assembly (assembly.goal) lists its modules in `initial`");
+  EXPECT_EQ(error_of(kGoal + "initial:\n  - {first_module: free}\n  - {first_module: free, position_m: [2, 0, 1]}\n"),
+            "x.yaml:3:1: initial: a level-1 self-assembly needs at least 4 modules, 2 listed");
+  EXPECT_EQ(error_of(kGoal + "initial:\n  - {level: 1}\n"),
+            "x.yaml:4:6: initial[0].level: expected 0 (a self-assembly's modules start apart: level 0), got 1");
+  EXPECT_EQ(error_of(kGoal + kFour + "  - {first_module: free, position_m: [0, 5, 1.5], waypoints: [{t_s: 1}]}\n"),
+            "x.yaml:8:51: initial[4].waypoints: a module the planner flies (first_module: free) has no waypoints of its own");
+  EXPECT_EQ(error_of(kHead + "planning: {iterations: 10}\n"),
+            "x.yaml:2:1: planning: the planner's settings need assembly.goal (a self-assembly)");
+  EXPECT_EQ(error_of(kGoal + kFour + "planning: {planner: bitstar}\n"),
+            "x.yaml:8:12: planning.planner: expected one of rrtconnect, rrtstar, got \"bitstar\"");
+  EXPECT_EQ(error_of(kGoal + kFour + "planning: {iterations: 0}\n"),
+            "x.yaml:8:12: planning.iterations: expected an integer from 1 to 10000000 (OMPL iterations per query), got 0");
+  EXPECT_EQ(error_of(kGoal + kFour + "planning: {approach_speed_m_s: 0.2}\n"),
+            "x.yaml:8:12: planning.approach_speed_m_s: expected a speed below docking.capture_closing_speed_m_s (0.15 m/s), got 0.2");
+  EXPECT_EQ(error_of(kGoal + kFour + "planning: {clerance_m: 0.2}\n"),
+            "x.yaml:8:12: planning: unknown key \"clerance_m\"; did you mean \"clearance_m\"?");
+  EXPECT_EQ(error_of(kGoal + kFour + "faults:\n  - {t_s: 1, module: 0, mode: off}\n"),
+            "x.yaml:8:1: faults: `faults` names modules by id, which a self-assembly's planner assigns (assembly.goal)");
+}
+
+}  // namespace
+}  // namespace ftasim::scenario

@@ -218,6 +218,25 @@ TEST(ScenarioWriter, FaultsRoundTrip) {
   EXPECT_NE(resolved_yaml(parse_scenario("format: ftasim/1\n", "m.yaml")).find("\nfaults: []\n"), std::string::npos);
 }
 
+TEST(ScenarioWriter, ASelfAssemblyRoundTripsWithItsGoalFreeModulesAndPlanning) {
+  const Scenario loaded = parse_scenario(
+      "format: ftasim/1\nassembly: {level: 1, goal: {position_m: [1, 2, 3], yaw_deg: 30}}\ninitial:\n"
+      "  - {first_module: free, on_ground: true, position_m: [-2, -2]}\n  - {first_module: free, position_m: [2, -2, 1]}\n"
+      "  - {first_module: 3, position_m: [2, 2, 1]}\n  - {first_module: free, position_m: [-2, 2, 1]}\n"
+      "planning: {planner: rrtstar, iterations: 321}\n",
+      "g.yaml");
+  const std::string text = resolved_yaml(loaded);
+  for (const char* line : {"  goal:\n    position_m: [1, 2, 3]\n    yaw_deg: 30\n", "    first_module: free\n",
+                           "    first_module: 3\n", "planning:\n  planner: rrtstar\n  iterations: 321\n",
+                           "  # standoff_m: docking.standoff_m\n"})
+    EXPECT_NE(text.find(line), std::string::npos) << line << "\nin\n" << text;
+  const Scenario again = parse_scenario(text, loaded.source);
+  EXPECT_EQ(again, loaded);
+  EXPECT_EQ(resolved_yaml(again), text);
+  // Without a goal there is no planning section.
+  EXPECT_EQ(resolved_yaml(parse_scenario("format: ftasim/1\n", "m.yaml")).find("planning:"), std::string::npos);
+}
+
 TEST(ScenarioWriter, PathRoundTrips) {
   const Scenario loaded = parse_scenario(
       "format: ftasim/1\nassembly: {level: 1}\ninitial:\n  - {first_module: 0, path: linear, waypoints: [{t_s: 5}]}\n"

@@ -1,0 +1,110 @@
+// A self-assembly scenario planned: candidates from `initial`, the scripted scenario and plan.json from the plan.
+#include "tools/plan/scenario_plan.h"
+
+#include <fmt/format.h>
+
+namespace ftasim::plan {
+
+namespace {
+const char* kind_word(planning::FlightKind k) {
+  return k == planning::FlightKind::TakeOff ? "take_off" : k == planning::FlightKind::Approach ? "approach" : "transfer";
+}
+}  // namespace
+
+planning::AssemblyProblem assembly_problem(const scenario::Scenario& s) {
+  planning::AssemblyProblem p;
+  p.module = s.module;
+  p.level = s.assembly.level;
+  const scenario::GoalSpec goal = s.assembly.goal.value_or(scenario::GoalSpec{});
+  p.goal_m = Eigen::Vector3d(goal.position_m[0], goal.position_m[1], goal.position_m[2]);
+  p.goal_yaw_deg = goal.yaw_deg;
+  for (const scenario::InitialBody& b : s.initial) {
+    planning::CandidateStart c;
+    c.position_m = Eigen::Vector3d(b.position_m[0], b.position_m[1], b.position_m[2]);
+    c.yaw_deg = b.rpy_deg[2];
+    c.on_ground = b.on_ground;
+    c.fixed_slot = b.free_slot ? -1 : b.first_module;
+    p.candidates.push_back(c);
+  }
+  p.planning = s.planning;
+  p.standoff_m = s.planning.standoff_m.value_or(s.docking.standoff_m);
+  p.seed = s.sim.seed;
+  // The field: everything the modules and the goal span, with room round it.
+  Eigen::Vector3d lo = p.goal_m, hi = p.goal_m;
+  for (const auto& c : p.candidates) lo = lo.cwiseMin(c.position_m), hi = hi.cwiseMax(c.position_m);
+  const double room = 10.0 + std::ldexp(1.0, s.assembly.level + 1);
+  p.field_min_m = Eigen::Vector3d(lo.x() - room, lo.y() - room, 0.0);
+  p.field_max_m = Eigen::Vector3d(hi.x() + room, hi.y() + room, hi.z() + room);
+  return p;
+}
+
+PlannedScenario plan_scenario(const scenario::Scenario& s) {
+  PlannedScenario out;
+  out.plan = planning::plan_assembly(assembly_problem(s));
+  if (!out.plan.planned) return out;
+  for (std::size_t c = 0; c < s.initial.size(); ++c)
+    if (out.plan.slot_of_candidate[c] < 0) {
+      out.plan.planned = false;
+      out.plan.why = fmt::format("initial[{}] is a spare: the plan leaves it out, and a flight with spares is not yet supported "
+                                 "(list exactly {} modules)",
+                                 c, 1 << (2 * s.assembly.level));
+      return out;
+    }
+  scenario::Scenario f = s;
+  f.assembly.goal.reset();
+  f.planning = scenario::PlanningSpec{};
+  for (std::size_t c = 0; c < f.initial.size(); ++c) {
+    scenario::InitialBody& b = f.initial[c];
+    b.free_slot = false;
+    b.first_module = out.plan.slot_of_candidate[c];
+    b.path = scenario::Path::Spline;
+    b.guidance = scenario::Guidance::Position;
+    b.waypoints = out.plan.scripts[c];
+  }
+  out.scripted = std::move(f);
+  return out;
+}
+
+nlohmann::json plan_json(const scenario::Scenario& s, const PlannedScenario& p) {
+  const planning::AssemblyPlan& plan = p.plan;
+  nlohmann::json j;
+  j["scenario"] = s.name;
+  j["level"] = s.assembly.level;
+  j["planned"] = plan.planned;
+  if (!plan.planned) j["why"] = plan.why;
+  nlohmann::json assignment = nlohmann::json::array();
+  const auto& who = plan.assignment.assignment.candidate_of_slot;
+  for (std::size_t m = 0; m < who.size(); ++m)
+    assignment.push_back({{"slot", m}, {"initial", who[m]}, {"cost_s", plan.cost(static_cast<Eigen::Index>(m), who[m])}});
+  j["assignment"] = assignment;
+  j["assignment_cost_s"] = plan.assignment.assignment.total_cost;
+  nlohmann::json groups = nlohmann::json::array();
+  for (const planning::GroupSchedule& g : plan.groups)
+    groups.push_back({{"level", g.level},
+                      {"first_module", g.first_module},
+                      {"forming_centre_m", {g.forming_centre_m.x(), g.forming_centre_m.y(), g.forming_centre_m.z()}},
+                      {"order", g.order},
+                      {"approach_s", g.approach_s},
+                      {"formed_s", g.formed_s}});
+  j["schedule"] = groups;
+  nlohmann::json flights = nlohmann::json::array();
+  for (const planning::PlannedFlight& f : plan.flights) {
+    nlohmann::json knots = nlohmann::json::array();
+    for (std::size_t i = 0; i < f.t_s.size(); ++i)
+      knots.push_back({f.t_s[i], f.knots[i].x(), f.knots[i].y(), f.knots[i].z(), f.knots[i][3]});
+    flights.push_back({{"kind", kind_word(f.kind)},
+                       {"body", f.body},
+                       {"level", f.level},
+                       {"depart_s", f.depart_s},
+                       {"arrive_s", f.arrive_s},
+                       {"planner", f.planner},
+                       {"iterations", f.iterations},
+                       {"length_m", f.length_m},
+                       {"knots_t_x_y_z_yaw", knots}});
+  }
+  j["flights"] = flights;
+  j["predicted_assembly_time_s"] = plan.predicted_assembly_time_s;
+  return j;
+}
+
+}  // namespace ftasim::plan

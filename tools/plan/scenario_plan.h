@@ -1,0 +1,32 @@
+// A self-assembly scenario planned: the problem the planner is given, the scripted scenario its plan flies, and plan.json.
+#pragma once
+
+#include <string>
+
+#include <nlohmann/json.hpp>
+
+#include "engine/scenario.h"
+#include "planning/assembly_plan.h"
+
+namespace ftasim::plan {
+
+// What the planner is given for a scenario with assembly.goal: the modules of `initial` as
+// candidates (a fixed first_module pins that entry to that slot), the planning settings.
+planning::AssemblyProblem assembly_problem(const scenario::Scenario& s);
+
+struct PlannedScenario {
+  planning::AssemblyPlan plan;
+  // The ordinary scripted scenario that flies the plan (no goal: each entry's slot assigned, its
+  // flights as waypoints of a spline path); valid only when plan.planned.
+  scenario::Scenario scripted;
+};
+
+// Plans the scenario (which has assembly.goal). When the plan needs what a flight cannot do yet
+// (spares), plan.planned is false and plan.why says so.
+PlannedScenario plan_scenario(const scenario::Scenario& s);
+
+// plan.json: the assignment with its costs, the schedule, every flight's timed knots with its
+// planner, iterations and length, and the predicted assembly time.
+nlohmann::json plan_json(const scenario::Scenario& s, const PlannedScenario& p);
+
+}  // namespace ftasim::plan
