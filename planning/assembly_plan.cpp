@@ -244,6 +244,10 @@ AssemblyPlan plan_assembly(const AssemblyProblem& P) {
     return plan;
   };
 
+  // The reservation each waiting body holds at its staging point with its approach corridor
+  // (per level, per group), to end when it has docked.
+  std::vector<std::vector<std::size_t>> corridor(static_cast<std::size_t>(L + 1));
+  for (int k = 0; k <= L; ++k) corridor[k].assign(static_cast<std::size_t>(modules_in(L - k)), 0);
   // 1. Every module's first flight, in slot order: take-off, then the transfer to its destination.
   std::vector<double> ready(static_cast<std::size_t>(n));  // when each level-0 body is there
   for (int m = 0; m < n; ++m) {
@@ -292,6 +296,7 @@ AssemblyPlan plan_assembly(const AssemblyProblem& P) {
     // It waits there: a receiver in its place, an arriving module on its slot axis (its approach
     // corridor to the slot held with it).
     const std::size_t g = static_cast<std::size_t>(m);
+    corridor[0][g] = air.reservations().size();
     open.push_back({air.reservations().size(), m, 1});
     air.reserve(capsule(m, tr.arrive_s, kInf, radius[0], destination[m], m % 4 == 0 ? destination[m] : slot[0][g]));
   }
@@ -334,6 +339,7 @@ AssemblyPlan plan_assembly(const AssemblyProblem& P) {
           if (o.first >= first && o.first < first + sub) air.end_reservation(o.index, tr.depart_s);
         std::erase_if(open, [&](const Provisional& o) { return o.first >= first && o.first < first + sub; });
         air.reserve(transfer_reservation(tr, first, radius[k - 1]));
+        corridor[k - 1][static_cast<std::size_t>(c)] = air.reservations().size();
         open.push_back({air.reservations().size(), first, sub});
         air.reserve(capsule(first, tr.arrive_s, kInf, radius[k - 1], staging[k - 1][c], slot[k - 1][c]));
         PlannedFlight f;
@@ -394,6 +400,10 @@ AssemblyPlan plan_assembly(const AssemblyProblem& P) {
         plan.flights.push_back(f);
         gs.order.push_back(s);
         gs.approach_s.push_back(start);
+        // Docked: its corridor ends, and it holds its slot (until the group leaves).
+        air.end_reservation(corridor[k - 1][c], f.arrive_s);
+        open.push_back({air.reservations().size(), f.body, sub});
+        air.reserve(capsule(f.body, f.arrive_s, kInf, radius[k - 1], slot[k - 1][c], slot[k - 1][c]));
       }
       gs.formed_s = start + approach_s;
       formed[k][g] = gs.formed_s;

@@ -28,6 +28,7 @@ add_executable(planning_tests
   planning/airspace_test.cpp
   planning/transfer_timing_test.cpp
   planning/transfer_planner_test.cpp
+  planning/assembly_plan_test.cpp
 )
 target_link_libraries(planning_tests PRIVATE ftasim_planning GTest::gtest_main)
 gtest_discover_tests(planning_tests PROPERTIES LABELS "planning" DISCOVERY_TIMEOUT 60)
@@ -94,6 +95,7 @@ add_executable(tools_tests
   tools/cli/replay_command_test.cpp
   tools/cli/render_command_test.cpp
   tools/cli/render_signal_test.cpp
+  tools/plan/scenario_plan_test.cpp
 )
 target_link_libraries(tools_tests PRIVATE ftasim_tools GTest::gtest_main)
 target_compile_definitions(tools_tests PRIVATE

@@ -1,0 +1,106 @@
+// Tests of tools/plan and `ftasim plan`: a self-assembly scenario planned and flown to completion as predicted, planned.yaml flying to the same outputs, and the refusals.
+#include "tools/plan/scenario_plan.h"
+
+#include <cmath>
+#include <filesystem>
+#include <fstream>
+
+#include <gtest/gtest.h>
+#include <nlohmann/json.hpp>
+
+#include "engine/simulation.h"
+#include "tests/tools/cli/run_ftasim.h"
+#include "tools/scenario/scenario_loader.h"
+#include "tools/scenario/scenario_writer.h"
+
+namespace ftasim::plan {
+namespace {
+
+namespace fs = std::filesystem;
+using testing::run_ftasim;
+using testing::scratch;
+using testing::slurp;
+
+const std::string kLevel1 = std::string(FTASIM_SOURCE_DIR) + "/scenarios/self_assembly_level1.yaml";
+
+TEST(ScenarioPlan, TheLevelOneSelfAssemblyFliesToCompletionWhenPredicted) {
+  const scenario::Scenario s = scenario::load_scenario(kLevel1);
+  const PlannedScenario p = plan_scenario(s);
+  ASSERT_TRUE(p.plan.planned) << p.plan.why;
+  ASSERT_EQ(p.scripted.initial.size(), 4u);
+  for (const scenario::InitialBody& b : p.scripted.initial) {
+    EXPECT_FALSE(b.free_slot);
+    EXPECT_EQ(b.path, scenario::Path::Spline);
+  }
+  EXPECT_FALSE(p.scripted.assembly.goal.has_value());
+  engine::Simulation sim(p.scripted);
+  double completed_s = -1.0;
+  int crashes = 0;
+  while (!sim.finished()) {
+    sim.step();
+    for (const engine::Event& e : sim.take_events()) {
+      if (const auto* m = std::get_if<engine::event::Merge>(&e); m && m->modules.size() == 4u) completed_s = m->t_s;
+      crashes += std::holds_alternative<engine::event::Crashed>(e);
+    }
+  }
+  EXPECT_EQ(sim.status(), engine::RunStatus::Ok);
+  EXPECT_EQ(crashes, 0);
+  ASSERT_GT(completed_s, 0.0) << "the target never formed";
+  // Flown within 10 % of the plan's prediction.
+  EXPECT_LT(std::abs(completed_s - p.plan.predicted_assembly_time_s), 0.1 * p.plan.predicted_assembly_time_s)
+      << completed_s << " s flown, " << p.plan.predicted_assembly_time_s << " s predicted";
+  // planned.yaml reads back as the same scripted scenario.
+  scenario::Scenario again = scenario::parse_scenario(scenario::resolved_yaml(p.scripted), p.scripted.source);
+  EXPECT_EQ(again, p.scripted);
+}
+
+TEST(PlanCommand, WritesThePlanAndAScenarioThatFliesToTheSameOutputs) {
+  const fs::path d = scratch("plan_command");
+  const auto planned = run_ftasim("plan scenarios/self_assembly_level1.yaml --out '" + (d / "plan").string() + "'");
+  ASSERT_EQ(planned.exit_code, 0) << planned.err;
+  const nlohmann::json plan = nlohmann::json::parse(slurp(d / "plan" / "plan.json"));
+  EXPECT_TRUE(plan["planned"].get<bool>());
+  EXPECT_EQ(plan["assignment"].size(), 4u);
+  EXPECT_EQ(plan["schedule"].size(), 1u);
+  EXPECT_GT(plan["predicted_assembly_time_s"].get<double>(), 5.0);
+  for (const auto& f : plan["flights"]) EXPECT_FALSE(f["knots_t_x_y_z_yaw"].empty());
+  const auto run = run_ftasim("run scenarios/self_assembly_level1.yaml --out '" + (d / "run").string() + "'");
+  ASSERT_EQ(run.exit_code, 0) << run.err;
+  const auto again = run_ftasim("run '" + (d / "plan" / "planned.yaml").string() + "' --out '" + (d / "again").string() + "'");
+  ASSERT_EQ(again.exit_code, 0) << again.err;
+  for (const char* f : {"timeseries.csv", "events.jsonl", "replay.ftr"}) EXPECT_EQ(slurp(d / "run" / f), slurp(d / "again" / f)) << f;
+  nlohmann::json a = nlohmann::json::parse(slurp(d / "run" / "summary.json")), b = nlohmann::json::parse(slurp(d / "again" / "summary.json"));
+  a.erase("source");  // the file each was run from
+  b.erase("source");
+  EXPECT_EQ(a, b);
+  EXPECT_TRUE(a["assembled"].get<bool>());
+  // The run keeps the plan with its outputs, the same the plan command wrote.
+  EXPECT_EQ(slurp(d / "run" / "plan.json"), slurp(d / "plan" / "plan.json"));
+  EXPECT_EQ(slurp(d / "run" / "planned.yaml"), slurp(d / "plan" / "planned.yaml"));
+}
+
+TEST(PlanCommand, RefusesAScenarioWithoutAGoalAndSaysWhyThereIsNoPlan) {
+  const fs::path d = scratch("plan_refusals");
+  const auto no_goal = run_ftasim("plan scenarios/dock_level1.yaml --out '" + (d / "a").string() + "'");
+  EXPECT_EQ(no_goal.exit_code, 2);
+  EXPECT_EQ(no_goal.err,
+            "ftasim plan: scenarios/dock_level1.yaml: assembly.goal: missing, so there is nothing to plan (a scenario with a "
+            "goal lists modules the planner assembles there)\n");
+  EXPECT_FALSE(fs::exists(d / "a"));
+  // A goal so low that the target would touch the ground: no plan, no outputs, for both verbs.
+  const fs::path low = d / "low.yaml";
+  std::string text = slurp(kLevel1);
+  text.replace(text.find("position_m: [0, 0, 2.5]"), 23, "position_m: [0, 0, 0.4]");
+  std::ofstream(low) << text;
+  for (const std::string verb : {"plan", "run"}) {
+    const auto r = run_ftasim(verb + " '" + low.string() + "' --out '" + (d / verb).string() + "'");
+    EXPECT_EQ(r.exit_code, 1) << verb;
+    EXPECT_NE(r.err.find("no plan: module"), std::string::npos) << r.err;
+    EXPECT_NE(r.err.find("the goal is within the clearance of the ground or an obstacle"), std::string::npos) << r.err;
+    EXPECT_EQ(std::count(r.err.begin(), r.err.end(), '\n'), 1) << r.err;
+    EXPECT_FALSE(fs::exists(d / verb)) << verb;
+  }
+}
+
+}  // namespace
+}  // namespace ftasim::plan
