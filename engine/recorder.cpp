@@ -64,7 +64,8 @@ const std::vector<std::string>& timeseries_columns() {
 const std::vector<std::string>& run_output_names() {
   static const std::vector<std::string> names = {"timeseries.csv", "events.jsonl", "replay.ftr",
                                                  "scenario.resolved.yaml", "model.json",
-                                                 std::string(kProfileOutputName), "summary.json"};
+                                                 std::string(kProfileOutputName), "plan.json", "planned.yaml",
+                                                 "summary.json"};
   return names;
 }
 

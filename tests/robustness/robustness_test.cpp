@@ -100,7 +100,8 @@ void check(const std::string& label, Verb verb, const Outcome& o, const fs::path
     EXPECT_FALSE(fs::exists(out)) << "wrote " << out << " though it failed: " << o.err;
   } else if (verb == Verb::Run) {
     for (const std::string& name : ftasim::engine::run_output_names()) {
-      if (name != ftasim::engine::kProfileOutputName) {  // written with --profile only
+      // profile.json is written with --profile only, plan.json and planned.yaml with a goal only.
+      if (name != ftasim::engine::kProfileOutputName && name != "plan.json" && name != "planned.yaml") {
         EXPECT_TRUE(fs::exists(out / name)) << "a completed run without " << name;
       }
     }

@@ -74,7 +74,7 @@ TEST(RunCommand, AnInterruptedRunLeavesAnEarlierRunsOutputsUntouched) {
   ASSERT_EQ(run_ftasim("run scenarios/hover_tetracopter.yaml --out '" + out.string() + "' --seed 7 --profile").exit_code, 0);
   std::ofstream(out / "notes.txt") << "the user's own file";
   const auto before = contents_of(out);
-  ASSERT_EQ(before.size(), ftasim::engine::run_output_names().size() + 1);
+  ASSERT_EQ(before.size(), ftasim::engine::run_output_names().size() - 2 + 1);  // no plan.json, planned.yaml (no goal)
   for (const int s : {SIGINT, SIGTERM}) {
     const int status = interrupt_run(long_scenario(d), out, s, 100ms, d);
     ASSERT_TRUE(WIFEXITED(status));
@@ -106,6 +106,7 @@ TEST(RunCommand, ACompletedRunReplacesEveryOutputOfTheRunBefore) {
   ASSERT_EQ(run_ftasim("run scenarios/default.yaml --out '" + out.string() + "' --seed 2 --profile").exit_code, 0);
   const auto second = contents_of(out);
   for (const std::string& name : ftasim::engine::run_output_names()) {
+    if (name == "plan.json" || name == "planned.yaml") continue;  // a self-assembly's (tests/tools/plan)
     ASSERT_TRUE(second.count(name)) << name;
     EXPECT_NE(second.at(name), first.at(name)) << name << " is still the first run's";
   }

@@ -77,6 +77,10 @@ TEST(PlanCommand, WritesThePlanAndAScenarioThatFliesToTheSameOutputs) {
   // The run keeps the plan with its outputs, the same the plan command wrote.
   EXPECT_EQ(slurp(d / "run" / "plan.json"), slurp(d / "plan" / "plan.json"));
   EXPECT_EQ(slurp(d / "run" / "planned.yaml"), slurp(d / "plan" / "planned.yaml"));
+  // A scripted run into the same folder leaves no plan of the earlier run beside its outputs.
+  ASSERT_EQ(run_ftasim("run scenarios/dock_level1.yaml --out '" + (d / "run").string() + "'").exit_code, 0);
+  EXPECT_FALSE(fs::exists(d / "run" / "plan.json"));
+  EXPECT_FALSE(fs::exists(d / "run" / "planned.yaml"));
 }
 
 TEST(PlanCommand, RefusesAScenarioWithoutAGoalAndSaysWhyThereIsNoPlan) {
