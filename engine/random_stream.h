@@ -36,6 +36,7 @@ constexpr PhiloxCounter philox4x32_10(PhiloxCounter c, PhiloxKey k) {
 enum class RandomPurpose : std::uint32_t {
   Faults = 1,    // rotor-fault times and rotors (scenario `faults`)
   Planning = 2,  // the seed of each OMPL query of a self-assembly plan, in the plan's order
+  Scatter = 3,   // the modules a `scatter:` places: positions, then heading, module by module
 };
 
 // Draw n of purpose p under seed s is the n-th 64-bit word of the sequence

@@ -280,6 +280,20 @@ struct PlanningSpec {
   bool operator==(const PlanningSpec&) const = default;
 };
 
+// `scatter:` (self-assembly only, instead of `initial`): `count` modules drawn uniformly in a box
+// from the run's seed (engine/random_stream.h, purpose Scatter), each at least min_separation_m
+// from the others horizontally, with a uniform heading; resting on the ground, or at a drawn
+// height in the box.
+struct ScatterSpec {
+  int count = 0;  // 0: 4^level
+  std::array<double, 3> min_m = {-5.0, -5.0, 0.0};
+  std::array<double, 3> max_m = {5.0, 5.0, 0.0};
+  double min_separation_m = 1.0;
+  bool on_ground = true;
+
+  bool operator==(const ScatterSpec&) const = default;
+};
+
 struct OutputsSpec {
   std::string dir = "out";  // used when the command line gives no --out
 
@@ -292,7 +306,8 @@ struct Scenario {
   std::string description;
   assembly::ModuleSpec module;
   AssemblySpec assembly;
-  // Never empty once loaded: a file without `initial` gets the whole assembly at rest at (0, 0, 1).
+  // Never empty once loaded (but with `scatter`, whose modules are drawn when it is planned): a
+  // file without `initial` gets the whole assembly at rest at (0, 0, 1).
   std::vector<InitialBody> initial;
   std::vector<Payload> payloads;
   std::vector<FaultSpec> faults;  // in the order written; empty: no rotor fails
@@ -301,6 +316,7 @@ struct Scenario {
   SimSpec sim;
   OutputsSpec outputs;
   PlanningSpec planning;  // read and written only with assembly.goal
+  std::optional<ScatterSpec> scatter;  // with assembly.goal, instead of `initial`
 
   bool operator==(const Scenario&) const = default;
 };

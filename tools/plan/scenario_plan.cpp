@@ -1,7 +1,13 @@
 // A self-assembly scenario planned: candidates from `initial`, the scripted scenario and plan.json from the plan.
 #include "tools/plan/scenario_plan.h"
 
+#include <cmath>
+#include <stdexcept>
+
 #include <fmt/format.h>
+
+#include "engine/initial_contacts.h"
+#include "engine/random_stream.h"
 
 namespace ftasim::plan {
 
@@ -10,6 +16,34 @@ const char* kind_word(planning::FlightKind k) {
   return k == planning::FlightKind::TakeOff ? "take_off" : k == planning::FlightKind::Approach ? "approach" : "transfer";
 }
 }  // namespace
+
+std::vector<scenario::InitialBody> scatter_modules(const scenario::Scenario& s) {
+  const scenario::ScatterSpec& sc = *s.scatter;
+  engine::RandomStream draw(s.sim.seed, engine::RandomPurpose::Scatter);
+  std::vector<scenario::InitialBody> out;
+  // Random sequential placement: each draw kept if it keeps the separation from those before;
+  // the loader refused boxes too small for it, so this many tries never run out in practice.
+  const int tries = 1000 * sc.count;
+  for (int t = 0; t < tries && static_cast<int>(out.size()) < sc.count; ++t) {
+    scenario::InitialBody b;
+    b.free_slot = true;
+    b.first_module = -1;
+    b.on_ground = sc.on_ground;
+    const double x = draw.uniform(sc.min_m[0], sc.max_m[0]), y = draw.uniform(sc.min_m[1], sc.max_m[1]);
+    const double z = sc.on_ground ? 0.0 : draw.uniform(sc.min_m[2], sc.max_m[2]);
+    b.rpy_deg = {0.0, 0.0, draw.uniform(-180.0, 180.0)};
+    bool apart = true;
+    for (const scenario::InitialBody& o : out)
+      apart = apart && std::hypot(o.position_m[0] - x, o.position_m[1] - y) >= sc.min_separation_m;
+    if (!apart) continue;
+    b.position_m = {x, y, sc.on_ground ? engine::resting_centre_height_m(s.module, 0, b.rpy_deg) : z};
+    out.push_back(b);
+  }
+  if (static_cast<int>(out.size()) < sc.count)
+    throw std::runtime_error(fmt::format("scatter: only {} of {} modules fit in the box {} m apart (seed {})", out.size(),
+                                         sc.count, sc.min_separation_m, s.sim.seed));
+  return out;
+}
 
 planning::AssemblyProblem assembly_problem(const scenario::Scenario& s) {
   planning::AssemblyProblem p;
@@ -38,8 +72,18 @@ planning::AssemblyProblem assembly_problem(const scenario::Scenario& s) {
   return p;
 }
 
-PlannedScenario plan_scenario(const scenario::Scenario& s) {
+PlannedScenario plan_scenario(const scenario::Scenario& given) {
   PlannedScenario out;
+  scenario::Scenario s = given;
+  if (s.scatter) {
+    try {
+      s.initial = scatter_modules(s);
+    } catch (const std::runtime_error& e) {
+      out.plan.why = e.what();
+      return out;
+    }
+    s.scatter.reset();
+  }
   out.plan = planning::plan_assembly(assembly_problem(s));
   if (!out.plan.planned) return out;
   for (std::size_t c = 0; c < s.initial.size(); ++c)

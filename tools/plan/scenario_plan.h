@@ -21,7 +21,12 @@ struct PlannedScenario {
   scenario::Scenario scripted;
 };
 
-// Plans the scenario (which has assembly.goal). When the plan needs what a flight cannot do yet
+// The modules a `scatter:` draws from the scenario's seed (docs/scenarios.md), in draw order:
+// each free, its heading uniform, resting on the ground or at its drawn height. Throws
+// std::runtime_error when they do not fit.
+std::vector<scenario::InitialBody> scatter_modules(const scenario::Scenario& s);
+
+// Plans the scenario (which has assembly.goal; a scatter is drawn first). When the plan needs what a flight cannot do yet
 // (spares), plan.planned is false and plan.why says so.
 PlannedScenario plan_scenario(const scenario::Scenario& s);
 

@@ -88,6 +88,7 @@ constexpr Range kClearance{0.0, 10.0, "m"};
 constexpr Range kPlanSpeed{0.01, 20.0, "m/s"};
 constexpr Range kPlanAcceleration{0.01, 20.0, "m/s^2"};
 constexpr Range kStandoff{0.05, 20.0, "m"};
+constexpr Range kSeparation{0.0, 100.0, "m"};
 }  // namespace ranges
 
 void read_geometry(MapReader& m, assembly::GeometrySpec& g) {
@@ -191,6 +192,38 @@ void read_assembly(MapReader& m, AssemblySpec& a) {
   if (a.goal && a.level < 1) m.fail("goal", "a self-assembly needs a target of level 1 or more (assembly.level)");
 }
 
+// `scatter`: how many modules, in which box, how far apart. Random sequential placement of disks
+// jams near 55 % of the area covered; a box whose area the modules' separation disks would
+// cover by more than half is refused here rather than failing at some seeds only.
+void read_scatter(MapReader& m, ScatterSpec& sc, int level) {
+  sc.count = modules_in(level);
+  m.read("count", sc.count, modules_in(level), 4 * modules_in(level) + 64, "at least the target's modules");
+  std::optional<Value> box = m.get("box");
+  m.read("min_separation_m", sc.min_separation_m, ranges::kSeparation);
+  m.read("on_ground", sc.on_ground, {{"true", true}, {"false", false}});
+  m.finish();
+  if (!box) m.require("box");
+  MapReader b(*box);
+  b.read("min_m", sc.min_m, ranges::kPosition);
+  b.read("max_m", sc.max_m, ranges::kPosition);
+  b.finish();
+  if (!b.has("min_m")) b.require("min_m");
+  if (!b.has("max_m")) b.require("max_m");
+  for (int k = 0; k < 3; ++k) {
+    if (k == 2 && sc.on_ground) continue;  // on the ground the height is where a module rests
+    if (!(sc.min_m[k] < sc.max_m[k]))
+      b.expected("max_m", fmt::format("a corner above min_m in every coordinate{} ({} is not above {})",
+                                      sc.on_ground ? " but z (on_ground: true)" : "", number_text(sc.max_m[k]),
+                                      number_text(sc.min_m[k])));
+  }
+  const double area = (sc.max_m[0] - sc.min_m[0]) * (sc.max_m[1] - sc.min_m[1]);
+  const double disks = sc.count * 0.25 * 3.141592653589793 * sc.min_separation_m * sc.min_separation_m;
+  if (disks > 0.5 * area)
+    m.fail("box", fmt::format("{} modules at least {} m apart need a box of at least {} m^2 ({} m^2 given): their "
+                              "separation disks may cover half of it at most",
+                              sc.count, number_text(sc.min_separation_m), number_text(std::ceil(2.0 * disks)), number_text(area)));
+}
+
 // The planner's settings (self-assembly only).
 void read_planning(MapReader& m, PlanningSpec& p, const DockingSpec& docking) {
   m.read("planner", p.planner, {{"rrtconnect", Planner::RrtConnect}, {"rrtstar", Planner::RrtStar}});
@@ -277,9 +310,13 @@ std::array<double, 3> start_position_m(const std::optional<Value>& position, con
 // The bodies at the start: aligned blocks of modules that together make the assembly once each.
 // `places` gets where each body is reported (its position_m, else its entry).
 std::vector<InitialBody> read_initial(MapReader& root, const assembly::ModuleSpec& module, int assembly_level,
-                                      bool goal, std::vector<Place>& places) {
+                                      bool goal, bool scatter, std::vector<Place>& places) {
   const std::optional<Value> list = root.get("initial");
-  if (!list && goal) root.fail("initial", "a self-assembly (assembly.goal) lists its modules in `initial`");
+  if (scatter) {
+    if (list) root.fail("initial", "give the modules either in `initial` or by `scatter`, not both");
+    return {};
+  }
+  if (!list && goal) root.fail("initial", "a self-assembly (assembly.goal) lists its modules in `initial` or draws them by `scatter`");
   if (!list) {
     InitialBody whole;
     whole.level = assembly_level;
@@ -617,8 +654,8 @@ Scenario read_root(const YAML::Node& root_node, const std::string& file) {
   // Then unknown sections, before reading any: a misspelt "asembly" would otherwise show up as
   // a wrong level in `initial`, and "fromat" as a missing format. Every section listed here is
   // read below (the loader test reads a file that has them all).
-  for (const char* key : {"name", "description", "module", "assembly", "initial", "payloads", "faults", "controller",
-                          "docking", "planning", "sim", "outputs"})
+  for (const char* key : {"name", "description", "module", "assembly", "initial", "scatter", "payloads", "faults",
+                          "controller", "docking", "planning", "sim", "outputs"})
     root.has(key);
   root.finish();
   root.require("format");
@@ -627,7 +664,12 @@ Scenario read_root(const YAML::Node& root_node, const std::string& file) {
   root.section("module", [&](MapReader& m) { read_module(m, s.module); });
   root.section("assembly", [&](MapReader& m) { read_assembly(m, s.assembly); });
   std::vector<Place> body_places;
-  s.initial = read_initial(root, s.module, s.assembly.level, s.assembly.goal.has_value(), body_places);
+  if (root.has("scatter")) {
+    if (!s.assembly.goal) root.fail("scatter", "`scatter` places the modules of a self-assembly: it needs assembly.goal");
+    s.scatter.emplace();
+    root.section("scatter", [&](MapReader& m) { read_scatter(m, *s.scatter, s.assembly.level); });
+  }
+  s.initial = read_initial(root, s.module, s.assembly.level, s.assembly.goal.has_value(), s.scatter.has_value(), body_places);
   // A self-assembly's module ids are the planner's: payloads and faults by module id do not
   // apply to it.
   s.payloads = read_payloads(root, s.assembly.level);

@@ -185,7 +185,16 @@ std::string resolved_yaml(const Scenario& s) {
     o.list(2, "position_m", s.assembly.goal->position_m);
     o.number(2, "yaw_deg", s.assembly.goal->yaw_deg);
   }
-  o.line(0, s.initial.empty() ? "initial: []" : "initial:");
+  if (s.scatter) {  // its modules are drawn when the scenario is planned
+    o.line(0, "scatter:");
+    o.integer(1, "count", s.scatter->count);
+    o.line(1, "box:");
+    o.list(2, "min_m", s.scatter->min_m);
+    o.list(2, "max_m", s.scatter->max_m);
+    o.number(1, "min_separation_m", s.scatter->min_separation_m);
+    o.word(1, "on_ground", s.scatter->on_ground ? "true" : "false");
+  }
+  if (!s.scatter) o.line(0, s.initial.empty() ? "initial: []" : "initial:");
   for (const InitialBody& b : s.initial) {
     o.integer(1, "- level", b.level);
     if (b.free_slot)

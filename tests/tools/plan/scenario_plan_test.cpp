@@ -8,6 +8,7 @@
 #include <gtest/gtest.h>
 #include <nlohmann/json.hpp>
 
+#include "engine/initial_contacts.h"
 #include "engine/simulation.h"
 #include "tests/tools/cli/run_ftasim.h"
 #include "tools/scenario/scenario_loader.h"
@@ -104,6 +105,61 @@ TEST(PlanCommand, RefusesAScenarioWithoutAGoalAndSaysWhyThereIsNoPlan) {
     EXPECT_EQ(std::count(r.err.begin(), r.err.end(), '\n'), 1) << r.err;
     EXPECT_FALSE(fs::exists(d / verb)) << verb;
   }
+}
+
+}  // namespace
+}  // namespace ftasim::plan
+
+namespace ftasim::plan {
+namespace {
+
+TEST(Scatter, DrawsItsModulesFromTheSeedApartInTheBoxAndRestingOnTheGround) {
+  scenario::Scenario s = scenario::parse_scenario(
+      "format: ftasim/1\nassembly: {level: 2, goal: {position_m: [0, 0, 3.5]}}\n"
+      "scatter: {count: 18, box: {min_m: [-5, -4, 0], max_m: [5, 4, 0]}, min_separation_m: 1.2}\n",
+      "s.yaml");
+  const std::vector<scenario::InitialBody> a = scatter_modules(s);
+  ASSERT_EQ(a.size(), 18u);
+  for (std::size_t i = 0; i < a.size(); ++i) {
+    EXPECT_TRUE(a[i].free_slot);
+    EXPECT_TRUE(a[i].on_ground);
+    EXPECT_GE(a[i].position_m[0], -5.0);
+    EXPECT_LE(a[i].position_m[0], 5.0);
+    EXPECT_GE(a[i].position_m[1], -4.0);
+    EXPECT_LE(a[i].position_m[1], 4.0);
+    EXPECT_EQ(a[i].position_m[2], engine::resting_centre_height_m(s.module, 0, a[i].rpy_deg));
+    EXPECT_GE(a[i].rpy_deg[2], -180.0);
+    EXPECT_LT(a[i].rpy_deg[2], 180.0);
+    for (std::size_t j = 0; j < i; ++j)
+      EXPECT_GE(std::hypot(a[i].position_m[0] - a[j].position_m[0], a[i].position_m[1] - a[j].position_m[1]), 1.2);
+  }
+  EXPECT_EQ(scatter_modules(s), a);  // the same seed, the same field
+  s.sim.seed = 2;
+  EXPECT_NE(scatter_modules(s), a);
+  // Planned and scripted: 16 slots, two spares left out, which a flight refuses for now.
+  const PlannedScenario p = plan_scenario(s);
+  EXPECT_FALSE(p.plan.planned);
+  EXPECT_NE(p.plan.why.find("is a spare"), std::string::npos) << p.plan.why;
+}
+
+TEST(Scatter, AScatteredLevelTwoSelfAssemblyFliesToCompletion) {
+  const scenario::Scenario s = scenario::parse_scenario(
+      "format: ftasim/1\nassembly: {level: 2, goal: {position_m: [0, 0, 3.5]}}\n"
+      "scatter: {box: {min_m: [-5, -5, 0], max_m: [5, 5, 0]}}\nsim: {duration_s: 40, seed: 3}\n",
+      "s.yaml");
+  const PlannedScenario p = plan_scenario(s);
+  ASSERT_TRUE(p.plan.planned) << p.plan.why;
+  engine::Simulation sim(p.scripted);
+  double completed_s = -1.0;
+  while (!sim.finished()) {
+    sim.step();
+    for (const engine::Event& e : sim.take_events())
+      if (const auto* m = std::get_if<engine::event::Merge>(&e); m && m->modules.size() == 16u) completed_s = m->t_s;
+  }
+  EXPECT_EQ(sim.status(), engine::RunStatus::Ok);
+  ASSERT_GT(completed_s, 0.0) << "the target never formed";
+  EXPECT_LT(completed_s, 40.0);
+  EXPECT_LT(std::abs(completed_s - p.plan.predicted_assembly_time_s), 0.1 * p.plan.predicted_assembly_time_s);
 }
 
 }  // namespace

@@ -1455,7 +1455,7 @@ TEST(ScenarioLoader, SelfAssemblyRulesNameTheKey) {
             "x.yaml:3:6: initial[0].first_module: `free` needs assembly.goal: the planner assigns the slots of a self-assembly");
   EXPECT_EQ(error_of(kHead + "assembly: {goal: {position_m: [0, 0, 3]}}\n"),
             "x.yaml:2:12: assembly.goal: a self-assembly needs a target of level 1 or more (assembly.level)");
-  EXPECT_EQ(error_of(kGoal), "x.yaml:1:1: initial: a self-assembly (assembly.goal) lists its modules in `initial`");
+  EXPECT_EQ(error_of(kGoal), "x.yaml:1:1: initial: a self-assembly (assembly.goal) lists its modules in `initial` or draws them by `scatter`");
   EXPECT_EQ(error_of(kGoal + "initial:\n  - {first_module: free}\n  - {first_module: free, position_m: [2, 0, 1]}\n"),
             "x.yaml:3:1: initial: a level-1 self-assembly needs at least 4 modules, 2 listed");
   EXPECT_EQ(error_of(kGoal + "initial:\n  - {level: 1}\n"),
@@ -1474,6 +1474,47 @@ TEST(ScenarioLoader, SelfAssemblyRulesNameTheKey) {
             "x.yaml:8:12: planning: unknown key \"clerance_m\"; did you mean \"clearance_m\"?");
   EXPECT_EQ(error_of(kGoal + kFour + "faults:\n  - {t_s: 1, module: 0, mode: off}\n"),
             "x.yaml:8:1: faults: `faults` names modules by id, which a self-assembly's planner assigns (assembly.goal)");
+}
+
+}  // namespace
+}  // namespace ftasim::scenario
+
+namespace ftasim::scenario {
+namespace {
+
+TEST(ScenarioLoader, AScatterDrawsTheModulesOfASelfAssembly) {
+  const std::string goal = "format: ftasim/1\nassembly: {level: 1, goal: {position_m: [0, 0, 3]}}\n";
+  const Scenario s = parse_scenario(goal + "scatter: {count: 5, box: {min_m: [-4, -3, 0], max_m: [4, 3, 0]}, min_separation_m: 1.5}\n", "x.yaml");
+  ASSERT_TRUE(s.scatter.has_value());
+  EXPECT_EQ(s.scatter->count, 5);
+  EXPECT_EQ(s.scatter->min_m, (std::array<double, 3>{-4, -3, 0}));
+  EXPECT_EQ(s.scatter->max_m, (std::array<double, 3>{4, 3, 0}));
+  EXPECT_EQ(s.scatter->min_separation_m, 1.5);
+  EXPECT_TRUE(s.scatter->on_ground);
+  EXPECT_TRUE(s.initial.empty());  // drawn when planned, from the run's seed
+  const Scenario d = parse_scenario(goal + "scatter: {box: {min_m: [-4, -3, 1], max_m: [4, 3, 2]}, on_ground: false}\n", "x.yaml");
+  EXPECT_EQ(d.scatter->count, 4);  // the target's
+  EXPECT_EQ(d.scatter->min_separation_m, 1.0);
+  EXPECT_FALSE(d.scatter->on_ground);
+}
+
+TEST(ScenarioLoader, ScatterRulesNameTheKey) {
+  const std::string goal = "format: ftasim/1\nassembly: {level: 1, goal: {position_m: [0, 0, 3]}}\n";
+  const std::string box = "box: {min_m: [-4, -3, 0], max_m: [4, 3, 0]}";
+  EXPECT_EQ(error_of("format: ftasim/1\nscatter: {" + box + "}\n"),
+            "x.yaml:2:1: scatter: `scatter` places the modules of a self-assembly: it needs assembly.goal");
+  EXPECT_EQ(error_of(goal + "scatter: {" + box + "}\ninitial: []\n"),
+            "x.yaml:4:1: initial: give the modules either in `initial` or by `scatter`, not both");
+  EXPECT_EQ(error_of(goal + "scatter: {count: 4}\n"), "x.yaml:3:1: scatter.box: required key is missing");
+  EXPECT_EQ(error_of(goal + "scatter: {count: 3, " + box + "}\n"),
+            "x.yaml:3:11: scatter.count: expected an integer from 4 to 80 (at least the target's modules), got 3");
+  EXPECT_EQ(error_of(goal + "scatter: {box: {min_m: [-4, -3, 1], max_m: [4, 3, 1]}, on_ground: false}\n"),
+            "x.yaml:3:37: scatter.box.max_m: expected a corner above min_m in every coordinate (1 is not above 1), got a list");
+  EXPECT_EQ(error_of(goal + "scatter: {count: 40, box: {min_m: [-2, -2, 0], max_m: [2, 2, 0]}}\n"),
+            "x.yaml:3:22: scatter.box: 40 modules at least 1 m apart need a box of at least 63 m^2 (16 m^2 given): their "
+            "separation disks may cover half of it at most");
+  EXPECT_EQ(error_of(goal + "scatter: {" + box + ", spacing_m: 2}\n"),
+            "x.yaml:3:56: scatter: unknown key \"spacing_m\"");
 }
 
 }  // namespace

@@ -237,6 +237,22 @@ TEST(ScenarioWriter, ASelfAssemblyRoundTripsWithItsGoalFreeModulesAndPlanning) {
   EXPECT_EQ(resolved_yaml(parse_scenario("format: ftasim/1\n", "m.yaml")).find("planning:"), std::string::npos);
 }
 
+TEST(ScenarioWriter, AScatterRoundTripsWithoutDrawnModules) {
+  const Scenario loaded = parse_scenario(
+      "format: ftasim/1\nassembly: {level: 1, goal: {position_m: [0, 0, 3]}}\n"
+      "scatter: {count: 6, box: {min_m: [-4, -3, 1], max_m: [4, 3, 2]}, min_separation_m: 1.5, on_ground: false}\n",
+      "s.yaml");
+  const std::string text = resolved_yaml(loaded);
+  EXPECT_NE(text.find("scatter:\n  count: 6\n  box:\n    min_m: [-4, -3, 1]\n    max_m: [4, 3, 2]\n  min_separation_m: 1.5\n"
+                      "  on_ground: false\n"),
+            std::string::npos)
+      << text;
+  EXPECT_EQ(text.find("initial:"), std::string::npos);
+  const Scenario again = parse_scenario(text, loaded.source);
+  EXPECT_EQ(again, loaded);
+  EXPECT_EQ(resolved_yaml(again), text);
+}
+
 TEST(ScenarioWriter, PathRoundTrips) {
   const Scenario loaded = parse_scenario(
       "format: ftasim/1\nassembly: {level: 1}\ninitial:\n  - {first_module: 0, path: linear, waypoints: [{t_s: 5}]}\n"
