@@ -19,15 +19,16 @@ configure: $(BUILD)/build.ninja
 build: deps configure
 	cmake --build $(BUILD) -j $(JOBS)
 
-# The default job needs only the ftasim executable, not the test suites: four Tetracopters dock
-# in flight into a 1-assembly, and its replay is rendered offscreen (EGL; Mesa's llvmpipe here) to
-# a poster frame and an MP4 (a numbered PNG sequence where ffmpeg is missing). The poster is at
-# 19.3 s: the fourth module captured at its three ports, 0.7 s before it latches.
-RUN_OUT ?= out/dock_level1
+# The default job needs only the ftasim executable, not the test suites: sixteen Tetracopters
+# scattered on a field plan and fly their own self-assembly into a 2-assembly, and its replay is
+# rendered offscreen (EGL; Mesa's llvmpipe here) to a poster frame and an MP4 (a numbered PNG
+# sequence where ffmpeg is missing). The poster is the run's last capture (the last 1-assembly
+# pulled into its three ports), whenever that came.
+RUN_OUT ?= out/self_assembly_level2
 run: deps configure
 	cmake --build $(BUILD) -j $(JOBS) --target ftasim
-	./$(BUILD)/ftasim run scenarios/dock_level1.yaml --out $(RUN_OUT)
-	./$(BUILD)/ftasim render $(RUN_OUT)/replay.ftr --out $(RUN_OUT)/poster.png --time 19.3 --legend
+	./$(BUILD)/ftasim run scenarios/self_assembly_level2.yaml --out $(RUN_OUT)
+	./$(BUILD)/ftasim render $(RUN_OUT)/replay.ftr --out $(RUN_OUT)/poster.png --at-event capture:last --legend
 	@if command -v ffmpeg >/dev/null 2>&1; then \
 	  ./$(BUILD)/ftasim render $(RUN_OUT)/replay.ftr --out $(RUN_OUT)/replay.mp4; \
 	else \

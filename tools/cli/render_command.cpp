@@ -1,13 +1,17 @@
 // `ftasim render REPLAY --out PATH`: a replay drawn offscreen through EGL into one PNG, a numbered PNG sequence or an MP4.
+#include <algorithm>
 #include <chrono>
 #include <cmath>
 #include <cstdlib>
 #include <iostream>
 #include <memory>
+#include <regex>
 #include <string>
+#include <variant>
 #include <tuple>
 
 #include <fmt/core.h>
+#include <fmt/format.h>
 
 #include "engine/printable_text.h"
 #include "engine/replay_file.h"
@@ -42,6 +46,7 @@ struct RenderFlags {
   std::string egl = "auto";
   bool legend = false;
   bool profile = false;
+  std::string at_event;  // TYPE:first|last|N[+S|-S]: the instant of an event of the run
 };
 
 // One line: file names and flag values are escaped (a newline or a terminal escape in a name
@@ -52,6 +57,37 @@ int bad(const std::string& message) {
 }
 
 std::string flag_value(double v) { return fmt::format("{}", v); }  // nan, inf, 1e-09: as given
+
+// --at-event TYPE:WHICH[+S|-S]: the time of the first, the last or the N-th (from 1) event of
+// that type in the replay, moved by S seconds; or why not, in words after the flag.
+std::variant<double, std::string> event_time_s(const std::string& spec, const std::vector<engine::ReplayEvent>& events) {
+  static const std::regex form(R"(([a-z_]+):(first|last|[1-9][0-9]{0,8})(([+-])([0-9]+(\.[0-9]+)?))?)");
+  std::smatch m;
+  if (!std::regex_match(spec, m, form))
+    return std::string("expected TYPE:first, TYPE:last or TYPE:N (N = 1, 2, ...), then optionally +S or -S seconds "
+                       "(e.g. capture:last or merge:2-0.5)");
+  const std::string type = m[1], which = m[2];
+  std::vector<double> times;
+  for (const engine::ReplayEvent& e : events)
+    if (e.type == type) times.push_back(e.t_s);
+  if (times.empty()) {
+    std::vector<std::string> types;
+    for (const engine::ReplayEvent& e : events)
+      if (std::find(types.begin(), types.end(), e.type) == types.end()) types.push_back(e.type);
+    return fmt::format("the replay has no {} event (it has: {})", type, fmt::join(types, ", "));
+  }
+  std::size_t k = 0;
+  if (which == "last") {
+    k = times.size() - 1;
+  } else if (which != "first") {
+    const std::size_t n = std::stoul(which);
+    if (n > times.size()) return fmt::format("the replay has {} {} events, not {}", times.size(), type, n);
+    k = n - 1;
+  }
+  double t = times[k];
+  if (m[3].matched) t += (m[4] == "-" ? -1.0 : 1.0) * std::stod(m[5]);
+  return t;
+}
 
 using Clock = std::chrono::steady_clock;
 double seconds(Clock::duration d) { return std::chrono::duration<double>(d).count(); }
@@ -106,10 +142,19 @@ int render(const RenderFlags& o) {
     return bad("--from/--to: a single PNG is one instant; give --time, or an --out of DIR/ or .mp4 for a range");
   }
   if (!single && o.time_given) return bad("--time: only for a single .png output; use --from/--to for a range");
-  const double time = o.time_given ? o.time_s : t1;
+  double time = o.time_given ? o.time_s : t1;
+  if (!o.at_event.empty()) {
+    if (!single) return bad("--at-event: only for a single .png output");
+    if (o.time_given) return bad("--at-event and --time: give one instant, not both");
+    const auto at = event_time_s(o.at_event, replay->events());
+    if (const auto* why = std::get_if<std::string>(&at)) return bad(fmt::format("--at-event {}: {}", o.at_event, *why));
+    time = std::get<double>(at);
+  }
   const double from = o.from_given ? o.from_s : t0, to = o.to_given ? o.to_s : t1;
   auto outside = [&](double t) { return t < t0 - 1e-9 || t > t1 + 1e-9; };
-  if (single && outside(time)) return bad(fmt::format("--time {}: the replay runs from {} s to {} s", time, t0, t1));
+  if (single && outside(time))
+    return bad(fmt::format("{} {}: the replay runs from {} s to {} s", o.at_event.empty() ? "--time" : "--at-event",
+                           o.at_event.empty() ? flag_value(time) : fmt::format("{} (at {} s)", o.at_event, time), t0, t1));
   if (!single && (outside(from) || outside(to) || from > to)) {
     return bad(fmt::format("--from {} --to {}: expected {} <= from <= to <= {} (the replay's times)", from, to, t0, t1));
   }
@@ -209,6 +254,9 @@ void add_render_command(CLI::App& app, Action& action) {
       ->capture_default_str();
   cmd->add_option("--egl", o->egl, "EGL platform: auto (a GPU first, then Mesa), device or surfaceless")
       ->capture_default_str();
+  cmd->add_option("--at-event", o->at_event,
+                  "the instant of a single .png from the run's events: TYPE:first, TYPE:last or TYPE:N, optionally +S or -S "
+                  "seconds (e.g. capture:last)");
   cmd->add_flag("--legend", o->legend, "draw a key to the colours");
   cmd->add_flag("--profile", o->profile, "print where the time went, and frames per second, to stderr");
   cmd->callback([o, &action, time, from, to] {

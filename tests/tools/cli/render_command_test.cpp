@@ -150,6 +150,20 @@ TEST(RenderCommand, BadReplaysAreOneLineAndExitTwoAndWriteNothing) {
   EXPECT_TRUE(folder_is_empty(d));
 }
 
+TEST(RenderCommand, AnEventPicksTheInstantOfAPoster) {
+  // The flight's end event is at 2 s: end:last-0.5 is the frame --time 1.5 draws.
+  const fs::path d = scratch("render_at_event");
+  const std::string in = "render '" + replay() + "' ";
+  const Result by_event = run_ftasim(in + "--out '" + (d / "event.png").string() + "' --at-event end:last-0.5");
+  ASSERT_EQ(by_event.exit_code, 0) << by_event.err;
+  const Result by_time = run_ftasim(in + "--out '" + (d / "time.png").string() + "' --time 1.5");
+  ASSERT_EQ(by_time.exit_code, 0) << by_time.err;
+  EXPECT_EQ(slurp(d / "event.png"), slurp(d / "time.png"));
+  const Result other = run_ftasim(in + "--out '" + (d / "start.png").string() + "' --at-event start:first");
+  ASSERT_EQ(other.exit_code, 0) << other.err;
+  EXPECT_NE(slurp(d / "start.png"), slurp(d / "time.png"));
+}
+
 TEST(RenderCommand, BadFlagsAndPathsAreOneLineAndExitTwoAndWriteNothing) {
   const fs::path d = scratch("render_flags");
   const std::string in = "render '" + replay() + "' ";
@@ -165,6 +179,12 @@ TEST(RenderCommand, BadFlagsAndPathsAreOneLineAndExitTwoAndWriteNothing) {
       {in + "--out '" + (d / "x.gif").string() + "'", "x.gif"},
       {in + "--out '" + (d / "no" / "such" / "x.png").string() + "'", "x.png"},
       {in + "--out " + out + " --from 0.5", "--from/--to"},
+      {in + "--out " + out + " --at-event merge:last", "--at-event merge:last: the replay has no merge event (it has: start"},
+      {in + "--out " + out + " --at-event start", "--at-event start: expected TYPE:first, TYPE:last or TYPE:N"},
+      {in + "--out " + out + " --at-event start:2", "--at-event start:2: the replay has 1 start events, not 2"},
+      {in + "--out " + out + " --at-event start:first --time 1", "--at-event and --time: give one instant"},
+      {in + "--out " + out + " --at-event end:last+5", "--at-event end:last+5 (at 7 s): the replay runs from"},
+      {in + "--out '" + (d / "v.mp4").string() + "' --at-event end:last", "--at-event: only for a single .png"},
   };
   for (const auto& [args, says] : cases) {
     const Result r = run_ftasim(args);
