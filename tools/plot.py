@@ -11,6 +11,9 @@ FOLDER (default DIR):
     attitude.png       roll, pitch, yaw (Z-Y-X) and the yaw reference [deg]
     rotor_speeds.png   min / mean / max rotor speed of each body, with the speed limits [rad/s]
     thrust_margin.png  thrust with every rotor at its upper bound, and commanded thrust, over weight
+    schedule.png       a self-assembly's plan (DIR/plan.json) as a Gantt chart: each body's take-off,
+                       transfers and final approaches, its waits between them, the predicted and
+                       the flown completion
 
 Event times (waypoint, end of a stopped run, merge, fault ...) are drawn as thin vertical lines labelled by
 type. Needs numpy and matplotlib only (Debian: python3-numpy python3-matplotlib). Problems are
@@ -441,6 +444,65 @@ def plot_thrust_margin(ts, bodies, colours, ctx):
     return finish(fig, [ax], ctx, extra, colours, "thrust_margin.png")
 
 
+KIND_COLOURS = {"take_off": "#999999", "transfer": "#4477aa", "approach": "#ee7733"}
+
+
+def plot_schedule(plan, events, modules, ctx):
+    """The plan's flights by body (a module, or the group it receives, in the order of their
+    rows), with the predicted completion and the flown one (the merge of all modules)."""
+    flights = plan["flights"]
+    rows = sorted({(f["level"], f["body"]) for f in flights}, key=lambda r: (r[0], r[1]))
+    index = {r: i for i, r in enumerate(rows)}
+    height = max(3.0, 0.22 * len(rows) + 1.6)
+    fig, ax = plt.subplots(figsize=(8.0, height))
+    last_end = {}
+    for f in flights:
+        y = index[(f["level"], f["body"])]
+        t0, t1 = f["depart_s"], f["arrive_s"]
+        ax.barh(y, t1 - t0, left=t0, height=0.7, color=KIND_COLOURS.get(f["kind"], "0.5"), zorder=3)
+        key = (f["level"], f["body"])
+        last_end[key] = max(last_end.get(key, 0.0), t1)
+    predicted = plan.get("predicted_assembly_time_s")
+    flown = None
+    for e in events:
+        if e.get("type") == "merge" and len(e.get("modules", [])) == modules:
+            flown = e["t"]
+    # A body's wait after its last flight, until the target completes (it holds its place).
+    end = max([predicted or 0.0, flown or 0.0] + list(last_end.values()))
+    for key, t in last_end.items():
+        ax.barh(index[key], end - t, left=t, height=0.25, color="#dddddd", zorder=2)
+    ax.set_yticks(range(len(rows)))
+    ax.set_yticklabels([f"module {b}" if lv == 0 else f"level {lv}: {b}..{b + 4 ** lv - 1}" for lv, b in rows])
+    ax.invert_yaxis()
+    handles = [Line2D([], [], color=c, linewidth=6, label=k.replace("_", "-")) for k, c in KIND_COLOURS.items()]
+    if predicted is not None:
+        ax.axvline(predicted, color="#228833", linestyle="--", linewidth=1.2, zorder=4)
+        handles.append(Line2D([], [], color="#228833", linestyle="--", label=f"predicted {predicted:.1f} s"))
+    if flown is not None:
+        ax.axvline(flown, color="#aa3377", linewidth=1.2, zorder=4)
+        handles.append(Line2D([], [], color="#aa3377", label=f"flown {flown:.1f} s"))
+    ax.set_xlim(0.0, end * 1.03 if end > 0 else 1.0)
+    ax.set_xlabel("time t [s]")
+    ax.set_title(title(ctx["summary"], "self-assembly schedule (the plan's flights)", ctx["name"]))
+    ax.legend(handles=handles, loc="upper center", bbox_to_anchor=(0.5, -0.5 / height), ncol=len(handles),
+              fontsize="small", frameon=False)
+    fig.tight_layout()
+    path = os.path.join(ctx["out"], "schedule.png")
+    save_figure(fig, path, ctx["dpi"], fail)
+    return path
+
+
+def read_plan(path):
+    try:
+        with open(path, encoding="utf-8") as f:
+            plan = json.load(f)
+    except (OSError, ValueError) as e:
+        fail(f"{path}: cannot read the plan: {e}")
+    if not isinstance(plan, dict) or not isinstance(plan.get("flights"), list):
+        fail(f"{path}: not a plan of `ftasim plan` (no flights)")
+    return plan
+
+
 def main(argv):
     parser = Parser(prog=PROG, description="Plots the outputs of `ftasim run` (see docs/outputs.md).")
     parser.add_argument("dir", metavar="DIR", help="an output folder of `ftasim run`")
@@ -478,6 +540,9 @@ def main(argv):
     style()
     written = [plot(ts, bodies, colours, ctx)
                for plot in (plot_position, plot_attitude, plot_rotor_speeds, plot_thrust_margin)]
+    plan_path = os.path.join(folder, "plan.json")
+    if os.path.isfile(plan_path):
+        written.append(plot_schedule(read_plan(plan_path), events, int(summary.get("modules", 0)), ctx))
     for path in written:
         print(path)
     return 0

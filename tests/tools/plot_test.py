@@ -104,10 +104,24 @@ def main(argv):
     check_one_line_error(run([sys.executable, plot, cut]), "a timeseries without thrust_max_N", "thrust_max_N")
     check(not any(os.path.exists(os.path.join(cut, n)) for n in FIGURES), "figures written despite the error")
 
+    # 4. A self-assembly's folder (plan.json beside the outputs) gets its schedule too; a plan
+    # that is not one is one line, exit 2.
+    sa = os.path.join(work, "self_assembly")
+    r = run([ftasim, "run", os.path.join(source, "scenarios", "self_assembly_level1.yaml"), "--out", sa])
+    if check(r.returncode == 0, f"ftasim run (self-assembly) exited {r.returncode}: {r.stderr.strip()}"):
+        r = run([sys.executable, plot, sa])
+        check(r.returncode == 0, f"plot.py on a self-assembly exited {r.returncode}: {r.stderr.strip()}")
+        for name in FIGURES + ["schedule.png"]:
+            check_png(os.path.join(sa, name))
+        check(len(r.stdout.splitlines()) == len(FIGURES) + 1, f"plot.py printed {r.stdout!r}, expected five paths")
+        with open(os.path.join(sa, "plan.json"), "w") as f:
+            f.write('{"planned": true}')
+        check_one_line_error(run([sys.executable, plot, sa]), "a plan.json without flights", "plan.json")
+
     if failures:
         print(f"{len(failures)} check(s) failed", file=sys.stderr)
         return 1
-    print(f"plot_script: ok ({len(FIGURES)} figures twice, 3 error cases) in {work}")
+    print(f"plot_script: ok ({len(FIGURES)} figures twice, a schedule, 4 error cases) in {work}")
     if len(argv) == 2:
         shutil.rmtree(work, ignore_errors=True)
     return 0
