@@ -68,6 +68,23 @@ enum class Guidance { Position, Attitude };
 // The planner's transfers are written as spline paths.
 enum class Path { Steps, Linear, Smooth, Spline };
 
+// What a rotor fault does to the rotor: `Off` stops driving it (it spins down through the motor
+// lag and gives no thrust), `Stuck` holds it at one speed whatever it is commanded, `Degraded`
+// multiplies its thrust and reaction torque by a factor in (0, 1).
+enum class FaultMode { Off, Stuck, Degraded };
+
+// A fault a module of a self-assembly is known to have from the start (`initial[i].faults`,
+// `scatter.faulty`): rotor k (0..3) off, or degraded to `factor` of its thrust and reaction
+// torque; applied at t = 0 and known to the controller at once (detection: immediate). The
+// planner places such modules where the assembly keeps the most control margin.
+struct KnownFault {
+  int k = 0;
+  FaultMode mode = FaultMode::Off;
+  double factor = 0.5;  // degraded
+
+  bool operator==(const KnownFault&) const = default;
+};
+
 // One body at the start: an assembled `level`-assembly made of modules
 // first_module .. first_module + 4^level - 1 (first_module a multiple of 4^level),
 // or a free module when level is 0.
@@ -87,6 +104,7 @@ struct InitialBody {
   bool on_ground = false;
   // Empty once loaded only if the file gave none: then the body holds its starting position and yaw.
   std::vector<Waypoint> waypoints;
+  std::vector<KnownFault> faults;  // self-assembly only: the module's known faults
 
   bool operator==(const InitialBody&) const = default;
 };
@@ -101,10 +119,6 @@ struct Payload {
   bool operator==(const Payload&) const = default;
 };
 
-// What a rotor fault does to the rotor: `Off` stops driving it (it spins down through the motor
-// lag and gives no thrust), `Stuck` holds it at one speed whatever it is commanded, `Degraded`
-// multiplies its thrust and reaction torque by a factor in (0, 1).
-enum class FaultMode { Off, Stuck, Degraded };
 // When the controller learns of it: at once, `delay_s` later, or never (then the allocator goes
 // on commanding the rotor as if it were healthy).
 enum class FaultDetection { Immediate, Delayed, Never };
@@ -290,6 +304,14 @@ struct ScatterSpec {
   std::array<double, 3> max_m = {5.0, 5.0, 0.0};
   double min_separation_m = 1.0;
   bool on_ground = true;
+  // `faulty: [{count, faults}]`: that many of the drawn modules (the first drawn, group after
+  // group) carry those known faults.
+  struct Faulty {
+    int count = 1;
+    std::vector<KnownFault> faults;
+    bool operator==(const Faulty&) const = default;
+  };
+  std::vector<Faulty> faulty;
 
   bool operator==(const ScatterSpec&) const = default;
 };

@@ -42,6 +42,10 @@ std::vector<scenario::InitialBody> scatter_modules(const scenario::Scenario& s) 
   if (static_cast<int>(out.size()) < sc.count)
     throw std::runtime_error(fmt::format("scatter: only {} of {} modules fit in the box {} m apart (seed {})", out.size(),
                                          sc.count, sc.min_separation_m, s.sim.seed));
+  // The faulty groups take the modules in draw order (the draws are the randomness).
+  std::size_t next = 0;
+  for (const scenario::ScatterSpec::Faulty& g : sc.faulty)
+    for (int i = 0; i < g.count; ++i) out[next++].faults = g.faults;
   return out;
 }
 
@@ -53,6 +57,13 @@ planning::AssemblyProblem assembly_problem(const scenario::Scenario& s) {
   p.goal_m = Eigen::Vector3d(goal.position_m[0], goal.position_m[1], goal.position_m[2]);
   p.goal_yaw_deg = goal.yaw_deg;
   for (const scenario::InitialBody& b : s.initial) {
+    if (!b.faults.empty()) {
+      planning::FaultyModule f;
+      f.module = static_cast<int>(p.candidates.size());
+      for (const scenario::KnownFault& k : b.faults)
+        f.thrust_factor[static_cast<std::size_t>(k.k)] = k.mode == scenario::FaultMode::Off ? 0.0 : k.factor;
+      p.faulty.push_back(f);
+    }
     planning::CandidateStart c;
     c.position_m = Eigen::Vector3d(b.position_m[0], b.position_m[1], b.position_m[2]);
     c.yaw_deg = b.rpy_deg[2];
@@ -97,8 +108,22 @@ PlannedScenario plan_scenario(const scenario::Scenario& given) {
   scenario::Scenario f = s;
   f.assembly.goal.reset();
   f.planning = scenario::PlanningSpec{};
+  f.faults.clear();
   for (std::size_t c = 0; c < f.initial.size(); ++c) {
     scenario::InitialBody& b = f.initial[c];
+    // Its known faults, on its slot's rotors from the start, known at once.
+    for (const scenario::KnownFault& k : b.faults) {
+      scenario::FaultSpec fs;
+      fs.t_s = 0.0;
+      fs.pick = scenario::FaultPick::ModuleRotor;
+      fs.module = out.plan.slot_of_candidate[c];
+      fs.k = k.k;
+      fs.mode = k.mode;
+      fs.factor = k.factor;
+      fs.detection = scenario::FaultDetection::Immediate;
+      f.faults.push_back(fs);
+    }
+    b.faults.clear();
     b.free_slot = false;
     b.first_module = out.plan.slot_of_candidate[c];
     b.path = scenario::Path::Spline;

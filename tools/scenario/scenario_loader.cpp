@@ -9,6 +9,7 @@
 #include <filesystem>
 #include <tuple>
 
+#include "assembly/hover_feasibility.h"
 #include "engine/body_runtime.h"
 #include "engine/printable_text.h"
 #include "engine/initial_contacts.h"
@@ -175,6 +176,43 @@ void read_module(MapReader& m, assembly::ModuleSpec& spec) {
   m.section("tube", [&](MapReader& r) { read_tube(r, spec.tube); });
 }
 
+// A self-assembly module's known faults: a list of {k, mode: off|degraded, factor}, each rotor
+// once. They must leave the module able to hover alone (the hover LP of `analyze hover --level
+// 0`): a lone Tetracopter has four rotors for the four hover equations, so one rotor off leaves
+// it none to spare, and the planner flies every module alone before it docks.
+std::vector<KnownFault> read_known_faults(const Value& list, const assembly::ModuleSpec& module) {
+  std::vector<KnownFault> faults;
+  for (const Value& item : list.items()) {
+    MapReader m(item);
+    const std::optional<Value> k = m.get("k"), mode = m.get("mode"), factor = m.get("factor");
+    m.finish();
+    KnownFault f;
+    f.k = static_cast<int>((k ? *k : m.require("k")).integer(0, 3, "a module has rotors 0..3"));
+    for (const KnownFault& other : faults)
+      if (other.k == f.k) k->fail(fmt::format("rotor {} is listed twice", f.k));
+    if (mode) {
+      if (mode->node().IsScalar() && mode->node().Scalar() == "stuck")
+        mode->fail("a module's known faults are off or degraded (a rotor stuck from the start is not planned for)");
+      f.mode = mode->choice({std::pair{"off", FaultMode::Off}, std::pair{"degraded", FaultMode::Degraded}});
+    }
+    if (factor && f.mode != FaultMode::Degraded) m.fail("factor", "factor is for mode: degraded");
+    if (factor) f.factor = factor->number_between(0.0, 1.0);
+    faults.push_back(f);
+  }
+  if (!faults.empty()) {
+    assembly::HoverProblem p = assembly::fault_analysis_problem(module, 0);
+    std::vector<int> off;
+    for (const KnownFault& f : faults) {
+      if (f.mode == FaultMode::Off) off.push_back(f.k);
+      else p.max_thrust_N[static_cast<std::size_t>(f.k)] *= f.factor;
+    }
+    if (!assembly::hover_feasibility(p, off).feasible)
+      list.fail("with these faults the module cannot hover alone (analyze hover --level 0), and each module flies alone "
+                "before it docks: a lone Tetracopter has four rotors for its four hover equations, none to spare");
+  }
+  return faults;
+}
+
 void read_goal(MapReader& m, GoalSpec& g) {
   m.read("position_m", g.position_m, ranges::kPosition);
   m.read("yaw_deg", g.yaw_deg, ranges::kAttitude);
@@ -195,13 +233,29 @@ void read_assembly(MapReader& m, AssemblySpec& a) {
 // `scatter`: how many modules, in which box, how far apart. Random sequential placement of disks
 // jams near 55 % of the area covered; a box whose area the modules' separation disks would
 // cover by more than half is refused here rather than failing at some seeds only.
-void read_scatter(MapReader& m, ScatterSpec& sc, int level) {
+void read_scatter(MapReader& m, ScatterSpec& sc, int level, const assembly::ModuleSpec& module) {
   sc.count = modules_in(level);
   m.read("count", sc.count, modules_in(level), 4 * modules_in(level) + 64, "at least the target's modules");
   std::optional<Value> box = m.get("box");
   m.read("min_separation_m", sc.min_separation_m, ranges::kSeparation);
   m.read("on_ground", sc.on_ground, {{"true", true}, {"false", false}});
+  const std::optional<Value> faulty = m.get("faulty");
   m.finish();
+  if (faulty) {
+    int total = 0;
+    for (const Value& item : faulty->items()) {
+      MapReader g(item);
+      const std::optional<Value> count = g.get("count"), faults = g.get("faults");
+      g.finish();
+      ScatterSpec::Faulty f;
+      if (count) f.count = static_cast<int>(count->integer(1, sc.count, "at most the scatter's count"));
+      f.faults = read_known_faults(faults ? *faults : g.require("faults"), module);
+      total += f.count;
+      if (total > sc.count)
+        (count ? *count : item).fail(fmt::format("the faulty groups hold {} modules, more than the {} drawn", total, sc.count));
+      sc.faulty.push_back(f);
+    }
+  }
   if (!box) m.require("box");
   MapReader b(*box);
   b.read("min_m", sc.min_m, ranges::kPosition);
@@ -352,7 +406,12 @@ std::vector<InitialBody> read_initial(MapReader& root, const assembly::ModuleSpe
     m.read("path", body.path,
            {{"steps", Path::Steps}, {"linear", Path::Linear}, {"smooth", Path::Smooth}, {"spline", Path::Spline}});
     const std::optional<Value> waypoints = m.get("waypoints");  // read below, once the body's keys are known good
+    const std::optional<Value> known = m.get("faults");
     m.finish();  // before the block checks: a misspelt "level" would make them misleading
+    if (known) {
+      if (!goal) known->fail("a module's own faults are a self-assembly's (assembly.goal); otherwise use the `faults` section");
+      body.faults = read_known_faults(*known, module);
+    }
     if (body.path == Path::Spline && body.guidance == Guidance::Attitude)
       m.fail("path", "a spline path flies positions and yaw: it needs `guidance: position`");
     const int size = modules_in(body.level);
@@ -667,7 +726,7 @@ Scenario read_root(const YAML::Node& root_node, const std::string& file) {
   if (root.has("scatter")) {
     if (!s.assembly.goal) root.fail("scatter", "`scatter` places the modules of a self-assembly: it needs assembly.goal");
     s.scatter.emplace();
-    root.section("scatter", [&](MapReader& m) { read_scatter(m, *s.scatter, s.assembly.level); });
+    root.section("scatter", [&](MapReader& m) { read_scatter(m, *s.scatter, s.assembly.level, s.module); });
   }
   s.initial = read_initial(root, s.module, s.assembly.level, s.assembly.goal.has_value(), s.scatter.has_value(), body_places);
   // A self-assembly's module ids are the planner's: payloads and faults by module id do not

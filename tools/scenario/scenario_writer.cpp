@@ -62,6 +62,15 @@ const char* path_word(Path p) {
   return p == Path::Linear ? "linear" : p == Path::Smooth ? "smooth" : p == Path::Spline ? "spline" : "steps";
 }
 
+void write_known_faults(Out& o, int depth, const std::vector<KnownFault>& faults) {
+  o.line(depth, faults.empty() ? "faults: []" : "faults:");
+  for (const KnownFault& f : faults) {
+    o.integer(depth + 1, "- k", f.k);
+    o.word(depth + 2, "mode", fault_mode_word(f.mode));
+    if (f.mode == FaultMode::Degraded) o.number(depth + 2, "factor", f.factor);
+  }
+}
+
 const char* controller_word(ControllerType c) { return c == ControllerType::Lqr ? "lqr" : "pid"; }
 
 const char* pull_word(PullModel p) { return p == PullModel::Wrench ? "wrench" : "constraint"; }
@@ -193,6 +202,11 @@ std::string resolved_yaml(const Scenario& s) {
     o.list(2, "max_m", s.scatter->max_m);
     o.number(1, "min_separation_m", s.scatter->min_separation_m);
     o.word(1, "on_ground", s.scatter->on_ground ? "true" : "false");
+    o.line(1, s.scatter->faulty.empty() ? "faulty: []" : "faulty:");
+    for (const ScatterSpec::Faulty& g : s.scatter->faulty) {
+      o.integer(2, "- count", g.count);
+      write_known_faults(o, 3, g.faults);
+    }
   }
   if (!s.scatter) o.line(0, s.initial.empty() ? "initial: []" : "initial:");
   for (const InitialBody& b : s.initial) {
@@ -216,6 +230,7 @@ std::string resolved_yaml(const Scenario& s) {
       o.list(4, "rpy_deg", w.rpy_deg);
       o.word(4, "land", w.land ? "true" : "false");
     }
+    if (s.assembly.goal) write_known_faults(o, 2, b.faults);
   }
   o.line(0, s.payloads.empty() ? "payloads: []" : "payloads:");
   for (const Payload& p : s.payloads) {

@@ -164,3 +164,47 @@ TEST(Scatter, AScatteredLevelTwoSelfAssemblyFliesToCompletion) {
 
 }  // namespace
 }  // namespace ftasim::plan
+
+namespace ftasim::plan {
+namespace {
+
+TEST(ScenarioPlan, KnownFaultsGoWhereTheAssemblyKeepsItsMarginAndFlyFromTheStart) {
+  const scenario::Scenario s = scenario::parse_scenario(
+      "format: ftasim/1\nassembly: {level: 2, goal: {position_m: [0, 0, 3.5]}}\n"
+      "scatter:\n  box: {min_m: [-5, -5, 0], max_m: [5, 5, 0]}\n"
+      "  faulty: [{count: 2, faults: [{k: 3, mode: degraded, factor: 0.5}]}]\nsim: {duration_s: 45}\n",
+      "f.yaml");
+  const PlannedScenario p = plan_scenario(s);
+  ASSERT_TRUE(p.plan.planned) << p.plan.why;
+  // The two faulty modules (the first two drawn) in slots whose finished assembly keeps at least
+  // a quarter of its healthy margin, as the fault-aware assignment promises.
+  EXPECT_GE(p.plan.assignment.margin, 0.25 * p.plan.assignment.healthy_margin);
+  // (Here the full healthy margin: two top rotors at half thrust, placed where no binding facet
+  // of the finished assembly's zonotope needs them.)
+  EXPECT_LE(p.plan.assignment.margin, p.plan.assignment.healthy_margin * (1 + 1e-12));
+  EXPECT_GT(p.plan.assignment.placements, 1);
+  // The scripted scenario carries them as faults of their slots' rotors from t = 0, known at once.
+  ASSERT_EQ(p.scripted.faults.size(), 2u);
+  for (std::size_t i = 0; i < 2; ++i) {
+    const scenario::FaultSpec& f = p.scripted.faults[i];
+    EXPECT_EQ(f.t_s, 0.0);
+    EXPECT_EQ(f.pick, scenario::FaultPick::ModuleRotor);
+    EXPECT_EQ(f.module, p.plan.slot_of_candidate[i]);
+    EXPECT_EQ(f.k, 3);
+    EXPECT_EQ(f.mode, scenario::FaultMode::Degraded);
+    EXPECT_EQ(f.factor, 0.5);
+    EXPECT_EQ(f.detection, scenario::FaultDetection::Immediate);
+  }
+  engine::Simulation sim(p.scripted);
+  double completed_s = -1.0;
+  while (!sim.finished()) {
+    sim.step();
+    for (const engine::Event& e : sim.take_events())
+      if (const auto* m = std::get_if<engine::event::Merge>(&e); m && m->modules.size() == 16u) completed_s = m->t_s;
+  }
+  EXPECT_EQ(sim.status(), engine::RunStatus::Ok);
+  EXPECT_GT(completed_s, 0.0) << "the target never formed";
+}
+
+}  // namespace
+}  // namespace ftasim::plan

@@ -1519,3 +1519,59 @@ TEST(ScenarioLoader, ScatterRulesNameTheKey) {
 
 }  // namespace
 }  // namespace ftasim::scenario
+
+namespace ftasim::scenario {
+namespace {
+
+TEST(ScenarioLoader, ASelfAssemblyModuleCarriesItsKnownFaults) {
+  const std::string goal = "format: ftasim/1\nassembly: {level: 1, goal: {position_m: [0, 0, 3]}}\n";
+  const Scenario s = parse_scenario(goal + "initial:\n"
+                                           "  - {first_module: free, position_m: [-2, -2, 1], faults: [{k: 3, mode: degraded, factor: 0.5}]}\n"
+                                           "  - {first_module: free, position_m: [2, -2, 1]}\n"
+                                           "  - {first_module: free, position_m: [2, 2, 1]}\n"
+                                           "  - {first_module: free, position_m: [-2, 2, 1], faults: [{k: 0, mode: degraded, factor: 0.8},\n"
+                                           "                                                          {k: 2, mode: degraded}]}\n",
+                                    "x.yaml");
+  ASSERT_EQ(s.initial[0].faults.size(), 1u);
+  EXPECT_EQ(s.initial[0].faults[0], (KnownFault{3, FaultMode::Degraded, 0.5}));
+  EXPECT_TRUE(s.initial[1].faults.empty());
+  ASSERT_EQ(s.initial[3].faults.size(), 2u);
+  EXPECT_EQ(s.initial[3].faults[1], (KnownFault{2, FaultMode::Degraded, 0.5}));  // the default factor
+  const Scenario sc = parse_scenario(goal + "scatter:\n  box: {min_m: [-4, -4, 0], max_m: [4, 4, 0]}\n  count: 5\n"
+                                            "  faulty: [{count: 2, faults: [{k: 1, mode: degraded, factor: 0.6}]}]\n",
+                                     "x.yaml");
+  ASSERT_EQ(sc.scatter->faulty.size(), 1u);
+  EXPECT_EQ(sc.scatter->faulty[0].count, 2);
+  EXPECT_EQ(sc.scatter->faulty[0].faults, (std::vector<KnownFault>{{1, FaultMode::Degraded, 0.6}}));
+}
+
+TEST(ScenarioLoader, KnownFaultsThatLeaveAModuleUnableToHoverAloneAreRefused) {
+  const std::string goal = "format: ftasim/1\nassembly: {level: 1, goal: {position_m: [0, 0, 3]}}\ninitial:\n";
+  const std::string others = "  - {first_module: free, position_m: [2, -2, 1]}\n  - {first_module: free, position_m: [2, 2, 1]}\n"
+                             "  - {first_module: free, position_m: [-2, 2, 1]}\n";
+  const auto first = [&](const std::string& faults) {
+    return error_of(goal + "  - {first_module: free, position_m: [-2, -2, 1], faults: " + faults + "}\n" + others);
+  };
+  EXPECT_EQ(first("[{k: 1, mode: off}]"),
+            "x.yaml:4:51: initial[0].faults: with these faults the module cannot hover alone (analyze hover --level 0), and "
+            "each module flies alone before it docks: a lone Tetracopter has four rotors for its four hover equations, none "
+            "to spare");
+  EXPECT_NE(first("[{k: 3, mode: degraded, factor: 0.05}]").find("cannot hover alone"), std::string::npos);
+  EXPECT_EQ(first("[{k: 1, mode: stuck}]"),
+            "x.yaml:4:67: initial[0].faults[0].mode: a module's known faults are off or degraded (a rotor stuck from the "
+            "start is not planned for)");
+  EXPECT_EQ(first("[{k: 1, mode: degraded}, {k: 1, mode: degraded}]"), "x.yaml:4:85: initial[0].faults[1].k: rotor 1 is listed twice");
+  EXPECT_EQ(first("[{k: 4, mode: degraded}]"),
+            "x.yaml:4:61: initial[0].faults[0].k: expected an integer from 0 to 3 (a module has rotors 0..3), got 4");
+  EXPECT_EQ(first("[{k: 1, factor: 0.5}]"), "x.yaml:4:67: initial[0].faults[0].factor: factor is for mode: degraded");
+  EXPECT_EQ(error_of("format: ftasim/1\ninitial:\n  - {faults: [{k: 1, mode: degraded}]}\n"),
+            "x.yaml:3:6: initial[0].faults: a module's own faults are a self-assembly's (assembly.goal); otherwise use the "
+            "`faults` section");
+  EXPECT_EQ(error_of("format: ftasim/1\nassembly: {level: 1, goal: {position_m: [0, 0, 3]}}\n"
+                     "scatter: {box: {min_m: [-4, -4, 0], max_m: [4, 4, 0]}, faulty: [{count: 3, faults: [{k: 0, mode: degraded}]},\n"
+                     "                                                              {count: 2, faults: [{k: 1, mode: degraded}]}]}\n"),
+            "x.yaml:4:64: scatter.faulty[1].count: the faulty groups hold 5 modules, more than the 4 drawn");
+}
+
+}  // namespace
+}  // namespace ftasim::scenario

@@ -253,6 +253,25 @@ TEST(ScenarioWriter, AScatterRoundTripsWithoutDrawnModules) {
   EXPECT_EQ(resolved_yaml(again), text);
 }
 
+TEST(ScenarioWriter, KnownFaultsRoundTripInTheirEntriesAndInTheScatter) {
+  const std::string goal = "format: ftasim/1\nassembly: {level: 1, goal: {position_m: [0, 0, 3]}}\n";
+  const Scenario listed = parse_scenario(
+      goal + "initial:\n  - {first_module: free, position_m: [-2, -2, 1], faults: [{k: 3, mode: degraded, factor: 0.5}]}\n"
+             "  - {first_module: free, position_m: [2, -2, 1]}\n  - {first_module: free, position_m: [2, 2, 1]}\n"
+             "  - {first_module: free, position_m: [-2, 2, 1]}\n",
+      "k.yaml");
+  const Scenario scattered = parse_scenario(
+      goal + "scatter: {box: {min_m: [-4, -4, 0], max_m: [4, 4, 0]}, faulty: [{count: 2, faults: [{k: 1, mode: degraded}]}]}\n",
+      "k.yaml");
+  for (const Scenario* s : {&listed, &scattered}) {
+    const std::string text = resolved_yaml(*s);
+    EXPECT_NE(text.find("mode: degraded\n"), std::string::npos) << text;
+    const Scenario again = parse_scenario(text, s->source);
+    EXPECT_EQ(again, *s);
+    EXPECT_EQ(resolved_yaml(again), text);
+  }
+}
+
 TEST(ScenarioWriter, PathRoundTrips) {
   const Scenario loaded = parse_scenario(
       "format: ftasim/1\nassembly: {level: 1}\ninitial:\n  - {first_module: 0, path: linear, waypoints: [{t_s: 5}]}\n"
