@@ -64,6 +64,22 @@ Reservation capsule(int owner, double begin, double end, double radius, const Ei
   return r;
 }
 
+// A planned transfer of the level-`level` body named by module `body`, as the plan lists it.
+PlannedFlight transfer_flight(const Transfer& tr, int body, int level) {
+  PlannedFlight f;
+  f.kind = FlightKind::Transfer;
+  f.body = body;
+  f.level = level;
+  f.planner = tr.planner;
+  f.iterations = tr.iterations;
+  f.length_m = tr.length_m;
+  f.depart_s = tr.depart_s;
+  f.arrive_s = tr.arrive_s;
+  f.t_s = tr.curve.t_s;
+  f.knots = tr.curve.knots;
+  return f;
+}
+
 // A body's script as knots of its receiving module's centre: pieces from rest to rest, joined by
 // holds (a knot repeated later: the spline stops there, assembly/flight_spline.h).
 struct Script {
@@ -281,17 +297,7 @@ AssemblyPlan plan_assembly(const AssemblyProblem& P) {
     if (!tr.planned) return fail(fmt::format("module {} (slot {}): {}", who[m], m, tr.why));
     air.end_reservation(at_start[who[m]], tr.depart_s);
     air.reserve(transfer_reservation(tr, m, radius[0]));
-    PlannedFlight f;
-    f.kind = FlightKind::Transfer;
-    f.body = m;
-    f.planner = tr.planner;
-    f.iterations = tr.iterations;
-    f.length_m = tr.length_m;
-    f.depart_s = tr.depart_s;
-    f.arrive_s = tr.arrive_s;
-    f.t_s = tr.curve.t_s;
-    f.knots = tr.curve.knots;
-    plan.flights.push_back(f);
+    plan.flights.push_back(transfer_flight(tr, m, 0));
     ready[m] = tr.arrive_s;
     // It waits there: a receiver in its place, an arriving module on its slot axis (its approach
     // corridor to the slot held with it).
@@ -342,18 +348,7 @@ AssemblyPlan plan_assembly(const AssemblyProblem& P) {
         corridor[k - 1][static_cast<std::size_t>(c)] = air.reservations().size();
         open.push_back({air.reservations().size(), first, sub});
         air.reserve(capsule(first, tr.arrive_s, kInf, radius[k - 1], staging[k - 1][c], slot[k - 1][c]));
-        PlannedFlight f;
-        f.kind = FlightKind::Transfer;
-        f.body = first;
-        f.level = k - 1;
-        f.planner = tr.planner;
-        f.iterations = tr.iterations;
-        f.length_m = tr.length_m;
-        f.depart_s = tr.depart_s;
-        f.arrive_s = tr.arrive_s;
-        f.t_s = tr.curve.t_s;
-        f.knots = tr.curve.knots;
-        plan.flights.push_back(f);
+        plan.flights.push_back(transfer_flight(tr, first, k - 1));
         staged[c] = tr.arrive_s;
       }
       for (int c = 0; c < modules_in(L - k + 1); c += 4) staged[c] = formed[k - 1][c];

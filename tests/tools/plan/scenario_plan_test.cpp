@@ -24,6 +24,27 @@ using testing::slurp;
 
 const std::string kLevel1 = std::string(FTASIM_SOURCE_DIR) + "/scenarios/self_assembly_level1.yaml";
 
+// A planned scenario flown to its end: when the merge of all `modules` came (-1: never), its
+// status and how many bodies crashed.
+struct Flown {
+  double completed_s = -1.0;
+  engine::RunStatus status = engine::RunStatus::Ok;
+  int crashes = 0;
+};
+Flown fly(const scenario::Scenario& scripted, std::size_t modules) {
+  engine::Simulation sim(scripted);
+  Flown out;
+  while (!sim.finished()) {
+    sim.step();
+    for (const engine::Event& e : sim.take_events()) {
+      if (const auto* m = std::get_if<engine::event::Merge>(&e); m && m->modules.size() == modules) out.completed_s = m->t_s;
+      out.crashes += std::holds_alternative<engine::event::Crashed>(e);
+    }
+  }
+  out.status = sim.status();
+  return out;
+}
+
 TEST(ScenarioPlan, TheLevelOneSelfAssemblyFliesToCompletionWhenPredicted) {
   const scenario::Scenario s = scenario::load_scenario(kLevel1);
   const PlannedScenario p = plan_scenario(s);
@@ -34,18 +55,10 @@ TEST(ScenarioPlan, TheLevelOneSelfAssemblyFliesToCompletionWhenPredicted) {
     EXPECT_EQ(b.path, scenario::Path::Spline);
   }
   EXPECT_FALSE(p.scripted.assembly.goal.has_value());
-  engine::Simulation sim(p.scripted);
-  double completed_s = -1.0;
-  int crashes = 0;
-  while (!sim.finished()) {
-    sim.step();
-    for (const engine::Event& e : sim.take_events()) {
-      if (const auto* m = std::get_if<engine::event::Merge>(&e); m && m->modules.size() == 4u) completed_s = m->t_s;
-      crashes += std::holds_alternative<engine::event::Crashed>(e);
-    }
-  }
-  EXPECT_EQ(sim.status(), engine::RunStatus::Ok);
-  EXPECT_EQ(crashes, 0);
+  const Flown flown = fly(p.scripted, 4);
+  const double completed_s = flown.completed_s;
+  EXPECT_EQ(flown.status, engine::RunStatus::Ok);
+  EXPECT_EQ(flown.crashes, 0);
   ASSERT_GT(completed_s, 0.0) << "the target never formed";
   // Flown within 10 % of the plan's prediction.
   EXPECT_LT(std::abs(completed_s - p.plan.predicted_assembly_time_s), 0.1 * p.plan.predicted_assembly_time_s)
@@ -149,14 +162,10 @@ TEST(Scatter, AScatteredLevelTwoSelfAssemblyFliesToCompletion) {
       "s.yaml");
   const PlannedScenario p = plan_scenario(s);
   ASSERT_TRUE(p.plan.planned) << p.plan.why;
-  engine::Simulation sim(p.scripted);
-  double completed_s = -1.0;
-  while (!sim.finished()) {
-    sim.step();
-    for (const engine::Event& e : sim.take_events())
-      if (const auto* m = std::get_if<engine::event::Merge>(&e); m && m->modules.size() == 16u) completed_s = m->t_s;
-  }
-  EXPECT_EQ(sim.status(), engine::RunStatus::Ok);
+  const Flown flown = fly(p.scripted, 16);
+  const double completed_s = flown.completed_s;
+  EXPECT_EQ(flown.status, engine::RunStatus::Ok);
+  EXPECT_EQ(flown.crashes, 0);
   ASSERT_GT(completed_s, 0.0) << "the target never formed";
   EXPECT_LT(completed_s, 40.0);
   EXPECT_LT(std::abs(completed_s - p.plan.predicted_assembly_time_s), 0.1 * p.plan.predicted_assembly_time_s);
@@ -195,15 +204,10 @@ TEST(ScenarioPlan, KnownFaultsGoWhereTheAssemblyKeepsItsMarginAndFlyFromTheStart
     EXPECT_EQ(f.factor, 0.5);
     EXPECT_EQ(f.detection, scenario::FaultDetection::Immediate);
   }
-  engine::Simulation sim(p.scripted);
-  double completed_s = -1.0;
-  while (!sim.finished()) {
-    sim.step();
-    for (const engine::Event& e : sim.take_events())
-      if (const auto* m = std::get_if<engine::event::Merge>(&e); m && m->modules.size() == 16u) completed_s = m->t_s;
-  }
-  EXPECT_EQ(sim.status(), engine::RunStatus::Ok);
-  EXPECT_GT(completed_s, 0.0) << "the target never formed";
+  const Flown flown = fly(p.scripted, 16);
+  EXPECT_EQ(flown.status, engine::RunStatus::Ok);
+  EXPECT_EQ(flown.crashes, 0);
+  EXPECT_GT(flown.completed_s, 0.0) << "the target never formed";
 }
 
 }  // namespace
