@@ -488,7 +488,8 @@ void Simulation::apply_loads() {
 }
 
 void Simulation::integrate() {
-  world_->step();
+  // Bullet's step: one world below kShardMinBodies (run inline), else each shard's on the executor.
+  profile_.note_threads(Stage::Integrate, world_->step([this](std::size_t n, const auto& f) { return executor_.for_each(n, 1, f); }));
   ++state_.steps;
   if (state_.steps >= model_.total_steps)
     stop(state_.bodies_crashed > 0 ? RunStatus::Crashed : RunStatus::Ok, -1, "the planned duration was reached");

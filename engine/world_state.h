@@ -51,6 +51,10 @@ struct WorldState {
   std::vector<int> pull_order;                 // live pull handles, in the order the solver takes them
   std::vector<std::uint64_t> disabled_pairs;   // body pairs whose collisions are off (a << 32 | b, a < b), sorted
   int bodies_added = 0, pulls_added = 0;       // indices handed out so far (removed ones included)
+  // The Bullet worlds the bodies are split into (PhysicsWorld::shards) and, with more than one,
+  // each live body's, in body-index order; pull_order then runs shard after shard.
+  int shards = 1;
+  std::vector<int> body_shards;
 
   template <class V>
   void visit(V& v) {
@@ -61,6 +65,8 @@ struct WorldState {
     v(grounds);
     v(pull_order);
     v(disabled_pairs);
+    v(shards);
+    v(body_shards);
   }
 };
 

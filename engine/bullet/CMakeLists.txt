@@ -7,6 +7,7 @@
 # defines, so the engine links it without a cycle.
 add_library(ftasim_bullet STATIC
   physics_world.cpp
+  shard_layout.cpp
   slot_pull_constraint.cpp
 )
 target_link_libraries(ftasim_bullet PUBLIC ftasim_assembly Eigen3::Eigen PRIVATE PkgConfig::BULLET)

@@ -3,6 +3,7 @@
 #include "assembly/gravity.h"
 
 #include <algorithm>
+#include <array>
 #include <cassert>
 #include <cstdint>
 #include <limits>
@@ -23,6 +24,7 @@
 #include "assembly/module_geometry.h"
 #include "assembly/tetrahedron.h"
 #include "engine/bullet/bt_eigen.h"
+#include "engine/bullet/shard_layout.h"
 #include "engine/bullet/slot_pull_constraint.h"
 #include "engine/demand.h"
 #include "engine/state_hash.h"
@@ -245,16 +247,72 @@ struct ProxiesOfBody : btBroadphaseAabbCallback {
 };
 }  // namespace
 
-struct PhysicsWorld::Impl {
-  double dt_s;
+namespace {
+// Bullet's multibody world as the flight needs it (see PhysicsWorld's constructor for why each setting).
+void set_up_world(CanonicalWorld& w, BodyPairFilter* filter, PairCounter* pairs) {
+  w.setGravity(btVector3(0, 0, -assembly::kGravity_m_s2));
+  // Keep the solver's order fixed: determinism across runs (PITFALLS.md).
+  w.getSolverInfo().m_solverMode &= ~SOLVER_RANDMIZE_ORDER;
+  // The pulls (SlotPullConstraint, the only non-contact constraints) are six coupled rows: a
+  // force at the arriving com turns the receiving body, which the angular rows feel. Bullet's
+  // 10 Gauss-Seidel sweeps leave a few per cent of each step's target unmet, which softens the
+  // law (a 1 mm gap closed 1.5 % of it off the law); 5 inner sweeps per sweep meet it to 1e-5
+  // (tests/engine/bullet/slot_pull_constraint_test.cpp). Contacts keep Bullet's own iterations.
+  w.getSolverInfo().m_numNonContactInnerIterations = kPullSweepsPerIteration;
+  w.getPairCache()->setOverlapFilterCallback(filter);
+  w.getPairCache()->setInternalGhostPairCallback(pairs);
+}
+
+btTransform ground_pose() {
+  btTransform at;
+  at.setIdentity();
+  at.setOrigin(btVector3(0, 0, -0.5));  // top face at z = 0
+  return at;
+}
+
+// One Bullet world with a ground of its own: every body below kShardMinBodies, one shard of them
+// from there on (shard_layout.h). A shard shares nothing with another that a step writes: the
+// ground's shape and the pair filter's switches are only read while the shards step, each on its
+// own thread (Bullet 3.24 as Debian builds it keeps no other mutable global on this path:
+// docs/architecture.md, "Shards").
+struct Shard {
   btDefaultCollisionConfiguration config;
   CountingDispatcher dispatcher{&config};
   btDbvtBroadphase broadphase;
   btMultiBodyConstraintSolver solver;
   CanonicalWorld world{&dispatcher, &broadphase, &solver, &config};
-  std::unique_ptr<btBoxShape> ground_shape;
+  PairCounter pair_counter;
+  btDefaultMotionState ground_motion{ground_pose()};
   std::unique_ptr<btRigidBody> ground;
-  std::unique_ptr<btDefaultMotionState> ground_motion;
+  // The bodies whose ground_contacts entry this shard set in its last pass, to clear before the
+  // next (a body that moves to another shard takes its entry along).
+  std::vector<int> grounded;
+  std::int64_t rows = 0, dof_rows = 0;  // the solver's contact rows in the last step (note_changes)
+  int live = 0;                         // bodies in it
+  Eigen::AlignedBox3d bounds;           // its bodies' grown spheres (BodySphere) where they are now
+  Shard(btCollisionShape* ground_shape, double friction, BodyPairFilter* filter) {
+    set_up_world(world, filter, &pair_counter);
+    btRigidBody::btRigidBodyConstructionInfo info(0.0, &ground_motion, ground_shape);
+    info.m_friction = friction;
+    ground = std::make_unique<btRigidBody>(info);
+    ground->setUserIndex(-1);  // not a body (BodyPairFilter, touches)
+    world.addRigidBody(ground.get(), kGroundGroup, kBodyGroup);
+  }
+  ~Shard() {
+    world.removeRigidBody(ground.get());
+    world.getPairCache()->setInternalGhostPairCallback(nullptr);  // pair_counter goes before the world
+  }
+  Shard(const Shard&) = delete;
+  Shard& operator=(const Shard&) = delete;
+};
+}  // namespace
+
+struct PhysicsWorld::Impl {
+  double dt_s;
+  std::unique_ptr<btBoxShape> ground_shape;  // every shard's ground
+  double ground_friction = 0.8;
+  BodyPairFilter filter;  // every shard's pair cache asks it
+  std::vector<std::unique_ptr<Shard>> shards;
   struct Body {
     std::unique_ptr<btMultiBody> multibody;
     std::unique_ptr<btMultiBodyLinkCollider> collider;  // the base's
@@ -270,36 +328,54 @@ struct PhysicsWorld::Impl {
     bool links = false;
     std::vector<int> link_of_module;  // -1: the base
     std::vector<Eigen::Vector3d> module_com_B;  // each module's com relative to the body com
+    int shard = 0;
+    double reach_m = 0;  // the grown bounding sphere about the base (BodySphere)
   };
   std::vector<Body> bodies;  // by index; a removed body keeps its slot with no multibody
-  // By body index, from one pass over the manifolds after each step (a pass per body would cost
-  // bodies x manifolds per step with many modules resting on the ground); `grounded` lists the
-  // entries set, to clear them before the next pass.
+  int live_bodies = 0;
+  // By body index: where each body's grown bounding sphere is (kept while there are shards).
+  std::vector<BodySphere> spheres;
+  // By body index, from one pass over each shard's manifolds after each step (a pass per body
+  // would cost bodies x manifolds per step with many modules resting on the ground).
   std::vector<GroundContact> ground_contacts;
-  std::vector<int> grounded;
-  void find_ground_contacts();
+  void find_ground_contacts(Shard& s);
+  void count_rows(Shard& s);
+  void bound(Shard& s);
   struct Pull {
     std::unique_ptr<SlotPullConstraint> constraint;  // null once removed
     int arriving = -1, receiving = -1;
+    bool in_world = false;  // in the world of its bodies' shard (out of it only while bodies move)
   };
   std::vector<Pull> pulls;  // by handle, like bodies
-  BodyPairFilter filter;
   // WorldChanges: the counts at the end of the last step, the peaks of the contact rows so far.
-  PairCounter pair_counter;
   std::int64_t added = 0;  // bodies and pulls
+  std::int64_t moved = 0;  // bodies moved from one shard to another
   struct Totals {
-    std::int64_t added = 0, pairs_made = 0, pairs_dropped = 0, manifolds_made = 0, manifolds_dropped = 0;
+    std::int64_t added = 0, moved = 0, pairs_made = 0, pairs_dropped = 0, manifolds_made = 0, manifolds_dropped = 0;
   } at_last_step;
+  Totals totals() const {
+    Totals t{added, moved, 0, 0, 0, 0};
+    for (const auto& s : shards) {
+      t.pairs_made += s->pair_counter.made;
+      t.pairs_dropped += s->pair_counter.dropped;
+      t.manifolds_made += s->dispatcher.made;
+      t.manifolds_dropped += s->dispatcher.released;
+    }
+    return t;
+  }
   std::int64_t peak_rows = 0, peak_dof_rows = 0;
   WorldChanges last_changes;
   void note_changes();
+  // Scratch of the shards' proximity pass and of the moves, sized with the bodies and pulls, so
+  // that a step that moves nothing allocates nothing.
+  std::vector<int> near_a, near_b, seeds, component, stamp, moving_pulls;
+  int stamp_now = 0;
 
   explicit Impl(double dt) : dt_s(dt) {}
   ~Impl() {
     for (std::size_t i = 0; i < bodies.size(); ++i)
       if (bodies[i].multibody) remove(static_cast<int>(i));
-    if (ground) world.removeRigidBody(ground.get());
-    world.getPairCache()->setInternalGhostPairCallback(nullptr);  // pair_counter goes before the world
+    shards.clear();  // before the ground's shape
   }
   Body& live(int body) {
     FTASIM_DEMAND(body >= 0 && body < static_cast<int>(bodies.size()) && bodies[static_cast<std::size_t>(body)].multibody,
@@ -307,6 +383,8 @@ struct PhysicsWorld::Impl {
     return bodies[static_cast<std::size_t>(body)];
   }
   const Body& live(int body) const { return const_cast<Impl*>(this)->live(body); }
+  Shard& shard_of(int body) { return *shards[static_cast<std::size_t>(live(body).shard)]; }
+  const Shard& shard_of(int body) const { return *shards[static_cast<std::size_t>(live(body).shard)]; }
   // Every collider of a body: the base's and the links'.
   std::vector<btMultiBodyLinkCollider*> colliders(int body) const {
     const Body& b = live(body);
@@ -321,22 +399,83 @@ struct PhysicsWorld::Impl {
     return pulls[static_cast<std::size_t>(pull)];
   }
   void drop(Pull& p) {
-    world.removeMultiBodyConstraint(p.constraint.get());
+    if (p.in_world) shard_of(p.arriving).world.removeMultiBodyConstraint(p.constraint.get());
     p.constraint.reset();
+    p.in_world = false;
   }
+  // Puts a body's colliders and multibody into a shard's world (base collider first, then the
+  // links', as add_body always has).
+  void attach(int body, int shard) {
+    Body& b = live(body);
+    Shard& s = *shards[static_cast<std::size_t>(shard)];
+    if (b.collider) s.world.addCollisionObject(b.collider.get(), kBodyGroup, kGroundGroup | kBodyGroup);
+    for (const auto& c : b.link_colliders) s.world.addCollisionObject(c.get(), kBodyGroup, kGroundGroup | kBodyGroup);
+    s.world.addMultiBody(b.multibody.get());
+    b.shard = shard;
+    ++s.live;
+  }
+  // Takes them out again: removeCollisionObject also drops the colliders' broadphase pairs and
+  // contact manifolds in that world.
+  void detach(int body) {
+    Body& b = live(body);
+    Shard& s = shard_of(body);
+    for (btMultiBodyLinkCollider* c : colliders(body)) s.world.removeCollisionObject(c);
+    s.world.removeMultiBody(b.multibody.get());
+    --s.live;
+  }
+  // A body into another shard. Its contacts stay behind (the next step's collision detection
+  // makes them again in the new world, without their warm start); its ground contact reading,
+  // and the duty of clearing it, go with it.
+  void move(int body, int to) {
+    Shard& from = shard_of(body);
+    detach(body);
+    const auto it = std::find(from.grounded.begin(), from.grounded.end(), body);
+    if (it != from.grounded.end()) {
+      from.grounded.erase(it);
+      shards[static_cast<std::size_t>(to)]->grounded.push_back(body);
+    }
+    attach(body, to);
+    spheres[static_cast<std::size_t>(body)].centre_W = eig(live(body).multibody->getBasePos());
+    grow(*shards[static_cast<std::size_t>(to)], body);
+    ++moved;
+  }
+  void grow(Shard& s, int body) {
+    const BodySphere& sp = spheres[static_cast<std::size_t>(body)];
+    s.bounds.extend(Eigen::AlignedBox3d(sp.centre_W.array() - sp.reach_m, sp.centre_W.array() + sp.reach_m));
+  }
+  // Every body's sphere and every shard's bounds where the bodies are now.
+  void bound_all() {
+    for (auto& s : shards) s->bounds.setEmpty();
+    for (std::size_t i = 0; i < bodies.size(); ++i) {
+      if (!bodies[i].multibody) continue;
+      spheres[i] = {eig(bodies[i].multibody->getBasePos()), bodies[i].reach_m};
+      grow(*shards[static_cast<std::size_t>(bodies[i].shard)], static_cast<int>(i));
+    }
+  }
+  void add_shards(int count) {
+    while (static_cast<int>(shards.size()) < count) {
+      shards.push_back(std::make_unique<Shard>(ground_shape.get(), ground_friction, &filter));
+      shards.back()->grounded.reserve(bodies.size());
+    }
+  }
+  void unite(int seed);
+  void lay_out(const std::vector<int>& live_list, const std::vector<int>& shard);
+  void split();
+  void keep_touching_bodies_together();
   void remove(int body) {
     Body& b = live(body);
     btMultiBody* mb = b.multibody.get();
     // Its pulls first: they point at the multibody.
     for (Pull& p : pulls)
       if (p.constraint && (p.arriving == body || p.receiving == body)) drop(p);
+    btMultiBodyDynamicsWorld& world = shard_of(body).world;
     for (int i = world.getNumMultiBodyConstraints() - 1; i >= 0; --i) {
       btMultiBodyConstraint* c = world.getMultiBodyConstraint(i);
       if (c->getMultiBodyA() == mb || c->getMultiBodyB() == mb) world.removeMultiBodyConstraint(c);
     }
-    // removeCollisionObject also drops the collider's broadphase pairs and contact manifolds.
-    for (btMultiBodyLinkCollider* c : colliders(body)) world.removeCollisionObject(c);
-    world.removeMultiBody(mb);
+    detach(body);
+    --live_bodies;
+    spheres[static_cast<std::size_t>(body)].reach_m = -1.0;
     // Colliders before the multibody and the shapes they point at.
     b.collider.reset();
     b.link_colliders.clear();
@@ -347,33 +486,140 @@ struct PhysicsWorld::Impl {
   }
 };
 
+// The bodies that may touch `seed` (BodySphere), directly or through others, and the bodies
+// pulled with any of them, all go into the shard that holds most of them (of those, the lowest):
+// each body in index order, each pull that changes world in handle order. The group is closed
+// under both relations, so no pair that may touch is left across shards, and what ends where
+// depends on the bodies' places, shards and pulls alone, never on the order groups are found in.
+void PhysicsWorld::Impl::unite(int seed) {
+  ++stamp_now;
+  component.clear();
+  component.push_back(seed);
+  stamp[static_cast<std::size_t>(seed)] = stamp_now;
+  const auto reach = [&](int other) {
+    if (stamp[static_cast<std::size_t>(other)] == stamp_now) return;
+    stamp[static_cast<std::size_t>(other)] = stamp_now;
+    component.push_back(other);
+  };
+  for (std::size_t k = 0; k < component.size(); ++k) {
+    const int b = component[k];
+    const BodySphere& s = spheres[static_cast<std::size_t>(b)];
+    for (std::size_t o = 0; o < spheres.size(); ++o)
+      if (static_cast<int>(o) != b && may_touch(s, spheres[o])) reach(static_cast<int>(o));
+    for (const Pull& p : pulls)
+      if (p.constraint && (p.arriving == b || p.receiving == b)) reach(p.arriving == b ? p.receiving : p.arriving);
+  }
+  std::array<int, kMaxShards> held{};
+  for (const int b : component) ++held[static_cast<std::size_t>(bodies[static_cast<std::size_t>(b)].shard)];
+  int to = 0;
+  for (int k = 1; k < static_cast<int>(shards.size()); ++k)
+    if (held[static_cast<std::size_t>(k)] > held[static_cast<std::size_t>(to)]) to = k;
+  if (held[static_cast<std::size_t>(to)] == static_cast<int>(component.size())) return;
+  std::sort(component.begin(), component.end());
+  moving_pulls.clear();
+  for (std::size_t h = 0; h < pulls.size(); ++h) {
+    Pull& p = pulls[h];
+    if (!p.constraint || !p.in_world || stamp[static_cast<std::size_t>(p.arriving)] != stamp_now) continue;
+    if (bodies[static_cast<std::size_t>(p.arriving)].shard == to) continue;
+    shard_of(p.arriving).world.removeMultiBodyConstraint(p.constraint.get());
+    p.in_world = false;
+    moving_pulls.push_back(static_cast<int>(h));
+  }
+  for (const int b : component)
+    if (bodies[static_cast<std::size_t>(b)].shard != to) move(b, to);
+  for (const int h : moving_pulls) {
+    Pull& p = pulls[static_cast<std::size_t>(h)];
+    shards[static_cast<std::size_t>(to)]->world.addMultiBodyConstraint(p.constraint.get());
+    p.in_world = true;
+  }
+}
+
+// The first step with kShardMinBodies live bodies or more: the bodies into shard_count_for()
+// shards by place (spatial_split), then every pull into its bodies' shard, in handle order.
+void PhysicsWorld::Impl::split() {
+  std::vector<int> live_list;
+  for (std::size_t i = 0; i < bodies.size(); ++i)
+    if (bodies[i].multibody) live_list.push_back(static_cast<int>(i));
+  bound_all();
+  const std::vector<int> shard = spatial_split(live_list, spheres, shard_count_for(live_bodies));
+  add_shards(*std::max_element(shard.begin(), shard.end()) + 1);
+  lay_out(live_list, shard);
+  for (Pull& p : pulls)
+    if (p.constraint && bodies[static_cast<std::size_t>(p.arriving)].shard != bodies[static_cast<std::size_t>(p.receiving)].shard)
+      unite(p.arriving);
+  for (Pull& p : pulls)
+    if (p.constraint && !p.in_world) {
+      shard_of(p.arriving).world.addMultiBodyConstraint(p.constraint.get());
+      p.in_world = true;
+    }
+  bound_all();
+}
+
+// Every live body (live_list, in index order) into shard[k], out of the one world they were
+// all in, and the pulls out of it (for the caller to put back): each world's arrays in body
+// order, as if its bodies had been added to it alone (moving them one by one would leave the
+// first world's in the order of Bullet's swap-with-last removals, a third slower to step).
+void PhysicsWorld::Impl::lay_out(const std::vector<int>& live_list, const std::vector<int>& shard) {
+  for (Pull& p : pulls)
+    if (p.in_world) {
+      shard_of(p.arriving).world.removeMultiBodyConstraint(p.constraint.get());
+      p.in_world = false;
+    }
+  for (auto it = live_list.rbegin(); it != live_list.rend(); ++it) detach(*it);
+  std::vector<int> grounded = shards[0]->grounded;
+  shards[0]->grounded.clear();
+  for (std::size_t k = 0; k < live_list.size(); ++k) {
+    attach(live_list[k], shard[k]);
+    if (shard[k] != 0) ++moved;
+  }
+  for (const int b : grounded) {
+    const Body& body = bodies[static_cast<std::size_t>(b)];
+    shards[static_cast<std::size_t>(body.multibody ? body.shard : 0)]->grounded.push_back(b);
+  }
+}
+
+// Before each step's collision detection (and body_penetrations'): every pair of bodies in
+// different shards whose grown spheres overlap, found among the bodies in the overlap of their
+// shards' bounds (none while the shards keep apart: a few box tests per step), seeds a unite.
+void PhysicsWorld::Impl::keep_touching_bodies_together() {
+  if (shards.size() < 2) return;
+  seeds.clear();
+  const auto box = [](const BodySphere& s) {
+    return Eigen::AlignedBox3d(s.centre_W.array() - s.reach_m, s.centre_W.array() + s.reach_m);
+  };
+  for (std::size_t a = 0; a < shards.size(); ++a)
+    for (std::size_t b = a + 1; b < shards.size(); ++b) {
+      if (!shards[a]->bounds.intersects(shards[b]->bounds)) continue;
+      near_a.clear();
+      near_b.clear();
+      for (std::size_t i = 0; i < bodies.size(); ++i) {
+        if (!bodies[i].multibody) continue;
+        const auto s = static_cast<std::size_t>(bodies[i].shard);
+        if (s == a && box(spheres[i]).intersects(shards[b]->bounds)) near_a.push_back(static_cast<int>(i));
+        if (s == b && box(spheres[i]).intersects(shards[a]->bounds)) near_b.push_back(static_cast<int>(i));
+      }
+      for (const int i : near_a)
+        for (const int j : near_b)
+          if (may_touch(spheres[static_cast<std::size_t>(i)], spheres[static_cast<std::size_t>(j)])) {
+            seeds.push_back(std::min(i, j));
+            break;
+          }
+    }
+  if (seeds.empty()) return;
+  std::sort(seeds.begin(), seeds.end());
+  for (const int s : seeds) unite(s);
+}
+
 PhysicsWorld::PhysicsWorld(double dt_s, const GroundDef& ground) : impl_(std::make_unique<Impl>(dt_s)) {
-  auto& w = impl_->world;
-  w.setGravity(btVector3(0, 0, -assembly::kGravity_m_s2));
-  // Keep the solver's order fixed: determinism across runs (PITFALLS.md).
-  w.getSolverInfo().m_solverMode &= ~SOLVER_RANDMIZE_ORDER;
-  // The pulls (SlotPullConstraint, the only non-contact constraints) are six coupled rows: a
-  // force at the arriving com turns the receiving body, which the angular rows feel. Bullet's
-  // 10 Gauss-Seidel sweeps leave a few per cent of each step's target unmet, which softens the
-  // law (a 1 mm gap closed 1.5 % of it off the law); 5 inner sweeps per sweep meet it to 1e-5
-  // (tests/engine/bullet/slot_pull_constraint_test.cpp). Contacts keep Bullet's own iterations.
-  w.getSolverInfo().m_numNonContactInnerIterations = kPullSweepsPerIteration;
-  w.getPairCache()->setOverlapFilterCallback(&impl_->filter);
-  w.getPairCache()->setInternalGhostPairCallback(&impl_->pair_counter);
   impl_->ground_shape = std::make_unique<btBoxShape>(btVector3(ground.half_extent_m, ground.half_extent_m, 0.5));
-  btTransform at;
-  at.setIdentity();
-  at.setOrigin(btVector3(0, 0, -0.5));  // top face at z = 0
-  impl_->ground_motion = std::make_unique<btDefaultMotionState>(at);
-  btRigidBody::btRigidBodyConstructionInfo info(0.0, impl_->ground_motion.get(), impl_->ground_shape.get());
-  info.m_friction = ground.friction;
-  impl_->ground = std::make_unique<btRigidBody>(info);
-  impl_->ground->setUserIndex(-1);  // not a body (BodyPairFilter, touches)
-  w.addRigidBody(impl_->ground.get(), kGroundGroup, kBodyGroup);
+  impl_->ground_friction = ground.friction;
+  impl_->add_shards(1);
 }
 
 PhysicsWorld::~PhysicsWorld() = default;
 
+int PhysicsWorld::shards() const { return static_cast<int>(impl_->shards.size()); }
+int PhysicsWorld::shard_of(int body) const { return impl_->live(body).shard; }
 
 int PhysicsWorld::add_body_at(int index, const BodyModel& body, const BodyState& initial,
                               scenario::Representation representation) {
@@ -452,7 +698,6 @@ int PhysicsWorld::add_body(const BodyModel& body, const BodyState& initial, scen
     c->setCollisionShape(shape);
     c->setWorldTransform(pose);
     c->setFriction(0.8);
-    impl_->world.addCollisionObject(c.get(), kBodyGroup, kGroundGroup | kBodyGroup);
     return c;
   };
   if (b.links) {
@@ -496,15 +741,34 @@ int PhysicsWorld::add_body(const BodyModel& body, const BodyState& initial, scen
     b.collider = add_collider(-1, pose, b.compound.get());
     mb.setBaseCollider(b.collider.get());
   }
-  impl_->world.addMultiBody(&mb);
-  impl_->bodies.push_back(std::move(b));
-  // Sized here, not in step(): find_ground_contacts then allocates nothing (a body is listed
-  // in `grounded` at most once).
-  impl_->ground_contacts.resize(impl_->bodies.size());
-  impl_->grounded.reserve(impl_->bodies.size());
-  ++impl_->added;
+  // The bounding sphere about the base that the shards' proximity pass grows (shard_layout.h).
+  double radius_m = 0;
+  for (const Eigen::Vector3d& c : body.module_centres_B) radius_m = std::max(radius_m, (c - b.base_offset_B).norm());
+  radius_m += body.module_circumradius_m + kModuleColliderMargin_m;
+  b.reach_m = radius_m + contact_margin_m(radius_m);
+  Impl& w = *impl_;
+  w.bodies.push_back(std::move(b));
+  ++w.live_bodies;
+  // A new body goes into the shard with the fewest (of those, the lowest); the proximity pass
+  // before the next step moves it to any body it may touch.
+  int shard = 0;
+  for (int k = 1; k < static_cast<int>(w.shards.size()); ++k)
+    if (w.shards[static_cast<std::size_t>(k)]->live < w.shards[static_cast<std::size_t>(shard)]->live) shard = k;
+  w.attach(index, shard);
+  // Sized here, not in step(): the ground contacts, the shards' passes and their moves then
+  // allocate nothing (a body is listed in a shard's `grounded` at most once).
+  const std::size_t n = w.bodies.size();
+  w.ground_contacts.resize(n);
+  w.spheres.resize(n);
+  w.spheres[n - 1] = {eig(mb.getBasePos()), w.bodies.back().reach_m};
+  if (w.shards.size() > 1) w.grow(*w.shards[static_cast<std::size_t>(shard)], index);
+  w.stamp.resize(n, 0);
+  for (auto* v : {&w.near_a, &w.near_b, &w.seeds, &w.component}) v->reserve(n);
+  for (auto& s : w.shards) s->grounded.reserve(n);
+  ++w.added;
   return index;
 }
+
 
 bool PhysicsWorld::has_links(int body) const { return impl_->live(body).links; }
 
@@ -524,17 +788,19 @@ void PhysicsWorld::set_pair_collision(int body_a, int body_b, bool collide) {
   impl_->live(body_a);
   impl_->live(body_b);
   if (body_a == body_b) return;  // a body's own colliders never pair
-  auto& world = impl_->world;
-  btOverlappingPairCache* cache = world.getPairCache();
+  // Bodies in two shards have no pairs to drop or find: the switch alone is kept, for when they share one.
+  const bool together = impl_->live(body_a).shard == impl_->live(body_b).shard;
+  Shard& shard = impl_->shard_of(body_a);
+  btOverlappingPairCache* cache = shard.world.getPairCache();
   const std::uint64_t key = pair_key(body_a, body_b);
   if (!collide) {
-    if (!impl_->filter.disabled.insert(key).second) return;
+    if (!impl_->filter.disabled.insert(key).second || !together) return;
     // The filter only sees new pairs: the ones the broadphase holds already go now.
     DropPairs drop(body_a, body_b);
-    cache->processAllOverlappingPairs(&drop, world.getDispatcher());
+    cache->processAllOverlappingPairs(&drop, shard.world.getDispatcher());
     return;
   }
-  if (impl_->filter.disabled.erase(key) == 0) return;
+  if (impl_->filter.disabled.erase(key) == 0 || !together) return;
   // The broadphase looks for new pairs only where a proxy's (fattened) box moves, so pairs that
   // overlap already would be missed until then: query every leaf box of one body against the
   // tree, as the broadphase itself would, and add the pairs with the other.
@@ -543,7 +809,7 @@ void PhysicsWorld::set_pair_collision(int body_a, int body_b, bool collide) {
     btBroadphaseProxy* proxy = c->getBroadphaseHandle();
     const btDbvtVolume& box = static_cast<btDbvtProxy*>(proxy)->leaf->volume;
     ProxiesOfBody query(body_b);
-    impl_->broadphase.aabbTest(box.Mins(), box.Maxs(), query);
+    shard.broadphase.aabbTest(box.Mins(), box.Maxs(), query);
     for (btBroadphaseProxy* other : query.found) cache->addOverlappingPair(proxy, other);
   }
 }
@@ -551,7 +817,8 @@ void PhysicsWorld::set_pair_collision(int body_a, int body_b, bool collide) {
 bool PhysicsWorld::touches(int body_a, int body_b) const {
   impl_->live(body_a);
   impl_->live(body_b);
-  btDispatcher* d = impl_->world.getDispatcher();
+  if (impl_->live(body_a).shard != impl_->live(body_b).shard) return false;  // no contact joins two shards
+  btDispatcher* d = impl_->shard_of(body_a).world.getDispatcher();
   for (int i = 0; i < d->getNumManifolds(); ++i) {
     const btPersistentManifold* m = d->getManifoldByIndexInternal(i);
     const int i0 = body_of(m->getBody0()), i1 = body_of(m->getBody1());
@@ -564,10 +831,13 @@ bool PhysicsWorld::touches(int body_a, int body_b) const {
 
 WorldCounts PhysicsWorld::counts() const {
   WorldCounts c;
-  for (const auto& b : impl_->bodies) c.bodies_live += b.multibody ? 1 : 0;
-  c.collision_objects = impl_->world.getNumCollisionObjects();
-  c.overlapping_pairs = impl_->world.getPairCache()->getNumOverlappingPairs();
-  c.multibody_constraints = impl_->world.getNumMultiBodyConstraints();
+  c.bodies_live = impl_->live_bodies;
+  for (const auto& s : impl_->shards) {
+    c.collision_objects += s->world.getNumCollisionObjects() - 1;  // each shard's ground ...
+    c.overlapping_pairs += s->world.getPairCache()->getNumOverlappingPairs();
+    c.multibody_constraints += s->world.getNumMultiBodyConstraints();
+  }
+  ++c.collision_objects;  // ... counted once: the world has one ground
   return c;
 }
 
@@ -580,26 +850,31 @@ PullId PhysicsWorld::add_pull(int arriving, int receiving, const SlotPullDef& pu
 void PhysicsWorld::restore_pull(PullId id, int arriving, int receiving, const SlotPullDef& pull) {
   const int handle = id.value;
   assert(arriving != receiving);
-  const Impl::Body& a = impl_->live(arriving);
-  const Impl::Body& r = impl_->live(receiving);
-  if (handle < 0 || (handle < static_cast<int>(impl_->pulls.size()) && impl_->pulls[static_cast<std::size_t>(handle)].constraint))
+  Impl& w = *impl_;
+  const Impl::Body& a = w.live(arriving);
+  const Impl::Body& r = w.live(receiving);
+  if (handle < 0 || (handle < static_cast<int>(w.pulls.size()) && w.pulls[static_cast<std::size_t>(handle)].constraint))
     throw StateFileError("damaged: a pull handle is given twice");
   // Bullet's base frame of each body: R_W,base = R_WB base_axes_B, the base at the com plus
   // base_offset_B. The arriving com and its slot point, and frame B, in those base frames.
   const Eigen::Vector3d pivot_in_A = a.base_axes_B.transpose() * -a.base_offset_B;
   const Eigen::Vector3d pivot_in_B = r.base_axes_B.transpose() * (pull.slot_com_B - r.base_offset_B);
-  if (handle >= static_cast<int>(impl_->pulls.size())) impl_->pulls.resize(static_cast<std::size_t>(handle) + 1);
-  Impl::Pull& p = impl_->pulls[static_cast<std::size_t>(handle)];
+  if (handle >= static_cast<int>(w.pulls.size())) w.pulls.resize(static_cast<std::size_t>(handle) + 1);
+  w.moving_pulls.reserve(w.pulls.size());
+  Impl::Pull& p = w.pulls[static_cast<std::size_t>(handle)];
   p.constraint = std::make_unique<SlotPullConstraint>(a.multibody.get(), r.multibody.get(), bt(pivot_in_A),
                                                       bt(pivot_in_B), bt(a.q_base_B), bt(r.q_base_B), pull.law);
   p.arriving = arriving;
   p.receiving = receiving;
-  impl_->world.addMultiBodyConstraint(p.constraint.get());
-  ++impl_->added;
+  // A pull joins two multibodies in one Bullet world: the two bodies (and whatever may touch
+  // them) into one shard first.
+  if (a.shard != r.shard) w.unite(arriving);
+  w.shard_of(arriving).world.addMultiBodyConstraint(p.constraint.get());
+  p.in_world = true;
+  ++w.added;
 }
 
 int PhysicsWorld::pulls_added() const { return static_cast<int>(impl_->pulls.size()); }
-
 namespace {
 Eigen::Vector3d eig3(const btVector3& v) { return Eigen::Vector3d(v.x(), v.y(), v.z()); }
 btVector3 bt3(const Eigen::Vector3d& v) { return btVector3(v.x(), v.y(), v.z()); }
@@ -676,38 +951,43 @@ ManifoldKey manifold_key(const WorldState::Manifold& m) {
   return ordered(k);
 }
 }  // namespace
-
 WorldState PhysicsWorld::save_state() const {
   const Impl& w = *impl_;
   WorldState s;
   s.bodies_added = static_cast<int>(w.bodies.size());
   s.pulls_added = static_cast<int>(w.pulls.size());
+  s.shards = static_cast<int>(w.shards.size());
   for (const Impl::Body& b : w.bodies) {
     if (!b.multibody) continue;
     const btMultiBody& mb = *b.multibody;
     const btQuaternion q = mb.getWorldToBaseRot();
     s.bases.push_back({eig3(mb.getBasePos()), Eigen::Vector4d(q.x(), q.y(), q.z(), q.w()), eig3(mb.getBaseVel()),
                        eig3(mb.getBaseOmega())});
+    if (s.shards > 1) s.body_shards.push_back(b.shard);
   }
-  const btDispatcher* d = w.world.getDispatcher();
-  for (int i = 0; i < d->getNumManifolds(); ++i) {
-    const btPersistentManifold* m = const_cast<btDispatcher*>(d)->getManifoldByIndexInternal(i);
-    if (m->getNumContacts() == 0) continue;
-    const ColliderKey a = collider_key(m->getBody0()), b = collider_key(m->getBody1());
-    WorldState::Manifold out{a.body, a.link, b.body, b.link, {}};
-    for (int c = 0; c < m->getNumContacts(); ++c) out.points.push_back(point_state(m->getContactPoint(c)));
-    s.manifolds.push_back(std::move(out));
+  std::vector<int> grounded;
+  for (const auto& shard : w.shards) {
+    const btDispatcher* d = shard->world.getDispatcher();
+    for (int i = 0; i < d->getNumManifolds(); ++i) {
+      const btPersistentManifold* m = const_cast<btDispatcher*>(d)->getManifoldByIndexInternal(i);
+      if (m->getNumContacts() == 0) continue;
+      const ColliderKey a = collider_key(m->getBody0()), b = collider_key(m->getBody1());
+      WorldState::Manifold out{a.body, a.link, b.body, b.link, {}};
+      for (int c = 0; c < m->getNumContacts(); ++c) out.points.push_back(point_state(m->getContactPoint(c)));
+      s.manifolds.push_back(std::move(out));
+    }
+    grounded.insert(grounded.end(), shard->grounded.begin(), shard->grounded.end());
+    // The pulls as each shard's solver takes them, shard after shard.
+    for (int i = 0; i < shard->world.getNumMultiBodyConstraints(); ++i) {
+      const btMultiBodyConstraint* c = shard->world.getMultiBodyConstraint(i);
+      for (std::size_t h = 0; h < w.pulls.size(); ++h)
+        if (w.pulls[h].constraint.get() == c) s.pull_order.push_back(static_cast<int>(h));
+    }
   }
-  std::vector<int> grounded = w.grounded;
   std::sort(grounded.begin(), grounded.end());
   for (const int b : grounded) {
     const GroundContact& g = w.ground_contacts[static_cast<std::size_t>(b)];
     s.grounds.push_back({b, g.touching, g.pushed, g.distance_m, g.point_W});
-  }
-  for (int i = 0; i < w.world.getNumMultiBodyConstraints(); ++i) {
-    const btMultiBodyConstraint* c = w.world.getMultiBodyConstraint(i);
-    for (std::size_t h = 0; h < w.pulls.size(); ++h)
-      if (w.pulls[h].constraint.get() == c) s.pull_order.push_back(static_cast<int>(h));
   }
   s.disabled_pairs.assign(w.filter.disabled.begin(), w.filter.disabled.end());
   std::sort(s.disabled_pairs.begin(), s.disabled_pairs.end());
@@ -718,11 +998,14 @@ void PhysicsWorld::restore_state(const WorldState& s) {
   Impl& w = *impl_;
   if (static_cast<int>(w.bodies.size()) > s.bodies_added || static_cast<int>(w.pulls.size()) > s.pulls_added)
     throw StateFileError("damaged: more bodies or pulls than the state counts");
+  if (s.shards < 1 || s.shards > kMaxShards || w.shards.size() != 1)
+    throw StateFileError("damaged: the shard count is out of range");
   w.bodies.resize(static_cast<std::size_t>(s.bodies_added));  // the rest: removed before the state was saved
   w.pulls.resize(static_cast<std::size_t>(s.pulls_added));
   w.ground_contacts.assign(w.bodies.size(), GroundContact{});
-  w.grounded.clear();
-  w.grounded.reserve(w.bodies.size());
+  w.spheres.resize(w.bodies.size());
+  w.stamp.resize(w.bodies.size(), 0);
+  w.shards[0]->grounded.clear();
   // The bases exactly, then the colliders where Bullet's own step would put them.
   std::size_t k = 0;
   btAlignedObjectArray<btQuaternion> world_to_local;
@@ -742,14 +1025,42 @@ void PhysicsWorld::restore_state(const WorldState& s) {
     mb.updateCollisionObjectWorldTransforms(world_to_local, local_origin);
   }
   if (k != s.bases.size()) throw StateFileError("damaged: more body bases than bodies");
-  // The pulls as the solver takes them (restore_pull was called in this order).
-  if (w.world.getNumMultiBodyConstraints() != static_cast<int>(s.pull_order.size()))
-    throw StateFileError("damaged: the pulls do not match the pull order");
-  for (int i = 0; i < w.world.getNumMultiBodyConstraints(); ++i) {
-    const int h = s.pull_order[static_cast<std::size_t>(i)];
-    if (h < 0 || h >= static_cast<int>(w.pulls.size()) || w.pulls[static_cast<std::size_t>(h)].constraint.get() != w.world.getMultiBodyConstraint(i))
-      throw StateFileError("damaged: the pulls do not match the pull order");
+  // The shards as saved: each body into its own, then the pulls into their worlds as each
+  // shard's solver took them (restore_pull put them all into the one world there was).
+  if (s.shards > 1) {
+    if (s.body_shards.size() != s.bases.size()) throw StateFileError("damaged: the body shards do not match the bodies");
+    for (const int shard : s.body_shards)
+      if (shard < 0 || shard >= s.shards) throw StateFileError("damaged: a body's shard is out of range");
+    w.add_shards(s.shards);
+    std::vector<int> live_list;
+    for (std::size_t i = 0; i < w.bodies.size(); ++i)
+      if (w.bodies[i].multibody) live_list.push_back(static_cast<int>(i));
+    w.lay_out(live_list, s.body_shards);
+    for (const int h : s.pull_order) {
+      if (h < 0 || h >= static_cast<int>(w.pulls.size()) || !w.pulls[static_cast<std::size_t>(h)].constraint ||
+          w.pulls[static_cast<std::size_t>(h)].in_world)
+        throw StateFileError("damaged: the pulls do not match the pull order");
+      Impl::Pull& p = w.pulls[static_cast<std::size_t>(h)];
+      if (w.live(p.arriving).shard != w.live(p.receiving).shard)
+        throw StateFileError("damaged: a pull joins bodies of two shards");
+      w.shard_of(p.arriving).world.addMultiBodyConstraint(p.constraint.get());
+      p.in_world = true;
+    }
+    w.moved = 0;
+  } else if (!s.body_shards.empty()) {
+    throw StateFileError("damaged: body shards without shards");
   }
+  // The pulls as the solver takes them (restore_pull was called in this order).
+  std::size_t order = 0;
+  for (const auto& shard : w.shards)
+    for (int i = 0; i < shard->world.getNumMultiBodyConstraints(); ++i, ++order) {
+      if (order >= s.pull_order.size()) throw StateFileError("damaged: the pulls do not match the pull order");
+      const int h = s.pull_order[order];
+      if (h < 0 || h >= static_cast<int>(w.pulls.size()) ||
+          w.pulls[static_cast<std::size_t>(h)].constraint.get() != shard->world.getMultiBodyConstraint(i))
+        throw StateFileError("damaged: the pulls do not match the pull order");
+    }
+  if (order != s.pull_order.size()) throw StateFileError("damaged: the pulls do not match the pull order");
   for (const std::uint64_t key : s.disabled_pairs) {
     const int a = static_cast<int>(key >> 32), b = static_cast<int>(key & 0xffffffffu);
     if (a < 0 || b <= a || b >= static_cast<int>(w.bodies.size()) || !w.bodies[static_cast<std::size_t>(a)].multibody ||
@@ -762,13 +1073,15 @@ void PhysicsWorld::restore_state(const WorldState& s) {
   // saved manifold it did not find would lose every point to the next step's refresh (beyond
   // Bullet's breaking threshold where the colliders are now), and the engine's reading of the
   // ground contacts comes from `grounds`, as saved.
-  w.world.performDiscreteCollisionDetection();
-  CountingDispatcher& d = w.dispatcher;
   std::vector<std::pair<ManifoldKey, btPersistentManifold*>> found;
-  for (int i = 0; i < d.getNumManifolds(); ++i) {
-    btPersistentManifold* m = d.getManifoldByIndexInternal(i);
-    if (m->getNumContacts() > 0) found.emplace_back(manifold_key(m), m);
-    m->clearManifold();
+  for (const auto& shard : w.shards) {
+    shard->world.performDiscreteCollisionDetection();
+    CountingDispatcher& d = shard->dispatcher;
+    for (int i = 0; i < d.getNumManifolds(); ++i) {
+      btPersistentManifold* m = d.getManifoldByIndexInternal(i);
+      if (m->getNumContacts() > 0) found.emplace_back(manifold_key(m), m);
+      m->clearManifold();
+    }
   }
   for (const WorldState::Manifold& saved : s.manifolds) {
     if (saved.points.empty() || saved.points.size() > MANIFOLD_CACHE_SIZE)
@@ -780,14 +1093,16 @@ void PhysicsWorld::restore_state(const WorldState& s) {
     if (collider_key(m->getBody0()) != ColliderKey{saved.body_a, saved.link_a}) continue;  // as Bullet orders the pair
     for (const WorldState::Point& p : saved.points) m->addManifoldPoint(manifold_point(p), true);
   }
-  d.sort_canonical();
+  for (const auto& shard : w.shards) shard->dispatcher.sort_canonical();
   for (const WorldState::Ground& g : s.grounds) {
     if (g.body < 0 || g.body >= static_cast<int>(w.bodies.size())) throw StateFileError("damaged: a ground contact names no body");
     w.ground_contacts[static_cast<std::size_t>(g.body)] = GroundContact{g.touching, g.distance_m, g.pushed, g.point_W};
-    w.grounded.push_back(g.body);
+    const Impl::Body& b = w.bodies[static_cast<std::size_t>(g.body)];
+    w.shards[static_cast<std::size_t>(b.multibody ? b.shard : 0)]->grounded.push_back(g.body);
   }
+  if (w.shards.size() > 1) w.bound_all();
   // WorldChanges count from here.
-  w.at_last_step = {w.added, w.pair_counter.made, w.pair_counter.dropped, w.dispatcher.made, w.dispatcher.released};
+  w.at_last_step = w.totals();
   w.last_changes = WorldChanges{};
 }
 
@@ -857,35 +1172,69 @@ void PhysicsWorld::apply_to_module(int body, int module, const Eigen::Vector3d& 
   }
 }
 
-void PhysicsWorld::step() {
-  // Exactly one internal step per call: forces are cleared once per call, not per substep.
-  impl_->world.stepSimulation(impl_->dt_s, 0, impl_->dt_s);
-  impl_->find_ground_contacts();
-  impl_->note_changes();
+int PhysicsWorld::begin_step() {
+  Impl& w = *impl_;
+  if (w.shards.size() == 1 && w.live_bodies >= kShardMinBodies) w.split();
+  w.keep_touching_bodies_together();
+  return static_cast<int>(w.shards.size());
 }
+
+void PhysicsWorld::step_shard(int shard) {
+  Impl& w = *impl_;
+  Shard& s = *w.shards[static_cast<std::size_t>(shard)];
+  // Exactly one internal step per call: forces are cleared once per call, not per substep.
+  s.world.stepSimulation(w.dt_s, 0, w.dt_s);
+  w.find_ground_contacts(s);
+  w.count_rows(s);
+  if (w.shards.size() > 1) w.bound(s);
+}
+
+void PhysicsWorld::end_step() { impl_->note_changes(); }
 
 const WorldChanges& PhysicsWorld::last_step_changes() const { return impl_->last_changes; }
 
-void PhysicsWorld::Impl::note_changes() {
-  // The manifolds as the solver saw them (none is refreshed after the solve): its contact rows
-  // and, for its Jacobians, those rows times the degrees of freedom of the two bodies.
-  std::int64_t rows = 0, dof_rows = 0;
+// The manifolds as the solver saw them (none is refreshed after the solve): its contact rows
+// and, for its Jacobians, those rows times the degrees of freedom of the two bodies.
+void PhysicsWorld::Impl::count_rows(Shard& s) {
+  s.rows = 0;
+  s.dof_rows = 0;
   const auto dofs = [](const btCollisionObject* o) {
     const auto* c = btMultiBodyLinkCollider::upcast(o);
     return c ? c->m_multiBody->getNumDofs() + 6 : 0;
   };
-  btDispatcher* d = world.getDispatcher();
+  btDispatcher* d = s.world.getDispatcher();
   for (int i = 0; i < d->getNumManifolds(); ++i) {
     const btPersistentManifold* m = d->getManifoldByIndexInternal(i);
     int n = 0;
     for (int c = 0; c < m->getNumContacts(); ++c)
       if (m->getContactPoint(c).getDistance() <= m->getContactProcessingThreshold()) ++n;
-    rows += n;
-    if (n > 0) dof_rows += static_cast<std::int64_t>(n) * (dofs(m->getBody0()) + dofs(m->getBody1()));
+    s.rows += n;
+    if (n > 0) s.dof_rows += static_cast<std::int64_t>(n) * (dofs(m->getBody0()) + dofs(m->getBody1()));
   }
-  const Totals now{added, pair_counter.made, pair_counter.dropped, dispatcher.made, dispatcher.released};
+}
+
+// Where the shard's bodies are after its step: their spheres and the shard's bounds, for the
+// proximity pass before the next one. Each shard writes its own bodies' entries only.
+void PhysicsWorld::Impl::bound(Shard& s) {
+  s.bounds.setEmpty();
+  for (int i = 0; i < s.world.getNumMultibodies(); ++i) {
+    const btMultiBody* mb = s.world.getMultiBody(i);
+    const int body = mb->getBaseCollider()->getUserIndex();
+    spheres[static_cast<std::size_t>(body)].centre_W = eig(mb->getBasePos());
+    grow(s, body);
+  }
+}
+
+void PhysicsWorld::Impl::note_changes() {
+  std::int64_t rows = 0, dof_rows = 0;
+  for (const auto& s : shards) {  // in shard order: the sums never depend on which thread stepped which
+    rows += s->rows;
+    dof_rows += s->dof_rows;
+  }
+  const Totals now = totals();
   last_changes.manifolds_made_before = last_changes.manifolds_made;
   last_changes.bodies_or_pulls_added = static_cast<int>(now.added - at_last_step.added);
+  last_changes.bodies_moved = static_cast<int>(now.moved - at_last_step.moved);
   last_changes.pairs_made = static_cast<int>(now.pairs_made - at_last_step.pairs_made);
   last_changes.pairs_dropped = static_cast<int>(now.pairs_dropped - at_last_step.pairs_dropped);
   last_changes.manifolds_made = static_cast<int>(now.manifolds_made - at_last_step.manifolds_made);
@@ -896,18 +1245,18 @@ void PhysicsWorld::Impl::note_changes() {
   at_last_step = now;
 }
 
-void PhysicsWorld::Impl::find_ground_contacts() {
-  for (const int b : grounded) ground_contacts[static_cast<std::size_t>(b)] = GroundContact{};
-  grounded.clear();
-  btDispatcher* d = world.getDispatcher();
+void PhysicsWorld::Impl::find_ground_contacts(Shard& s) {
+  for (const int b : s.grounded) ground_contacts[static_cast<std::size_t>(b)] = GroundContact{};
+  s.grounded.clear();
+  btDispatcher* d = s.world.getDispatcher();
   for (int i = 0; i < d->getNumManifolds(); ++i) {
     const btPersistentManifold* m = d->getManifoldByIndexInternal(i);
-    const bool ground_first = m->getBody0() == ground.get();
-    if (!ground_first && m->getBody1() != ground.get()) continue;
+    const bool ground_first = m->getBody0() == s.ground.get();
+    if (!ground_first && m->getBody1() != s.ground.get()) continue;
     const int body = body_of(ground_first ? m->getBody1() : m->getBody0());
     if (body < 0 || m->getNumContacts() == 0) continue;
     GroundContact& g = ground_contacts[static_cast<std::size_t>(body)];
-    if (!g.near()) grounded.push_back(body);  // its first manifold in this pass: cleared before the next
+    if (!g.near()) s.grounded.push_back(body);  // its first manifold in this pass: cleared before the next
     for (int c = 0; c < m->getNumContacts(); ++c) {
       const btManifoldPoint& p = m->getContactPoint(c);
       g.pushed = g.pushed || p.getAppliedImpulse() > 0.0;
@@ -964,23 +1313,28 @@ BulletMassReadback PhysicsWorld::readback(int body) const {
 }
 
 std::vector<BodyPenetration> PhysicsWorld::body_penetrations() {
-  btMultiBodyDynamicsWorld& world = impl_->world;
-  world.performDiscreteCollisionDetection();
+  // Bodies that may touch share a shard first: each shard's collision detection then finds
+  // every pair there is.
+  impl_->keep_touching_bodies_together();
   // A manifold's distance is between the margin-grown colliders (each hull grown by its margin):
   // the tetrahedra themselves are that much less deep in each other.
   std::vector<BodyPenetration> out;
-  btDispatcher* d = world.getDispatcher();
-  for (int i = 0; i < d->getNumManifolds(); ++i) {
-    const btPersistentManifold* m = d->getManifoldByIndexInternal(i);
-    int a = body_of(m->getBody0()), b = body_of(m->getBody1());
-    if (a < 0 || b < 0 || a == b || m->getNumContacts() == 0) continue;
-    if (a > b) std::swap(a, b);
-    double deepest = -1e300;
-    for (int c = 0; c < m->getNumContacts(); ++c) deepest = std::max(deepest, -m->getContactPoint(c).getDistance());
-    const double depth = deepest - 2 * kModuleColliderMargin_m;
-    const auto it = std::find_if(out.begin(), out.end(), [&](const BodyPenetration& p) { return p.body_a == a && p.body_b == b; });
-    if (it == out.end()) out.push_back({a, b, depth});
-    else it->depth_m = std::max(it->depth_m, depth);
+  for (const auto& shard : impl_->shards) {
+    btMultiBodyDynamicsWorld& world = shard->world;
+    world.performDiscreteCollisionDetection();
+    btDispatcher* d = world.getDispatcher();
+    for (int i = 0; i < d->getNumManifolds(); ++i) {
+      const btPersistentManifold* m = d->getManifoldByIndexInternal(i);
+      int a = body_of(m->getBody0()), b = body_of(m->getBody1());
+      if (a < 0 || b < 0 || a == b || m->getNumContacts() == 0) continue;
+      if (a > b) std::swap(a, b);
+      double deepest = -1e300;
+      for (int c = 0; c < m->getNumContacts(); ++c) deepest = std::max(deepest, -m->getContactPoint(c).getDistance());
+      const double depth = deepest - 2 * kModuleColliderMargin_m;
+      const auto it = std::find_if(out.begin(), out.end(), [&](const BodyPenetration& p) { return p.body_a == a && p.body_b == b; });
+      if (it == out.end()) out.push_back({a, b, depth});
+      else it->depth_m = std::max(it->depth_m, depth);
+    }
   }
   std::sort(out.begin(), out.end(), [](const BodyPenetration& x, const BodyPenetration& y) {
     return std::pair(x.body_a, x.body_b) < std::pair(y.body_a, y.body_b);

@@ -78,6 +78,7 @@ struct GroundContact {
 // allocate; a step without any of these reuses what they hold (tests/engine/step_allocation_test.cpp).
 struct WorldChanges {
   int bodies_or_pulls_added = 0;                  // add_body or add_pull: every body before the first step
+  int bodies_moved = 0;                           // into another shard (its colliders into another Bullet world)
   int pairs_made = 0, pairs_dropped = 0;          // broadphase pairs: two colliders' boxes began or ceased to overlap
   int manifolds_made = 0, manifolds_dropped = 0;  // contact manifolds, also of a compound's children
   // Made in the step before: a compound collider's pair gathers its children's manifolds into an
@@ -87,7 +88,7 @@ struct WorldChanges {
   // processing threshold, or those points weighted by the degrees of freedom of the two bodies).
   bool contact_peak = false;
   bool any() const {
-    return bodies_or_pulls_added + pairs_made + pairs_dropped + manifolds_made + manifolds_dropped + manifolds_made_before > 0 ||
+    return bodies_or_pulls_added + bodies_moved + pairs_made + pairs_dropped + manifolds_made + manifolds_dropped + manifolds_made_before > 0 ||
            contact_peak;
   }
 };
@@ -145,8 +146,34 @@ class PhysicsWorld {
   // World-frame force at module `module`'s own com (index in the body's module list) and torque;
   // in the collapsed representation the same as apply() with the force's moment about the com.
   void apply_to_module(int body, int module, const Eigen::Vector3d& force_W, const Eigen::Vector3d& torque_W);
-  // One Bullet step of dt: gravity, applied forces, contacts.
-  void step();
+  // One Bullet step of dt (gravity, applied forces, contacts) with the shards' Bullet steps run by for_each(n, f), which calls f(k) once
+  // for each k in [0, n), in any order and on any threads (StepExecutor::for_each): each
+  // shard's world is stepped by one call and touches nothing another call does. What the step
+  // gives does not depend on how for_each spreads them. Returns what for_each returns.
+  template <class ForEach>
+  auto step(ForEach&& for_each) {
+    const int n = begin_step();
+    auto ran = for_each(static_cast<std::size_t>(n), [this](std::size_t k) { step_shard(static_cast<int>(k)); });
+    end_step();
+    return ran;
+  }
+  // The parts of step(), for its template: the shards laid out (the first step with
+  // kShardMinBodies or more bodies splits them) and every pair of bodies that may touch put
+  // into one shard (shard_layout.h), serially; returns the shard count. Then each shard's step
+  // (concurrently with the others'), then the changes summed in shard order.
+  int begin_step();
+  void step_shard(int shard);
+  void end_step();
+  // One Bullet step of dt: gravity, applied forces, contacts (the shards one after another).
+  void step() {
+    step([](std::size_t n, const auto& f) {
+      for (std::size_t k = 0; k < n; ++k) f(k);
+      return 1;
+    });
+  }
+  // How many Bullet worlds the bodies are split into (1 below kShardMinBodies), and a body's.
+  int shards() const;
+  int shard_of(int body) const;
 
   // Saving and restoring (engine/world_state.h). save_state: after a step, everything Bullet
   // carries into the next one beyond the bodies' models. To restore, build a new world with the
