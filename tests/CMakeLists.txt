@@ -65,6 +65,7 @@ gtest_discover_tests(engine_tests PROPERTIES LABELS "engine" DISCOVERY_TIMEOUT 6
 # Bullet's headers (the constraint's header is Bullet's types); labelled with the engine's.
 add_executable(bullet_tests
   engine/bullet/physics_world_test.cpp
+  engine/bullet/physics_world_shards_test.cpp
   engine/bullet/slot_pull_constraint_test.cpp
 )
 target_link_libraries(bullet_tests PRIVATE ftasim_engine PkgConfig::BULLET fmt::fmt GTest::gtest_main)

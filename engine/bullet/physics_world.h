@@ -11,6 +11,7 @@
 
 #include "engine/body_model.h"
 #include "engine/body_state.h"
+#include "engine/bullet/shard_layout.h"
 #include "engine/slot_pull.h"
 #include "engine/world_state.h"
 

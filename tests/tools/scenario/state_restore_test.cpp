@@ -119,6 +119,32 @@ TEST(StateRestore, OnTwoThreadsAsOnOne) {
   EXPECT_GT(t, 0.0);
 }
 
+TEST(StateRestore, BodiesInShardsContinueIdentically) {
+  // kShardMinBodies free Tetracopters: Bullet's worlds are two shards, and two bodies from the
+  // two fly into each other (moved into one shard, in contact when the state is saved).
+  Scenario s;
+  s.name = "free-512-head-on";
+  s.assembly.level = 5;
+  for (int i = 0; i < engine::kShardMinBodies; ++i) {
+    InitialBody b;
+    b.first_module = i;
+    b.position_m = {1.5 * (i % 16), 1.5 * (i / 16), 10.0};
+    s.initial.push_back(b);
+  }
+  for (const int i : {15 * 16 + 3, 16 * 16 + 3}) {
+    InitialBody& b = s.initial[static_cast<std::size_t>(i)];
+    b.path = Path::Linear;
+    b.waypoints = {Waypoint{0.0, b.position_m, 0.0, {}}, Waypoint{0.4, {1.5 * 3, 1.5 * 15.5, 10.0}, 0.0, {}}};
+  }
+  s.sim.duration_s = 1.0;
+  const auto in_contact = [](const Simulation& sim) {
+    Simulation& m = const_cast<Simulation&>(sim);
+    return m.world().shards() == 2 && m.world().touches(15 * 16 + 3, 16 * 16 + 3);
+  };
+  const double t = expect_identical_continuation(s, in_contact, 3, 0.3, 2);
+  EXPECT_GT(t, 0.0);
+}
+
 // A file with a valid checksum but a state ftasim would never write (here a body attitude that is
 // not a unit quaternion) is refused, not flown.
 TEST(StateRestore, AWellFramedButImpossibleStateIsRefused) {

@@ -1,4 +1,5 @@
 // The determinism contract across thread counts: the same scenario on 1, 2 and 3 threads has the same state hash every simulated second and the same events.
+#include <array>
 #include <cmath>
 #include <filesystem>
 #include <string>
@@ -30,6 +31,29 @@ Scenario free_fleet(double seconds) {
     b.first_module = i;
     b.position_m = {1.5 * (i % 16), 1.5 * (i / 16), 10.0};
     s.initial.push_back(b);
+  }
+  s.sim.duration_s = seconds;
+  return s;
+}
+
+// kShardMinBodies free Tetracopters (Bullet's step in two shards of its own, stepped in
+// parallel), two of which fly into each other across the line between the shards.
+Scenario sharded_fleet(double seconds) {
+  Scenario s;
+  s.name = "free-512-head-on";
+  s.assembly.level = 5;
+  const auto at = [](int i) { return std::array<double, 3>{1.5 * (i % 16), 1.5 * (i / 16), 10.0}; };
+  for (int i = 0; i < engine::kShardMinBodies; ++i) {
+    InitialBody b;
+    b.first_module = i;
+    b.position_m = at(i);
+    s.initial.push_back(b);
+  }
+  // Row 15 and row 16 of column 3 (the split is across the rows), each to the point between them.
+  for (const int i : {15 * 16 + 3, 16 * 16 + 3}) {
+    InitialBody& b = s.initial[static_cast<std::size_t>(i)];
+    b.path = Path::Linear;
+    b.waypoints = {Waypoint{0.0, b.position_m, 0.0, {}}, Waypoint{0.4, {1.5 * 3, 1.5 * 15.5, 10.0}, 0.0, {}}};
   }
   s.sim.duration_s = seconds;
   return s;
@@ -81,6 +105,17 @@ TEST(ThreadIdentity, Level5HoverIsTheSameOnOneTwoAndThreeThreads) {
 
 TEST(ThreadIdentity, ManyFreeBodiesAreTheSameOnOneTwoAndThreeThreads) {
   expect_identical_for_any_thread_count(free_fleet(2.0));
+}
+
+TEST(ThreadIdentity, BodiesInShardsAreTheSameOnOneTwoAndThreeThreads) {
+  // Bullet's step per shard on the executor, a collision across two shards (a move of two bodies).
+  const Scenario s = sharded_fleet(1.0);
+  expect_identical_for_any_thread_count(s);
+  engine::Simulation sim(s, 2);
+  while (!sim.finished()) sim.step();
+  EXPECT_EQ(sim.world().shards(), 2);
+  EXPECT_EQ(sim.world().shard_of(15 * 16 + 3), sim.world().shard_of(16 * 16 + 3));
+  EXPECT_EQ(sim.profile().threads(engine::Stage::Integrate), 2);
 }
 
 TEST(ThreadIdentity, TheStateHashSeesADifference) {
