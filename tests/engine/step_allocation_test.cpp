@@ -217,9 +217,13 @@ std::vector<std::vector<std::string>> window_traces() {
   return out;
 }
 
+// Bullet's step, or the shards' layout before it (bodies split into shards or moved into
+// another's world: WorldChanges::bodies_moved).
 bool in_bullet_step(const std::vector<std::string>& frames) {
-  return std::any_of(frames.begin(), frames.end(),
-                     [](const std::string& f) { return f.find("btDiscreteDynamicsWorld::stepSimulation") != std::string::npos; });
+  return std::any_of(frames.begin(), frames.end(), [](const std::string& f) {
+    return f.find("btDiscreteDynamicsWorld::stepSimulation") != std::string::npos ||
+           f.find("PhysicsWorld::begin_step") != std::string::npos;
+  });
 }
 
 // Allocation sites in the two files another branch is rewriting (engine/simulation.cpp and
@@ -504,6 +508,21 @@ TEST(StepAllocation, RestingOnTheGroundOpenLoop) { expect_no_allocation_resting(
 TEST(StepAllocation, Level5RestingOnTheGround) {
   // The collapsed 5-assembly on the ground: a compound of 1024 children, hundreds of contacts.
   expect_no_allocation_resting(from_file("hover_level5.yaml"), 5, 3.0);
+}
+
+TEST(StepAllocation, BodiesInShards) {
+  // kShardMinBodies free Tetracopters: Bullet's step in two shards (on two threads, in parallel).
+  scenario::Scenario s;
+  s.name = "free-512";
+  s.assembly.level = 5;
+  for (int i = 0; i < kShardMinBodies; ++i) {
+    scenario::InitialBody b;
+    b.first_module = i;
+    b.position_m = {1.5 * (i % 16), 1.5 * (i / 16), 10.0};
+    s.initial.push_back(b);
+  }
+  s.sim.duration_s = 0.3;
+  expect_no_allocation_in_quiet_steps(s, 0.3);
 }
 
 TEST(StepAllocation, TakeOffTourLanding) {
