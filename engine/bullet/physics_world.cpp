@@ -333,6 +333,25 @@ struct PhysicsWorld::Impl {
   };
   std::vector<Body> bodies;  // by index; a removed body keeps its slot with no multibody
   int live_bodies = 0;
+  // Between two steps the engine reads every body's base and adds its loads, on the stepping
+  // thread, while each shard's Bullet objects stay with the thread that steps them: read there
+  // and written by it, a multibody's cache lines would cross between the cores twice a step
+  // (for 1024 bodies on two threads that doubled the step of the helper's shards). So each
+  // shard's step copies its bases out as the step left them, and adds the loads gathered here
+  // for it before it steps: one line or two per body cross, in arrays of their own. By body index.
+  struct alignas(64) BaseCopy {
+    btVector3 position, velocity, omega;
+    btQuaternion world_to_base;  // Bullet's rotation from world to base
+  };
+  struct alignas(64) BaseLoad {
+    btVector3 force{0, 0, 0}, torque{0, 0, 0};  // on the base, world frame, as addBaseForce/addBaseTorque take them
+  };
+  std::vector<BaseCopy> base_copies;
+  std::vector<BaseLoad> base_loads;
+  void copy_base(std::size_t body) {
+    const btMultiBody& mb = *bodies[body].multibody;
+    base_copies[body] = {mb.getBasePos(), mb.getBaseVel(), mb.getBaseOmega(), mb.getWorldToBaseRot()};
+  }
   // By body index: where each body's grown bounding sphere is (kept while there are shards).
   std::vector<BodySphere> spheres;
   // By body index, from one pass over each shard's manifolds after each step (a pass per body
@@ -760,6 +779,9 @@ int PhysicsWorld::add_body(const BodyModel& body, const BodyState& initial, scen
   const std::size_t n = w.bodies.size();
   w.ground_contacts.resize(n);
   w.spheres.resize(n);
+  w.base_copies.resize(n);
+  w.base_loads.resize(n);
+  w.copy_base(n - 1);
   w.spheres[n - 1] = {eig(mb.getBasePos()), w.bodies.back().reach_m};
   if (w.shards.size() > 1) w.grow(*w.shards[static_cast<std::size_t>(shard)], index);
   w.stamp.resize(n, 0);
@@ -1025,6 +1047,10 @@ void PhysicsWorld::restore_state(const WorldState& s) {
     mb.updateCollisionObjectWorldTransforms(world_to_local, local_origin);
   }
   if (k != s.bases.size()) throw StateFileError("damaged: more body bases than bodies");
+  w.base_copies.resize(w.bodies.size());
+  w.base_loads.assign(w.bodies.size(), Impl::BaseLoad{});
+  for (std::size_t i = 0; i < w.bodies.size(); ++i)
+    if (w.bodies[i].multibody) w.copy_base(i);
   // The shards as saved: each body into its own, then the pulls into their worlds as each
   // shard's solver took them (restore_pull put them all into the one world there was).
   if (s.shards > 1) {
@@ -1125,47 +1151,49 @@ PullWrench PhysicsWorld::pull_wrench(PullId pull) const {
 
 BodyState PhysicsWorld::state(int body) const {
   const Impl::Body& b = impl_->live(body);
-  const btMultiBody& mb = *b.multibody;
+  const Impl::BaseCopy& mb = impl_->base_copies[static_cast<std::size_t>(body)];
   // The base is rigidly fixed to the body: frame B and the com follow from it. Quaternions
   // throughout (Bullet stores the world-to-base rotation): this runs for every body every step.
-  const Eigen::Quaterniond q_WB = (eig(mb.getWorldToBaseRot()).conjugate() * b.q_base_B).normalized();
-  const Eigen::Vector3d base_pos = eig(mb.getBasePos());
+  const Eigen::Quaterniond q_WB = (eig(mb.world_to_base).conjugate() * b.q_base_B).normalized();
+  const Eigen::Vector3d base_pos = eig(mb.position);
   BodyState s;
   s.q_WB = q_WB;
   s.com_W = b.base_offset_B.isZero() ? base_pos : Eigen::Vector3d(base_pos - q_WB * b.base_offset_B);
-  s.omega_W = eig(mb.getBaseOmega());
-  s.velocity_W = eig(mb.getBaseVel()) + s.omega_W.cross(s.com_W - base_pos);
+  s.omega_W = eig(mb.omega);
+  s.velocity_W = eig(mb.velocity) + s.omega_W.cross(s.com_W - base_pos);
   return s;
 }
 
 void PhysicsWorld::apply(int body, const Eigen::Vector3d& force_W, const Eigen::Vector3d& torque_W) {
   const Impl::Body& b = impl_->live(body);
-  btMultiBody& mb = *b.multibody;
+  Impl::BaseLoad& load = impl_->base_loads[static_cast<std::size_t>(body)];
   // At the body's com: for a base away from the com, the force's moment about the base moves too.
-  mb.addBaseForce(bt(force_W));
+  load.force += bt(force_W);
   if (b.base_offset_B.isZero()) {  // collapsed: the base is at the com
-    mb.addBaseTorque(bt(torque_W));
+    load.torque += bt(torque_W);
     return;
   }
-  const Eigen::Vector3d arm = -(eig(mb.getWorldToBaseRot()).inverse().toRotationMatrix() * b.base_axes_B.transpose()) *
-                              b.base_offset_B;  // base -> com, world
-  mb.addBaseTorque(bt(Eigen::Vector3d(torque_W + arm.cross(force_W))));
+  const btQuaternion& q = impl_->base_copies[static_cast<std::size_t>(body)].world_to_base;
+  const Eigen::Vector3d arm = -(eig(q).inverse().toRotationMatrix() * b.base_axes_B.transpose()) * b.base_offset_B;  // base -> com, world
+  load.torque += bt(Eigen::Vector3d(torque_W + arm.cross(force_W)));
 }
 
 void PhysicsWorld::apply_to_module(int body, int module, const Eigen::Vector3d& force_W, const Eigen::Vector3d& torque_W) {
   const Impl::Body& b = impl_->live(body);
-  btMultiBody& mb = *b.multibody;
+  Impl::BaseLoad& load = impl_->base_loads[static_cast<std::size_t>(body)];
   if (!b.links) {
-    const Eigen::Matrix3d R_WB = eig(mb.getWorldToBaseRot()).inverse().toRotationMatrix() * b.base_axes_B.transpose();
+    const btQuaternion& q = impl_->base_copies[static_cast<std::size_t>(body)].world_to_base;
+    const Eigen::Matrix3d R_WB = eig(q).inverse().toRotationMatrix() * b.base_axes_B.transpose();
     const Eigen::Vector3d arm = R_WB * b.module_com_B[module];  // com -> module com
-    mb.addBaseForce(bt(force_W));
-    mb.addBaseTorque(bt(Eigen::Vector3d(torque_W + arm.cross(force_W))));
+    load.force += bt(force_W);
+    load.torque += bt(Eigen::Vector3d(torque_W + arm.cross(force_W)));
     return;
   }
   const int link = b.link_of_module[module];
+  btMultiBody& mb = *b.multibody;  // a link's loads go to Bullet at once (the links representation, a few bodies)
   if (link < 0) {
-    mb.addBaseForce(bt(force_W));
-    mb.addBaseTorque(bt(torque_W));
+    load.force += bt(force_W);
+    load.torque += bt(torque_W);
   } else {
     mb.addLinkForce(link, bt(force_W));
     mb.addLinkTorque(link, bt(torque_W));
@@ -1182,10 +1210,21 @@ int PhysicsWorld::begin_step() {
 void PhysicsWorld::step_shard(int shard) {
   Impl& w = *impl_;
   Shard& s = *w.shards[static_cast<std::size_t>(shard)];
+  // The loads gathered since the last step: added to forces Bullet cleared after it, so the
+  // sums are the ones adding them one by one would make (0 + their sum, then gravity).
+  for (int i = 0; i < s.world.getNumMultibodies(); ++i) {
+    btMultiBody* mb = s.world.getMultiBody(i);
+    Impl::BaseLoad& load = w.base_loads[static_cast<std::size_t>(mb->getBaseCollider()->getUserIndex())];
+    mb->addBaseForce(load.force);
+    mb->addBaseTorque(load.torque);
+    load = Impl::BaseLoad{};
+  }
   // Exactly one internal step per call: forces are cleared once per call, not per substep.
   s.world.stepSimulation(w.dt_s, 0, w.dt_s);
   w.find_ground_contacts(s);
   w.count_rows(s);
+  for (int i = 0; i < s.world.getNumMultibodies(); ++i)
+    w.copy_base(static_cast<std::size_t>(s.world.getMultiBody(i)->getBaseCollider()->getUserIndex()));
   if (w.shards.size() > 1) w.bound(s);
 }
 
@@ -1218,9 +1257,8 @@ void PhysicsWorld::Impl::count_rows(Shard& s) {
 void PhysicsWorld::Impl::bound(Shard& s) {
   s.bounds.setEmpty();
   for (int i = 0; i < s.world.getNumMultibodies(); ++i) {
-    const btMultiBody* mb = s.world.getMultiBody(i);
-    const int body = mb->getBaseCollider()->getUserIndex();
-    spheres[static_cast<std::size_t>(body)].centre_W = eig(mb->getBasePos());
+    const int body = s.world.getMultiBody(i)->getBaseCollider()->getUserIndex();
+    spheres[static_cast<std::size_t>(body)].centre_W = eig(base_copies[static_cast<std::size_t>(body)].position);
     grow(s, body);
   }
 }
