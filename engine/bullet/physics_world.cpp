@@ -270,13 +270,27 @@ btTransform ground_pose() {
   return at;
 }
 
+// Bullet's pools of contact manifolds and collision algorithms: its default (4096 of each) for
+// the first world, 256 for each further shard. A pool is allocated and touched whole when its
+// world is made (the default's: about 16 ms on this project's machine), and the shards are made
+// in the step that splits the bodies, inside the run's time; a pool that runs out takes from
+// the heap, in the steps in which contacts are made (WorldChanges), never in a quiet one.
+btDefaultCollisionConstructionInfo pools(int share) {
+  btDefaultCollisionConstructionInfo info;
+  info.m_defaultMaxPersistentManifoldPoolSize = share;
+  info.m_defaultMaxCollisionAlgorithmPoolSize = share;
+  return info;
+}
+constexpr int kFirstWorldPool = 4096;
+constexpr int kShardPool = 256;
+
 // One Bullet world with a ground of its own: every body below kShardMinBodies, one shard of them
 // from there on (shard_layout.h). A shard shares nothing with another that a step writes: the
 // ground's shape and the pair filter's switches are only read while the shards step, each on its
 // own thread (Bullet 3.24 as Debian builds it keeps no other mutable global on this path:
 // docs/architecture.md, "Shards").
 struct Shard {
-  btDefaultCollisionConfiguration config;
+  btDefaultCollisionConfiguration config;  // its pools: see pools()
   CountingDispatcher dispatcher{&config};
   btDbvtBroadphase broadphase;
   btMultiBodyConstraintSolver solver;
@@ -289,8 +303,15 @@ struct Shard {
   std::vector<int> grounded;
   std::int64_t rows = 0, dof_rows = 0;  // the solver's contact rows in the last step (note_changes)
   int live = 0;                         // bodies in it
+  // Its bodies and their multibodies, in no particular order (the step's passes over them write
+  // each body's own entries only): a pass reads this array, not Bullet's objects, to find them.
+  struct Member {
+    int body;
+    btMultiBody* multibody;
+  };
+  std::vector<Member> members;
   Eigen::AlignedBox3d bounds;           // its bodies' grown spheres (BodySphere) where they are now
-  Shard(btCollisionShape* ground_shape, double friction, BodyPairFilter* filter) {
+  Shard(int pool, btCollisionShape* ground_shape, double friction, BodyPairFilter* filter) : config(pools(pool)) {
     set_up_world(world, filter, &pair_counter);
     btRigidBody::btRigidBodyConstructionInfo info(0.0, &ground_motion, ground_shape);
     info.m_friction = friction;
@@ -348,10 +369,10 @@ struct PhysicsWorld::Impl {
   };
   std::vector<BaseCopy> base_copies;
   std::vector<BaseLoad> base_loads;
-  void copy_base(std::size_t body) {
-    const btMultiBody& mb = *bodies[body].multibody;
+  void copy_base(std::size_t body, const btMultiBody& mb) {
     base_copies[body] = {mb.getBasePos(), mb.getBaseVel(), mb.getBaseOmega(), mb.getWorldToBaseRot()};
   }
+  void copy_base(std::size_t body) { copy_base(body, *bodies[body].multibody); }
   // By body index: where each body's grown bounding sphere is (kept while there are shards).
   std::vector<BodySphere> spheres;
   // By body index, from one pass over each shard's manifolds after each step (a pass per body
@@ -430,6 +451,7 @@ struct PhysicsWorld::Impl {
     if (b.collider) s.world.addCollisionObject(b.collider.get(), kBodyGroup, kGroundGroup | kBodyGroup);
     for (const auto& c : b.link_colliders) s.world.addCollisionObject(c.get(), kBodyGroup, kGroundGroup | kBodyGroup);
     s.world.addMultiBody(b.multibody.get());
+    s.members.push_back({body, b.multibody.get()});  // within the capacity add_body reserved
     b.shard = shard;
     ++s.live;
   }
@@ -440,6 +462,9 @@ struct PhysicsWorld::Impl {
     Shard& s = shard_of(body);
     for (btMultiBodyLinkCollider* c : colliders(body)) s.world.removeCollisionObject(c);
     s.world.removeMultiBody(b.multibody.get());
+    const auto it = std::find_if(s.members.begin(), s.members.end(), [body](const Shard::Member& m) { return m.body == body; });
+    *it = s.members.back();
+    s.members.pop_back();
     --s.live;
   }
   // A body into another shard. Its contacts stay behind (the next step's collision detection
@@ -473,8 +498,9 @@ struct PhysicsWorld::Impl {
   }
   void add_shards(int count) {
     while (static_cast<int>(shards.size()) < count) {
-      shards.push_back(std::make_unique<Shard>(ground_shape.get(), ground_friction, &filter));
+      shards.push_back(std::make_unique<Shard>(shards.empty() ? kFirstWorldPool : kShardPool, ground_shape.get(), ground_friction, &filter));
       shards.back()->grounded.reserve(bodies.size());
+      shards.back()->members.reserve(bodies.size());
     }
   }
   void unite(int seed);
@@ -773,6 +799,7 @@ int PhysicsWorld::add_body(const BodyModel& body, const BodyState& initial, scen
   int shard = 0;
   for (int k = 1; k < static_cast<int>(w.shards.size()); ++k)
     if (w.shards[static_cast<std::size_t>(k)]->live < w.shards[static_cast<std::size_t>(shard)]->live) shard = k;
+  for (auto& s : w.shards) s->members.reserve(w.bodies.size());
   w.attach(index, shard);
   // Sized here, not in step(): the ground contacts, the shards' passes and their moves then
   // allocate nothing (a body is listed in a shard's `grounded` at most once).
@@ -786,7 +813,10 @@ int PhysicsWorld::add_body(const BodyModel& body, const BodyState& initial, scen
   if (w.shards.size() > 1) w.grow(*w.shards[static_cast<std::size_t>(shard)], index);
   w.stamp.resize(n, 0);
   for (auto* v : {&w.near_a, &w.near_b, &w.seeds, &w.component}) v->reserve(n);
-  for (auto& s : w.shards) s->grounded.reserve(n);
+  for (auto& s : w.shards) {
+    s->grounded.reserve(n);
+    s->members.reserve(n);
+  }
   ++w.added;
   return index;
 }
@@ -1212,19 +1242,17 @@ void PhysicsWorld::step_shard(int shard) {
   Shard& s = *w.shards[static_cast<std::size_t>(shard)];
   // The loads gathered since the last step: added to forces Bullet cleared after it, so the
   // sums are the ones adding them one by one would make (0 + their sum, then gravity).
-  for (int i = 0; i < s.world.getNumMultibodies(); ++i) {
-    btMultiBody* mb = s.world.getMultiBody(i);
-    Impl::BaseLoad& load = w.base_loads[static_cast<std::size_t>(mb->getBaseCollider()->getUserIndex())];
-    mb->addBaseForce(load.force);
-    mb->addBaseTorque(load.torque);
+  for (const Shard::Member& m : s.members) {
+    Impl::BaseLoad& load = w.base_loads[static_cast<std::size_t>(m.body)];
+    m.multibody->addBaseForce(load.force);
+    m.multibody->addBaseTorque(load.torque);
     load = Impl::BaseLoad{};
   }
   // Exactly one internal step per call: forces are cleared once per call, not per substep.
   s.world.stepSimulation(w.dt_s, 0, w.dt_s);
   w.find_ground_contacts(s);
   w.count_rows(s);
-  for (int i = 0; i < s.world.getNumMultibodies(); ++i)
-    w.copy_base(static_cast<std::size_t>(s.world.getMultiBody(i)->getBaseCollider()->getUserIndex()));
+  for (const Shard::Member& m : s.members) w.copy_base(static_cast<std::size_t>(m.body), *m.multibody);
   if (w.shards.size() > 1) w.bound(s);
 }
 
@@ -1256,10 +1284,9 @@ void PhysicsWorld::Impl::count_rows(Shard& s) {
 // proximity pass before the next one. Each shard writes its own bodies' entries only.
 void PhysicsWorld::Impl::bound(Shard& s) {
   s.bounds.setEmpty();
-  for (int i = 0; i < s.world.getNumMultibodies(); ++i) {
-    const int body = s.world.getMultiBody(i)->getBaseCollider()->getUserIndex();
-    spheres[static_cast<std::size_t>(body)].centre_W = eig(base_copies[static_cast<std::size_t>(body)].position);
-    grow(s, body);
+  for (const Shard::Member& m : s.members) {
+    spheres[static_cast<std::size_t>(m.body)].centre_W = eig(base_copies[static_cast<std::size_t>(m.body)].position);
+    grow(s, m.body);
   }
 }
 
