@@ -147,8 +147,9 @@ TEST(StateFile, TruncatedDamagedOtherVersionAndNotAStateAreRefused) {
     spit(bad, damaged);
     expect_refused(s.dir, "scenarios/dock_level1.yaml", bad, "damaged");
   }
-  // The format version, just after "FTASTATE": an older one (version 2 had no max_yaw_rate_deg_s;
-  // version 1 also held the allocators' workspaces, which are not state) and a newer one.
+  // The format version, just after "FTASTATE": an older one (version 3 had no shards of the
+  // Bullet world; version 2 no max_yaw_rate_deg_s; version 1 also held the allocators'
+  // workspaces, which are not state) and a newer one.
   const auto version = std::to_string(ftasim::engine::kStateFormatVersion);
   for (const std::uint64_t v : {ftasim::engine::kStateFormatVersion - 1, ftasim::engine::kStateFormatVersion + 1}) {
     std::string other = s.bytes;
