@@ -1,8 +1,10 @@
 // Tests of PhysicsWorld's shards (engine/bullet/shard_layout.h): free bodies move as in one world, bodies of two shards still collide and pull, penetrations and counts see every shard, a saved state with shards steps on identically.
 #include "engine/bullet/physics_world.h"
 
+#include <algorithm>
 #include <cmath>
 #include <cstring>
+#include <memory>
 #include <vector>
 
 #include <gtest/gtest.h>
@@ -153,6 +155,44 @@ TEST(PhysicsWorldShards, BodiesOfTwoShardsThatFlyIntoEachOtherCollideAsInOneWorl
   EXPECT_LT(sharded.state(h.a).velocity_W.y(), 0.5);
   EXPECT_TRUE(same_bits(sharded.state(h.a), pair.state(0)));
   EXPECT_TRUE(same_bits(sharded.state(h.b), pair.state(1)));
+}
+
+TEST(PhysicsWorldShards, AGroupThatMayTouchMovesWhole) {
+  // A chain across the split, column 3: p2 and p below it, q and r above, each within reach of
+  // the next and r out of p's. p-q seeds the group; two bodies on each side: the lower shard
+  // takes it, r included, though r may touch only q.
+  const BodyModel body = tetracopter();
+  double radius_m = 0;
+  for (const Eigen::Vector3d& c : body.module_centres_B) radius_m = std::max(radius_m, c.norm());
+  radius_m += body.module_circumradius_m + kModuleColliderMargin_m;
+  const double reach_m = radius_m + contact_margin_m(radius_m);
+  const double gap_m = 0.9 * 2 * reach_m;  // within reach of the next; twice that is out of reach
+  const int p2 = 14 * kColumns + 3, p = p2 + kColumns, q = p + kColumns, r = q + kColumns;
+  ASSERT_LT(2 * gap_m, kSpacing_m - 0.1);  // r stays out of reach of row 16's other bodies
+  const auto chain = [&](double p_offset_m) {
+    auto w = std::make_unique<PhysicsWorld>(kDt);
+    for (int i = 0; i < kShardMinBodies; ++i) {
+      BodyState s = on_grid(i);
+      const double y0 = kSpacing_m * 15;
+      if (i == p2) s.com_W.y() = y0 - gap_m;
+      if (i == p) s.com_W.y() = y0 + p_offset_m;
+      if (i == q) s.com_W.y() = y0 + gap_m;
+      if (i == r) s.com_W.y() = y0 + 2 * gap_m;
+      w->add_body(body, s);
+    }
+    w->begin_step();  // the split, then the proximity pass
+    w->end_step();
+    return w;
+  };
+  // With p out of q's reach, the split leaves q and r in the upper shard ...
+  const auto apart = chain(-0.5 * gap_m);
+  ASSERT_EQ(apart->shards(), 2);
+  for (const int b : {p2, p}) EXPECT_EQ(apart->shard_of(b), 0) << b;
+  for (const int b : {q, r}) EXPECT_EQ(apart->shard_of(b), 1) << b;
+  // ... and with it within reach, the group moves to the lower one whole.
+  const auto joined = chain(0.0);
+  for (const int b : {p2, p, q, r}) EXPECT_EQ(joined->shard_of(b), 0) << b;
+  EXPECT_EQ(joined->shard_of(q - 1), 1);  // row 16's others stay
 }
 
 TEST(PhysicsWorldShards, PenetrationsAndPullsJoinTheShardsOfTheirBodies) {
