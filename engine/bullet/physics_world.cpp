@@ -1,4 +1,4 @@
-// PhysicsWorld: Bullet's btMultiBodyDynamicsWorld set up for flight (no damping, no sleeping, finite ground).
+// PhysicsWorld: Bullet's btMultiBodyDynamicsWorld set up for flight (no damping, no sleeping, finite ground), one per shard of the bodies.
 #include "engine/bullet/physics_world.h"
 #include "assembly/gravity.h"
 
@@ -603,7 +603,8 @@ void PhysicsWorld::Impl::split() {
 // Every live body (live_list, in index order) into shard[k], out of the one world they were
 // all in, and the pulls out of it (for the caller to put back): each world's arrays in body
 // order, as if its bodies had been added to it alone (moving them one by one would leave the
-// first world's in the order of Bullet's swap-with-last removals, a third slower to step).
+// first world's in the order of Bullet's swap-with-last removals, about 5 % slower to step:
+// 380 against 360 us for 1024 bodies on one thread).
 void PhysicsWorld::Impl::lay_out(const std::vector<int>& live_list, const std::vector<int>& shard) {
   for (Pull& p : pulls)
     if (p.in_world) {

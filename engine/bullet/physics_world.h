@@ -1,4 +1,4 @@
-// PhysicsWorld: the Bullet multibody world of one simulation (double precision), behind a Bullet-free interface.
+// PhysicsWorld: the Bullet multibody world of one simulation (double precision; from 512 bodies, shards of it stepped in parallel), behind a Bullet-free interface.
 #pragma once
 
 #include <array>
