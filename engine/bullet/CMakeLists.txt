@@ -7,6 +7,7 @@
 # defines, so the engine links it without a cycle.
 add_library(ftasim_bullet STATIC
   physics_world.cpp
+  physics_world_shards.cpp
   shard_layout.cpp
   slot_pull_constraint.cpp
 )
