@@ -39,10 +39,10 @@ struct Layout {
   }
 };
 
-// A reservation until further notice: its index, to end it when its body leaves.
+// A reservation until further notice: its index, to end it when its body's group leaves.
 struct Provisional {
   std::size_t index = 0;
-  int first = 0, count = 1;  // the owners it belongs to (a group's modules)
+  int owner = 0;  // the module that names the body holding it
 };
 
 Eigen::Vector4d knot(const Eigen::Vector3d& p, double yaw_deg) { return Eigen::Vector4d(p.x(), p.y(), p.z(), yaw_deg); }
@@ -303,7 +303,7 @@ AssemblyPlan plan_assembly(const AssemblyProblem& P) {
     // corridor to the slot held with it).
     const std::size_t g = static_cast<std::size_t>(m);
     corridor[0][g] = air.reservations().size();
-    open.push_back({air.reservations().size(), m, 1});
+    open.push_back({air.reservations().size(), m});
     air.reserve(capsule(m, tr.arrive_s, kInf, radius[0], destination[m], m % 4 == 0 ? destination[m] : slot[0][g]));
   }
 
@@ -342,11 +342,11 @@ AssemblyPlan plan_assembly(const AssemblyProblem& P) {
         if (!tr.planned) return fail(fmt::format("the level-{} group of modules {} to {}: {}", k - 1, first, first + sub - 1, tr.why));
         // It leaves its forming place: what its modules held there ends.
         for (const Provisional& o : open)
-          if (o.first >= first && o.first < first + sub) air.end_reservation(o.index, tr.depart_s);
-        std::erase_if(open, [&](const Provisional& o) { return o.first >= first && o.first < first + sub; });
+          if (o.owner >= first && o.owner < first + sub) air.end_reservation(o.index, tr.depart_s);
+        std::erase_if(open, [&](const Provisional& o) { return o.owner >= first && o.owner < first + sub; });
         air.reserve(transfer_reservation(tr, first, radius[k - 1]));
         corridor[k - 1][static_cast<std::size_t>(c)] = air.reservations().size();
-        open.push_back({air.reservations().size(), first, sub});
+        open.push_back({air.reservations().size(), first});
         air.reserve(capsule(first, tr.arrive_s, kInf, radius[k - 1], staging[k - 1][c], slot[k - 1][c]));
         plan.flights.push_back(transfer_flight(tr, first, k - 1));
         staged[c] = tr.arrive_s;
@@ -397,7 +397,7 @@ AssemblyPlan plan_assembly(const AssemblyProblem& P) {
         gs.approach_s.push_back(start);
         // Docked: its corridor ends, and it holds its slot (until the group leaves).
         air.end_reservation(corridor[k - 1][c], f.arrive_s);
-        open.push_back({air.reservations().size(), f.body, sub});
+        open.push_back({air.reservations().size(), f.body});
         air.reserve(capsule(f.body, f.arrive_s, kInf, radius[k - 1], slot[k - 1][c], slot[k - 1][c]));
       }
       gs.formed_s = start + approach_s;

@@ -750,9 +750,13 @@ Scenario read_root(const YAML::Node& root_node, const std::string& file) {
   // separate): design it here, so that a hopeless set of weights is an error at its key.
   // A module the planner places gets its slot later; its body is the same wherever it goes, so
   // the checks below compile it under its entry's index.
-  Scenario placed = s;
-  for (std::size_t b = 0; b < placed.initial.size(); ++b)
-    if (placed.initial[b].free_slot) placed.initial[b].first_module = static_cast<int>(b);
+  std::optional<Scenario> with_slots;  // a copy only when some module is free
+  for (std::size_t b = 0; b < s.initial.size(); ++b)
+    if (s.initial[b].free_slot) {
+      if (!with_slots) with_slots = s;
+      with_slots->initial[b].first_module = static_cast<int>(b);
+    }
+  const Scenario& placed = with_slots ? *with_slots : s;
   if (s.controller.type == ControllerType::Lqr)
     for (std::size_t b = 0; b < s.initial.size(); ++b) {
       try {
