@@ -37,6 +37,7 @@ std::string_view event_type(const Event& e) {
                         [](const event::Merge&) { return std::string_view("merge"); },
                         [](const event::Landed&) { return std::string_view("landed"); },
                         [](const event::Crashed&) { return std::string_view("crashed"); },
+                        [](const event::Collision&) { return std::string_view("collision"); },
                         [](const event::TookOff&) { return std::string_view("took_off"); },
                         [](const event::Fault&) { return std::string_view("fault"); },
                         [](const event::FaultDetected&) { return std::string_view("fault_detected"); },
@@ -95,6 +96,13 @@ std::string event_json(const Event& e) {
           [](const event::Crashed& c) {
             return fmt::format(R"({{"type":"crashed","t":{},"body":{},"speed_m_s":{},"tilt_deg":{}}})", c.t_s,
                                c.body.value, c.speed_m_s, c.tilt_deg);
+          },
+          [](const event::Collision& c) {
+            if (c.obstacle >= 0)
+              return fmt::format(R"({{"type":"collision","t":{},"body":{},"obstacle":{},"speed_m_s":{}}})", c.t_s,
+                                 c.body.value, c.obstacle, c.speed_m_s);
+            return fmt::format(R"({{"type":"collision","t":{},"bodies":[{},{}],"speed_m_s":{}}})", c.t_s, c.body.value,
+                               c.other.value, c.speed_m_s);
           },
           [](const event::TookOff& o) {
             return fmt::format(R"({{"type":"took_off","t":{},"body":{}}})", o.t_s, o.body.value);

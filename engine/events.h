@@ -77,6 +77,15 @@ struct Crashed {
   BodyId body;
   double speed_m_s = 0, tilt_deg = 0;
 };
+// Two bodies not docking with each other came into contact (`other` a body, obstacle -1), or a
+// flying body struck obstacle `obstacle` (other kNoBody) and crashed; speed_m_s: the bodies'
+// relative speed (their centres') or the struck point's, as the step began.
+struct Collision {
+  double t_s = 0;
+  BodyId body, other;
+  int obstacle = -1;
+  double speed_m_s = 0;
+};
 // A resting body left the ground.
 struct TookOff {
   double t_s = 0;
@@ -107,8 +116,8 @@ struct End {
 }  // namespace event
 
 using Event = std::variant<event::Start, event::Waypoint, event::Capture, event::Release, event::BackedOff,
-                           event::Latch, event::Merge, event::Landed, event::Crashed, event::TookOff, event::Fault,
-                           event::FaultDetected, event::End>;
+                           event::Latch, event::Merge, event::Landed, event::Crashed, event::Collision, event::TookOff,
+                           event::Fault, event::FaultDetected, event::End>;
 
 // The event's simulated time, s.
 double event_time_s(const Event& e);

@@ -47,21 +47,28 @@ std::vector<InitialOverlap> initial_overlaps(const scenario::Scenario& scenario,
     for (const Eigen::Vector3d& centre : models[b].module_centres_B)
       for (const Eigen::Vector3d& direction : p)
         lowest = std::min(lowest, (states[b].com_W + R_WB * (centre + models[b].module_circumradius_m * direction)).z());
-    ground[b] = {static_cast<int>(b), kGround, -lowest, lowest};
+    ground[b] = {static_cast<int>(b), kGround, -1, -lowest, lowest};
   }
-  // Body pairs: Bullet's colliders in a world of their own (one body needs none).
+  // Body pairs and obstacles: Bullet's colliders in a world of their own (one body and no
+  // obstacle need none).
   std::vector<BodyPenetration> pairs;
-  if (n > 1) {
-    PhysicsWorld world(1.0 / scenario.sim.physics_rate_hz);
+  std::vector<ObstaclePenetration> obstacles;
+  if (n > 1 || (n > 0 && !scenario.obstacles.empty())) {
+    GroundDef field;
+    field.obstacles = scenario.obstacles;
+    PhysicsWorld world(1.0 / scenario.sim.physics_rate_hz, field);
     for (std::size_t b = 0; b < n; ++b) world.add_body(models[b], states[b], scenario.assembly.representation);
     pairs = world.body_penetrations();  // world indices are the bodies' indices: added in order
+    obstacles = world.obstacle_penetrations();
   }
   std::vector<InitialOverlap> out;
   for (std::size_t b = 0; b < n; ++b) {
     if (ground[b].depth_m > tolerance_m) out.push_back(ground[b]);
+    for (const ObstaclePenetration& o : obstacles)
+      if (o.body == static_cast<int>(b) && o.depth_m > tolerance_m) out.push_back({o.body, kObstacle, o.obstacle, o.depth_m, 0.0});
     for (const BodyPenetration& pair : pairs)
       if (pair.body_b == static_cast<int>(b) && pair.depth_m > tolerance_m)
-        out.push_back({pair.body_b, pair.body_a, pair.depth_m, 0.0});
+        out.push_back({pair.body_b, pair.body_a, -1, pair.depth_m, 0.0});
   }
   return out;
 }

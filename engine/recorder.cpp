@@ -212,15 +212,21 @@ nlohmann::json run_summary(const Simulation& sim) {
   j["max_slot_attitude_error_deg"] = slots.max_attitude_error_deg;
   j["merges"] = sim.merges();
   j["captures_failed"] = sim.captures_failed();
+  j["retries"] = sim.retries();
+  j["collisions"] = sim.collisions();
+  // The merge that completed the target assembly (null while it is not complete).
+  if (const std::optional<double> t = sim.assembled_at_s()) j["assembly_time_s"] = *t;
+  else j["assembly_time_s"] = nullptr;
   // Take-off and landing: bodies that crashed during the run, bodies resting on the ground at its end.
   j["bodies_crashed"] = sim.bodies_crashed();
   j["bodies_landed"] = sim.bodies_landed();
   return j;
 }
 
-nlohmann::json RunRecorder::finish(Simulation& sim) {
+nlohmann::json RunRecorder::finish(Simulation& sim, const nlohmann::json& more) {
   events(sim);
-  const nlohmann::json summary = run_summary(sim);
+  nlohmann::json summary = run_summary(sim);
+  for (const auto& [key, value] : more.items()) summary[key] = value;
   StagedFile summary_file(dir_ + "/summary.json");
   // A file name that is not UTF-8 (Linux allows any bytes) is written with U+FFFD, not refused.
   summary_file.write(summary.dump(2, ' ', false, nlohmann::json::error_handler_t::replace) + "\n");

@@ -46,7 +46,8 @@ class RunRecorder {
   // The summary; everything renamed into place: the folder's old summary.json is removed first
   // and the new one renamed last, so a summary.json always belongs to the files beside it; old
   // outputs of names this run did not write are removed. Returns the summary.
-  nlohmann::json finish(Simulation& sim);
+  // `more`: keys the caller adds to summary.json (a self-assembly's plan: tools/cli/run_command.cpp).
+  nlohmann::json finish(Simulation& sim, const nlohmann::json& more = nlohmann::json::object());
 
  private:
   std::string dir_;

@@ -45,12 +45,18 @@ scenario::InitialBody merged_script(const scenario::Scenario& scenario, const sc
 }
 }  // namespace
 
+GroundDef field_of(const scenario::Scenario& s) {
+  GroundDef g;
+  g.obstacles = s.obstacles;
+  return g;
+}
+
 Simulation::Simulation(const scenario::Scenario& scenario, int threads) : Simulation(scenario, threads, Unstarted{}) {
   start();
 }
 
 Simulation::Simulation(const scenario::Scenario& scenario, int threads, Unstarted)
-    : scenario_(scenario), world_(std::make_unique<PhysicsWorld>(1.0 / scenario.sim.physics_rate_hz)), executor_(threads) {
+    : scenario_(scenario), world_(std::make_unique<PhysicsWorld>(1.0 / scenario.sim.physics_rate_hz, field_of(scenario))), executor_(threads) {
   model_.dt_s = 1.0 / scenario.sim.physics_rate_hz;
   model_.control_every = std::llround(scenario.sim.physics_rate_hz / scenario.sim.control_rate_hz);
   model_.record_every = std::llround(scenario.sim.physics_rate_hz / scenario.sim.record_rate_hz);
@@ -62,6 +68,7 @@ Simulation::Simulation(const scenario::Scenario& scenario, int threads, Unstarte
 }
 
 void Simulation::start() {
+  struck_.reserve(8);  // grows only in a step in which more bodies than that strike obstacles
   const double control_dt = model_.dt_s * static_cast<double>(model_.control_every);
   for (const auto& init : scenario_.initial) {
     BodyModel model = compile_body(scenario_, init);
@@ -250,7 +257,44 @@ void Simulation::plan_parallel_work() {
   model_.rotors.prepare(model_.dt_s);  // the lag factors, once: advance_sums then runs on many threads at once
 }
 
+void Simulation::note_collisions() {
+  const std::vector<std::uint64_t>& now = world_->touching_pairs();
+  const auto body_at = [&](int world_index) {
+    for (std::size_t b = 0; b < model_.bodies.size(); ++b)
+      if (model_.bodies[b].world_index == world_index) return static_cast<int>(b);
+    return -1;
+  };
+  for (const std::uint64_t key : now) {
+    if (std::binary_search(state_.touching.begin(), state_.touching.end(), key)) continue;  // touching since before
+    const int a = body_at(static_cast<int>(key >> 32)), b = body_at(static_cast<int>(key & 0xffffffffu));
+    if (a < 0 || b < 0) continue;
+    // Two bodies that are to dock here meet in their slot: the latch's business, not a collision.
+    const bool docking = std::any_of(model_.pairs.begin(), model_.pairs.end(), [&](const LatchPairDesign& d) {
+      return d.body_a == std::min(a, b) && d.body_b == std::max(a, b);
+    });
+    if (docking) continue;
+    ++state_.collisions;
+    // Their centres' relative speed as the step began (state_.motion is still that state).
+    const double speed = (state_.motion[static_cast<std::size_t>(a)].velocity_W - state_.motion[static_cast<std::size_t>(b)].velocity_W).norm();
+    events_.emplace_back(event::Collision{time_s(), body_id(std::min(a, b)), body_id(std::max(a, b)), -1, speed});
+  }
+  state_.touching.assign(now.begin(), now.end());  // within its capacity but where contacts grow
+}
+
 void Simulation::sense() {
+  if (!world_->touching_pairs().empty() || !state_.touching.empty()) note_collisions();
+  // A flying body that meets an obstacle strikes it with its rotors: a collision, and a crash
+  // (monitor), with the touching point's speed as the step began.
+  if (!scenario_.obstacles.empty())
+    for (std::size_t b = 0; b < model_.bodies.size(); ++b) {
+      const ObstacleContact o = world_->obstacle_contact(model_.bodies[b].world_index);
+      if (state_.bodies[b].phase == BodyPhase::Crashed || !(o.pushed || o.distance_m <= 0.0)) continue;
+      const BodyState& before = state_.motion[b];
+      const double speed = (before.velocity_W + before.omega_W.cross(o.point_W - before.com_W)).norm();
+      ++state_.collisions;
+      events_.emplace_back(event::Collision{time_s(), model_.bodies[b].id, kNoBody, o.obstacle, speed});
+      struck_.push_back({static_cast<int>(b), speed, tilt_deg(before.q_WB)});
+    }
   // On this thread, not in parallel: Bullet's step just wrote these bodies on this thread, and
   // reading them from another core moves their cache lines there and back again for the next
   // Bullet step (measured with 1024 free bodies: sense 28 -> 93 us, Bullet's step 419 -> 545 us).
@@ -505,6 +549,9 @@ void Simulation::stop(RunStatus status, int body, std::string why) {
 
 void Simulation::monitor() {
   const auto& sim = scenario_.sim;
+  for (const Struck& k : struck_)
+    if (!state_.done) crash(k.body, k.speed_m_s, k.tilt_deg, "obstacle contact");
+  struck_.clear();
   profile_.note_threads(Stage::Monitor, executor_.for_each(model_.bodies.size(), kLightGrain, [&](std::size_t bi) {
     tilt_deg_[bi] = tilt_deg(state_.motion[bi].q_WB);
   }));
@@ -531,7 +578,7 @@ void Simulation::monitor() {
         body.rest_z_m = body_position_W(b).z();
         events_.emplace_back(event::Landed{time_s(), body_id(b), speed, tilt});
       } else {
-        crash(b, speed, tilt);
+        crash(b, speed, tilt, "ground contact");
         continue;
       }
     } else if (body.phase == BodyPhase::Resting && !ground.touching && !ground.pushed) {
@@ -578,7 +625,7 @@ int count_active(const State& s) {
 }
 }  // namespace
 
-void Simulation::crash(int b, double speed_m_s, double tilt_deg) {
+void Simulation::crash(int b, double speed_m_s, double tilt_deg, const char* what) {
   const BodyDesign& design = model_.bodies[static_cast<std::size_t>(b)];
   BodyFlight& body = state_.bodies[static_cast<std::size_t>(b)];
   body.phase = BodyPhase::Crashed;
@@ -606,7 +653,7 @@ void Simulation::crash(int b, double speed_m_s, double tilt_deg) {
   const bool any_flying = std::any_of(state_.bodies.begin(), state_.bodies.end(),
                                       [](const BodyFlight& o) { return o.phase != BodyPhase::Crashed; });
   if (scenario_.sim.stop_on_crash || !any_flying)
-    stop(RunStatus::Crashed, b, fmt::format("ground contact at {:.2f} m/s", speed_m_s));
+    stop(RunStatus::Crashed, b, fmt::format("{} at {:.2f} m/s", what, speed_m_s));
 }
 
 double Simulation::position_error_m() const {
@@ -760,6 +807,7 @@ void Simulation::dock() {
         d.retry_since_s = t;                     // ... approached from here at the approach speed
         d.retry_from_W = body_position_W(arriving);
         d.retry_target_W.reset();
+        ++state_.retries;  // it flies its approach again from here
         events_.emplace_back(event::BackedOff{t, pair_ids(receiving, arriving), m.axial_gap_m});
         break;
       case LatchEvent::Latched:
@@ -874,6 +922,7 @@ void Simulation::merge(std::size_t pair_index) {
   }
   plan_parallel_work();
   ++state_.merges;
+  if (state_.assembled_s < 0.0 && assembled()) state_.assembled_s = time_s();
   merge_wall_s_.push_back(std::chrono::duration<double>(std::chrono::steady_clock::now() - started).count());
 
   const double mass = r.model.mass_kg();
@@ -1061,7 +1110,7 @@ void Simulation::restore(std::string_view body) {
     if (p.pull.value >= restored_world_.pulls_added) throw StateFileError("damaged: a latch pair's pull id was never handed out");
   // Bullet's world, new: the bodies at their indices in about their poses, the live pulls in the
   // solver's order, then the state exactly (PhysicsWorld::restore_state).
-  if (world_->bodies_added() > 0) world_ = std::make_unique<PhysicsWorld>(model_.dt_s);
+  if (world_->bodies_added() > 0) world_ = std::make_unique<PhysicsWorld>(model_.dt_s, field_of(scenario_));
   std::vector<std::size_t> by_index(n);
   for (std::size_t i = 0; i < n; ++i) by_index[i] = i;
   std::sort(by_index.begin(), by_index.end(), [&](std::size_t x, std::size_t y) {

@@ -101,6 +101,14 @@ class Simulation {
   // Docking so far: merges done, captures released without a latch.
   int merges() const { return state_.merges; }
   int captures_failed() const { return state_.captures_failed; }
+  // Contacts between bodies not meant to dock, and with obstacles (events `collision`).
+  int collisions() const { return state_.collisions; }
+  // Approaches flown again after a back-off (events `backed_off`).
+  int retries() const { return state_.retries; }
+  // When the merge that completed the target assembly came; nullopt while it has not.
+  std::optional<double> assembled_at_s() const {
+    return state_.assembled_s < 0.0 ? std::nullopt : std::optional<double>(state_.assembled_s);
+  }
   // Wall time of each merge so far, s (for profiles and benchmarks; never written to outputs).
   const std::vector<double>& merge_wall_s() const { return merge_wall_s_; }
   // Whether one body holds every module of the target assembly (each then exactly in its slot).
@@ -154,7 +162,10 @@ class Simulation {
   void stop(RunStatus status, int body, std::string why);
   // The body hit the ground too hard: it lies there with its rotors stopped, its docking pairs
   // dropped; the run ends if sim.stop_on_crash or no body flies any more.
-  void crash(int body, double speed_m_s, double tilt_deg);
+  // `what` ended its flight, for the run's end reason ("ground contact", "obstacle contact").
+  void crash(int body, double speed_m_s, double tilt_deg, const char* what);
+  // New contacts between bodies not docking with each other (PhysicsWorld::touching_pairs): collisions.
+  void note_collisions();
   // Resting with nowhere higher to go: the rotors idle and the controller waits.
   bool idles(const BodyDesign& d, const BodyFlight& f) const;
 
@@ -197,6 +208,12 @@ class Simulation {
   std::vector<std::uint8_t> took_over_;      // guide: a waypoint took over this call
   std::vector<double> tilt_deg_;             // monitor: each body's tilt after the step
   std::vector<std::uint8_t> near_slot_;      // dock: a free pair within the capture reach
+  // sense: the bodies that struck an obstacle in this step, crashed by monitor.
+  struct Struck {
+    int body;
+    double speed_m_s, tilt_deg;
+  };
+  std::vector<Struck> struck_;
 };
 
 }  // namespace ftasim::engine

@@ -75,6 +75,11 @@ struct State {
   double max_tilt_deg = 0.0;
   double max_yaw_rate_deg_s = 0.0;  // |rate about the body's z axis|, the largest of any flying body
   int merges = 0, captures_failed = 0, bodies_crashed = 0;
+  int collisions = 0, retries = 0;  // Simulation::collisions, retries
+  double assembled_s = -1.0;        // the time of the merge that completed the target; -1: not yet
+  // The world's touching body pairs after the last step (PhysicsWorld::touching_pairs): a pair
+  // not in it before is a new contact.
+  std::vector<std::uint64_t> touching;
   int active_pairs = 0;      // pairs for which LatchPairState::active(): the others are looked at on control steps
   BodyId next_body_id{0};    // the id of the next body made
   std::vector<BodyState> motion;     // per body (Model::bodies' order): pose and velocities
@@ -118,6 +123,10 @@ void visit_state(V& v, const Model& m, State& s) {
   v(s.merges);
   v(s.captures_failed);
   v(s.bodies_crashed);
+  v(s.collisions);
+  v(s.retries);
+  v(s.assembled_s);
+  v(s.touching);
   v(s.active_pairs);
   v(s.next_body_id.value);
   v.fixed(m.bodies.size());

@@ -61,6 +61,7 @@ add_executable(engine_tests
   engine/lqr_controller_test.cpp
   engine/attitude_step_response_test.cpp
   engine/docking_test.cpp
+  engine/simulation_collisions_test.cpp
   engine/rotation_vector_test.cpp
 )
 target_link_libraries(engine_tests PRIVATE ftasim_engine fmt::fmt GTest::gtest_main)
@@ -71,6 +72,7 @@ gtest_discover_tests(engine_tests PROPERTIES LABELS "engine" DISCOVERY_TIMEOUT 6
 add_executable(bullet_tests
   engine/bullet/physics_world_test.cpp
   engine/bullet/physics_world_shards_test.cpp
+  engine/bullet/physics_world_obstacles_test.cpp
   engine/bullet/slot_pull_constraint_test.cpp
 )
 target_link_libraries(bullet_tests PRIVATE ftasim_engine PkgConfig::BULLET fmt::fmt GTest::gtest_main)
@@ -81,6 +83,7 @@ add_executable(tools_tests
   tools/scenario/yaml_text_test.cpp
   tools/scenario/scenario_loader_test.cpp
   tools/scenario/scenario_loader_ground_test.cpp
+  tools/scenario/scenario_loader_obstacles_test.cpp
   tools/scenario/scenario_writer_test.cpp
   tools/scenario/rotor_commands_csv_test.cpp
   tools/scenario/docking_scenarios_test.cpp

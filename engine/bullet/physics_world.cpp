@@ -67,9 +67,33 @@ struct ProxiesOfBody : btBroadphaseAabbCallback {
 };
 }  // namespace
 
+namespace {
+// Bullet keeps a convex shape's margin inside a box's and a cylinder's extents (their surfaces
+// stay where they are given), rounding their edges by it: 5 mm rather than its 4 cm default.
+constexpr double kObstacleMargin_m = 0.005;
+}  // namespace
+
 PhysicsWorld::PhysicsWorld(double dt_s, const GroundDef& ground) : impl_(std::make_unique<Impl>(dt_s)) {
   impl_->ground_shape = std::make_unique<btBoxShape>(btVector3(ground.half_extent_m, ground.half_extent_m, 0.5));
   impl_->ground_friction = ground.friction;
+  for (const scenario::Obstacle& o : ground.obstacles) {
+    btTransform at;
+    at.setIdentity();
+    at.setOrigin(btVector3(o.centre_m[0], o.centre_m[1], o.centre_m[2]));
+    std::unique_ptr<btConvexInternalShape> shape;
+    double smallest_m = 0.0;  // its smallest half-extent: the margin stays well inside it
+    if (o.shape == scenario::ObstacleShape::Box) {
+      shape = std::make_unique<btBoxShape>(btVector3(0.5 * o.size_m[0], 0.5 * o.size_m[1], 0.5 * o.size_m[2]));
+      at.setRotation(btQuaternion(btVector3(0, 0, 1), o.yaw_deg * (SIMD_PI / 180.0)));
+      smallest_m = 0.5 * std::min({o.size_m[0], o.size_m[1], o.size_m[2]});
+    } else {
+      shape = std::make_unique<btCylinderShapeZ>(btVector3(o.radius_m, o.radius_m, 0.5 * o.height_m));
+      smallest_m = std::min(o.radius_m, 0.5 * o.height_m);
+    }
+    shape->setMargin(std::min(kObstacleMargin_m, 0.5 * smallest_m));
+    impl_->obstacle_shapes.push_back(std::move(shape));
+    impl_->obstacle_poses.push_back(at);
+  }
   impl_->add_shards(1);
 }
 
@@ -215,6 +239,7 @@ int PhysicsWorld::add_body(const BodyModel& body, const BodyState& initial, scen
   // allocate nothing (a body is listed in a shard's `grounded` at most once).
   const std::size_t n = w.bodies.size();
   w.ground_contacts.resize(n);
+  w.obstacle_contacts.resize(n);
   w.spheres.resize(n);
   w.base_copies.resize(n);
   w.base_loads.resize(n);
@@ -295,7 +320,8 @@ WorldCounts PhysicsWorld::counts() const {
   WorldCounts c;
   c.bodies_live = impl_->live_bodies;
   for (const auto& s : impl_->shards) {
-    c.collision_objects += s->world.getNumCollisionObjects() - 1;  // each shard's ground ...
+    // each shard's ground and obstacles (as many in every shard) ...
+    c.collision_objects += s->world.getNumCollisionObjects() - 1 - static_cast<int>(s->obstacles.size());
     c.overlapping_pairs += s->world.getPairCache()->getNumOverlappingPairs();
     c.multibody_constraints += s->world.getNumMultiBodyConstraints();
   }
@@ -465,6 +491,7 @@ void PhysicsWorld::restore_state(const WorldState& s) {
   w.bodies.resize(static_cast<std::size_t>(s.bodies_added));  // the rest: removed before the state was saved
   w.pulls.resize(static_cast<std::size_t>(s.pulls_added));
   w.ground_contacts.assign(w.bodies.size(), GroundContact{});
+  w.obstacle_contacts.assign(w.bodies.size(), ObstacleContact{});
   w.spheres.resize(w.bodies.size());
   w.stamp.resize(w.bodies.size(), 0);
   w.shards[0]->grounded.clear();
@@ -696,10 +723,15 @@ void PhysicsWorld::Impl::bound(Shard& s) {
 
 void PhysicsWorld::Impl::note_changes() {
   std::int64_t rows = 0, dof_rows = 0;
+  touching.clear();
   for (const auto& s : shards) {  // in shard order: the sums never depend on which thread stepped which
     rows += s->rows;
     dof_rows += s->dof_rows;
+    touching.insert(touching.end(), s->touching.begin(), s->touching.end());
   }
+  // A pair has one manifold per pair of colliders (links, compound children): once each.
+  std::sort(touching.begin(), touching.end());
+  touching.erase(std::unique(touching.begin(), touching.end()), touching.end());
   const Totals now = totals();
   last_changes.manifolds_made_before = last_changes.manifolds_made;
   last_changes.bodies_or_pulls_added = static_cast<int>(now.added - at_last_step.added);
@@ -714,29 +746,55 @@ void PhysicsWorld::Impl::note_changes() {
   at_last_step = now;
 }
 
+// One pass over the shard's manifolds: each body's ground contact and obstacle contact, and the
+// pairs of bodies in contact.
 void PhysicsWorld::Impl::find_ground_contacts(Shard& s) {
-  for (const int b : s.grounded) ground_contacts[static_cast<std::size_t>(b)] = GroundContact{};
+  for (const int b : s.grounded) {
+    ground_contacts[static_cast<std::size_t>(b)] = GroundContact{};
+    obstacle_contacts[static_cast<std::size_t>(b)] = ObstacleContact{};
+  }
   s.grounded.clear();
+  s.touching.clear();
   btDispatcher* d = s.world.getDispatcher();
   for (int i = 0; i < d->getNumManifolds(); ++i) {
     const btPersistentManifold* m = d->getManifoldByIndexInternal(i);
-    const bool ground_first = m->getBody0() == s.ground.get();
-    if (!ground_first && m->getBody1() != s.ground.get()) continue;
-    const int body = body_of(ground_first ? m->getBody1() : m->getBody0());
-    if (body < 0 || m->getNumContacts() == 0) continue;
-    GroundContact& g = ground_contacts[static_cast<std::size_t>(body)];
-    if (!g.near()) s.grounded.push_back(body);  // its first manifold in this pass: cleared before the next
+    if (m->getNumContacts() == 0) continue;
+    const int i0 = body_of(m->getBody0()), i1 = body_of(m->getBody1());
+    if (i0 >= 0 && i1 >= 0) {  // two bodies (never one body's own colliders: filtered)
+      for (int c = 0; c < m->getNumContacts(); ++c)
+        if (m->getContactPoint(c).getDistance() <= 0.001) {
+          s.touching.push_back(pair_key(i0, i1));  // within the capacity reserved, but in steps that make contacts
+          break;
+        }
+      continue;
+    }
+    const bool fixed_first = i0 < 0;
+    const int body = fixed_first ? i1 : i0, fixed = fixed_first ? i0 : i1;
+    if (body < 0) continue;
+    GroundContact& ground = ground_contacts[static_cast<std::size_t>(body)];
+    ObstacleContact& obstacle = obstacle_contacts[static_cast<std::size_t>(body)];
+    if (!ground.near() && !obstacle.near()) s.grounded.push_back(body);  // its first manifold in this pass: cleared before the next
+    GroundContact& g = fixed == kGroundIndex ? ground : static_cast<GroundContact&>(obstacle);
     for (int c = 0; c < m->getNumContacts(); ++c) {
       const btManifoldPoint& p = m->getContactPoint(c);
       g.pushed = g.pushed || p.getAppliedImpulse() > 0.0;
       if (p.getDistance() <= 0.001) g.touching = true;
       if (p.getDistance() < g.distance_m) {
         g.distance_m = p.getDistance();
-        g.point_W = eig(ground_first ? p.getPositionWorldOnB() : p.getPositionWorldOnA());
+        g.point_W = eig(fixed_first ? p.getPositionWorldOnB() : p.getPositionWorldOnA());
+        if (fixed != kGroundIndex) obstacle.obstacle = obstacle_of(fixed);
       }
     }
   }
 }
+
+ObstacleContact PhysicsWorld::obstacle_contact(int body) const {
+  impl_->live(body);
+  const auto i = static_cast<std::size_t>(body);
+  return i < impl_->obstacle_contacts.size() ? impl_->obstacle_contacts[i] : ObstacleContact{};
+}
+
+const std::vector<std::uint64_t>& PhysicsWorld::touching_pairs() const { return impl_->touching; }
 
 GroundContact PhysicsWorld::ground_contact(int body) const {
   impl_->live(body);
@@ -807,6 +865,33 @@ std::vector<BodyPenetration> PhysicsWorld::body_penetrations() {
   }
   std::sort(out.begin(), out.end(), [](const BodyPenetration& x, const BodyPenetration& y) {
     return std::pair(x.body_a, x.body_b) < std::pair(y.body_a, y.body_b);
+  });
+  return out;
+}
+
+std::vector<ObstaclePenetration> PhysicsWorld::obstacle_penetrations() {
+  std::vector<ObstaclePenetration> out;
+  if (impl_->obstacle_shapes.empty()) return out;
+  for (const auto& shard : impl_->shards) {
+    btMultiBodyDynamicsWorld& world = shard->world;
+    world.performDiscreteCollisionDetection();
+    btDispatcher* d = world.getDispatcher();
+    for (int i = 0; i < d->getNumManifolds(); ++i) {
+      const btPersistentManifold* m = d->getManifoldByIndexInternal(i);
+      const int i0 = body_of(m->getBody0()), i1 = body_of(m->getBody1());
+      const int body = std::max(i0, i1), fixed = std::min(i0, i1);
+      if (body < 0 || fixed >= kGroundIndex || m->getNumContacts() == 0) continue;
+      double deepest = -1e300;
+      for (int c = 0; c < m->getNumContacts(); ++c) deepest = std::max(deepest, -m->getContactPoint(c).getDistance());
+      const double depth = deepest - kModuleColliderMargin_m;  // the obstacle's margin is inside its extents
+      const int obstacle = obstacle_of(fixed);
+      const auto it = std::find_if(out.begin(), out.end(), [&](const ObstaclePenetration& p) { return p.body == body && p.obstacle == obstacle; });
+      if (it == out.end()) out.push_back({body, obstacle, depth});
+      else it->depth_m = std::max(it->depth_m, depth);
+    }
+  }
+  std::sort(out.begin(), out.end(), [](const ObstaclePenetration& x, const ObstaclePenetration& y) {
+    return std::pair(x.body, x.obstacle) < std::pair(y.body, y.obstacle);
   });
   return out;
 }

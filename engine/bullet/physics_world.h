@@ -12,6 +12,7 @@
 #include "engine/body_model.h"
 #include "engine/body_state.h"
 #include "engine/bullet/shard_layout.h"
+#include "engine/scenario.h"
 #include "engine/slot_pull.h"
 #include "engine/world_state.h"
 
@@ -72,6 +73,18 @@ struct GroundContact {
   bool near() const { return distance_m < std::numeric_limits<double>::infinity(); }
 };
 
+// A body's contact with the field's obstacles (GroundDef::obstacles), read as the ground's: the
+// same fields over every obstacle together, and which obstacle holds the nearest point.
+struct ObstacleContact : GroundContact {
+  int obstacle = -1;  // index into GroundDef::obstacles; -1 without a contact
+};
+
+// How far a body's colliders go into an obstacle (the solids, without their margins).
+struct ObstaclePenetration {
+  int body = 0, obstacle = 0;
+  double depth_m = 0;  // the deepest; negative: apart by that much
+};
+
 // How the world's collision and constraint structure changed with the last step() (counting what
 // changed between it and the step before, such as bodies added). Bullet sizes its work arrays as
 // the structure grows (a pair's collision algorithm, a manifold, more contact rows for the
@@ -97,6 +110,9 @@ struct WorldChanges {
 struct GroundDef {
   double half_extent_m = 500.0;  // a large finite box: an infinite plane pairs with every collider (PITFALLS.md)
   double friction = 0.8;
+  // Static boxes and vertical cylinders standing in the field (`obstacles:`), with the ground's
+  // friction: in every shard's world, as the ground is.
+  std::vector<scenario::Obstacle> obstacles;
 };
 
 class PhysicsWorld {
@@ -195,10 +211,19 @@ class PhysicsWorld {
   // Whether any collider of the body touches the ground (a contact with penetration or touch).
   bool touches_ground(int body) const { return ground_contact(body).touching; }
   GroundContact ground_contact(int body) const;
+  // The body's contact with the obstacles, as the last step() left it (as ground_contact).
+  ObstacleContact obstacle_contact(int body) const;
+  // The pairs of different bodies with a contact point within 1 mm (or into each other) after
+  // the last step(): pair keys a << 32 | b of body indices, a < b, sorted. Pairs whose
+  // collisions are off have none.
+  const std::vector<std::uint64_t>& touching_pairs() const;
   // One pass of Bullet's collision detection over the bodies where they are now (no step): for
   // each pair of different bodies (not the ground) whose colliders come within Bullet's contact
   // threshold (about 2 cm) of each other, the deepest penetration, in body order.
   std::vector<BodyPenetration> body_penetrations();
+  // The same pass against the obstacles: each body's deepest penetration into each obstacle its
+  // colliders come within the contact threshold of, by body and then obstacle.
+  std::vector<ObstaclePenetration> obstacle_penetrations();
 
  private:
   struct Impl;

@@ -37,8 +37,12 @@ inline constexpr int kGroundGroup = 1;
 inline constexpr int kBodyGroup = 2;
 inline constexpr int kPullSweepsPerIteration = 5;
 
-// Every body collider carries its body's index as Bullet's user index; the ground has -1.
+// Every body collider carries its body's index as Bullet's user index; the ground has -1 and
+// obstacle i has -2 - i (both in the ground's collision group).
 inline int body_of(const btCollisionObject* o) { return o->getUserIndex(); }
+inline constexpr int kGroundIndex = -1;
+inline int obstacle_user_index(int obstacle) { return -2 - obstacle; }
+inline int obstacle_of(int user_index) { return -2 - user_index; }
 inline int body_of(const btBroadphaseProxy* p) { return body_of(static_cast<const btCollisionObject*>(p->m_clientObject)); }
 
 inline std::uint64_t pair_key(int a, int b) {
@@ -264,9 +268,11 @@ struct Shard {
   PairCounter pair_counter;
   btDefaultMotionState ground_motion{ground_pose()};
   std::unique_ptr<btRigidBody> ground;
-  // The bodies whose ground_contacts entry this shard set in its last pass, to clear before the
-  // next (a body that moves to another shard takes its entry along).
+  std::vector<std::unique_ptr<btRigidBody>> obstacles;  // static, at their poses (Impl::obstacle_poses)
+  // The bodies whose ground_contacts or obstacle_contacts entry this shard set in its last pass,
+  // to clear before the next (a body that moves to another shard takes its entries along).
   std::vector<int> grounded;
+  std::vector<std::uint64_t> touching;  // its body pairs in contact after its last step (pair_key)
   std::int64_t rows = 0, dof_rows = 0;  // the solver's contact rows in the last step (note_changes)
   int live = 0;                         // bodies in it
   // Its bodies and their multibodies, in no particular order (the step's passes over them write
@@ -277,15 +283,28 @@ struct Shard {
   };
   std::vector<Member> members;
   Eigen::AlignedBox3d bounds;           // its bodies' grown spheres (BodySphere) where they are now
-  Shard(int pool, btCollisionShape* ground_shape, double friction, BodyPairFilter* filter) : config(pools(pool)) {
+  Shard(int pool, btCollisionShape* ground_shape, double friction, BodyPairFilter* filter,
+        const std::vector<std::unique_ptr<btCollisionShape>>& obstacle_shapes, const std::vector<btTransform>& obstacle_poses)
+      : config(pools(pool)) {
     set_up_world(world, filter, &pair_counter);
     btRigidBody::btRigidBodyConstructionInfo info(0.0, &ground_motion, ground_shape);
     info.m_friction = friction;
     ground = std::make_unique<btRigidBody>(info);
-    ground->setUserIndex(-1);  // not a body (BodyPairFilter, touches)
+    ground->setUserIndex(kGroundIndex);  // not a body (BodyPairFilter, touches)
     world.addRigidBody(ground.get(), kGroundGroup, kBodyGroup);
+    // The obstacles' shapes are shared by every shard, read only (as the ground's).
+    for (std::size_t i = 0; i < obstacle_shapes.size(); ++i) {
+      btRigidBody::btRigidBodyConstructionInfo o(0.0, nullptr, obstacle_shapes[i].get());
+      o.m_startWorldTransform = obstacle_poses[i];
+      o.m_friction = friction;
+      obstacles.push_back(std::make_unique<btRigidBody>(o));
+      obstacles.back()->setUserIndex(obstacle_user_index(static_cast<int>(i)));
+      world.addRigidBody(obstacles.back().get(), kGroundGroup, kBodyGroup);
+    }
+    touching.reserve(64);
   }
   ~Shard() {
+    for (auto& o : obstacles) world.removeRigidBody(o.get());
     world.removeRigidBody(ground.get());
     world.getPairCache()->setInternalGhostPairCallback(nullptr);  // pair_counter goes before the world
   }
@@ -299,6 +318,8 @@ struct PhysicsWorld::Impl {
   double dt_s;
   std::unique_ptr<btBoxShape> ground_shape;  // every shard's ground
   double ground_friction = 0.8;
+  std::vector<std::unique_ptr<btCollisionShape>> obstacle_shapes;  // every shard's obstacles
+  std::vector<btTransform> obstacle_poses;
   world_parts::BodyPairFilter filter;  // every shard's pair cache asks it
   std::vector<std::unique_ptr<Shard>> shards;
   struct Body {
@@ -345,6 +366,8 @@ struct PhysicsWorld::Impl {
   // By body index, from one pass over each shard's manifolds after each step (a pass per body
   // would cost bodies x manifolds per step with many modules resting on the ground).
   std::vector<GroundContact> ground_contacts;
+  std::vector<ObstacleContact> obstacle_contacts;  // by body index, from the same pass
+  std::vector<std::uint64_t> touching;  // every shard's touching pairs after the last step, sorted
   void find_ground_contacts(Shard& s);
   void count_rows(Shard& s);
   void bound(Shard& s);
@@ -378,11 +401,11 @@ struct PhysicsWorld::Impl {
   std::vector<int> near_a, near_b, seeds, component, stamp, moving_pulls;
   int stamp_now = 0;
 
-  explicit Impl(double dt) : dt_s(dt) {}
+  explicit Impl(double dt) : dt_s(dt) { touching.reserve(256); }
   ~Impl() {
     for (std::size_t i = 0; i < bodies.size(); ++i)
       if (bodies[i].multibody) remove(static_cast<int>(i));
-    shards.clear();  // before the ground's shape
+    shards.clear();  // before the ground's and the obstacles' shapes
   }
   Body& live(int body) {
     FTASIM_DEMAND(body >= 0 && body < static_cast<int>(bodies.size()) && bodies[static_cast<std::size_t>(body)].multibody,
@@ -465,7 +488,8 @@ struct PhysicsWorld::Impl {
   }
   void add_shards(int count) {
     while (static_cast<int>(shards.size()) < count) {
-      shards.push_back(std::make_unique<Shard>(shards.empty() ? world_parts::kFirstWorldPool : world_parts::kShardPool, ground_shape.get(), ground_friction, &filter));
+      shards.push_back(std::make_unique<Shard>(shards.empty() ? world_parts::kFirstWorldPool : world_parts::kShardPool, ground_shape.get(), ground_friction, &filter,
+                                               obstacle_shapes, obstacle_poses));
       shards.back()->grounded.reserve(bodies.size());
       shards.back()->members.reserve(bodies.size());
     }

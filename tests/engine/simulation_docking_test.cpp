@@ -2,6 +2,7 @@
 #include "engine/event_json.h"
 #include "engine/simulation.h"
 
+#include <algorithm>
 #include <cmath>
 #include <numbers>
 #include <string>
@@ -118,7 +119,12 @@ TEST(SimulationDocking, FourTetracoptersBecomeAHoveringOneAssembly) {
                                                   "latch", "merge"}));
   EXPECT_EQ(sim.merges(), 3);
   EXPECT_EQ(sim.captures_failed(), 0);
+  EXPECT_EQ(sim.retries(), 0);
+  EXPECT_EQ(sim.collisions(), 0);  // the arrivals touch their slots only: docking, not collisions
   ASSERT_TRUE(sim.assembled());
+  // The assembly time is the last merge's.
+  ASSERT_TRUE(sim.assembled_at_s().has_value());
+  EXPECT_EQ(*sim.assembled_at_s(), events_of(sim, "merge", all).back()["t"].get<double>());
   const Simulation::SlotErrors slots = sim.slot_errors();
   EXPECT_EQ(slots.modules_in_slot, 4);
   EXPECT_LT(slots.max_error_m, 1e-9);  // one rigid body: the latches made the geometry exact
@@ -257,6 +263,10 @@ TEST(SimulationDocking, ACaptureThatCannotCloseIsReleasedAndRetriedFromTheStandO
   }
   EXPECT_EQ(sim.merges(), 0);
   EXPECT_GE(sim.captures_failed(), 1);
+  // Each back-off is one approach flown again.
+  EXPECT_GE(sim.retries(), 1);
+  EXPECT_EQ(sim.retries(), static_cast<int>(std::count(seq.begin(), seq.end(), "backed_off")));
+  EXPECT_FALSE(sim.assembled_at_s().has_value());
 }
 
 }  // namespace

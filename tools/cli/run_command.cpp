@@ -239,7 +239,7 @@ int run(const RunOptions& o) {
   nlohmann::json summary;
   {
     const InterruptsHeld held;  // the renames that commit the run are not cut short
-    summary = recorder.finish(sim);
+    summary = recorder.finish(sim, planned ? plan::plan_summary(*planned) : nlohmann::json::object());
   }
   if (state_file) {
     if (state.empty()) {

@@ -8,6 +8,7 @@
 
 #include "engine/initial_contacts.h"
 #include "engine/random_stream.h"
+#include "planning/airspace.h"
 
 namespace ftasim::plan {
 
@@ -21,8 +22,11 @@ std::vector<scenario::InitialBody> scatter_modules(const scenario::Scenario& s) 
   const scenario::ScatterSpec& sc = *s.scatter;
   engine::RandomStream draw(s.sim.seed, engine::RandomPurpose::Scatter);
   std::vector<scenario::InitialBody> out;
-  // Random sequential placement: each draw kept if it keeps the separation from those before;
-  // the loader refused boxes too small for it, so this many tries never run out in practice.
+  // Random sequential placement: each draw kept if it keeps the separation from those before
+  // and its module's bounding sphere (with the planner's clearance) from every obstacle; the
+  // loader refused boxes too small for the separation, so this many tries run out only where
+  // obstacles fill the box.
+  const double keep_out_m = planning::body_radius_m(s.module, 0) + s.planning.clearance_m;
   const int tries = 1000 * sc.count;
   for (int t = 0; t < tries && static_cast<int>(out.size()) < sc.count; ++t) {
     scenario::InitialBody b;
@@ -37,11 +41,16 @@ std::vector<scenario::InitialBody> scatter_modules(const scenario::Scenario& s) 
       apart = apart && std::hypot(o.position_m[0] - x, o.position_m[1] - y) >= sc.min_separation_m;
     if (!apart) continue;
     b.position_m = {x, y, sc.on_ground ? engine::resting_centre_height_m(s.module, 0, b.rpy_deg) : z};
+    const Eigen::Vector3d centre(b.position_m[0], b.position_m[1], b.position_m[2]);
+    bool clear = true;
+    for (const scenario::Obstacle& o : s.obstacles) clear = clear && planning::obstacle_distance_m(o, centre) >= keep_out_m;
+    if (!clear) continue;
     out.push_back(b);
   }
   if (static_cast<int>(out.size()) < sc.count)
-    throw std::runtime_error(fmt::format("scatter: only {} of {} modules fit in the box {} m apart (seed {})", out.size(),
-                                         sc.count, sc.min_separation_m, s.sim.seed));
+    throw std::runtime_error(fmt::format("scatter: only {} of {} modules fit in the box {} m apart{} (seed {})", out.size(),
+                                         sc.count, sc.min_separation_m,
+                                         s.obstacles.empty() ? "" : " and clear of the obstacles", s.sim.seed));
   // The faulty groups take the modules in draw order (the draws are the randomness).
   std::size_t next = 0;
   for (const scenario::ScatterSpec::Faulty& g : sc.faulty)
@@ -71,6 +80,7 @@ planning::AssemblyProblem assembly_problem(const scenario::Scenario& s) {
     c.fixed_slot = b.free_slot ? -1 : b.first_module;
     p.candidates.push_back(c);
   }
+  p.obstacles = s.obstacles;
   p.planning = s.planning;
   p.standoff_m = s.planning.standoff_m.value_or(s.docking.standoff_m);
   p.seed = s.sim.seed;
@@ -97,6 +107,8 @@ PlannedScenario plan_scenario(const scenario::Scenario& given) {
   }
   out.plan = planning::plan_assembly(assembly_problem(s));
   if (!out.plan.planned) return out;
+  for (std::size_t c = 0; c < s.initial.size(); ++c)
+    if (!s.initial[c].faults.empty() && out.plan.slot_of_candidate[c] < 0) ++out.spares_used;
   for (std::size_t c = 0; c < s.initial.size(); ++c)
     if (out.plan.slot_of_candidate[c] < 0) {
       out.plan.planned = false;
@@ -174,6 +186,10 @@ nlohmann::json plan_json(const scenario::Scenario& s, const PlannedScenario& p) 
   j["flights"] = flights;
   j["predicted_assembly_time_s"] = plan.predicted_assembly_time_s;
   return j;
+}
+
+nlohmann::json plan_summary(const PlannedScenario& p) {
+  return {{"predicted_assembly_time_s", p.plan.predicted_assembly_time_s}, {"spares_used", p.spares_used}};
 }
 
 }  // namespace ftasim::plan

@@ -19,6 +19,7 @@ struct PlannedScenario {
   // The ordinary scripted scenario that flies the plan (no goal: each entry's slot assigned, its
   // flights as waypoints of a spline path); valid only when plan.planned.
   scenario::Scenario scripted;
+  int spares_used = 0;  // modules with known faults the plan left out for a spare
 };
 
 // The modules a `scatter:` draws from the scenario's seed (docs/scenarios.md), in draw order:
@@ -33,5 +34,9 @@ PlannedScenario plan_scenario(const scenario::Scenario& s);
 // plan.json: the assignment with its costs, the schedule, every flight's timed knots with its
 // planner, iterations and length, and the predicted assembly time.
 nlohmann::json plan_json(const scenario::Scenario& s, const PlannedScenario& p);
+
+// What a self-assembly run's summary.json adds from its plan: predicted_assembly_time_s, and
+// spares_used (modules with known faults that the plan left out, a spare flying in their place).
+nlohmann::json plan_summary(const PlannedScenario& p);
 
 }  // namespace ftasim::plan

@@ -90,6 +90,8 @@ constexpr Range kPlanSpeed{0.01, 20.0, "m/s"};
 constexpr Range kPlanAcceleration{0.01, 20.0, "m/s^2"};
 constexpr Range kStandoff{0.05, 20.0, "m"};
 constexpr Range kSeparation{0.0, 100.0, "m"};
+constexpr Range kObstacleSize{0.01, 1000.0, "m"};  // a box's lengths, a cylinder's radius and height
+constexpr int kMaxObstacles = 1000;                  // each is a static collider in every shard's world
 }  // namespace ranges
 
 void read_geometry(MapReader& m, assembly::GeometrySpec& g) {
@@ -292,6 +294,51 @@ void read_planning(MapReader& m, PlanningSpec& p, const DockingSpec& docking) {
   if (!(p.approach_speed_m_s < docking.capture_closing_speed_m_s))
     m.expected("approach_speed_m_s", fmt::format("a speed below docking.capture_closing_speed_m_s ({} m/s)",
                                                  number_text(docking.capture_closing_speed_m_s)));
+}
+
+// `obstacles`: static boxes and vertical cylinders of the field. Each must reach above the ground
+// (one wholly under it could never be met, and is likelier a sign error in its centre's z).
+std::vector<Obstacle> read_obstacles(MapReader& root) {
+  std::vector<Obstacle> out;
+  const std::optional<Value> list = root.get("obstacles");
+  if (!list) return out;
+  const std::vector<Value> items = list->items();
+  if (items.size() > static_cast<std::size_t>(ranges::kMaxObstacles))
+    list->fail(fmt::format("{} obstacles; at most {} may be given", items.size(), ranges::kMaxObstacles));
+  for (const Value& item : items) {
+    MapReader m(item);
+    const std::optional<Value> shape = m.get("shape"), centre = m.get("centre_m"), size = m.get("size_m"),
+                               yaw = m.get("yaw_deg"), radius = m.get("radius_m"), height = m.get("height_m");
+    m.finish();
+    Obstacle o;
+    o.shape = (shape ? *shape : m.require("shape")).choice({std::pair{"box", ObstacleShape::Box}, std::pair{"cylinder", ObstacleShape::Cylinder}});
+    o.centre_m = (centre ? *centre : m.require("centre_m")).numbers<3>(ranges::kPosition);
+    // The other shape's keys are a mistake, not something to ignore.
+    const auto not_for = [&](const std::optional<Value>& key, const char* name) {
+      if (key) m.fail(name, fmt::format("a {} has no `{}` (a box: centre_m, size_m, yaw_deg; a cylinder: centre_m, radius_m, height_m)",
+                                        o.shape == ObstacleShape::Box ? "box" : "cylinder", name));
+    };
+    double top_m = 0.0;
+    if (o.shape == ObstacleShape::Box) {
+      not_for(radius, "radius_m");
+      not_for(height, "height_m");
+      o.size_m = (size ? *size : m.require("size_m")).numbers<3>(ranges::kObstacleSize);
+      if (yaw) o.yaw_deg = yaw->number_in(ranges::kAttitude);
+      top_m = o.centre_m[2] + 0.5 * o.size_m[2];
+    } else {
+      not_for(size, "size_m");
+      not_for(yaw, "yaw_deg");
+      o.radius_m = (radius ? *radius : m.require("radius_m")).number_in(ranges::kObstacleSize);
+      o.height_m = (height ? *height : m.require("height_m")).number_in(ranges::kObstacleSize);
+      top_m = o.centre_m[2] + 0.5 * o.height_m;
+    }
+    if (!(top_m > 0.0))
+      m.fail("centre_m", fmt::format("the obstacle lies wholly under the ground (its top at z = {} m); its centre_m is "
+                                     "its middle, e.g. z = half its height for one standing on the ground",
+                                     number_text(top_m)));
+    out.push_back(o);
+  }
+  return out;
 }
 
 // A body's scripted reference. Omitted fields are filled in from the body's start (so that the
@@ -713,8 +760,8 @@ Scenario read_root(const YAML::Node& root_node, const std::string& file) {
   // Then unknown sections, before reading any: a misspelt "asembly" would otherwise show up as
   // a wrong level in `initial`, and "fromat" as a missing format. Every section listed here is
   // read below (the loader test reads a file that has them all).
-  for (const char* key : {"name", "description", "module", "assembly", "initial", "scatter", "payloads", "faults",
-                          "controller", "docking", "planning", "sim", "outputs"})
+  for (const char* key : {"name", "description", "module", "assembly", "initial", "scatter", "obstacles", "payloads",
+                          "faults", "controller", "docking", "planning", "sim", "outputs"})
     root.has(key);
   root.finish();
   root.require("format");
@@ -729,6 +776,7 @@ Scenario read_root(const YAML::Node& root_node, const std::string& file) {
     root.section("scatter", [&](MapReader& m) { read_scatter(m, *s.scatter, s.assembly.level, s.module); });
   }
   s.initial = read_initial(root, s.module, s.assembly.level, s.assembly.goal.has_value(), s.scatter.has_value(), body_places);
+  s.obstacles = read_obstacles(root);
   // A self-assembly's module ids are the planner's: payloads and faults by module id do not
   // apply to it.
   s.payloads = read_payloads(root, s.assembly.level);
@@ -780,6 +828,10 @@ Scenario read_root(const YAML::Node& root_node, const std::string& file) {
                           "ground (z = 0) but not more than {} into it; raise position_m[2] by at least {}",
                           length_text(o.depth_m), fmt::format("{:.4f}", o.lowest_z_m), allowed,
                           length_text(o.depth_m - engine::kInitialOverlapTolerance_m))
+        : o.other == engine::kObstacle
+            ? fmt::format("starts {} inside obstacles[{}]: a body may start touching an obstacle but not more than {} "
+                          "into it",
+                          length_text(o.depth_m), o.obstacle, allowed)
             : fmt::format("starts {} inside initial[{}]: bodies may start touching (as in their slots) but not more than "
                           "{} into each other",
                           length_text(o.depth_m), o.other, allowed);

@@ -232,6 +232,20 @@ std::string resolved_yaml(const Scenario& s) {
     }
     if (s.assembly.goal) write_known_faults(o, 2, b.faults);
   }
+  if (!s.obstacles.empty()) {  // absent when none, so that files without obstacles read as before
+    o.line(0, "obstacles:");
+    for (const Obstacle& ob : s.obstacles) {
+      o.word(1, "- shape", ob.shape == ObstacleShape::Box ? "box" : "cylinder");
+      o.list(2, "centre_m", ob.centre_m);
+      if (ob.shape == ObstacleShape::Box) {
+        o.list(2, "size_m", ob.size_m);
+        o.number(2, "yaw_deg", ob.yaw_deg);
+      } else {
+        o.number(2, "radius_m", ob.radius_m);
+        o.number(2, "height_m", ob.height_m);
+      }
+    }
+  }
   o.line(0, s.payloads.empty() ? "payloads: []" : "payloads:");
   for (const Payload& p : s.payloads) {
     o.text(1, "- name", p.name);

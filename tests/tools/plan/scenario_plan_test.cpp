@@ -10,6 +10,7 @@
 
 #include "engine/initial_contacts.h"
 #include "engine/simulation.h"
+#include "planning/airspace.h"
 #include "tests/tools/cli/run_ftasim.h"
 #include "tools/scenario/scenario_loader.h"
 #include "tools/scenario/scenario_writer.h"
@@ -86,8 +87,16 @@ TEST(PlanCommand, WritesThePlanAndAScenarioThatFliesToTheSameOutputs) {
   nlohmann::json a = nlohmann::json::parse(slurp(d / "run" / "summary.json")), b = nlohmann::json::parse(slurp(d / "again" / "summary.json"));
   a.erase("source");  // the file each was run from
   b.erase("source");
+  // The self-assembly run adds what its plan said; the flown keys are the same.
+  EXPECT_EQ(a["predicted_assembly_time_s"], plan["predicted_assembly_time_s"]);
+  EXPECT_EQ(a["spares_used"], 0);
+  EXPECT_FALSE(b.contains("predicted_assembly_time_s"));
+  a.erase("predicted_assembly_time_s");
+  a.erase("spares_used");
   EXPECT_EQ(a, b);
   EXPECT_TRUE(a["assembled"].get<bool>());
+  EXPECT_EQ(a["collisions"], 0);
+  EXPECT_GT(a["assembly_time_s"].get<double>(), 0.0);
   // The run keeps the plan with its outputs, the same the plan command wrote.
   EXPECT_EQ(slurp(d / "run" / "plan.json"), slurp(d / "plan" / "plan.json"));
   EXPECT_EQ(slurp(d / "run" / "planned.yaml"), slurp(d / "plan" / "planned.yaml"));
@@ -208,6 +217,59 @@ TEST(ScenarioPlan, KnownFaultsGoWhereTheAssemblyKeepsItsMarginAndFlyFromTheStart
   EXPECT_EQ(flown.status, engine::RunStatus::Ok);
   EXPECT_EQ(flown.crashes, 0);
   EXPECT_GT(flown.completed_s, 0.0) << "the target never formed";
+}
+
+}  // namespace
+}  // namespace ftasim::plan
+
+namespace ftasim::plan {
+namespace {
+
+const std::string kObstacles = std::string(FTASIM_SOURCE_DIR) + "/scenarios/self_assembly_level2_obstacles.yaml";
+
+// The nearest distance from segment a-b to an obstacle's surface, sampled every 1 cm.
+double segment_clearance_m(const Eigen::Vector3d& a, const Eigen::Vector3d& b, const std::vector<scenario::Obstacle>& obstacles) {
+  double nearest = 1e300;
+  const int n = std::max(1, static_cast<int>(std::ceil((b - a).norm() / 0.01)));
+  for (int i = 0; i <= n; ++i) {
+    const Eigen::Vector3d p = a + (b - a) * (static_cast<double>(i) / n);
+    for (const scenario::Obstacle& o : obstacles) nearest = std::min(nearest, planning::obstacle_distance_m(o, p));
+  }
+  return nearest;
+}
+
+// The pillars stand across the way: at least half of the transfers, flown straight from where
+// they start to where they end, would strike one (their body's bounding sphere would reach a
+// pillar); the plan's flown curves keep the clearance from every pillar, and the flight
+// assembles with no collision, every module in its slot.
+TEST(ScenarioPlan, AmongPillarsTheTransfersGoRoundWhatTheStraightLineWouldStrike) {
+  const scenario::Scenario s = scenario::load_scenario(kObstacles);
+  ASSERT_FALSE(s.obstacles.empty());
+  const PlannedScenario p = plan_scenario(s);
+  ASSERT_TRUE(p.plan.planned) << p.plan.why;
+  int transfers = 0, struck = 0;
+  for (const planning::PlannedFlight& f : p.plan.flights) {
+    if (f.kind != planning::FlightKind::Transfer) continue;
+    ++transfers;
+    const double radius = planning::body_radius_m(s.module, f.level);
+    if (segment_clearance_m(f.knots.front().head<3>(), f.knots.back().head<3>(), s.obstacles) < radius) ++struck;
+    // The flown curve through the knots, sampled: never within the clearance of a pillar (the
+    // planner's own check is every 0.05 s on the timed curve; the knots here bound it).
+    for (std::size_t k = 0; k + 1 < f.knots.size(); ++k)
+      EXPECT_GE(segment_clearance_m(f.knots[k].head<3>(), f.knots[k + 1].head<3>(), s.obstacles), radius)
+          << "flight of body " << f.body << " knot " << k;
+  }
+  EXPECT_GE(2 * struck, transfers) << struck << " of " << transfers << " straight transfers would strike a pillar";
+  engine::Simulation sim(p.scripted);
+  while (!sim.finished()) sim.step();
+  EXPECT_EQ(sim.status(), engine::RunStatus::Ok);
+  EXPECT_EQ(sim.collisions(), 0);
+  EXPECT_EQ(sim.bodies_crashed(), 0);
+  ASSERT_TRUE(sim.assembled());
+  EXPECT_EQ(sim.slot_errors().modules_in_slot, 16);
+  ASSERT_TRUE(sim.assembled_at_s().has_value());
+  EXPECT_LT(std::abs(*sim.assembled_at_s() - p.plan.predicted_assembly_time_s), 0.1 * p.plan.predicted_assembly_time_s)
+      << *sim.assembled_at_s() << " s flown, " << p.plan.predicted_assembly_time_s << " s predicted";
 }
 
 }  // namespace
