@@ -114,6 +114,37 @@ TEST(StateRestore, BackingOffAfterAFailedCaptureContinuesIdentically) {
   EXPECT_GT(t, 0.0);
 }
 
+// Two modules not meant to dock fly into each other and a third into a pillar: saved while the
+// pair touches (the collision already counted), the restored run counts no collision again and
+// sees the pillar strike as the original does.
+TEST(StateRestore, AmidCollisionsContinuesIdentically) {
+  Scenario s;
+  s.name = "collisions";
+  s.assembly.level = 2;
+  const auto flying = [](int module, std::array<double, 3> from, std::array<double, 3> to) {
+    InitialBody b;
+    b.first_module = module;
+    b.position_m = from;
+    b.path = Path::Smooth;
+    b.waypoints = {Waypoint{0.5, from, 0.0, {}}, Waypoint{4.5, to, 0.0, {}}};
+    return b;
+  };
+  s.initial = {flying(0, {-1.5, 0, 2}, {1.5, 0, 2}), flying(4, {1.5, 0, 2}, {-1.5, 0, 2}), flying(8, {0, 4, 2}, {6, 4, 2})};
+  Obstacle pillar;
+  pillar.shape = ObstacleShape::Cylinder;
+  pillar.centre_m = {4, 4, 2.5};
+  pillar.radius_m = 0.3;
+  pillar.height_m = 5;
+  s.obstacles = {pillar};
+  s.sim.duration_s = 6.0;
+  const double t = expect_identical_continuation(s, [](const Simulation& sim) { return sim.collisions() >= 1; }, 3, 1e9);
+  EXPECT_GT(t, 0.0);
+  Simulation whole(s);
+  while (!whole.finished()) whole.step();
+  EXPECT_GE(whole.collisions(), 2);  // the pair and the pillar
+  EXPECT_EQ(whole.bodies_crashed(), 1);
+}
+
 TEST(StateRestore, OnTwoThreadsAsOnOne) {
   const double t = expect_identical_continuation(from_file("dock_level1.yaml"), any_captured, 25, 3.0, 2);
   EXPECT_GT(t, 0.0);
