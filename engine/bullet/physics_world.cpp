@@ -839,6 +839,35 @@ BulletMassReadback PhysicsWorld::readback(int body) const {
   return r;
 }
 
+namespace {
+// One pass of Bullet's collision detection in every shard (no step): f(i0, i1, deepest) for each
+// manifold with points, i0 and i1 its colliders' user indices (body_of), deepest its largest
+// penetration of the margin-grown colliders.
+template <class F>
+void each_penetration(const std::vector<std::unique_ptr<Shard>>& shards, F&& f) {
+  for (const auto& shard : shards) {
+    btMultiBodyDynamicsWorld& world = shard->world;
+    world.performDiscreteCollisionDetection();
+    btDispatcher* d = world.getDispatcher();
+    for (int i = 0; i < d->getNumManifolds(); ++i) {
+      const btPersistentManifold* m = d->getManifoldByIndexInternal(i);
+      if (m->getNumContacts() == 0) continue;
+      double deepest = -1e300;
+      for (int c = 0; c < m->getNumContacts(); ++c) deepest = std::max(deepest, -m->getContactPoint(c).getDistance());
+      f(body_of(m->getBody0()), body_of(m->getBody1()), deepest);
+    }
+  }
+}
+
+// The deepest per key: `out` keeps one entry per (first, second) pair of keys.
+template <class P, class Key>
+void keep_deepest(std::vector<P>& out, const P& p, Key key) {
+  const auto it = std::find_if(out.begin(), out.end(), [&](const P& q) { return key(q) == key(p); });
+  if (it == out.end()) out.push_back(p);
+  else it->depth_m = std::max(it->depth_m, p.depth_m);
+}
+}  // namespace
+
 std::vector<BodyPenetration> PhysicsWorld::body_penetrations() {
   // Bodies that may touch share a shard first: each shard's collision detection then finds
   // every pair there is.
@@ -846,53 +875,26 @@ std::vector<BodyPenetration> PhysicsWorld::body_penetrations() {
   // A manifold's distance is between the margin-grown colliders (each hull grown by its margin):
   // the tetrahedra themselves are that much less deep in each other.
   std::vector<BodyPenetration> out;
-  for (const auto& shard : impl_->shards) {
-    btMultiBodyDynamicsWorld& world = shard->world;
-    world.performDiscreteCollisionDetection();
-    btDispatcher* d = world.getDispatcher();
-    for (int i = 0; i < d->getNumManifolds(); ++i) {
-      const btPersistentManifold* m = d->getManifoldByIndexInternal(i);
-      int a = body_of(m->getBody0()), b = body_of(m->getBody1());
-      if (a < 0 || b < 0 || a == b || m->getNumContacts() == 0) continue;
-      if (a > b) std::swap(a, b);
-      double deepest = -1e300;
-      for (int c = 0; c < m->getNumContacts(); ++c) deepest = std::max(deepest, -m->getContactPoint(c).getDistance());
-      const double depth = deepest - 2 * kModuleColliderMargin_m;
-      const auto it = std::find_if(out.begin(), out.end(), [&](const BodyPenetration& p) { return p.body_a == a && p.body_b == b; });
-      if (it == out.end()) out.push_back({a, b, depth});
-      else it->depth_m = std::max(it->depth_m, depth);
-    }
-  }
-  std::sort(out.begin(), out.end(), [](const BodyPenetration& x, const BodyPenetration& y) {
-    return std::pair(x.body_a, x.body_b) < std::pair(y.body_a, y.body_b);
+  const auto key = [](const BodyPenetration& p) { return std::pair(p.body_a, p.body_b); };
+  each_penetration(impl_->shards, [&](int a, int b, double deepest) {
+    if (a < 0 || b < 0 || a == b) return;
+    keep_deepest(out, BodyPenetration{std::min(a, b), std::max(a, b), deepest - 2 * kModuleColliderMargin_m}, key);
   });
+  std::sort(out.begin(), out.end(), [&](const BodyPenetration& x, const BodyPenetration& y) { return key(x) < key(y); });
   return out;
 }
 
 std::vector<ObstaclePenetration> PhysicsWorld::obstacle_penetrations() {
   std::vector<ObstaclePenetration> out;
   if (impl_->obstacle_shapes.empty()) return out;
-  for (const auto& shard : impl_->shards) {
-    btMultiBodyDynamicsWorld& world = shard->world;
-    world.performDiscreteCollisionDetection();
-    btDispatcher* d = world.getDispatcher();
-    for (int i = 0; i < d->getNumManifolds(); ++i) {
-      const btPersistentManifold* m = d->getManifoldByIndexInternal(i);
-      const int i0 = body_of(m->getBody0()), i1 = body_of(m->getBody1());
-      const int body = std::max(i0, i1), fixed = std::min(i0, i1);
-      if (body < 0 || fixed >= kGroundIndex || m->getNumContacts() == 0) continue;
-      double deepest = -1e300;
-      for (int c = 0; c < m->getNumContacts(); ++c) deepest = std::max(deepest, -m->getContactPoint(c).getDistance());
-      const double depth = deepest - kModuleColliderMargin_m;  // the obstacle's margin is inside its extents
-      const int obstacle = obstacle_of(fixed);
-      const auto it = std::find_if(out.begin(), out.end(), [&](const ObstaclePenetration& p) { return p.body == body && p.obstacle == obstacle; });
-      if (it == out.end()) out.push_back({body, obstacle, depth});
-      else it->depth_m = std::max(it->depth_m, depth);
-    }
-  }
-  std::sort(out.begin(), out.end(), [](const ObstaclePenetration& x, const ObstaclePenetration& y) {
-    return std::pair(x.body, x.obstacle) < std::pair(y.body, y.obstacle);
+  const auto key = [](const ObstaclePenetration& p) { return std::pair(p.body, p.obstacle); };
+  each_penetration(impl_->shards, [&](int i0, int i1, double deepest) {
+    const int body = std::max(i0, i1), fixed = std::min(i0, i1);
+    if (body < 0 || fixed >= kGroundIndex) return;
+    // The obstacle's margin is inside its extents: only the module's grows its collider.
+    keep_deepest(out, ObstaclePenetration{body, obstacle_of(fixed), deepest - kModuleColliderMargin_m}, key);
   });
+  std::sort(out.begin(), out.end(), [&](const ObstaclePenetration& x, const ObstaclePenetration& y) { return key(x) < key(y); });
   return out;
 }
 

@@ -9,25 +9,13 @@
 #include <Eigen/Geometry>
 #include <gtest/gtest.h>
 
+#include "tests/obstacle_shapes.h"
+
 namespace ftasim::planning {
 namespace {
 
-scenario::Obstacle box(std::array<double, 3> c, std::array<double, 3> size, double yaw_deg) {
-  scenario::Obstacle o;
-  o.shape = scenario::ObstacleShape::Box;
-  o.centre_m = c;
-  o.size_m = size;
-  o.yaw_deg = yaw_deg;
-  return o;
-}
-scenario::Obstacle cylinder(std::array<double, 3> c, double radius, double height) {
-  scenario::Obstacle o;
-  o.shape = scenario::ObstacleShape::Cylinder;
-  o.centre_m = c;
-  o.radius_m = radius;
-  o.height_m = height;
-  return o;
-}
+using ftasim::testing::box;
+using ftasim::testing::cylinder;
 
 // Points on the obstacle's surface, a dense grid of each face, built from its definition alone
 // (corners turned by the yaw; the cylinder's side, top and bottom in polar steps).

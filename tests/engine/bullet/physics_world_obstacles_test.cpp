@@ -7,28 +7,14 @@
 
 #include "engine/initial_contacts.h"
 #include "tests/engine/test_scenarios.h"
+#include "tests/obstacle_shapes.h"
 
 namespace ftasim::engine {
 namespace {
 
 using testing::scenario_of_level;
-
-scenario::Obstacle box(std::array<double, 3> centre, std::array<double, 3> size, double yaw_deg = 0.0) {
-  scenario::Obstacle o;
-  o.shape = scenario::ObstacleShape::Box;
-  o.centre_m = centre;
-  o.size_m = size;
-  o.yaw_deg = yaw_deg;
-  return o;
-}
-scenario::Obstacle cylinder(std::array<double, 3> centre, double radius, double height) {
-  scenario::Obstacle o;
-  o.shape = scenario::ObstacleShape::Cylinder;
-  o.centre_m = centre;
-  o.radius_m = radius;
-  o.height_m = height;
-  return o;
-}
+using ftasim::testing::box;
+using ftasim::testing::cylinder;
 
 GroundDef field(std::vector<scenario::Obstacle> obstacles) {
   GroundDef g;
