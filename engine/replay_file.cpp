@@ -254,6 +254,100 @@ std::array<std::array<double, 3>, 4> per_rotor_vectors(const json& v, const std:
   return out;
 }
 
+// [x, y, z]: three finite numbers, or three positive ones (a box's lengths).
+std::array<double, 3> xyz(const json& v, const std::string& name, bool positive) {
+  const char* what = positive ? "[x, y, z]: three positive numbers" : "[x, y, z]: three finite numbers";
+  if (!v.is_array() || v.size() != 3) expected(name, v, what);
+  std::array<double, 3> out{};
+  for (std::size_t a = 0; a < 3; ++a) {
+    const std::string name_a = fmt::format("{}[{}]", name, a);
+    out[a] = positive ? positive_number(v[a], name_a) : finite_number(v[a], name_a);
+  }
+  return out;
+}
+
+// `obstacles` (since minor 2): boxes and vertical cylinders, each with its own shape's keys.
+std::vector<ReplayObstacle> obstacles_from_json(const json& v) {
+  if (!v.is_array()) expected("obstacles", v, "an array of obstacles");
+  std::vector<ReplayObstacle> out;
+  out.reserve(v.size());
+  for (std::size_t i = 0; i < v.size(); ++i) {
+    const json& oj = v[i];
+    const std::string name = fmt::format("obstacles[{}]", i);
+    if (!oj.is_object()) expected(name, oj, "an object {\"shape\": \"box\" or \"cylinder\", \"centre_m\", ...}");
+    const std::string prefix = name + ".";
+    ReplayObstacle o;
+    const json& shape = field(oj, prefix, "shape");
+    if (shape == "box")
+      o.shape = ReplayObstacleShape::Box;
+    else if (shape == "cylinder")
+      o.shape = ReplayObstacleShape::Cylinder;
+    else
+      expected(prefix + "shape", shape, "\"box\" or \"cylinder\"");
+    o.centre_m = xyz(field(oj, prefix, "centre_m"), prefix + "centre_m", false);
+    if (o.shape == ReplayObstacleShape::Box) {
+      o.size_m = xyz(field(oj, prefix, "size_m"), prefix + "size_m", true);
+      o.yaw_deg = finite_number(field(oj, prefix, "yaw_deg"), prefix + "yaw_deg");
+    } else {
+      o.radius_m = positive_number(field(oj, prefix, "radius_m"), prefix + "radius_m");
+      o.height_m = positive_number(field(oj, prefix, "height_m"), prefix + "height_m");
+    }
+    out.push_back(o);
+  }
+  return out;
+}
+
+// `planned_paths` (since minor 2): one per initial body at most, its times increasing, a point
+// per time. Element names are made only for a message: a path holds hundreds of samples.
+std::vector<ReplayPlannedPath> planned_paths_from_json(const json& v, int modules) {
+  if (!v.is_array()) expected("planned_paths", v, "an array of planned paths");
+  std::vector<ReplayPlannedPath> out;
+  out.reserve(v.size());
+  std::vector<int> path_of_body(static_cast<std::size_t>(modules), -1);
+  for (std::size_t i = 0; i < v.size(); ++i) {
+    const json& pj = v[i];
+    const std::string name = fmt::format("planned_paths[{}]", i);
+    if (!pj.is_object()) expected(name, pj, "an object {\"body\", \"t_s\", \"points_m\"}");
+    const std::string prefix = name + ".";
+    ReplayPlannedPath p;
+    const json& body = field(pj, prefix, "body");
+    p.body = static_cast<int>(integer_in(body, prefix + "body", 0, modules - 1,
+                                         fmt::format(" (an initial body's id: at most one per module of the {})", modules)));
+    int& earlier = path_of_body[static_cast<std::size_t>(p.body)];
+    if (earlier >= 0)
+      expected(prefix + "body", body,
+               fmt::format("a body without a path before it (planned_paths[{}] is body {}'s)", earlier, p.body));
+    earlier = static_cast<int>(i);
+    const json& t = field(pj, prefix, "t_s");
+    if (!t.is_array() || t.empty()) expected(prefix + "t_s", t, "a non-empty array of times [s]");
+    p.t_s.reserve(t.size());
+    for (std::size_t k = 0; k < t.size(); ++k) {
+      const json& tk = t[k];
+      const double value = tk.is_number() ? tk.get<double>() : std::numeric_limits<double>::quiet_NaN();
+      if (!std::isfinite(value) || value < 0)
+        expected(fmt::format("{}t_s[{}]", prefix, k), tk, "a finite time of at least 0 s");
+      if (k > 0 && !(value > p.t_s.back()))
+        expected(fmt::format("{}t_s[{}]", prefix, k), tk, fmt::format("a time after t_s[{}] ({} s)", k - 1, p.t_s.back()));
+      p.t_s.push_back(value);
+    }
+    const json& points = field(pj, prefix, "points_m");
+    if (!points.is_array() || points.size() != t.size())
+      expected(prefix + "points_m", points, fmt::format("{} points [x, y, z], one per time of t_s", t.size()));
+    p.points_m.resize(t.size());
+    for (std::size_t k = 0; k < t.size(); ++k) {
+      const json& pk = points[k];
+      bool ok = pk.is_array() && pk.size() == 3;
+      for (std::size_t a = 0; ok && a < 3; ++a) {
+        ok = pk[a].is_number() && std::isfinite(pk[a].get<double>());
+        if (ok) p.points_m[k][a] = pk[a].get<double>();
+      }
+      if (!ok) xyz(pk, fmt::format("{}points_m[{}]", prefix, k), false);  // names what is wrong, and throws
+    }
+    out.push_back(std::move(p));
+  }
+  return out;
+}
+
 // The header from its JSON, every field checked; `major` is the preamble's version.
 ReplayHeader header_from_json(const json& j, std::uint16_t major) {
   if (!j.is_object()) broken(fmt::format("is {}, not a JSON object", json_kind(j)));
@@ -305,6 +399,10 @@ ReplayHeader header_from_json(const json& j, std::uint16_t major) {
     p.vertex = static_cast<int>(integer_in(field(pj, prefix, "vertex"), prefix + "vertex", 1, 4));
     h.payloads.push_back(std::move(p));
   }
+  // Optional since minor 2: a reader of an older file sees no obstacles and no paths.
+  if (const auto obstacles = j.find("obstacles"); obstacles != j.end()) h.obstacles = obstacles_from_json(*obstacles);
+  if (const auto paths = j.find("planned_paths"); paths != j.end())
+    h.planned_paths = planned_paths_from_json(*paths, h.modules);
   // Optional: a reader of files without it sees {} (the writer always writes it).
   if (const auto extra = j.find("extra"); extra != j.end()) {
     if (!extra->is_object()) expected("extra", *extra, "a JSON object");
@@ -367,6 +465,17 @@ json header_json(const ReplayHeader& h) {
   j["payloads"] = json::array();
   for (const auto& p : h.payloads)
     j["payloads"].push_back({{"name", p.name}, {"mass_kg", p.mass_kg}, {"module", p.module}, {"vertex", p.vertex}});
+  j["obstacles"] = json::array();
+  for (const auto& o : h.obstacles) {
+    if (o.shape == ReplayObstacleShape::Box)
+      j["obstacles"].push_back({{"shape", "box"}, {"centre_m", o.centre_m}, {"size_m", o.size_m}, {"yaw_deg", o.yaw_deg}});
+    else
+      j["obstacles"].push_back(
+          {{"shape", "cylinder"}, {"centre_m", o.centre_m}, {"radius_m", o.radius_m}, {"height_m", o.height_m}});
+  }
+  j["planned_paths"] = json::array();
+  for (const auto& p : h.planned_paths)
+    j["planned_paths"].push_back({{"body", p.body}, {"t_s", p.t_s}, {"points_m", p.points_m}});
   j["extra"] = h.extra;
   return j;
 }

@@ -19,7 +19,7 @@ namespace ftasim::engine {
 
 // The byte layout is docs/replay-format.md; these are the versions this code writes and reads.
 inline constexpr std::uint16_t kReplayVersionMajor = 1;  // readers reject a newer major version
-inline constexpr std::uint16_t kReplayVersionMinor = 1;  // additions only: readers accept any minor (1: fault bits)
+inline constexpr std::uint16_t kReplayVersionMinor = 2;  // additions only: readers accept any minor (1: fault bits, 2: obstacles and planned paths)
 
 // Bits of a rotor's flags byte; bits 2..7 are reserved (written 0, ignored by readers).
 inline constexpr std::uint8_t kRotorFailed = 1u << 0;      // the rotor is out (off: bounded to zero speed)
@@ -36,6 +36,31 @@ struct ReplayPayload {
   int vertex = 4;  // 1..4: the module vertex in direction p_1..p_4 (4 = top)
 
   bool operator==(const ReplayPayload&) const = default;
+};
+
+// A static obstacle of the field as drawn (since minor 2): a box (its centre, its full lengths
+// along its own axes, turned by yaw_deg about the vertical) or a vertical cylinder (its centre,
+// radius and height). Only the shape's own fields are stored; the other shape's keep their defaults.
+enum class ReplayObstacleShape { Box, Cylinder };
+struct ReplayObstacle {
+  ReplayObstacleShape shape = ReplayObstacleShape::Box;
+  std::array<double, 3> centre_m = {0.0, 0.0, 0.0};  // the shape's centre, world frame
+  std::array<double, 3> size_m = {1.0, 1.0, 1.0};    // box
+  double yaw_deg = 0.0;                              // box
+  double radius_m = 0.5;                             // cylinder
+  double height_m = 1.0;                             // cylinder
+
+  bool operator==(const ReplayObstacle&) const = default;
+};
+
+// An initial body's planned reference path (since minor 2): where its reference (the body's
+// geometric centre) is at each of the times t_s, so that a renderer draws the plan beside the flight.
+struct ReplayPlannedPath {
+  int body = 0;                                 // the initial body's id, 0..M-1, each at most once
+  std::vector<double> t_s;                      // finite, at least 0, strictly increasing; not empty
+  std::vector<std::array<double, 3>> points_m;  // one per time, world frame
+
+  bool operator==(const ReplayPlannedPath&) const = default;
 };
 
 // What a renderer needs to redraw the flight without the scenario; stored as the header's JSON.
@@ -56,6 +81,8 @@ struct ReplayHeader {
   std::array<int, 4> rotor_spin = {+1, -1, +1, -1};  // +1 counter-clockwise seen from above
   double rotor_speed_max_rad_s = 2930.0;             // to colour a rotor by its thrust fraction
   std::vector<ReplayPayload> payloads;
+  std::vector<ReplayObstacle> obstacles;           // since minor 2: an older file reads with none
+  std::vector<ReplayPlannedPath> planned_paths;    // since minor 2: an older file reads with none
   nlohmann::json extra = nlohmann::json::object();  // free-form additions, stored under "extra"
 
   int rotors() const { return 4 * modules; }

@@ -41,6 +41,7 @@ add_executable(engine_tests
   engine/staged_file_test.cpp
   engine/printable_text_test.cpp
   engine/replay_rules_test.cpp
+  engine/replay_obstacles_test.cpp
   engine/rotor_bank_test.cpp
   engine/random_stream_test.cpp
   engine/initial_contacts_test.cpp

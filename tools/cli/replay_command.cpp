@@ -1,4 +1,4 @@
-// `ftasim replay info FILE`: what a replay file holds (scenario, sizes, frames, events, final status), as text or JSON.
+// `ftasim replay info FILE`: what a replay file holds (scenario, sizes, obstacles, planned paths, frames, events, final status), as text or JSON.
 #include <iostream>
 #include <map>
 #include <memory>
@@ -52,6 +52,8 @@ int replay_info(const InfoOptions& o) {
     j["record_rate_hz"] = h.record_rate_hz;
     j["duration_s"] = r.duration_s();
     j["scenario_duration_s"] = h.duration_s;
+    j["obstacles"] = h.obstacles.size();
+    j["planned_paths"] = h.planned_paths.size();
     j["events"] = r.events().size();
     j["events_by_type"] = by_type;
     j["status"] = r.status();
@@ -79,6 +81,7 @@ int replay_info(const InfoOptions& o) {
   fmt::print("{:<14}{}\n{:<14}{}\n{:<14}{}\n", "modules", h.modules, "rotors", h.rotors(), "frames", r.frame_count());
   fmt::print("{:<14}{} Hz\n", "record rate", h.record_rate_hz);
   fmt::print("{:<14}{} s (scenario {} s)\n", "duration", r.duration_s(), h.duration_s);
+  fmt::print("{:<14}{}\n{:<14}{}\n", "obstacles", h.obstacles.size(), "planned paths", h.planned_paths.size());
   fmt::print("{:<14}{}\n{:<14}{}\n", "events", events, "status", printable(r.status()));
   fmt::print("{:<14}{} bytes\n", "file size", r.file_size_bytes());
   return kExitOk;

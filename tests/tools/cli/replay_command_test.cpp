@@ -36,8 +36,14 @@ using namespace ftasim::testing;
 // A 1-assembly hovering for 25 frames at 50 Hz, with a fault and two merges, ending "crashed"
 // (or with the given scenario name, status and type of the fault event).
 fs::path write_replay(const fs::path& dir, const std::string& scenario = "cli-replay",
-                      const std::string& status = "crashed", const std::string& fault = "fault") {
+                      const std::string& status = "crashed", const std::string& fault = "fault",
+                      bool field = false) {
   ftasim::engine::ReplayHeader h;
+  if (field) {  // two obstacles and three planned paths
+    h.obstacles.resize(2);
+    h.obstacles[1].shape = ftasim::engine::ReplayObstacleShape::Cylinder;
+    for (int b = 0; b < 3; ++b) h.planned_paths.push_back({b, {0.0, 0.5}, {{{0, 0, 1}}, {{1, 0, 1}}}});
+  }
   h.scenario = scenario;
   h.seed = 42;
   h.level = 1;
@@ -79,6 +85,8 @@ TEST(ReplayCommand, InfoJsonCountsWhatTheFileHolds) {
   EXPECT_EQ(j["scenario_duration_s"], 1.0);
   EXPECT_EQ(j["events"], 3);
   EXPECT_EQ(j["events_by_type"], json({{"fault", 1}, {"merge", 2}}));
+  EXPECT_EQ(j["obstacles"], 0);
+  EXPECT_EQ(j["planned_paths"], 0);
   EXPECT_EQ(j["status"], "crashed");
   EXPECT_EQ(j["file_size_bytes"], fs::file_size(path));
   EXPECT_EQ(j["format_version"], std::to_string(ftasim::engine::kReplayVersionMajor) + "." + std::to_string(ftasim::engine::kReplayVersionMinor));
@@ -93,6 +101,20 @@ TEST(ReplayCommand, InfoPrintsASummary) {
   ASSERT_EQ(r.exit_code, 0) << r.err;
   for (const char* s : {"cli-replay", "rotors        16", "frames        25", "50 Hz", "merge 2", "fault 1", "crashed"})
     EXPECT_NE(r.out.find(s), std::string::npos) << "missing '" << s << "' in\n" << r.out;
+  fs::remove_all(d);
+}
+
+TEST(ReplayCommand, InfoCountsTheObstaclesAndPlannedPaths) {
+  const fs::path d = scratch("field");
+  const fs::path path = write_replay(d, "cli-replay", "ok", "fault", true);
+  const Result j = run_ftasim("replay info '" + path.string() + "' --json");
+  ASSERT_EQ(j.exit_code, 0) << j.err;
+  EXPECT_EQ(json::parse(j.out)["obstacles"], 2);
+  EXPECT_EQ(json::parse(j.out)["planned_paths"], 3);
+  const Result text = run_ftasim("replay info '" + path.string() + "'");
+  ASSERT_EQ(text.exit_code, 0) << text.err;
+  for (const char* s : {"obstacles     2\n", "planned paths 3\n"})
+    EXPECT_NE(text.out.find(s), std::string::npos) << "missing '" << s << "' in\n" << text.out;
   fs::remove_all(d);
 }
 
