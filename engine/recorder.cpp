@@ -10,6 +10,7 @@
 #include <fmt/core.h>
 
 #include "assembly/module_geometry.h"
+#include "engine/body_runtime.h"
 #include "engine/event_json.h"
 #include "engine/temporary_file.h"
 
@@ -23,6 +24,54 @@ constexpr double kGravity = assembly::kGravity_m_s2;
 Eigen::Vector3d rpy_deg(const Eigen::Matrix3d& R) {
   const double pitch = -std::asin(std::clamp(R(2, 0), -1.0, 1.0));
   return Eigen::Vector3d(std::atan2(R(2, 1), R(2, 2)), pitch, std::atan2(R(1, 0), R(0, 0))) * kRadToDeg;
+}
+
+// Planned paths are sampled this often, and at most this many intervals each (a longer path is
+// sampled more coarsely): the header stays small and the polyline smooth to the eye at any speed
+// the planner flies.
+constexpr double kPathSamples_per_s = 10.0;
+constexpr int kPathIntervalsMax = 10000;
+// Path points are stored to the micrometre: the replay is for drawing (its frames are float32),
+// and the shorter numbers keep the header of a 64-module plan (15 600 samples) near half a megabyte.
+double to_micrometre(double x_m) { return std::round(x_m * 1e6) / 1e6 + 0.0; }  // + 0.0: never -0.0
+
+ReplayObstacle replay_obstacle(const scenario::Obstacle& o) {
+  ReplayObstacle r;
+  r.shape = o.shape == scenario::ObstacleShape::Box ? ReplayObstacleShape::Box : ReplayObstacleShape::Cylinder;
+  r.centre_m = o.centre_m;
+  if (r.shape == ReplayObstacleShape::Box) {
+    r.size_m = o.size_m;
+    r.yaw_deg = o.yaw_deg;
+  } else {
+    r.radius_m = o.radius_m;
+    r.height_m = o.height_m;
+  }
+  return r;
+}
+
+// The reference path of an initial body flying `path: spline` (the planner's transfers), from
+// t = 0 to its last waypoint, which is sampled exactly.
+ReplayPlannedPath planned_path(int body, const scenario::InitialBody& init) {
+  const assembly::FlightSpline spline = flight_spline_of(init);
+  const double end_s = init.waypoints.back().t_s;
+  const int intervals = static_cast<int>(std::min<double>(std::ceil(end_s * kPathSamples_per_s - 1e-9), kPathIntervalsMax));
+  ReplayPlannedPath p;
+  p.body = body;
+  p.t_s.reserve(static_cast<std::size_t>(intervals) + 1);
+  p.points_m.reserve(static_cast<std::size_t>(intervals) + 1);
+  const auto sample = [&](double t_s) {
+    const Eigen::Vector4d v = spline.at(t_s).value;
+    p.t_s.push_back(t_s);
+    p.points_m.push_back({to_micrometre(v[0]), to_micrometre(v[1]), to_micrometre(v[2])});
+  };
+  // k / 10, not k * 0.1: the times are then the shortest decimals (0.3, not 0.30000000000000004).
+  const bool coarse = intervals == kPathIntervalsMax;
+  for (int k = 0; k < intervals; ++k) {
+    const double t = coarse ? end_s * k / intervals : k / kPathSamples_per_s;
+    if (t < end_s) sample(t);
+  }
+  sample(end_s);
+  return p;
 }
 
 ReplayHeader replay_header(const Simulation& sim) {
@@ -47,6 +96,13 @@ ReplayHeader replay_header(const Simulation& sim) {
   }
   h.rotor_speed_max_rad_s = s.module.rotor.speed_max_rad_s;
   for (const auto& p : s.payloads) h.payloads.push_back({p.name, p.mass_kg, p.module, p.vertex});
+  for (const auto& o : s.obstacles) h.obstacles.push_back(replay_obstacle(o));
+  // Initial body i is body i of the frames (docs/replay-format.md).
+  for (std::size_t i = 0; i < s.initial.size(); ++i) {
+    const scenario::InitialBody& init = s.initial[i];
+    if (init.path == scenario::Path::Spline && !init.waypoints.empty())
+      h.planned_paths.push_back(planned_path(static_cast<int>(i), init));
+  }
   return h;
 }
 }  // namespace

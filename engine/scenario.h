@@ -339,6 +339,7 @@ struct Scenario {
   OutputsSpec outputs;
   PlanningSpec planning;  // read and written only with assembly.goal
   std::optional<ScatterSpec> scatter;  // with assembly.goal, instead of `initial`
+  std::vector<Obstacle> obstacles;     // `obstacles:` static colliders of the field, in the order written
 
   bool operator==(const Scenario&) const = default;
 };
