@@ -76,6 +76,18 @@ CameraRig::CameraRig(const engine::ReplayReader& replay, CameraMode mode, double
   if (!any) lo = hi = centre_;
   lo.array() -= module_radius;
   hi.array() += module_radius;
+  // The obstacles the modules fly among are part of the picture (not for follow, which frames
+  // the modules' spread about their mean).
+  if (mode != CameraMode::Follow) {
+    for (const engine::ReplayObstacle& o : replay.header().obstacles) {
+      if (!obstacle_drawn(o)) continue;
+      const Eigen::Vector3f c(static_cast<float>(o.centre_m[0]), static_cast<float>(o.centre_m[1]),
+                              static_cast<float>(o.centre_m[2]));
+      const Eigen::Vector3f half = obstacle_half_extent(o);
+      lo = lo.cwiseMin(c - half);
+      hi = hi.cwiseMax(c + half);
+    }
+  }
   centre_ = 0.5f * (lo + hi);
   radius_m_ = std::max(0.5f * (hi - lo).norm(), 2.0f * module_radius);
   if (mode == CameraMode::Follow) radius_m_ = std::max(spread + 2.0f * module_radius, 2.0f * module_radius);

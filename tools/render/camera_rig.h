@@ -13,7 +13,7 @@ CameraMode camera_mode_of(const std::string& name);  // "fixed", "orbit", "follo
 
 // Framing computed once from the frames between from_s and to_s, so the camera never zooms
 // in and out with the modules' motion: the box that holds every module centroid there (padded by a
-// module's size) for fixed, orbit and top; the largest spread of the modules about their mean for follow.
+// module's size) and every obstacle of the header for fixed, orbit and top; the largest spread of the modules about their mean for follow.
 // Only modules that are drawn count (module_drawn, replay_values.h); with none drawn at all the
 // camera frames an empty module's room about (0, 0, 1). Throws std::invalid_argument for a
 // header that cannot be drawn (header_problem), an empty image or non-finite times.

@@ -52,7 +52,8 @@ uniform vec3 u_eye;
 uniform vec3 u_right;  // the camera's axes in the world, for balls drawn as billboards
 uniform vec3 u_up;
 // 0 tube, 1 disk, 2 ball (meshes); 3 tube as a ribbon facing the camera, 4 ball as a billboard
-// (the coarse forms: two triangles each, shaded in the fragment shader as if round).
+// (the coarse forms: two triangles each, shaded in the fragment shader as if round); 5 box (the
+// unit cube scaled by i_b.xyz and turned by i_a.w about +z; a closed cylinder is a tube's kind).
 uniform highp int u_kind;
 out vec3 f_normal;
 out vec4 f_colour;
@@ -84,6 +85,11 @@ void main() {
     p = i_a.xyz + r * (v_pos.x * u_right + v_pos.y * u_up);
     n = normalize(u_eye - i_a.xyz);
     f_round = v_pos.xy;
+  } else if (u_kind == 5) {
+    float c = cos(i_a.w), s = sin(i_a.w);
+    vec3 q = v_pos * i_b.xyz;
+    p = i_a.xyz + vec3(c * q.x - s * q.y, s * q.x + c * q.y, q.z);
+    n = vec3(c * v_normal.x - s * v_normal.y, s * v_normal.x + c * v_normal.y, v_normal.z);
   } else {
     vec3 axis = u_kind == 0 ? i_b.xyz - i_a.xyz : i_b.xyz;
     float len = length(axis);
@@ -249,6 +255,63 @@ MeshData tube_mesh(int sides) {
   return m;
 }
 
+// A unit cylinder along +z from z = 0 to 1, radius 1, closed by its two end disks; every face
+// counter-clockwise seen from outside, so that culling can draw its far side before its near one.
+MeshData closed_cylinder_mesh(int sides) {
+  MeshData m;
+  for (int i = 0; i < sides; ++i) {
+    const float a = 2.0f * std::numbers::pi_v<float> * static_cast<float>(i) / static_cast<float>(sides);
+    const Eigen::Vector3f n(std::cos(a), std::sin(a), 0.0f);
+    m.vertex(n, n);
+    m.vertex(n + Eigen::Vector3f::UnitZ(), n);
+  }
+  for (int i = 0; i < sides; ++i) {
+    const auto b0 = static_cast<std::uint16_t>(2 * i), b1 = static_cast<std::uint16_t>(2 * ((i + 1) % sides));
+    m.indices.insert(m.indices.end(), {b0, b1, static_cast<std::uint16_t>(b1 + 1), b0, static_cast<std::uint16_t>(b1 + 1),
+                                       static_cast<std::uint16_t>(b0 + 1)});
+  }
+  // The end disks: a centre and a rim of their own (their normal is the axis, not the side's).
+  for (const float z : {0.0f, 1.0f}) {
+    const Eigen::Vector3f normal(0.0f, 0.0f, z > 0.5f ? 1.0f : -1.0f);
+    const auto centre = static_cast<std::uint16_t>(m.vertices.size() / 6);
+    m.vertex({0.0f, 0.0f, z}, normal);
+    for (int i = 0; i < sides; ++i) {
+      const float a = 2.0f * std::numbers::pi_v<float> * static_cast<float>(i) / static_cast<float>(sides);
+      m.vertex({std::cos(a), std::sin(a), z}, normal);
+    }
+    for (int i = 0; i < sides; ++i) {
+      const auto r0 = static_cast<std::uint16_t>(centre + 1 + i), r1 = static_cast<std::uint16_t>(centre + 1 + (i + 1) % sides);
+      if (z > 0.5f)
+        m.indices.insert(m.indices.end(), {centre, r0, r1});
+      else
+        m.indices.insert(m.indices.end(), {centre, r1, r0});
+    }
+  }
+  return m;
+}
+
+// The cube from -1 to 1 on each axis, four corners and one normal per face, each face
+// counter-clockwise seen from outside.
+MeshData box_mesh() {
+  MeshData m;
+  for (int axis = 0; axis < 3; ++axis) {
+    for (const float side : {-1.0f, 1.0f}) {
+      Eigen::Vector3f n = Eigen::Vector3f::Zero();
+      n[axis] = side;
+      // Two axes spanning the face, u x v = n.
+      Eigen::Vector3f u = Eigen::Vector3f::Zero();
+      u[(axis + 1) % 3] = 1.0f;
+      const Eigen::Vector3f v = n.cross(u);
+      const auto first = static_cast<std::uint16_t>(m.vertices.size() / 6);
+      for (const auto& [a, b] : std::array<std::pair<float, float>, 4>{{{-1, -1}, {1, -1}, {1, 1}, {-1, 1}}})
+        m.vertex(n + a * u + b * v, n);
+      m.indices.insert(m.indices.end(), {first, static_cast<std::uint16_t>(first + 1), static_cast<std::uint16_t>(first + 2),
+                                         first, static_cast<std::uint16_t>(first + 2), static_cast<std::uint16_t>(first + 3)});
+    }
+  }
+  return m;
+}
+
 // A quad of two triangles, x and (y or z) in -1..1 or 0..1: the ribbon (x across, z along) and the billboard (x, y).
 MeshData quad_mesh(bool ribbon) {
   MeshData m;
@@ -359,6 +422,7 @@ struct Renderer::Gl {
   GLuint mesh_program = 0, line_program = 0, overlay_program = 0;
   Mesh tube, disk, sphere;
   Mesh coarse_tube, coarse_disk, coarse_sphere;  // a ribbon, a hexagon, a billboard
+  Mesh box, closed_cylinder;                     // the obstacles' shapes
   GLuint instance_buffer = 0;
   std::size_t instance_capacity = 0, line_capacity = 0, overlay_capacity = 0;  // bytes of buffer storage
   GLuint line_vao = 0, line_buffer = 0;
@@ -370,6 +434,7 @@ struct Renderer::Gl {
   std::map<int, std::pair<FontAtlas, GLuint>> fonts;  // by size [px]: atlas and its texture
   int max_texture_px = 2048;                          // GL_MAX_TEXTURE_SIZE (2048: the least GLES 3.0 allows)
   std::vector<GpuInstance> instances;
+  std::vector<std::pair<float, std::uint32_t>> far_first;  // translucent shapes by distance, reused
   std::vector<GpuLineVertex> line_vertices;
   std::vector<GpuOverlayVertex> overlay_vertices;
   std::vector<std::uint8_t> rgba;
@@ -444,6 +509,8 @@ Renderer::Renderer(const RenderOptions& options) : options_(options), gl_(std::m
   g.coarse_tube = g.upload(quad_mesh(true));
   g.coarse_disk = g.upload(disk_mesh(6));
   g.coarse_sphere = g.upload(quad_mesh(false));
+  g.box = g.upload(box_mesh());
+  g.closed_cylinder = g.upload(closed_cylinder_mesh(kCylinderSides));
 
   glGenVertexArrays(1, &g.line_vao);
   glBindVertexArray(g.line_vao);
@@ -507,7 +574,7 @@ Renderer::Renderer(const RenderOptions& options) : options_(options), gl_(std::m
 Renderer::~Renderer() {
   Gl& g = *gl_;
   for (auto& [size, font] : g.fonts) glDeleteTextures(1, &font.second);
-  for (Mesh* m : {&g.tube, &g.disk, &g.sphere, &g.coarse_tube, &g.coarse_disk, &g.coarse_sphere}) {
+  for (Mesh* m : {&g.tube, &g.disk, &g.sphere, &g.coarse_tube, &g.coarse_disk, &g.coarse_sphere, &g.box, &g.closed_cylinder}) {
     glDeleteVertexArrays(1, &m->vao);
     glDeleteBuffers(1, &m->vertices);
     glDeleteBuffers(1, &m->indices);
@@ -539,6 +606,20 @@ GpuInstance instance_of(const Disk& d) {
   put_colour(out.colour, d.colour);
   return out;
 }
+GpuInstance instance_of(const Box& x) {
+  GpuInstance out{{x.centre.x(), x.centre.y(), x.centre.z(), x.yaw_rad},
+                  {x.half_size_m.x(), x.half_size_m.y(), x.half_size_m.z(), 0.0f},
+                  {}};
+  put_colour(out.colour, x.colour);
+  return out;
+}
+GpuInstance instance_of(const Cylinder& c) {
+  GpuInstance out{{c.a.x(), c.a.y(), c.a.z(), c.radius_m}, {c.b.x(), c.b.y(), c.b.z(), 0.0f}, {}};
+  put_colour(out.colour, c.colour);
+  return out;
+}
+Eigen::Vector3f centre_of(const Box& x) { return x.centre; }
+Eigen::Vector3f centre_of(const Cylinder& c) { return 0.5f * (c.a + c.b); }
 GpuInstance instance_of(const Sphere& s) {
   GpuInstance out{{s.centre.x(), s.centre.y(), s.centre.z(), s.radius_m}, {0.0f, 0.0f, 0.0f, 0.0f}, {}};
   put_colour(out.colour, s.colour);
@@ -554,6 +635,20 @@ template <class T>
 Range append(std::vector<GpuInstance>& out, const std::vector<T>& batch) {
   const Range r{out.size(), batch.size()};
   for (const T& x : batch) out.push_back(instance_of(x));
+  return r;
+}
+
+// Translucent shapes farthest from the eye first, so that a nearer one blends over a farther one
+// (ties in the order given: the same scene gives the same bytes).
+template <class T>
+Range append_far_first(std::vector<GpuInstance>& out, const std::vector<T>& batch, const Eigen::Vector3f& eye,
+                       std::vector<std::pair<float, std::uint32_t>>& order) {
+  order.clear();
+  for (std::size_t i = 0; i < batch.size(); ++i)
+    order.emplace_back(-(centre_of(batch[i]) - eye).squaredNorm(), static_cast<std::uint32_t>(i));
+  std::sort(order.begin(), order.end());
+  const Range r{out.size(), batch.size()};
+  for (const auto& [key, i] : order) out.push_back(instance_of(batch[i]));
   return r;
 }
 
@@ -574,6 +669,8 @@ void Renderer::draw(const Scene& scene, std::vector<std::uint8_t>& rgb) {
   const Range disks = append(g.instances, scene.disks);
   const Range spheres = append(g.instances, scene.spheres);
   const Range glows = append(g.instances, scene.glows);
+  const Range boxes = append_far_first(g.instances, scene.boxes, scene.camera.eye, g.far_first);
+  const Range cylinders = append_far_first(g.instances, scene.cylinders, scene.camera.eye, g.far_first);
 
   g.line_vertices.clear();
   if (scene.ground_half_extent_m > 0.0f) {
@@ -586,6 +683,12 @@ void Renderer::draw(const Scene& scene, std::vector<std::uint8_t>& rgb) {
     }
   }
   const std::size_t ground_vertices = g.line_vertices.size();
+  for (const LineVertex& l : scene.ground_shadows) {
+    GpuLineVertex v{{l.p.x(), l.p.y(), l.p.z()}, {}};
+    put_colour(v.colour, l.colour);
+    g.line_vertices.push_back(v);
+  }
+  const std::size_t lines_first = g.line_vertices.size();
   for (const LineVertex& l : scene.lines) {
     GpuLineVertex v{{l.p.x(), l.p.y(), l.p.z()}, {}};
     put_colour(v.colour, l.colour);
@@ -756,17 +859,31 @@ void Renderer::draw(const Scene& scene, std::vector<std::uint8_t>& rgb) {
   const bool coarse = scene.coarse;
   const Mesh& disk = coarse ? g.coarse_disk : g.disk;
   draw_batch(g.disk, 1, false, shadows);  // always round: shadows are large and few (one per module)
+  if (lines_first > ground_vertices) draw_lines(GL_TRIANGLES, ground_vertices, lines_first - ground_vertices);
   glDepthMask(GL_TRUE);
   glDisable(GL_BLEND);
   draw_batch(coarse ? g.coarse_tube : g.tube, coarse ? 3 : 0, true, tubes);
   draw_batch(disk, 1, true, disks);
   draw_batch(coarse ? g.coarse_sphere : g.sphere, coarse ? 4 : 2, true, spheres);
 
-  // Lines (grid, trails) and glows blend over the solids without hiding what is behind them.
+  // Lines (grid, trails, paths) and glows blend over the solids without hiding what is behind them.
   glEnable(GL_BLEND);
   glDepthMask(GL_FALSE);
-  if (g.line_vertices.size() > ground_vertices) draw_lines(GL_LINES, ground_vertices, g.line_vertices.size() - ground_vertices);
+  if (g.line_vertices.size() > lines_first) draw_lines(GL_LINES, lines_first, g.line_vertices.size() - lines_first);
   draw_batch(g.sphere, 2, false, glows);
+  // Obstacles last, still without depth writes: everything behind or inside one is drawn by now
+  // and shows through it (what is translucent and in front, a line or a flash, is tinted by it).
+  // Their far faces go before their near ones (culling picks them): lit differently, they
+  // would otherwise blend in the wrong order wherever the near face was drawn first.
+  if (boxes.count + cylinders.count > 0) {
+    glEnable(GL_CULL_FACE);
+    for (const GLenum culled : {GL_FRONT, GL_BACK}) {
+      glCullFace(culled);
+      draw_batch(g.box, 5, true, boxes);
+      draw_batch(g.closed_cylinder, 0, true, cylinders);
+    }
+    glDisable(GL_CULL_FACE);
+  }
   glDepthMask(GL_TRUE);
 
   // 4. Multisampling resolves into the final image (FXAA comes after the read-back).

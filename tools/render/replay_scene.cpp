@@ -3,6 +3,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <numbers>
 #include <numeric>
 
 #include <fmt/format.h>
@@ -44,6 +45,41 @@ bool flashes_for(const std::string& type) {
   return type == "capture" || type == "latch" || type == "release" || type == "backed_off" || type == "fault";
 }
 
+// Half an obstacle's height.
+double half_height_m(const engine::ReplayObstacle& o) {
+  return 0.5 * (o.shape == engine::ReplayObstacleShape::Box ? o.size_m[2] : o.height_m);
+}
+
+// An obstacle's shadow: its footprint (a convex outline, counter-clockwise) on the ground in
+// `colour`, and around it a band soft_m wide fading to nothing, as triangles. One polygon, so
+// its parts never overlap and darken each other.
+void footprint_shadow(const std::vector<Eigen::Vector2f>& outline, float soft_m, const Rgba& colour,
+                      std::vector<LineVertex>& out) {
+  constexpr float kZ = 0.001f;  // as the modules' shadows: just above the ground, which is drawn pushed back
+  const std::size_t n = outline.size();
+  Eigen::Vector2f centre = Eigen::Vector2f::Zero();
+  for (const auto& v : outline) centre += v;
+  centre /= static_cast<float>(n);
+  Rgba clear = colour;
+  clear[3] = 0;
+  const auto at = [&](const Eigen::Vector2f& q) { return Eigen::Vector3f(q.x(), q.y(), kZ); };
+  const auto outward = [](const Eigen::Vector2f& e) { return Eigen::Vector2f(e.y(), -e.x()).normalized(); };
+  std::vector<Eigen::Vector2f> outer(n);
+  for (std::size_t i = 0; i < n; ++i) {
+    const Eigen::Vector2f& v = outline[i];
+    const Eigen::Vector2f n0 = outward(v - outline[(i + n - 1) % n]), n1 = outward(outline[(i + 1) % n] - v);
+    // The mitre: soft_m from both edges (bounded where an outline folds back on itself, a box
+    // or cylinder of sizes float32 cannot tell from zero).
+    outer[i] = v + soft_m * (n0 + n1) / std::max(1.0f + n0.dot(n1), 1e-3f);
+  }
+  for (std::size_t i = 0; i < n; ++i) {
+    const std::size_t j = (i + 1) % n;
+    out.insert(out.end(), {{at(centre), colour}, {at(outline[i]), colour}, {at(outline[j]), colour}});
+    out.insert(out.end(), {{at(outline[i]), colour}, {at(outer[j]), clear}, {at(outline[j]), colour}});
+    out.insert(out.end(), {{at(outline[i]), colour}, {at(outer[i]), clear}, {at(outer[j]), clear}});
+  }
+}
+
 }  // namespace
 
 ReplayScene::ReplayScene(const engine::ReplayReader& replay, const CameraRig& rig, const SceneOptions& options,
@@ -66,6 +102,51 @@ ReplayScene::ReplayScene(const engine::ReplayReader& replay, const CameraRig& ri
   }
   member_radius_m_ = std::max(style::kMemberRadius_m, style::kMemberRadius_px * rig.pixel_m());
   port_radius_m_ = std::max(style::kPortRadius_m, style::kPortRadius_px * rig.pixel_m());
+
+  // Obstacles and planned paths come from the header alone (no scenario is needed to draw
+  // them); a number beyond kDrawableRange_m leaves out that obstacle or that path's point
+  // (obstacle_drawn, point_drawn: replay_values.h).
+  for (const engine::ReplayObstacle& o : h.obstacles) {
+    if (!obstacle_drawn(o)) continue;
+    const Eigen::Vector3f c = to_f(o.centre_m);
+    const auto half_height = static_cast<float>(half_height_m(o));
+    std::vector<Eigen::Vector2f> outline;
+    float half_width = 0.0f;  // the footprint's smaller half extent
+    if (o.shape == engine::ReplayObstacleShape::Box) {
+      const double yaw_rad = std::fmod(o.yaw_deg, 360.0) * std::numbers::pi / 180.0;
+      const Eigen::Vector3f half = 0.5f * to_f(o.size_m);
+      obstacle_boxes_.push_back({c, half, static_cast<float>(yaw_rad), style::kObstacle});
+      const Eigen::Rotation2Df turn(static_cast<float>(yaw_rad));
+      for (const auto& [x, y] : std::array<std::pair<float, float>, 4>{{{-1, -1}, {1, -1}, {1, 1}, {-1, 1}}})
+        outline.push_back(c.head<2>() + turn * Eigen::Vector2f(x * half.x(), y * half.y()));
+      half_width = std::min(half.x(), half.y());
+    } else {
+      const auto r = static_cast<float>(o.radius_m);
+      obstacle_cylinders_.push_back({c - Eigen::Vector3f(0, 0, half_height), c + Eigen::Vector3f(0, 0, half_height), r,
+                                     style::kObstacle});
+      for (int i = 0; i < kCylinderSides; ++i) {
+        const float a = 2.0f * std::numbers::pi_v<float> * static_cast<float>(i) / kCylinderSides;
+        outline.push_back(c.head<2>() + r * Eigen::Vector2f(std::cos(a), std::sin(a)));
+      }
+      half_width = r;
+    }
+    // Fading with the height of its base as a module's shadow does; none for one under the ground.
+    const float base_m = c.z() - half_height;
+    if (c.z() + half_height <= 0.0f) continue;
+    Rgba shade = style::kObstacleShadow;
+    shade[3] = static_cast<std::uint8_t>(std::lround(shade[3] * std::clamp(1.0f - std::max(base_m, 0.0f) / 12.0f, 0.15f, 1.0f)));
+    // The soft band: half the footprint's smaller half extent, 8 to 60 cm, so that an obstacle
+    // standing on the ground shows a soft dark rim at its foot.
+    footprint_shadow(outline, std::clamp(0.5f * half_width, 0.08f, 0.6f), shade, obstacle_shadows_);
+  }
+  for (const engine::ReplayPlannedPath& p : h.planned_paths) {
+    Path path{style::body_colour(p.body), {}};
+    for (std::size_t k = 0; k < p.t_s.size(); ++k) {
+      const bool ok = point_drawn(p.points_m[k]);
+      path.points.push_back({p.t_s[k], ok ? to_f(p.points_m[k]) : Eigen::Vector3f::Zero(), ok});
+    }
+    paths_.push_back(std::move(path));
+  }
 
   for (const engine::ReplayEvent& e : replay.events()) {
     if (e.type != "fault") continue;
@@ -133,11 +214,13 @@ void ReplayScene::build(double t_s, Scene& s) {
   unknowns_ = unknowns_of(f);
   add_ground(s);
   add_shadows(s);
+  if (options_.obstacles) add_obstacles(s);
   add_modules(f, s);
   add_rotors(f, s);
   add_ports(f, s);
   add_payloads(s);
   if (options_.trails) add_trails(t_s, frame, s);
+  if (options_.planned_paths) add_planned_paths(t_s, s);
   if (options_.flashes) add_flashes(t_s, s);
   if (options_.overlay) add_overlay(frame, f, s);
   if (options_.legend) add_legend(s);
@@ -216,6 +299,35 @@ void ReplayScene::add_shadows(Scene& s) const {
     Rgba c = style::kShadow;
     c[3] = static_cast<std::uint8_t>(std::lround(c[3] * fade));
     s.shadows.push_back({{p.p.x(), p.p.y(), 0.001f}, {0, 0, 1}, 0.6f * module_radius_m_, c});
+  }
+}
+
+void ReplayScene::add_obstacles(Scene& s) const {
+  s.boxes.insert(s.boxes.end(), obstacle_boxes_.begin(), obstacle_boxes_.end());
+  s.cylinders.insert(s.cylinders.end(), obstacle_cylinders_.begin(), obstacle_cylinders_.end());
+  s.ground_shadows.insert(s.ground_shadows.end(), obstacle_shadows_.begin(), obstacle_shadows_.end());
+}
+
+void ReplayScene::add_planned_paths(double t_s, Scene& s) const {
+  // Strong ahead of the frame's time, where the body is still to go; faint behind, where its
+  // trail is. The segment the time falls in is split at the reference's point then.
+  for (const Path& path : paths_) {
+    Rgba ahead = path.colour, behind = path.colour;
+    ahead[3] = style::kPathAheadAlpha;
+    behind[3] = style::kPathBehindAlpha;
+    for (std::size_t k = 1; k < path.points.size(); ++k) {
+      const PathPoint &a = path.points[k - 1], &b = path.points[k];
+      if (!a.drawn || !b.drawn) continue;
+      if (b.t_s <= t_s || a.t_s >= t_s) {
+        const Rgba& c = b.t_s <= t_s ? behind : ahead;
+        s.lines.push_back({a.p, c});
+        s.lines.push_back({b.p, c});
+        continue;
+      }
+      const auto u = static_cast<float>((t_s - a.t_s) / (b.t_s - a.t_s));
+      const Eigen::Vector3f now = a.p + u * (b.p - a.p);
+      s.lines.insert(s.lines.end(), {{a.p, behind}, {now, behind}, {now, ahead}, {b.p, ahead}});
+    }
   }
 }
 
@@ -470,6 +582,13 @@ void ReplayScene::add_legend(Scene& s) const {
                                 {style::kPortCaptured, "port captured (pulled in)"},
                                 {style::kPortLatched, "port latched"},
                                 {style::kPayload, "payload"}};
+  // Only in replays that have them, so the legend of every other replay is as before.
+  if (options_.obstacles && !(obstacle_boxes_.empty() && obstacle_cylinders_.empty())) {
+    Rgba swatch = style::kObstacle;
+    swatch[3] = 255;
+    entries.push_back({swatch, "obstacle (translucent)"});
+  }
+  if (options_.planned_paths && !paths_.empty()) entries.push_back({paths_.front().colour, "planned path (faint behind)"});
   // Only in frames that show one, so the legend of every other frame is as before.
   if (unknowns_.rotor_speeds > 0) entries.insert(entries.begin() + 1, {style::kUnknownRotor, "rotor speed not finite"});
   // The fault kinds of this replay's faults, after the failed rotor (an older replay has none).

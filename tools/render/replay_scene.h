@@ -1,4 +1,4 @@
-// Turns one instant of a replay into a Scene, layer by layer: ground, modules, rotors, ports, payloads, trails, flashes, overlay.
+// Turns one instant of a replay into a Scene, layer by layer: ground, obstacles, modules, rotors, ports, payloads, trails, planned paths, flashes, overlay.
 #pragma once
 
 #include <cstdint>
@@ -18,14 +18,17 @@ struct SceneOptions {
   bool overlay = true;   // time, level reached, rotors failed, status in the top-left corner
   bool trails = true;
   bool flashes = true;
+  bool obstacles = true;      // the header's obstacles, translucent, with their shadows
+  bool planned_paths = true;  // the header's planned paths, strong ahead of the frame's time
 };
 
 // A port (one module vertex) as drawn.
 enum class PortState { Open, Captured, Latched };
 
 // Holds what every frame shares (a module's members, corners and rotors in its own frame, the
-// events with where they happened); build() fills a Scene for one instant. A later overlay
-// (planned paths, member forces, obstacles) is one more add_* layer writing into the same batches.
+// events with where they happened, the obstacles and planned paths of the header as drawn);
+// build() fills a Scene for one instant. A later overlay (member forces, say) is one more add_*
+// layer writing into the same batches.
 // A module whose pose is not drawn (module_drawn, replay_values.h: NaN, infinite, beyond 100 km,
 // a zero quaternion) is left out of every layer; every number put in the Scene is finite.
 // Throws std::invalid_argument for a header that cannot be drawn (header_problem).
@@ -72,6 +75,8 @@ class ReplayScene {
   float grid_spacing_m() const;
   void add_payloads(Scene& s) const;
   void add_shadows(Scene& s) const;
+  void add_obstacles(Scene& s) const;
+  void add_planned_paths(double t_s, Scene& s) const;
   void add_trails(double t_s, std::size_t frame, Scene& s);
   void add_flashes(double t_s, Scene& s) const;
   void add_overlay(std::size_t frame, const engine::ReplayFrameView& f, Scene& s) const;
@@ -95,6 +100,21 @@ class ReplayScene {
   std::array<Eigen::Vector3f, 4> corners_M_;                            // its vertices p_1..p_4 (the ports)
   std::array<Eigen::Vector3f, 4> hubs_M_, axes_M_;
   std::vector<Event> events_;
+  // The header's obstacles that can be drawn (within kDrawableRange_m), and their shadows'
+  // triangles: neither changes from frame to frame, so both are made once.
+  std::vector<Box> obstacle_boxes_;
+  std::vector<Cylinder> obstacle_cylinders_;
+  std::vector<LineVertex> obstacle_shadows_;
+  struct PathPoint {
+    double t_s;
+    Eigen::Vector3f p;
+    bool drawn;  // within kDrawableRange_m: a segment is drawn between two drawn points
+  };
+  struct Path {
+    Rgba colour;  // its body's
+    std::vector<PathPoint> points;
+  };
+  std::vector<Path> paths_;
   std::vector<Pose> poses_;  // this frame's, reused
   std::vector<Eigen::Vector3f> trail_from_;  // reused by add_trails
   std::vector<char> trail_drawn_;

@@ -1,8 +1,9 @@
-// Which of a replay's values the renderer draws: the one test for a module's pose, a safe normalisation, and the header's drawable sizes.
+// Which of a replay's values the renderer draws: the one test for a module's pose, for a path's point and an obstacle, a safe normalisation, and the header's drawable sizes.
 #include "tools/render/replay_values.h"
 
 #include <cmath>
 #include <limits>
+#include <numbers>
 
 #include <Eigen/Geometry>
 #include <fmt/format.h>
@@ -32,6 +33,28 @@ Eigen::Matrix3f module_rotation(const engine::ReplayFrameView& f, int m) {
     if (largest > 0.0f && std::isfinite(largest)) quat.coeffs() /= largest;
   }
   return quat.normalized().toRotationMatrix();
+}
+
+bool point_drawn(const std::array<double, 3>& p_m) {
+  for (const double x : p_m) {
+    if (!(std::abs(x) <= static_cast<double>(kDrawableRange_m))) return false;
+  }
+  return true;
+}
+
+bool obstacle_drawn(const engine::ReplayObstacle& o) {
+  if (!point_drawn(o.centre_m)) return false;
+  if (o.shape == engine::ReplayObstacleShape::Box) return point_drawn(o.size_m) && std::isfinite(o.yaw_deg);
+  return point_drawn({o.radius_m, o.height_m, 0.0});
+}
+
+Eigen::Vector3f obstacle_half_extent(const engine::ReplayObstacle& o) {
+  if (o.shape == engine::ReplayObstacleShape::Cylinder)
+    return Eigen::Vector3f(static_cast<float>(o.radius_m), static_cast<float>(o.radius_m), static_cast<float>(0.5 * o.height_m));
+  const double yaw_rad = std::fmod(o.yaw_deg, 360.0) * std::numbers::pi / 180.0;
+  const double c = std::abs(std::cos(yaw_rad)), s = std::abs(std::sin(yaw_rad));
+  const double hx = 0.5 * o.size_m[0], hy = 0.5 * o.size_m[1];
+  return Eigen::Vector3f(static_cast<float>(c * hx + s * hy), static_cast<float>(s * hx + c * hy), static_cast<float>(0.5 * o.size_m[2]));
 }
 
 std::optional<std::string> header_problem(const engine::ReplayHeader& h) {

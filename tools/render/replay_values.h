@@ -1,6 +1,7 @@
-// Which of a replay's values the renderer draws: NaN, infinities, huge numbers and zero quaternions are left out, never computed with.
+// Which of a replay's values the renderer draws: NaN, infinities, huge numbers and zero quaternions are left out, never computed with (poses, path points, obstacles).
 #pragma once
 
+#include <array>
 #include <optional>
 #include <string>
 
@@ -30,6 +31,17 @@ inline Eigen::Vector3f module_position(const engine::ReplayFrameView& f, int m) 
 // normalised, scaled first where its squared length would overflow or underflow a float
 // (1e38 or 1e-30 components), so any finite non-zero quaternion gives a rotation.
 Eigen::Matrix3f module_rotation(const engine::ReplayFrameView& f, int m);
+
+// Whether a point of the header (a planned path's) is drawn: each coordinate within
+// kDrawableRange_m, as a module's centroid (NaN is not).
+bool point_drawn(const std::array<double, 3>& p_m);
+// Whether an obstacle of the header is drawn: its centre a drawn point, its sizes (full lengths,
+// radius, height) at most kDrawableRange_m. A replay file may hold any finite number there; an
+// obstacle that is not drawn is left out of the obstacle layer and of the camera's framing.
+bool obstacle_drawn(const engine::ReplayObstacle& o);
+// Half the lengths of the world-axis box that holds a drawn obstacle (a turned box's corners, a
+// cylinder's radius and half its height), about its centre.
+Eigen::Vector3f obstacle_half_extent(const engine::ReplayObstacle& o);
 
 // Why a replay's header cannot be drawn, in words that follow "<replay>: ", or nothing when it
 // can: the module's edges must be more than 0 and at most 100 m (the submodule's at most the

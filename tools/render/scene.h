@@ -31,7 +31,18 @@ struct Sphere {    // a shaded ball; translucent ones (alpha < 255) go to Scene:
   float radius_m;
   Rgba colour;
 };
-struct LineVertex {  // GL_LINES pairs, one pixel wide: grid, trails
+struct Box {       // a lit box: its centre, half its lengths along its own axes, turned by yaw_rad about +z
+  Eigen::Vector3f centre, half_size_m;
+  float yaw_rad;
+  Rgba colour;
+};
+struct Cylinder {  // a lit cylinder closed at both ends, from the centre of its base a to that of its top b
+  Eigen::Vector3f a, b;
+  float radius_m;
+  Rgba colour;
+};
+inline constexpr int kCylinderSides = 32;  // a Cylinder's mesh is this prism (a layer outlining one uses it too)
+struct LineVertex {  // GL_LINES pairs, one pixel wide: grid, trails, planned paths; or GL_TRIANGLES triples (ground_shadows)
   Eigen::Vector3f p;
   Rgba colour;
 };
@@ -58,8 +69,8 @@ struct Camera {
   float near_m = 0.05f, far_m = 500.0f;
 };
 
-// One frame's content. Layers append to the batches; a later overlay (planned paths, member
-// forces, obstacles) is another layer filling the same batches, not a new renderer.
+// One frame's content. Layers append to the batches; a later overlay (member forces, say) is
+// another layer filling the same batches, not a new renderer.
 struct Scene {
   Camera camera;
   Rgba background{208, 220, 232, 255};
@@ -74,7 +85,12 @@ struct Scene {
   std::vector<Disk> disks;
   std::vector<Sphere> spheres;
   std::vector<Disk> shadows;  // translucent, on the ground under each module, drawn before the solids
-  std::vector<Sphere> glows;  // translucent, drawn last without depth writes (event flashes)
+  std::vector<LineVertex> ground_shadows;  // translucent triangles on the ground (obstacles' shadows), drawn with `shadows`
+  std::vector<Sphere> glows;  // translucent, drawn without depth writes after the lines (event flashes)
+  // Translucent obstacles, drawn last without depth writes (what is behind or inside one shows
+  // through it), far to near and back faces before front faces.
+  std::vector<Box> boxes;
+  std::vector<Cylinder> cylinders;
   std::vector<LineVertex> lines;
   std::vector<Panel> panels;  // drawn over the 3-D scene, before labels
   std::vector<Label> labels;
@@ -85,7 +101,10 @@ struct Scene {
     disks.clear();
     spheres.clear();
     shadows.clear();
+    ground_shadows.clear();
     glows.clear();
+    boxes.clear();
+    cylinders.clear();
     lines.clear();
     panels.clear();
     labels.clear();

@@ -69,6 +69,17 @@ inline constexpr Rgba kGridMinor{170, 170, 165, 255};
 inline constexpr Rgba kGridMajor{110, 110, 105, 255};
 inline constexpr Rgba kShadow{0, 0, 0, 55};               // alpha at the ground; fades with height
 
+// Obstacles: translucent (alpha 100 of 255, about 0.4 a face, so about 0.63 through a near and
+// a far face: a module behind or inside one stays plain to see), lit like the modules, in a
+// muted grey-blue stone far from every body colour and signal colour. Their shadow is their
+// footprint on the ground with a soft edge, fading with the height of their base as a module's does.
+inline constexpr Rgba kObstacle{150, 164, 186, 100};
+inline constexpr Rgba kObstacleShadow{0, 0, 0, 60};
+// Planned paths: a line in their body's colour, strong ahead of the frame's time (where the body
+// is going, which nothing else shows) and faint behind it (where the trail already is).
+inline constexpr std::uint8_t kPathAheadAlpha = 230;
+inline constexpr std::uint8_t kPathBehindAlpha = 60;
+
 // Event flashes: a translucent ball that grows and fades over kFlashDuration_s.
 inline constexpr double kFlashDuration_s = 0.8;
 inline constexpr Rgba kFlashCapture{255, 176, 0, 90};     // amber

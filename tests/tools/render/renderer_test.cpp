@@ -1,4 +1,4 @@
-// Pixel tests of tools/render/renderer on Mesa's software EGL: what is drawn lands where the CPU's projection says.
+// Pixel tests of tools/render/renderer on Mesa's software EGL: what is drawn lands where the CPU's projection says (modules, rotors, obstacles and their shadows).
 #include "tools/render/renderer.h"
 
 #include <algorithm>
@@ -465,6 +465,167 @@ TEST(Renderer, AReplayOfOnlyLostModulesDrawsSkyAndGround) {
   }
   EXPECT_GT(sky, 100);
   EXPECT_GT(ground, kW * kH / 4);
+  std::filesystem::remove(path);
+}
+
+// The scene of a replay's last frame seen from `eye` towards `target`: ground, grid, shadows,
+// obstacles (unless left out) and modules, without the overlay, trails and flashes.
+Built seen_from(const std::string& path, const Eigen::Vector3f& eye, const Eigen::Vector3f& target, int w, int h,
+                bool obstacles = true) {
+  Built b;
+  b.replay = std::make_unique<engine::ReplayReader>(path);
+  b.rig = std::make_unique<CameraRig>(*b.replay, CameraMode::Fixed, 0.0, b.replay->duration_s(), w, h);
+  SceneOptions o;
+  o.overlay = o.trails = o.flashes = false;
+  o.obstacles = obstacles;
+  b.scene_builder = std::make_unique<ReplayScene>(*b.replay, *b.rig, o, w, h);
+  b.scene_builder->build(b.replay->duration_s(), b.scene);
+  b.scene.camera.eye = eye;
+  b.scene.camera.target = target;
+  return b;
+}
+
+engine::ReplayObstacle box_obstacle(const Eigen::Vector3d& centre, const Eigen::Vector3d& size, double yaw_deg) {
+  engine::ReplayObstacle o;
+  o.centre_m = {centre.x(), centre.y(), centre.z()};
+  o.size_m = {size.x(), size.y(), size.z()};
+  o.yaw_deg = yaw_deg;
+  return o;
+}
+
+// The pixel a world point lands on (asserted inside the image).
+Rgba pixel_at(const std::vector<std::uint8_t>& rgb, const Camera& camera, int w, int h, const Eigen::Vector3f& p) {
+  const Projected q = project(camera, w, h, p);
+  EXPECT_TRUE(q.in_front);
+  const int x = std::clamp(static_cast<int>(q.pixel.x()), 0, w - 1), y = std::clamp(static_cast<int>(q.pixel.y()), 0, h - 1);
+  EXPECT_EQ(x, static_cast<int>(q.pixel.x()));
+  EXPECT_EQ(y, static_cast<int>(q.pixel.y()));
+  return pixel(rgb, w, x, y);
+}
+
+// A box hovering beside a module (its base at 1.3 m, so that its shadow lies apart from it on
+// the screen): the frame changes where the box's corners project and where its footprint's,
+// widened by the soft band, do; nowhere else. The footprint's middle is darker than the band,
+// the band than the bare ground.
+TEST(Renderer, AnObstacleIsDrawnWhereItStandsWithItsShadowBelow) {
+  context();
+  constexpr int w = 480, h = 360;
+  const Eigen::Vector3d centre(0.6, 0.3, 1.6), size(0.8, 0.8, 0.6);
+  constexpr double yaw_deg = 20.0;
+  auto header = test_header(1);
+  header.obstacles = {box_obstacle(centre, size, yaw_deg)};
+  const std::string box_path = write_replay("obstacle", header, level_modules({{-1.2, 0.0, 1.0}}, 1400.0));
+  // The same replay, camera and framing without the obstacle layer: only the box can make a difference.
+  const Eigen::Vector3f eye(0.0f, -6.0f, 3.2f), target(0.0f, 0.0f, 0.9f);
+  Built plain = seen_from(box_path, eye, target, w, h, false), boxed = seen_from(box_path, eye, target, w, h);
+  ASSERT_EQ(boxed.scene.boxes.size(), 1u);
+  ASSERT_TRUE(plain.scene.boxes.empty());
+  Renderer r({w, h, AntiAliasing::None});
+  std::vector<std::uint8_t> before, after, again;
+  r.draw(plain.scene, before);
+  r.draw(boxed.scene, after);
+  r.draw(boxed.scene, again);
+  dump("obstacle", after, w, h);
+  ASSERT_TRUE(has_content(after));
+  EXPECT_EQ(after, again);  // the same scene, the same bytes: the far-first order is deterministic
+
+  // Where the box and its shadow project: the hulls of the box's 8 corners and of the shadow's
+  // outer outline (the footprint widened by the soft band, half the smaller half extent).
+  const Camera& cam = boxed.scene.camera;
+  const float c = static_cast<float>(std::cos(yaw_deg * 3.14159265 / 180)), sn = static_cast<float>(std::sin(yaw_deg * 3.14159265 / 180));
+  const auto turned = [&](float x, float y) { return Eigen::Vector2f(c * x - sn * y, sn * x + c * y); };
+  const Eigen::Vector3f mid = centre.cast<float>(), half = 0.5f * size.cast<float>();
+  const float band = 0.5f * std::min(half.x(), half.y());
+  std::vector<Eigen::Vector2f> box_px, shadow_px;
+  for (const float sx : {-1.0f, 1.0f}) {
+    for (const float sy : {-1.0f, 1.0f}) {
+      const Eigen::Vector2f corner = mid.head<2>() + turned(sx * half.x(), sy * half.y());
+      for (const float sz : {-1.0f, 1.0f}) box_px.push_back(project(cam, w, h, {corner.x(), corner.y(), mid.z() + sz * half.z()}).pixel);
+      const Eigen::Vector2f outer = mid.head<2>() + turned(sx * (half.x() + band), sy * (half.y() + band));
+      shadow_px.push_back(project(cam, w, h, {outer.x(), outer.y(), 0.0f}).pixel);
+    }
+  }
+  const std::vector<Eigen::Vector2f> box_hull = hull(box_px), shadow_hull = hull(shadow_px);
+  int changed = 0, stray = 0, in_box = 0;
+  for (int y = 0; y < h; ++y) {
+    for (int x = 0; x < w; ++x) {
+      if (same_rgb(pixel(after, w, x, y), pixel(before, w, x, y))) continue;
+      ++changed;
+      const Eigen::Vector2f p(x + 0.5f, y + 0.5f);
+      const float to_box = distance_to_convex(p, box_hull), to_shadow = distance_to_convex(p, shadow_hull);
+      in_box += to_box == 0.0f;
+      if (std::min(to_box, to_shadow) > 1.5f) ++stray;
+    }
+  }
+  EXPECT_EQ(stray, 0) << "pixels changed away from the box and its shadow (" << changed << " changed)";
+  // The box covers its whole silhouette: nearly every pixel inside the hull changed.
+  float area = 0.0f;
+  for (std::size_t i = 0; i < box_hull.size(); ++i) {
+    const auto& a = box_hull[i];
+    const auto& b = box_hull[(i + 1) % box_hull.size()];
+    area += 0.5f * (a.x() * b.y() - b.x() * a.y());
+  }
+  EXPECT_GT(in_box, static_cast<int>(0.9f * std::abs(area))) << "of " << std::abs(area) << " pixels";
+  // Seen through the box at its centre: no longer the sky or the ground behind it, and bluer
+  // than red (the stone's grey-blue over the near-grey background).
+  const Rgba through = pixel_at(after, cam, w, h, mid);
+  EXPECT_FALSE(same_rgb(through, pixel_at(before, cam, w, h, mid)));
+  EXPECT_GT(int(through[2]) - int(through[0]), 10);
+
+  // The shadow: its middle is on the ground well apart from the box on the screen.
+  const Eigen::Vector3f under(mid.x(), mid.y(), 0.0f);
+  ASSERT_GT(distance_to_convex(project(cam, w, h, under).pixel, box_hull), 5.0f);
+  const Eigen::Vector2f edge_dir = turned(-1.0f, 0.0f);  // towards the footprint's edge along its own -x
+  const Eigen::Vector2f in_band = mid.head<2>() + (half.x() + 0.5f * band) * edge_dir;
+  const Eigen::Vector3f band_point(in_band.x(), in_band.y(), 0.0f);
+  const Rgba core_before = pixel_at(before, cam, w, h, under), core_after = pixel_at(after, cam, w, h, under);
+  const Rgba band_before = pixel_at(before, cam, w, h, band_point), band_after = pixel_at(after, cam, w, h, band_point);
+  for (int k = 0; k < 3; ++k) {
+    EXPECT_LT(core_after[k] + 25, core_before[k]) << "the shadow's middle is dark, channel " << k;
+    EXPECT_LT(band_after[k], band_before[k]) << "the band darkens too, channel " << k;
+    EXPECT_LT(core_after[k], band_after[k]) << "but less than the middle, channel " << k;
+  }
+  std::filesystem::remove(box_path);
+}
+
+// A module inside a box: the box is drawn translucent, after the module and without writing
+// depth, so where the module is, the frame differs from the box alone (the module taken out of
+// the scene) and from the module alone (the obstacle layer left out): it shows, tinted.
+TEST(Renderer, AModuleInsideAnObstacleShowsThroughIt) {
+  context();
+  constexpr int w = 320, h = 240;
+  const Eigen::Vector3d centre(0.0, 0.0, 1.0);
+  auto header = test_header(1);
+  header.obstacles = {box_obstacle(centre, {1.2, 1.2, 1.2}, 0.0)};
+  const std::string path = write_replay("module_inside", header, level_modules({centre}, 1400.0));
+  const Eigen::Vector3f eye(0.0f, -3.0f, 1.8f), target(0.0f, 0.0f, 1.0f);
+  Built both = seen_from(path, eye, target, w, h), module = seen_from(path, eye, target, w, h, false);
+  Scene box = both.scene, ground = module.scene;
+  for (Scene* s : {&box, &ground}) {
+    s->tubes.clear();
+    s->disks.clear();
+    s->spheres.clear();
+    s->shadows.clear();
+  }
+  Renderer r({w, h, AntiAliasing::None});
+  std::vector<std::uint8_t> both_px, module_px, box_px, ground_px;
+  r.draw(both.scene, both_px);
+  r.draw(module.scene, module_px);
+  r.draw(box, box_px);
+  r.draw(ground, ground_px);
+  dump("module_inside", both_px, w, h);
+  int covered = 0, shows = 0, tinted = 0;
+  for (int y = 0; y < h; ++y) {
+    for (int x = 0; x < w; ++x) {
+      if (same_rgb(pixel(module_px, w, x, y), pixel(ground_px, w, x, y))) continue;  // not the module's
+      ++covered;
+      shows += !same_rgb(pixel(both_px, w, x, y), pixel(box_px, w, x, y));
+      tinted += !same_rgb(pixel(both_px, w, x, y), pixel(module_px, w, x, y));
+    }
+  }
+  ASSERT_GT(covered, 200);
+  EXPECT_GT(shows, covered * 9 / 10) << "the module shows through the box";
+  EXPECT_GT(tinted, covered * 9 / 10) << "and the box is drawn over it";
   std::filesystem::remove(path);
 }
 

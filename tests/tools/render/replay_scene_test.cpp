@@ -1,4 +1,4 @@
-// Tests of tools/render/replay_scene: ports, bodies and event flashes read from a real docking replay; replays of NaN, infinities and huge values.
+// Tests of tools/render/replay_scene: ports, bodies and event flashes read from a real docking replay; obstacles and planned paths from the header; replays of NaN, infinities and huge values.
 #include "tools/render/replay_scene.h"
 
 #include <algorithm>
@@ -151,6 +151,12 @@ std::string first_non_finite(const Scene& s) {
       if (bad(b.centre) || !std::isfinite(b.radius_m)) return "sphere";
   for (const LineVertex& l : s.lines)
     if (bad(l.p)) return "line";
+  for (const LineVertex& l : s.ground_shadows)
+    if (bad(l.p)) return "ground shadow";
+  for (const Box& b : s.boxes)
+    if (bad(b.centre) || bad(b.half_size_m) || !std::isfinite(b.yaw_rad)) return "box";
+  for (const Cylinder& c : s.cylinders)
+    if (bad(c.a) || bad(c.b) || !std::isfinite(c.radius_m)) return "cylinder";
   return "";
 }
 
@@ -222,6 +228,28 @@ TEST(ReplayScene, TheCameraFramesOnlyTheModulesItDraws) {
   EXPECT_NEAR(c.target.x(), 1.5f, 1e-4f);
   EXPECT_NEAR(c.target.y(), 0.0f, 1e-4f);
   EXPECT_LT((c.eye - c.target).norm(), 20.0f);  // framed for a few metres, not for 1e38 m
+  std::filesystem::remove(path);
+}
+
+TEST(ReplayScene, TheCameraFramesTheObstaclesButFollowsTheModules) {
+  auto header = testing::test_header(1);
+  engine::ReplayObstacle wall;
+  wall.centre_m = {10.0, 0.0, 1.0};
+  wall.size_m = {0.2, 4.0, 2.0};
+  engine::ReplayObstacle lost = wall;
+  lost.centre_m[0] = -1e6;  // not drawn, not framed
+  header.obstacles = {wall, lost};
+  const std::string path = testing::write_replay("framed", header, testing::level_modules({{0, 0, 1}}, 1400.0));
+  const engine::ReplayReader r(path);
+  const float R = static_cast<float>(assembly::circumradius_m(header.module_edge_m));
+  // From the module's room (x from -R) to the wall's far face (x 10.1): centred between.
+  for (const CameraMode mode : {CameraMode::Fixed, CameraMode::Orbit, CameraMode::Top}) {
+    const Camera c = CameraRig(r, mode, 0.0, r.duration_s(), 320, 240).at(0.0);
+    EXPECT_NEAR(c.target.x(), 0.5f * (10.1f - R), 1e-4f) << static_cast<int>(mode);
+    EXPECT_LT((c.eye - c.target).norm(), 40.0f) << static_cast<int>(mode);
+  }
+  const Camera follow = CameraRig(r, CameraMode::Follow, 0.0, r.duration_s(), 320, 240).at(0.0);
+  EXPECT_LT((follow.target - Eigen::Vector3f(0, 0, 1)).norm(), 1e-5f);
   std::filesystem::remove(path);
 }
 
@@ -300,6 +328,163 @@ TEST(ReplayScene, AHeaderThatCannotBeFramedIsRefusedNotDrawn) {
   const std::string path = testing::write_replay("huge_module", header, testing::level_modules({{0, 0, 1}}, 1400.0));
   const engine::ReplayReader r(path);
   EXPECT_THROW(CameraRig(r, CameraMode::Fixed, 0.0, r.duration_s(), 320, 240), std::invalid_argument);
+  std::filesystem::remove(path);
+}
+
+// A header with a box turned by 90 degrees, a pillar, one obstacle out of the drawable range and
+// one buried under the ground, and the planned paths of body 1 (along +x, 0.1 m every 0.1 s)
+// and body 3 (whose middle point is out of range).
+engine::ReplayHeader field_header() {
+  auto h = testing::test_header(4);
+  engine::ReplayObstacle box;
+  box.centre_m = {2.0, 1.0, 0.5};
+  box.size_m = {0.8, 0.6, 1.0};
+  box.yaw_deg = 450.0;  // one turn and a quarter
+  engine::ReplayObstacle pillar;
+  pillar.shape = engine::ReplayObstacleShape::Cylinder;
+  pillar.centre_m = {-2.0, 0.0, 1.0};
+  pillar.radius_m = 0.3;
+  pillar.height_m = 2.0;
+  engine::ReplayObstacle far = box;
+  far.centre_m[1] = 1e6;
+  engine::ReplayObstacle buried = pillar;
+  buried.centre_m[2] = -5.0;
+  h.obstacles = {box, pillar, far, buried};
+  engine::ReplayPlannedPath along{1, {}, {}};
+  for (int k = 0; k <= 4; ++k) {
+    along.t_s.push_back(k / 10.0);
+    along.points_m.push_back({0.1 * k, 0.0, 1.0});
+  }
+  h.planned_paths = {along, {3, {0.0, 0.1, 0.2, 0.3}, {{{0, 1, 1}}, {{0, 1e6, 1}}, {{0, 1.2, 1}}, {{0, 1.3, 1}}}}};
+  return h;
+}
+
+TEST(ReplayScene, ObstaclesComeFromTheHeaderWithTheirShadows) {
+  const std::string path = testing::write_replay(
+      "obstacles", field_header(), testing::level_modules({{0, 0, 1}, {0.6, 0, 1}, {0, 0.6, 1}, {0.6, 0.6, 1}}, 1400.0));
+  const engine::ReplayReader r(path);
+  const CameraRig rig(r, CameraMode::Fixed, 0.0, r.duration_s(), 320, 240);
+  SceneOptions options;
+  options.legend = true;
+  ReplayScene builder(r, rig, options, 320, 240);
+  Scene s;
+  builder.build(r.duration_s(), s);
+  EXPECT_EQ(first_non_finite(s), "");
+  // The box and the two cylinders (the buried one is hidden by the ground, not left out); not the far one.
+  ASSERT_EQ(s.boxes.size(), 1u);
+  ASSERT_EQ(s.cylinders.size(), 2u);
+  const Box& box = s.boxes[0];
+  EXPECT_EQ(box.centre, Eigen::Vector3f(2.0f, 1.0f, 0.5f));
+  EXPECT_EQ(box.half_size_m, Eigen::Vector3f(0.4f, 0.3f, 0.5f));
+  EXPECT_NEAR(box.yaw_rad, 3.14159265f / 2, 1e-6f);
+  EXPECT_EQ(box.colour, style::kObstacle);
+  EXPECT_LT(style::kObstacle[3], 255);  // translucent
+  EXPECT_EQ(s.cylinders[0].a, Eigen::Vector3f(-2.0f, 0.0f, 0.0f));
+  EXPECT_EQ(s.cylinders[0].b, Eigen::Vector3f(-2.0f, 0.0f, 2.0f));
+  EXPECT_EQ(s.cylinders[0].radius_m, 0.3f);
+  // Shadows of the box and the pillar (none for the buried one): per outline edge a core triangle
+  // and two of the soft band, on the ground.
+  ASSERT_EQ(s.ground_shadows.size(), 9u * (4u + kCylinderSides));
+  for (const LineVertex& v : s.ground_shadows) EXPECT_NEAR(v.p.z(), 0.001f, 1e-6f);
+  // The box's core covers its footprint (turned: 0.6 m along x, 0.8 m along y) and the band
+  // fades to nothing 0.15 m beyond it (half its smaller half extent).
+  float core_x = 0, core_y = 0, band_x = 0, band_y = 0;
+  for (std::size_t i = 0; i < 36; ++i) {
+    const LineVertex& v = s.ground_shadows[i];
+    const Eigen::Vector2f d = (v.p.head<2>() - Eigen::Vector2f(2.0f, 1.0f)).cwiseAbs();
+    EXPECT_EQ(v.colour[0] + v.colour[1] + v.colour[2], 0);
+    if (v.colour[3] == style::kObstacleShadow[3]) {
+      core_x = std::max(core_x, d.x());
+      core_y = std::max(core_y, d.y());
+    } else {
+      EXPECT_EQ(v.colour[3], 0);
+      band_x = std::max(band_x, d.x());
+      band_y = std::max(band_y, d.y());
+    }
+  }
+  EXPECT_NEAR(core_x, 0.3f, 1e-5f);
+  EXPECT_NEAR(core_y, 0.4f, 1e-5f);
+  EXPECT_NEAR(band_x, 0.45f, 1e-5f);
+  EXPECT_NEAR(band_y, 0.55f, 1e-5f);
+  // The legend names them; without the layer, none of it.
+  EXPECT_TRUE(std::any_of(s.labels.begin(), s.labels.end(), [](const Label& l) { return l.text == "obstacle (translucent)"; }));
+  options.obstacles = false;
+  ReplayScene without(r, rig, options, 320, 240);
+  without.build(r.duration_s(), s);
+  EXPECT_TRUE(s.boxes.empty() && s.cylinders.empty() && s.ground_shadows.empty());
+  EXPECT_FALSE(std::any_of(s.labels.begin(), s.labels.end(), [](const Label& l) { return l.text == "obstacle (translucent)"; }));
+  std::filesystem::remove(path);
+
+  // Sizes float32 cannot tell from zero, and the largest drawn: every number of the scene finite.
+  auto odd = testing::test_header(1);
+  engine::ReplayObstacle speck, slab, wire;
+  speck.size_m = {1e-300, 1e-300, 1e-300};
+  slab.size_m = {1e5, 1e5, 1e-40};
+  slab.yaw_deg = -1e300;
+  wire.shape = engine::ReplayObstacleShape::Cylinder;
+  wire.radius_m = 1e-300;
+  wire.height_m = 1e5;
+  odd.obstacles = {speck, slab, wire};
+  const std::string odd_path = testing::write_replay("odd_obstacles", odd, testing::level_modules({{0, 0, 1}}, 1400.0));
+  const engine::ReplayReader odd_replay(odd_path);
+  for (const CameraMode mode : {CameraMode::Fixed, CameraMode::Top}) {
+    const CameraRig odd_rig(odd_replay, mode, 0.0, odd_replay.duration_s(), 320, 240);
+    ReplayScene odd_builder(odd_replay, odd_rig, {}, 320, 240);
+    odd_builder.build(odd_replay.duration_s(), s);
+    EXPECT_EQ(first_non_finite(s), "");
+    EXPECT_EQ(s.boxes.size(), 2u);
+    EXPECT_EQ(s.cylinders.size(), 1u);
+  }
+  std::filesystem::remove(odd_path);
+}
+
+TEST(ReplayScene, PlannedPathsAreStrongAheadOfTheFrameAndFaintBehind) {
+  const std::string path = testing::write_replay(
+      "paths", field_header(), testing::level_modules({{0, 0, 1}, {0.6, 0, 1}, {0, 0.6, 1}, {0.6, 0.6, 1}}, 1400.0));
+  const engine::ReplayReader r(path);
+  const CameraRig rig(r, CameraMode::Fixed, 0.0, r.duration_s(), 320, 240);
+  SceneOptions options;
+  options.flashes = false;
+  ReplayScene with(r, rig, options, 320, 240);
+  options.planned_paths = false;
+  ReplayScene without(r, rig, options, 320, 240);
+  Scene a, b;
+  with.build(0.25, a);
+  without.build(0.25, b);
+  // The paths' lines come after the grid's and the trails': body 1's four segments, the one at
+  // 0.25 s split in two; body 3's one segment between two drawn points, split too.
+  ASSERT_EQ(a.lines.size(), b.lines.size() + 2u * (5u + 2u));
+  const std::vector<LineVertex> lines(a.lines.begin() + static_cast<std::ptrdiff_t>(b.lines.size()), a.lines.end());
+  Rgba behind = style::body_colour(1), ahead = style::body_colour(1);
+  behind[3] = style::kPathBehindAlpha;
+  ahead[3] = style::kPathAheadAlpha;
+  const std::vector<std::pair<float, Rgba>> want = {{0.0f, behind}, {0.1f, behind},  {0.1f, behind},  {0.2f, behind},
+                                                    {0.2f, behind}, {0.25f, behind}, {0.25f, ahead},  {0.3f, ahead},
+                                                    {0.3f, ahead},  {0.4f, ahead}};
+  for (std::size_t i = 0; i < want.size(); ++i) {
+    EXPECT_NEAR(lines[i].p.x(), want[i].first, 1e-6f) << i;
+    EXPECT_EQ(lines[i].p.y(), 0.0f) << i;
+    EXPECT_EQ(lines[i].colour, want[i].second) << i;
+  }
+  // Body 3: only from 1.2 m to 1.3 m (the point at 1e6 m has no segment), split at 0.25 s.
+  EXPECT_EQ(lines[10].p, Eigen::Vector3f(0, 1.2f, 1));
+  EXPECT_NEAR(lines[11].p.y(), 1.25f, 1e-6f);
+  EXPECT_EQ(lines[11].colour[3], style::kPathBehindAlpha);
+  EXPECT_EQ(lines[12].colour[3], style::kPathAheadAlpha);
+  EXPECT_EQ(lines[13].p, Eigen::Vector3f(0, 1.3f, 1));
+  EXPECT_EQ(lines[10].colour, [] {
+    Rgba c = style::body_colour(3);
+    c[3] = style::kPathBehindAlpha;
+    return c;
+  }());
+  EXPECT_EQ(first_non_finite(a), "");
+  // At the start all of it is ahead; past its end all behind.
+  with.build(0.0, a);
+  without.build(0.0, b);
+  for (std::size_t i = b.lines.size(); i < a.lines.size(); ++i) EXPECT_EQ(a.lines[i].colour[3], style::kPathAheadAlpha);
+  with.build(r.duration_s() + 1.0, a);
+  without.build(r.duration_s() + 1.0, b);
+  for (std::size_t i = b.lines.size(); i < a.lines.size(); ++i) EXPECT_EQ(a.lines[i].colour[3], style::kPathBehindAlpha);
   std::filesystem::remove(path);
 }
 

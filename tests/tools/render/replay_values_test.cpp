@@ -131,5 +131,43 @@ TEST(ReplayValues, HeadersWhoseSizesCannotBeFramedAreNamed) {
   }
 }
 
+TEST(ReplayValues, ObstaclesAndPathPointsAreDrawnWithinTheDrawableRange) {
+  EXPECT_TRUE(point_drawn({1e5, -1e5, 0.0}));
+  EXPECT_FALSE(point_drawn({1.01e5, 0.0, 0.0}));
+  EXPECT_FALSE(point_drawn({0.0, kNaN, 0.0}));
+  EXPECT_FALSE(point_drawn({0.0, 0.0, -kInf}));
+  engine::ReplayObstacle box;
+  box.size_m = {2.0, 1.0, 3.0};
+  EXPECT_TRUE(obstacle_drawn(box));
+  box.yaw_deg = 1e300;  // finite: drawn, turned by what it comes to modulo a turn
+  EXPECT_TRUE(obstacle_drawn(box));
+  box.size_m[1] = 1e300;
+  EXPECT_FALSE(obstacle_drawn(box));
+  engine::ReplayObstacle pillar;
+  pillar.shape = engine::ReplayObstacleShape::Cylinder;
+  pillar.size_m = {1e300, 1e300, 1e300};  // a box's field: not a cylinder's
+  EXPECT_TRUE(obstacle_drawn(pillar));
+  pillar.height_m = 2e5;
+  EXPECT_FALSE(obstacle_drawn(pillar));
+  pillar.height_m = 2.0;
+  pillar.centre_m[0] = -2e5;
+  EXPECT_FALSE(obstacle_drawn(pillar));
+}
+
+TEST(ReplayValues, AnObstaclesWorldBoxHoldsItTurned) {
+  engine::ReplayObstacle box;
+  box.size_m = {2.0, 1.0, 3.0};
+  box.yaw_deg = 90.0;
+  EXPECT_TRUE(obstacle_half_extent(box).isApprox(Eigen::Vector3f(0.5f, 1.0f, 1.5f), 1e-6f));
+  box.yaw_deg = 45.0 + 360.0;
+  const float d = static_cast<float>(1.5 / std::sqrt(2.0));  // (1 + 0.5) / sqrt 2 on each horizontal axis
+  EXPECT_TRUE(obstacle_half_extent(box).isApprox(Eigen::Vector3f(d, d, 1.5f), 1e-6f));
+  engine::ReplayObstacle pillar;
+  pillar.shape = engine::ReplayObstacleShape::Cylinder;
+  pillar.radius_m = 0.3;
+  pillar.height_m = 4.0;
+  EXPECT_EQ(obstacle_half_extent(pillar), Eigen::Vector3f(0.3f, 0.3f, 2.0f));
+}
+
 }  // namespace
 }  // namespace ftasim::render
