@@ -156,7 +156,7 @@ void Simulation::arm_fault(const scenario::FaultSpec& f) {
   RandomStream rng(scenario_.sim.seed, RandomPurpose::Faults, state_.fault_draws);
   PendingFault p;
   p.t_s = f.random_time ? rng.uniform(f.from_s, f.to_s) : f.t_s;
-  const int total = 4 * static_cast<int>(assembly::modules_in_level(scenario_.assembly.level));
+  const int total = 4 * model_.module_count;  // the target's rotors, then the spares'
   switch (f.pick) {
     case scenario::FaultPick::Rotors: p.rotors.assign(f.rotors.begin(), f.rotors.end()); break;
     case scenario::FaultPick::ModuleRotor: p.rotors = {4 * f.module + f.k}; break;
@@ -705,7 +705,8 @@ void Simulation::find_docking_candidates() {
   for (std::size_t bi = 0; bi < model_.bodies.size(); ++bi)
     if (state_.bodies[bi].phase != BodyPhase::Crashed)
       for (const assembly::ModuleId m : model_.bodies[bi].model.modules)
-        body_of_module[static_cast<std::size_t>(m.value)] = static_cast<int>(bi);
+        if (m.value < static_cast<std::int32_t>(body_of_module.size()))  // a spare (beyond the target) docks nowhere
+          body_of_module[static_cast<std::size_t>(m.value)] = static_cast<int>(bi);
   std::set<std::pair<int, int>> pairs;
   for (const assembly::Port& port : assembly::assembly_ports(target)) {
     const int a = body_of_module[static_cast<std::size_t>(port.module_a.value)];
@@ -1155,8 +1156,13 @@ void Simulation::restore(std::string_view body) {
 }
 
 bool Simulation::assembled() const {
-  return model_.bodies.size() == 1 &&
-         static_cast<std::int64_t>(model_.bodies[0].model.modules.size()) == assembly::modules_in_level(scenario_.assembly.level);
+  // One body holds the whole target (spares never dock, so its modules are the target's); the
+  // spares left over are bodies of their own.
+  const std::int64_t target = assembly::modules_in_level(scenario_.assembly.level);
+  for (std::size_t bi = 0; bi < model_.bodies.size(); ++bi)
+    if (static_cast<std::int64_t>(model_.bodies[bi].model.modules.size()) == target)
+      return true;
+  return false;
 }
 
 Simulation::SlotErrors Simulation::slot_errors() const {
@@ -1170,6 +1176,7 @@ Simulation::SlotErrors Simulation::slot_errors() const {
   const BodyDesign& r = model_.bodies[ref];
   const BodyState& rs = state_.motion[ref];
   const double unit_m = assembly::module_geometry(scenario_.module).submodule_circumradius_m;
+  const auto spare_from = static_cast<std::int32_t>(assembly::modules_in_level(target));
   const assembly::LatticePoint ref_centre = assembly::group_centre_lattice(r.model.level, r.model.first_module, target);
   const Eigen::Vector3d ref_G = body_position_W(static_cast<int>(ref));
   for (std::size_t bi = 0; bi < model_.bodies.size(); ++bi) {
@@ -1177,6 +1184,7 @@ Simulation::SlotErrors Simulation::slot_errors() const {
     const BodyState& s = state_.motion[bi];
     const double attitude_deg = rs.q_WB.angularDistance(s.q_WB) * 180.0 / std::numbers::pi;
     for (std::size_t i = 0; i < b.model.modules.size(); ++i) {
+      if (b.model.modules[i].value >= spare_from) continue;  // a spare has no slot
       const assembly::LatticePoint slot = assembly::module_centre_lattice(b.model.modules[i], target);
       const Eigen::Vector3d slot_W = ref_G + rs.q_WB * (slot.position(unit_m) - ref_centre.position(unit_m));
       const Eigen::Vector3d at_W = s.com_W + s.q_WB * b.model.module_centres_B[i];

@@ -1,15 +1,18 @@
-# Sixteen scattered Tetracopters assemble themselves into a 2-assembly although two of them have a
-# weak rotor: each one's top rotor gives half its thrust (known from the start). The planner
-# places those two where the finished assembly and every 1-assembly on the way keep the most
-# control margin (fault-aware assignment), then flies them all in as in self_assembly_level2.yaml.
+# Seventeen scattered Tetracopters, one more than a 2-assembly needs, assemble themselves into one
+# although two of them have a weak rotor: each one's top rotor gives half its thrust (known from
+# the start). The planner leaves one module out as a spare, a faulty one where that keeps more
+# control margin, and places the rest where the finished assembly and every 1-assembly on the way
+# keep the most (fault-aware assignment); then all fly in as in self_assembly_level2.yaml. The
+# spare stays where it rests.
 format: ftasim/1
-description: "Sixteen scattered Tetracopters, two with a rotor at half thrust, assemble themselves into a 2-assembly."
+description: "Seventeen scattered Tetracopters, two with a rotor at half thrust, assemble a 2-assembly and leave a spare."
 
 assembly:
   level: 2
   goal: {position_m: [0, 0, 3.5], yaw_deg: 0}
 
 scatter:
+  count: 17  # one spare
   box: {min_m: [-5, -5, 0], max_m: [5, 5, 0]}
   min_separation_m: 1.0
   faulty:

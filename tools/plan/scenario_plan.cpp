@@ -109,14 +109,12 @@ PlannedScenario plan_scenario(const scenario::Scenario& given) {
   if (!out.plan.planned) return out;
   for (std::size_t c = 0; c < s.initial.size(); ++c)
     if (!s.initial[c].faults.empty() && out.plan.slot_of_candidate[c] < 0) ++out.spares_used;
+  // The modules the plan leaves out are spares: ids after the target's, in the order listed; each
+  // stays where it is (resting, or holding its place in the air), its place reserved by the plan.
+  std::vector<int> module_of(s.initial.size());
+  int next_spare = 1 << (2 * s.assembly.level);
   for (std::size_t c = 0; c < s.initial.size(); ++c)
-    if (out.plan.slot_of_candidate[c] < 0) {
-      out.plan.planned = false;
-      out.plan.why = fmt::format("initial[{}] is a spare: the plan leaves it out, and a flight with spares is not yet supported "
-                                 "(list exactly {} modules)",
-                                 c, 1 << (2 * s.assembly.level));
-      return out;
-    }
+    module_of[c] = out.plan.slot_of_candidate[c] >= 0 ? out.plan.slot_of_candidate[c] : next_spare++;
   scenario::Scenario f = s;
   f.assembly.goal.reset();
   f.planning = scenario::PlanningSpec{};
@@ -128,7 +126,7 @@ PlannedScenario plan_scenario(const scenario::Scenario& given) {
       scenario::FaultSpec fs;
       fs.t_s = 0.0;
       fs.pick = scenario::FaultPick::ModuleRotor;
-      fs.module = out.plan.slot_of_candidate[c];
+      fs.module = module_of[c];
       fs.k = k.k;
       fs.mode = k.mode;
       fs.factor = k.factor;
@@ -137,10 +135,10 @@ PlannedScenario plan_scenario(const scenario::Scenario& given) {
     }
     b.faults.clear();
     b.free_slot = false;
-    b.first_module = out.plan.slot_of_candidate[c];
-    b.path = scenario::Path::Spline;
+    b.first_module = module_of[c];
     b.guidance = scenario::Guidance::Position;
     b.waypoints = out.plan.scripts[c];
+    b.path = b.waypoints.empty() ? scenario::Path::Steps : scenario::Path::Spline;  // a spare holds its start
   }
   out.scripted = std::move(f);
   return out;

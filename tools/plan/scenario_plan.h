@@ -27,8 +27,9 @@ struct PlannedScenario {
 // std::runtime_error when they do not fit.
 std::vector<scenario::InitialBody> scatter_modules(const scenario::Scenario& s);
 
-// Plans the scenario (which has assembly.goal; a scatter is drawn first). When the plan needs what a flight cannot do yet
-// (spares), plan.planned is false and plan.why says so.
+// Plans the scenario (which has assembly.goal; a scatter is drawn first). The scripted scenario
+// gives the modules the plan leaves out (spares) the ids after the target's, in the order
+// listed, and no waypoints: each stays where it started.
 PlannedScenario plan_scenario(const scenario::Scenario& s);
 
 // plan.json: the assignment with its costs, the schedule, every flight's timed knots with its

@@ -237,7 +237,9 @@ void read_assembly(MapReader& m, AssemblySpec& a) {
 // cover by more than half is refused here rather than failing at some seeds only.
 void read_scatter(MapReader& m, ScatterSpec& sc, int level, const assembly::ModuleSpec& module) {
   sc.count = modules_in(level);
-  m.read("count", sc.count, modules_in(level), 4 * modules_in(level) + 64, "at least the target's modules");
+  // The replay holds 4^kMaxLevel modules at most: spares count too.
+  m.read("count", sc.count, modules_in(level), std::min(4 * modules_in(level) + 64, modules_in(kMaxLevel)),
+         "at least the target's modules");
   std::optional<Value> box = m.get("box");
   m.read("min_separation_m", sc.min_separation_m, ranges::kSeparation);
   m.read("on_ground", sc.on_ground, {{"true", true}, {"false", false}});
@@ -426,8 +428,13 @@ std::vector<InitialBody> read_initial(MapReader& root, const assembly::ModuleSpe
     return {whole};
   }
   const std::vector<Value> items = list->items();
+  if (static_cast<int>(items.size()) > modules_in(kMaxLevel))  // spares count too: the replay holds 4^kMaxLevel modules
+    list->fail(fmt::format("{} bodies; at most {} modules, spares included, may fly", items.size(), modules_in(kMaxLevel)));
   // With a goal every entry is one module, and there may be more than the target needs (spares).
-  const int total = goal ? std::max(modules_in(assembly_level), static_cast<int>(items.size())) : modules_in(assembly_level);
+  // Without one, spares may be listed too: single modules with the ids after the target's
+  // (4^level on, as a plan writes the modules it leaves out), each once.
+  const int target = modules_in(assembly_level);
+  const int total = std::max(target, goal ? static_cast<int>(items.size()) : target + static_cast<int>(items.size()));
   std::vector<int> owner(static_cast<std::size_t>(total), -1);  // which body holds each module
   std::vector<InitialBody> bodies;
   for (std::size_t i = 0; i < items.size(); ++i) {
@@ -441,7 +448,8 @@ std::vector<InitialBody> read_initial(MapReader& root, const assembly::ModuleSpe
         body.free_slot = true;
         body.first_module = -1;
       } else {
-        body.first_module = static_cast<int>(first->integer(0, total - 1, goal ? "the modules' count less one" : module_count_note(assembly_level)));
+        body.first_module = static_cast<int>(first->integer(
+            0, total - 1, goal ? "the modules' count less one" : module_count_note(assembly_level) + ", then the spares' ids"));
       }
     }
     const std::optional<Value> position = m.get("position_m");
@@ -469,6 +477,9 @@ std::vector<InitialBody> read_initial(MapReader& root, const assembly::ModuleSpe
       places.push_back(m.place("position_m"));
       continue;
     }
+    if (body.first_module >= target && body.level != 0)
+      m.expected("level", fmt::format("0: module {} is beyond the target's modules 0..{}, so it is a spare, a single module",
+                                      body.first_module, target - 1));
     if (body.first_module % size != 0)  // aligned and below total, so the whole block fits
       m.expected("first_module", fmt::format("a multiple of {} (a level-{} body starts at a multiple of 4^{})",
                                              size, body.level, body.level));
@@ -496,11 +507,23 @@ std::vector<InitialBody> read_initial(MapReader& root, const assembly::ModuleSpe
                              modules_in(assembly_level), items.size()));
     return bodies;  // the planner gives the free ones the ids nobody took
   }
-  for (int id = 0; id < total; ++id)
+  for (int id = 0; id < target; ++id)
     if (owner[static_cast<std::size_t>(id)] < 0)
       list->fail(fmt::format("module {} is in no initial body "
                              "(every module of the level-{} assembly, 0..{}, must be in one)",
-                             id, assembly_level, total - 1));
+                             id, assembly_level, target - 1));
+  // The spares' ids follow the target's without a gap.
+  int spares = 0;
+  while (target + spares < total && owner[static_cast<std::size_t>(target + spares)] >= 0) ++spares;
+  if (target + spares > modules_in(kMaxLevel))
+    list->fail(fmt::format("{} modules with the spares; at most {} may fly (the replay holds that many)", target + spares,
+                           modules_in(kMaxLevel)));
+  for (int id = target + spares; id < total; ++id)
+    if (owner[static_cast<std::size_t>(id)] >= 0)
+      MapReader(items[static_cast<std::size_t>(owner[static_cast<std::size_t>(id)])])
+          .fail("first_module", fmt::format("spare module {} after module {}: the spares' ids follow the target's ({}..) "
+                                            "without a gap, so module {} is missing",
+                                            id, target + spares - 1, target, target + spares));
   return bodies;
 }
 
@@ -537,11 +560,12 @@ std::vector<Payload> read_payloads(MapReader& root, int assembly_level) {
 constexpr Range kFaultTime{0.0, 1e9, "s"};
 constexpr Range kFaultDelay{0.0, 1e6, "s", true};
 
-std::vector<FaultSpec> read_faults(MapReader& root, const assembly::ModuleSpec& module, int assembly_level) {
+// `spares`: modules listed beyond the target (initial), whose rotors follow the target's.
+std::vector<FaultSpec> read_faults(MapReader& root, const assembly::ModuleSpec& module, int assembly_level, int spares) {
   std::vector<FaultSpec> faults;
   const std::optional<Value> list = root.get("faults");
   if (!list) return faults;
-  const int modules = modules_in(assembly_level), rotors = 4 * modules;
+  const int modules = modules_in(assembly_level) + spares, rotors = 4 * modules;
   for (const Value& item : list->items()) {
     MapReader m(item);
     // Every key looked up first, so that a misspelling is reported before a rule across keys.
@@ -570,7 +594,10 @@ std::vector<FaultSpec> read_faults(MapReader& root, const assembly::ModuleSpec& 
     if (picks == 0) m.require("rotors");
     if (picks > 1)
       m.fail(random ? "random" : "module", "give one of rotors, module (with k for one of its rotors) and random");
-    const std::string rotor_note = fmt::format("a level-{} assembly has {} rotors, 4 per module", assembly_level, rotors);
+    const std::string rotor_note =
+        spares == 0 ? fmt::format("a level-{} assembly has {} rotors, 4 per module", assembly_level, rotors)
+                    : fmt::format("a level-{} assembly and {} spare{} have {} rotors, 4 per module", assembly_level, spares,
+                                  spares == 1 ? "" : "s", rotors);
     if (flat) {
       f.pick = FaultPick::Rotors;
       const std::vector<Value> ids = flat->items();
@@ -582,7 +609,8 @@ std::vector<FaultSpec> read_faults(MapReader& root, const assembly::ModuleSpec& 
         f.rotors.push_back(r);
       }
     } else if (module_key) {
-      f.module = static_cast<int>(module_key->integer(0, modules - 1, module_count_note(assembly_level)));
+      f.module = static_cast<int>(module_key->integer(
+          0, modules - 1, spares == 0 ? module_count_note(assembly_level) : module_count_note(assembly_level) + ", then the spares"));
       f.pick = k ? FaultPick::ModuleRotor : FaultPick::Module;
       if (k) f.k = static_cast<int>(k->integer(0, 3, "a module has rotors 0..3"));
     } else if (random) {
@@ -780,7 +808,10 @@ Scenario read_root(const YAML::Node& root_node, const std::string& file) {
   // A self-assembly's module ids are the planner's: payloads and faults by module id do not
   // apply to it.
   s.payloads = read_payloads(root, s.assembly.level);
-  s.faults = read_faults(root, s.module, s.assembly.level);
+  int spares = 0;  // a scripted scenario's modules beyond the target (a goal's are the planner's)
+  if (!s.assembly.goal)
+    for (const InitialBody& b : s.initial) spares += b.first_module >= modules_in(s.assembly.level) ? 1 : 0;
+  s.faults = read_faults(root, s.module, s.assembly.level, spares);
   if (s.assembly.goal)
     for (const auto& [key, given] : {std::pair{"payloads", !s.payloads.empty()}, std::pair{"faults", !s.faults.empty()}})
       if (given)
@@ -791,6 +822,10 @@ Scenario read_root(const YAML::Node& root_node, const std::string& file) {
     root.fail("planning", "the planner's settings need assembly.goal (a self-assembly)");
   root.section("planning", [&](MapReader& m) { read_planning(m, s.planning, s.docking); });
   root.section("sim", [&](MapReader& m) { read_sim(m, s.sim, file, s.assembly.level); });
+  if (spares > 0 && !s.sim.rotor_commands.empty())
+    root.fail("sim", fmt::format("sim.rotor_commands gives the target's {} rotors; with {} spare module{} listed in "
+                                 "`initial` there are more: fly spares with the controller",
+                                 4 * modules_in(s.assembly.level), spares, spares == 1 ? "" : "s"));
   root.section("outputs", [&](MapReader& m) { read_outputs(m, s.outputs); });
   root.finish();
   // Whether an LQR exists depends on the weights and on each body together (a spread of about

@@ -158,10 +158,26 @@ TEST(Scatter, DrawsItsModulesFromTheSeedApartInTheBoxAndRestingOnTheGround) {
   EXPECT_EQ(scatter_modules(s), a);  // the same seed, the same field
   s.sim.seed = 2;
   EXPECT_NE(scatter_modules(s), a);
-  // Planned and scripted: 16 slots, two spares left out, which a flight refuses for now.
+  // Planned and scripted: 16 slots; the two spares left out get ids 16 and 17 in the order drawn
+  // and stay where they rest; the scripted scenario reads back the same.
   const PlannedScenario p = plan_scenario(s);
-  EXPECT_FALSE(p.plan.planned);
-  EXPECT_NE(p.plan.why.find("is a spare"), std::string::npos) << p.plan.why;
+  ASSERT_TRUE(p.plan.planned) << p.plan.why;
+  const std::vector<scenario::InitialBody> drawn = scatter_modules(s);  // seed 2's
+  std::vector<int> spares;
+  for (std::size_t c = 0; c < p.scripted.initial.size(); ++c) {
+    const scenario::InitialBody& b = p.scripted.initial[c];
+    if (p.plan.slot_of_candidate[c] >= 0) {
+      EXPECT_EQ(b.first_module, p.plan.slot_of_candidate[c]);
+      continue;
+    }
+    spares.push_back(b.first_module);
+    EXPECT_TRUE(b.waypoints.empty());
+    EXPECT_EQ(b.position_m, drawn[c].position_m);
+  }
+  EXPECT_EQ(spares, (std::vector<int>{16, 17}));
+  EXPECT_EQ(p.spares_used, 0);  // no module has a fault: none was replaced
+  scenario::Scenario again = scenario::parse_scenario(scenario::resolved_yaml(p.scripted), p.scripted.source);
+  EXPECT_EQ(again, p.scripted);
 }
 
 TEST(Scatter, AScatteredLevelTwoSelfAssemblyFliesToCompletion) {
@@ -270,6 +286,48 @@ TEST(ScenarioPlan, AmongPillarsTheTransfersGoRoundWhatTheStraightLineWouldStrike
   ASSERT_TRUE(sim.assembled_at_s().has_value());
   EXPECT_LT(std::abs(*sim.assembled_at_s() - p.plan.predicted_assembly_time_s), 0.1 * p.plan.predicted_assembly_time_s)
       << *sim.assembled_at_s() << " s flown, " << p.plan.predicted_assembly_time_s << " s predicted";
+}
+
+}  // namespace
+}  // namespace ftasim::plan
+
+namespace ftasim::plan {
+namespace {
+
+// The faults scenario lists one module more than the target: the plan leaves one out (a faulty
+// one: spares_used 1), which stays resting where it was while the other sixteen assemble; its
+// known fault goes with it, on its own rotors (module 16's); the target counts its sixteen.
+TEST(ScenarioPlan, ASpareStaysWhereItRestsWhileTheOthersAssemble) {
+  const scenario::Scenario s =
+      scenario::load_scenario(std::string(FTASIM_SOURCE_DIR) + "/scenarios/self_assembly_level2_faults.yaml");
+  const PlannedScenario p = plan_scenario(s);
+  ASSERT_TRUE(p.plan.planned) << p.plan.why;
+  ASSERT_EQ(p.scripted.initial.size(), 17u);
+  std::size_t spare = 17;
+  for (std::size_t c = 0; c < 17; ++c)
+    if (p.scripted.initial[c].first_module == 16) spare = c;
+  ASSERT_LT(spare, 17u);
+  EXPECT_LT(p.plan.slot_of_candidate[spare], 0);
+  EXPECT_EQ(p.spares_used, 1);
+  EXPECT_LT(spare, 2u) << "the spare is one of the two faulty modules (drawn first)";
+  int on_spare = 0;
+  for (const scenario::FaultSpec& f : p.scripted.faults) on_spare += f.module == 16 ? 1 : 0;
+  EXPECT_EQ(on_spare, 1);
+  engine::Simulation sim(p.scripted);
+  const Eigen::Vector3d start = sim.body_state(static_cast<int>(spare)).com_W;
+  while (!sim.finished()) sim.step();
+  EXPECT_EQ(sim.status(), engine::RunStatus::Ok);
+  EXPECT_EQ(sim.collisions(), 0);
+  ASSERT_TRUE(sim.assembled());
+  EXPECT_EQ(sim.body_count(), 2);
+  EXPECT_EQ(sim.slot_errors().modules_in_slot, 16);
+  EXPECT_EQ(sim.bodies_landed(), 1);
+  // The spare, a body of its own to the end, never left the ground.
+  for (int b = 0; b < sim.body_count(); ++b)
+    if (sim.body(b).model.modules.size() == 1) {
+      EXPECT_EQ(sim.body(b).model.modules[0].value, 16);
+      EXPECT_LT((sim.body_state(b).com_W - start).norm(), 0.01);
+    }
 }
 
 }  // namespace

@@ -549,7 +549,31 @@ TEST(ScenarioLoader, InitialBodyLevelAndFirstModule) {
   EXPECT_EQ(error_of(kHead + "assembly: {level: 2}\ninitial:\n  - level: 1\n    first_module: 6\n"),
             "x.yaml:5:5: initial[0].first_module: expected a multiple of 4 (a level-1 body starts at a multiple of 4^1), got 6");
   EXPECT_EQ(error_of(kHead + "assembly: {level: 2}\ninitial:\n  - level: 1\n    first_module: 16\n"),
-            "x.yaml:5:5: initial[0].first_module: expected an integer from 0 to 15 (a level-2 assembly has 16 modules), got 16");
+            "x.yaml:4:5: initial[0].level: expected 0: module 16 is beyond the target's modules 0..15, so it is a spare, a "
+            "single module, got 1");
+  EXPECT_EQ(error_of(kHead + "assembly: {level: 2}\ninitial:\n  - level: 1\n    first_module: 40\n"),
+            "x.yaml:5:5: initial[0].first_module: expected an integer from 0 to 16 (a level-2 assembly has 16 modules, then the "
+            "spares' ids), got 40");
+}
+
+// Spares in a scripted scenario (as a plan writes the modules it leaves out): single modules with
+// the ids after the target's, each once, without a gap; their rotors follow the target's.
+TEST(ScenarioLoader, SparesFollowTheTargetsModules) {
+  const std::string bodies = "assembly: {level: 1}\ninitial:\n  - {level: 1}\n";
+  const Scenario s = parse_scenario(kHead + bodies + "  - {first_module: 4, position_m: [3, 0, 1]}\n  - {first_module: 5, position_m: [-3, 0, 1]}\n"
+                                                     "faults:\n  - {t_s: 1, module: 5, k: 2, mode: off}\n  - {t_s: 1, rotors: [23]}\n",
+                                    "x.yaml");
+  ASSERT_EQ(s.initial.size(), 3u);
+  EXPECT_EQ(s.initial[2].first_module, 5);
+  EXPECT_EQ(s.faults[1].rotors, std::vector<int>{23});
+  EXPECT_EQ(error_of(kHead + bodies + "  - {first_module: 5, position_m: [3, 0, 1]}\n"),
+            "x.yaml:5:6: initial[1].first_module: spare module 5 after module 3: the spares' ids follow the target's (4..) "
+            "without a gap, so module 4 is missing");
+  EXPECT_NE(error_of(kHead + bodies + "  - {first_module: 4, position_m: [3, 0, 1]}\nfaults:\n  - {t_s: 1, rotors: [20]}\n")
+                .find("expected an integer from 0 to 19 (a level-1 assembly and 1 spare have 20 rotors, 4 per module)"),
+            std::string::npos);
+  EXPECT_EQ(error_of(kHead + bodies + "  - {first_module: 4, position_m: [3, 0, 1]}\n  - {first_module: 4, position_m: [-3, 0, 1]}\n"),
+            "x.yaml:6:6: initial[2].first_module: module 4 already belongs to initial[1]");
 }
 
 TEST(ScenarioLoader, InitialBodiesMustNotShareModules) {
