@@ -22,6 +22,7 @@ constexpr double kInf = std::numeric_limits<double>::infinity();
 constexpr double kHold_s = 0.2;      // every stop between two flights lasts at least this
 constexpr double kSettle_s = 1.0;    // a body that just arrived or formed waits this long before it moves on
 constexpr double kDockGap_s = 2.0;   // between the starts of two final approaches into one group
+constexpr int kMaxApproachWaits = 16;  // a final approach waits for at most this many bodies passing
 constexpr double kLiftMargin_m = 0.3;  // a take-off climbs to this much above the ground clearance
 
 int modules_in(int level) { return 1 << (2 * level); }
@@ -388,7 +389,24 @@ AssemblyPlan plan_assembly(const AssemblyProblem& P) {
         line.t_s = f.t_s;
         line.knots = f.knots;
         line.spline = assembly::FlightSpline(line.t_s, line.knots);
-        const double conflict = first_conflict_s(air, line, q, clearance, f.depart_s, f.arrive_s);
+        double conflict = first_conflict_s(air, line, q, clearance, f.depart_s, f.arrive_s);
+        // Blocked by a body passing (a reservation that ends): it waits at its staging point, as
+        // reserved, until the last that blocks has gone, then flies in; a body parked for good
+        // there (a reservation without end) leaves it no way in.
+        for (int wait = 0; !std::isnan(conflict) && wait < kMaxApproachWaits; ++wait) {
+          const Eigen::Vector3d at = line.spline.at(conflict).value.head<3>();
+          double until = start;
+          for (const int r : air.blocking(at, q.radius_m, clearance, Window{f.depart_s, f.arrive_s, first, size}))
+            until = std::max(until, air.reservations()[static_cast<std::size_t>(r)].end_s);
+          if (!(until < kInf) || !(until > start)) break;
+          start = until + kHold_s;
+          f.depart_s = start;
+          f.arrive_s = start + approach_s;
+          f.t_s = {f.depart_s, f.arrive_s};
+          line.t_s = f.t_s;
+          line.spline = assembly::FlightSpline(line.t_s, line.knots);
+          conflict = first_conflict_s(air, line, q, clearance, f.depart_s, f.arrive_s);
+        }
         if (!std::isnan(conflict))
           return fail(fmt::format("the final approach of modules {} to {} into their slot is blocked at {:.2f} s",
                                   f.body, f.body + sub - 1, conflict));

@@ -24,4 +24,4 @@ obstacles:
   - {shape: cylinder, centre_m: [-2.5, 9, 3.5], radius_m: 0.45, height_m: 7}
 
 sim:
-  duration_s: 70
+  duration_s: 90

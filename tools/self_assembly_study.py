@@ -3,8 +3,8 @@
 
 Flies a self-assembly scenario (default scenarios/self_assembly_level2.yaml, whose `scatter`
 draws another field for every seed) once per seed with `ftasim run --seed N`, and reads each
-run's plan.json (the predicted time), events.jsonl (the merge that completes the target) and
-summary.json (assembled, status). Prints the success rate, the median and worst flown assembly
+run's plan.json (the predicted time) and summary.json (assembled, status, assembly_time_s: the
+merge that completes the target, collisions, retries). Prints the success rate, the median and worst flown assembly
 time, the prediction's error, and writes a figure: the flown times' histogram and flown
 against predicted.
 
@@ -47,16 +47,10 @@ def one_run(ftasim, scenario, seed, work):
         plan = json.load(f)
     with open(os.path.join(out, "summary.json")) as f:
         summary = json.load(f)
-    modules = summary["modules"]
-    completed = None
-    with open(os.path.join(out, "events.jsonl")) as f:
-        for line in f:
-            e = json.loads(line)
-            if e["type"] == "merge" and len(e["modules"]) == modules:
-                completed = e["t"]
     row.update({"status": summary["status"], "assembled": summary["assembled"],
-                "predicted_s": plan["predicted_assembly_time_s"], "flown_s": completed,
-                "captures_failed": summary["captures_failed"]})
+                "predicted_s": plan["predicted_assembly_time_s"], "flown_s": summary["assembly_time_s"],
+                "captures_failed": summary["captures_failed"], "collisions": summary["collisions"],
+                "retries": summary["retries"], "spares_used": summary["spares_used"]})
     return row
 
 
@@ -75,7 +69,9 @@ def main():
         fail(f"--ftasim {a.ftasim}: not an executable (build first: make build)")
     with tempfile.TemporaryDirectory() as work:
         rows = [one_run(a.ftasim, a.scenario, s, work) for s in range(a.first_seed, a.first_seed + a.seeds)]
-    ok = [r for r in rows if r.get("assembled") and r.get("status") == "ok" and r.get("flown_s") is not None]
+    # Success: assembled, ended ok, and no collision on the way.
+    ok = [r for r in rows if r.get("assembled") and r.get("status") == "ok" and r.get("flown_s") is not None
+          and r.get("collisions") == 0]
     print(f"{a.scenario}: {len(ok)} of {len(rows)} seeds assembled ({100.0 * len(ok) / len(rows):.0f} %)")
     if ok:
         flown = [r["flown_s"] for r in ok]
@@ -83,9 +79,11 @@ def main():
         print(f"flown assembly time: median {statistics.median(flown):.2f} s, worst {max(flown):.2f} s, best {min(flown):.2f} s")
         print(f"prediction error: median {100 * statistics.median(err):.1f} %, worst {100 * max(err):.1f} %")
         print(f"wall time per run (plan and flight): median {statistics.median(r['wall_s'] for r in rows):.2f} s")
+    print(f"collisions {sum(r.get('collisions', 0) for r in rows)}, retries {sum(r.get('retries', 0) for r in rows)}, "
+          f"spares used {sum(r.get('spares_used', 0) for r in rows)}")
     for r in rows:
         if r not in ok:
-            print(f"seed {r['seed']}: {r.get('why') or r.get('status')}")
+            print(f"seed {r['seed']}: {r.get('why') or r.get('status')}, {r.get('collisions')} collisions")
     if a.json:
         print(json.dumps(rows))
     if ok and a.out:

@@ -258,34 +258,40 @@ double segment_clearance_m(const Eigen::Vector3d& a, const Eigen::Vector3d& b, c
 // they start to where they end, would strike one (their body's bounding sphere would reach a
 // pillar); the plan's flown curves keep the clearance from every pillar, and the flight
 // assembles with no collision, every module in its slot.
+// Seed 43's field has a final approach whose corridor another body crosses while it waits at its
+// staging point: the approach waits for it to pass (it had no plan before it could).
 TEST(ScenarioPlan, AmongPillarsTheTransfersGoRoundWhatTheStraightLineWouldStrike) {
-  const scenario::Scenario s = scenario::load_scenario(kObstacles);
-  ASSERT_FALSE(s.obstacles.empty());
-  const PlannedScenario p = plan_scenario(s);
-  ASSERT_TRUE(p.plan.planned) << p.plan.why;
-  int transfers = 0, struck = 0;
-  for (const planning::PlannedFlight& f : p.plan.flights) {
-    if (f.kind != planning::FlightKind::Transfer) continue;
-    ++transfers;
-    const double radius = planning::body_radius_m(s.module, f.level);
-    if (segment_clearance_m(f.knots.front().head<3>(), f.knots.back().head<3>(), s.obstacles) < radius) ++struck;
-    // The flown curve through the knots, sampled: never within the clearance of a pillar (the
-    // planner's own check is every 0.05 s on the timed curve; the knots here bound it).
-    for (std::size_t k = 0; k + 1 < f.knots.size(); ++k)
-      EXPECT_GE(segment_clearance_m(f.knots[k].head<3>(), f.knots[k + 1].head<3>(), s.obstacles), radius)
-          << "flight of body " << f.body << " knot " << k;
+  for (const std::uint64_t seed : {1u, 43u}) {
+    SCOPED_TRACE(seed);
+    scenario::Scenario s = scenario::load_scenario(kObstacles);
+    s.sim.seed = seed;
+    ASSERT_FALSE(s.obstacles.empty());
+    const PlannedScenario p = plan_scenario(s);
+    ASSERT_TRUE(p.plan.planned) << p.plan.why;
+    int transfers = 0, struck = 0;
+    for (const planning::PlannedFlight& f : p.plan.flights) {
+      if (f.kind != planning::FlightKind::Transfer) continue;
+      ++transfers;
+      const double radius = planning::body_radius_m(s.module, f.level);
+      if (segment_clearance_m(f.knots.front().head<3>(), f.knots.back().head<3>(), s.obstacles) < radius) ++struck;
+      // The flown curve through the knots, sampled: never within the clearance of a pillar (the
+      // planner's own check is every 0.05 s on the timed curve; the knots here bound it).
+      for (std::size_t k = 0; k + 1 < f.knots.size(); ++k)
+        EXPECT_GE(segment_clearance_m(f.knots[k].head<3>(), f.knots[k + 1].head<3>(), s.obstacles), radius)
+            << "flight of body " << f.body << " knot " << k;
+    }
+    EXPECT_GE(2 * struck, transfers) << struck << " of " << transfers << " straight transfers would strike a pillar";
+    engine::Simulation sim(p.scripted);
+    while (!sim.finished()) sim.step();
+    EXPECT_EQ(sim.status(), engine::RunStatus::Ok);
+    EXPECT_EQ(sim.collisions(), 0);
+    EXPECT_EQ(sim.bodies_crashed(), 0);
+    ASSERT_TRUE(sim.assembled());
+    EXPECT_EQ(sim.slot_errors().modules_in_slot, 16);
+    ASSERT_TRUE(sim.assembled_at_s().has_value());
+    EXPECT_LT(std::abs(*sim.assembled_at_s() - p.plan.predicted_assembly_time_s), 0.1 * p.plan.predicted_assembly_time_s)
+        << *sim.assembled_at_s() << " s flown, " << p.plan.predicted_assembly_time_s << " s predicted";
   }
-  EXPECT_GE(2 * struck, transfers) << struck << " of " << transfers << " straight transfers would strike a pillar";
-  engine::Simulation sim(p.scripted);
-  while (!sim.finished()) sim.step();
-  EXPECT_EQ(sim.status(), engine::RunStatus::Ok);
-  EXPECT_EQ(sim.collisions(), 0);
-  EXPECT_EQ(sim.bodies_crashed(), 0);
-  ASSERT_TRUE(sim.assembled());
-  EXPECT_EQ(sim.slot_errors().modules_in_slot, 16);
-  ASSERT_TRUE(sim.assembled_at_s().has_value());
-  EXPECT_LT(std::abs(*sim.assembled_at_s() - p.plan.predicted_assembly_time_s), 0.1 * p.plan.predicted_assembly_time_s)
-      << *sim.assembled_at_s() << " s flown, " << p.plan.predicted_assembly_time_s << " s predicted";
 }
 
 }  // namespace
