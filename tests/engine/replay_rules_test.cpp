@@ -21,6 +21,7 @@
 
 #include "tests/bound_socket.h"
 #include "tests/engine/replay_parts.h"
+#include "tests/scratch_folder.h"
 
 namespace {
 
@@ -33,19 +34,12 @@ using ftasim::engine::ReplayWriter;
 using ftasim::testing::ReplayParts;
 using nlohmann::json;
 
+// A fresh folder for the running test.
 fs::path scratch() {
-  const auto* info = ::testing::UnitTest::GetInstance()->current_test_info();
-  const fs::path d =
-      fs::temp_directory_path() / (std::string("ftasim_rules_") + info->name() + "_" + std::to_string(::getpid()));
-  fs::remove_all(d);
-  fs::create_directories(d);
-  return d;
+  return ftasim::testing::scratch_folder("rules", ::testing::UnitTest::GetInstance()->current_test_info()->name());
 }
 
-std::string slurp(const fs::path& p) {
-  std::ifstream in(p, std::ios::binary);
-  return {std::istreambuf_iterator<char>(in), std::istreambuf_iterator<char>()};
-}
+std::string slurp(const fs::path& p) { return ftasim::testing::file_contents(p); }
 
 void spit(const fs::path& p, const std::string& bytes) {
   std::ofstream(p, std::ios::binary | std::ios::trunc) << bytes;

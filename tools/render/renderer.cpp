@@ -238,9 +238,10 @@ struct MeshData {
   }
 };
 
-// A unit open cylinder along +z from z = 0 to 1, radius 1 (members are thin: no caps).
-MeshData tube_mesh(int sides) {
-  MeshData m;
+// The side of a unit cylinder along +z from z = 0 to 1, radius 1: `sides` flat faces, each two
+// triangles counter-clockwise seen from outside.
+void add_cylinder_sides(MeshData& m, int sides) {
+  const auto first = static_cast<std::uint16_t>(m.vertices.size() / 6);
   for (int i = 0; i < sides; ++i) {
     const float a = 2.0f * std::numbers::pi_v<float> * static_cast<float>(i) / static_cast<float>(sides);
     const Eigen::Vector3f n(std::cos(a), std::sin(a), 0.0f);
@@ -248,10 +249,16 @@ MeshData tube_mesh(int sides) {
     m.vertex(n + Eigen::Vector3f::UnitZ(), n);
   }
   for (int i = 0; i < sides; ++i) {
-    const auto b0 = static_cast<std::uint16_t>(2 * i), b1 = static_cast<std::uint16_t>(2 * ((i + 1) % sides));
+    const auto b0 = static_cast<std::uint16_t>(first + 2 * i), b1 = static_cast<std::uint16_t>(first + 2 * ((i + 1) % sides));
     m.indices.insert(m.indices.end(), {b0, b1, static_cast<std::uint16_t>(b0 + 1), b1, static_cast<std::uint16_t>(b1 + 1),
                                        static_cast<std::uint16_t>(b0 + 1)});
   }
+}
+
+// A unit open cylinder along +z from z = 0 to 1, radius 1 (members are thin: no caps).
+MeshData tube_mesh(int sides) {
+  MeshData m;
+  add_cylinder_sides(m, sides);
   return m;
 }
 
@@ -259,17 +266,7 @@ MeshData tube_mesh(int sides) {
 // counter-clockwise seen from outside, so that culling can draw its far side before its near one.
 MeshData closed_cylinder_mesh(int sides) {
   MeshData m;
-  for (int i = 0; i < sides; ++i) {
-    const float a = 2.0f * std::numbers::pi_v<float> * static_cast<float>(i) / static_cast<float>(sides);
-    const Eigen::Vector3f n(std::cos(a), std::sin(a), 0.0f);
-    m.vertex(n, n);
-    m.vertex(n + Eigen::Vector3f::UnitZ(), n);
-  }
-  for (int i = 0; i < sides; ++i) {
-    const auto b0 = static_cast<std::uint16_t>(2 * i), b1 = static_cast<std::uint16_t>(2 * ((i + 1) % sides));
-    m.indices.insert(m.indices.end(), {b0, b1, static_cast<std::uint16_t>(b1 + 1), b0, static_cast<std::uint16_t>(b1 + 1),
-                                       static_cast<std::uint16_t>(b0 + 1)});
-  }
+  add_cylinder_sides(m, sides);
   // The end disks: a centre and a rim of their own (their normal is the axis, not the side's).
   for (const float z : {0.0f, 1.0f}) {
     const Eigen::Vector3f normal(0.0f, 0.0f, z > 0.5f ? 1.0f : -1.0f);
