@@ -71,7 +71,7 @@ TEST(SimulationCollisions, AModuleFlownIntoAPillarCrashesAgainstIt) {
 
 // Two modules of different 1-assemblies of a 2-assembly (no port joins them: they are not meant
 // to dock) flown head on into each other: one collision, whatever the bodies do after it.
-TEST(SimulationCollisions, TwoModulesNotMeantToDockCollide) {
+TEST(SimulationCollisions, TwoModulesNotMeantForDockingCollide) {
   scenario::Scenario s;
   s.assembly.level = 2;
   s.initial = {module_flying(0, {-1.5, 0, 2}, {1.5, 0, 2}, 0.5, 4.5), module_flying(4, {1.5, 0, 2}, {-1.5, 0, 2}, 0.5, 4.5)};
