@@ -54,9 +54,7 @@ std::vector<InitialOverlap> initial_overlaps(const scenario::Scenario& scenario,
   std::vector<BodyPenetration> pairs;
   std::vector<ObstaclePenetration> obstacles;
   if (n > 1 || (n > 0 && !scenario.obstacles.empty())) {
-    GroundDef field;
-    field.obstacles = scenario.obstacles;
-    PhysicsWorld world(1.0 / scenario.sim.physics_rate_hz, field);
+    PhysicsWorld world(1.0 / scenario.sim.physics_rate_hz, field_of(scenario));
     for (std::size_t b = 0; b < n; ++b) world.add_body(models[b], states[b], scenario.assembly.representation);
     pairs = world.body_penetrations();  // world indices are the bodies' indices: added in order
     obstacles = world.obstacle_penetrations();
@@ -65,7 +63,10 @@ std::vector<InitialOverlap> initial_overlaps(const scenario::Scenario& scenario,
   for (std::size_t b = 0; b < n; ++b) {
     if (ground[b].depth_m > tolerance_m) out.push_back(ground[b]);
     for (const ObstaclePenetration& o : obstacles)
-      if (o.body == static_cast<int>(b) && o.depth_m > tolerance_m) out.push_back({o.body, kObstacle, o.obstacle, o.depth_m, 0.0});
+      // Not even touching: a flying body that touches an obstacle strikes it (Simulation::sense),
+      // and it does so once its collider, the solid grown by the margin, meets the obstacle.
+      if (o.body == static_cast<int>(b) && o.depth_m + kModuleColliderMargin_m > 0.0)
+        out.push_back({o.body, kObstacle, o.obstacle, o.depth_m + kModuleColliderMargin_m, 0.0});
     for (const BodyPenetration& pair : pairs)
       if (pair.body_b == static_cast<int>(b) && pair.depth_m > tolerance_m)
         out.push_back({pair.body_b, pair.body_a, -1, pair.depth_m, 0.0});

@@ -22,14 +22,17 @@ struct InitialOverlap {
   int body = 0;         // index into Scenario::initial
   int other = kGround;  // an earlier body's index, kGround or kObstacle
   int obstacle = -1;    // kObstacle: index into Scenario::obstacles
-  double depth_m = 0;   // how far the solid tetrahedra go into the ground (below z = 0) or into each other
+  // How far the solid tetrahedra go into the ground (below z = 0) or into each other; for an
+  // obstacle, how far the collider (the solid grown by Bullet's margin) goes into it.
+  double depth_m = 0;
   double lowest_z_m = 0;  // the ground: the body's lowest point
 };
 
 // The colliders of the scenario's initial bodies at their initial poses, as PhysicsWorld builds
 // them (one tetrahedron per module, in the scenario's representation), checked against the
-// ground, the obstacles and each other: every overlap deeper than tolerance_m, for each body in
-// order its ground overlap first, then its obstacles' and then those with earlier bodies.
+// ground, the obstacles and each other: every overlap deeper than tolerance_m (with an obstacle,
+// any touch of the collider: a flying body strikes what it touches), for each body in order its
+// ground overlap first, then its obstacles' and then those with earlier bodies.
 //
 // The ground is the half-space below z = 0: PhysicsWorld's ground is a slab 1 m thick whose top
 // is z = 0, and a body wholly below the slab would not touch it at all, yet it starts under the

@@ -45,12 +45,6 @@ scenario::InitialBody merged_script(const scenario::Scenario& scenario, const sc
 }
 }  // namespace
 
-GroundDef field_of(const scenario::Scenario& s) {
-  GroundDef g;
-  g.obstacles = s.obstacles;
-  return g;
-}
-
 Simulation::Simulation(const scenario::Scenario& scenario, int threads) : Simulation(scenario, threads, Unstarted{}) {
   start();
 }
@@ -61,6 +55,8 @@ Simulation::Simulation(const scenario::Scenario& scenario, int threads, Unstarte
   model_.control_every = std::llround(scenario.sim.physics_rate_hz / scenario.sim.control_rate_hz);
   model_.record_every = std::llround(scenario.sim.physics_rate_hz / scenario.sim.record_rate_hz);
   model_.total_steps = std::llround(scenario.sim.duration_s * scenario.sim.physics_rate_hz);
+  struck_.reserve(8);  // grows only in a step in which more bodies than that strike obstacles
+  contacts_.reserve(64);
   for (std::size_t i = 0; i < scenario.faults.size(); ++i) fault_order_.push_back(i);
   std::stable_sort(fault_order_.begin(), fault_order_.end(), [&](std::size_t a, std::size_t b) {
     return scenario.faults[a].armed_s() < scenario.faults[b].armed_s();
@@ -68,7 +64,6 @@ Simulation::Simulation(const scenario::Scenario& scenario, int threads, Unstarte
 }
 
 void Simulation::start() {
-  struck_.reserve(8);  // grows only in a step in which more bodies than that strike obstacles
   const double control_dt = model_.dt_s * static_cast<double>(model_.control_every);
   for (const auto& init : scenario_.initial) {
     BodyModel model = compile_body(scenario_, init);
@@ -92,6 +87,7 @@ void Simulation::start() {
   state_.rotors = model_.rotors.initial_state();
   find_docking_candidates();
   plan_parallel_work();
+  if (assembled()) state_.assembled_s = 0.0;  // it starts complete
   events_.emplace_back(
       event::Start{0.0, model_.bodies.size(), static_cast<std::size_t>(model_.module_count), model_.rotors.size()});
   // Start with the rotors at the speeds that hold the body's weight, as a flight starts from
@@ -264,8 +260,11 @@ void Simulation::note_collisions() {
       if (model_.bodies[b].world_index == world_index) return static_cast<int>(b);
     return -1;
   };
+  // Bodies may start touching (the loader allows it): what touches after the first step was
+  // placed so, not a collision.
+  const bool first_step = state_.steps == 1;
   for (const std::uint64_t key : now) {
-    if (std::binary_search(state_.touching.begin(), state_.touching.end(), key)) continue;  // touching since before
+    if (first_step || std::binary_search(state_.touching.begin(), state_.touching.end(), key)) continue;  // touching since before
     const int a = body_at(static_cast<int>(key >> 32)), b = body_at(static_cast<int>(key & 0xffffffffu));
     if (a < 0 || b < 0) continue;
     // Two bodies that are to dock here meet in their slot: the latch's business, not a collision.
@@ -278,17 +277,23 @@ void Simulation::note_collisions() {
     const double speed = (state_.motion[static_cast<std::size_t>(a)].velocity_W - state_.motion[static_cast<std::size_t>(b)].velocity_W).norm();
     events_.emplace_back(event::Collision{time_s(), body_id(std::min(a, b)), body_id(std::max(a, b)), -1, speed});
   }
-  state_.touching.assign(now.begin(), now.end());  // within its capacity but where contacts grow
+  // A contact lasts while Bullet keeps a point between the two (within its breaking threshold):
+  // bodies that brush apart by a millimetre and back stay in one contact.
+  contacts_.clear();
+  for (const std::uint64_t key : world_->near_pairs())
+    if (std::binary_search(now.begin(), now.end(), key) || std::binary_search(state_.touching.begin(), state_.touching.end(), key))
+      contacts_.push_back(key);
+  state_.touching.assign(contacts_.begin(), contacts_.end());  // within its capacity but where contacts grow
 }
 
 void Simulation::sense() {
-  if (!world_->touching_pairs().empty() || !state_.touching.empty()) note_collisions();
+  if (!world_->touching_pairs().empty() || !state_.touching.empty()) note_collisions();  // near ones are in touching
   // A flying body that meets an obstacle strikes it with its rotors: a collision, and a crash
   // (monitor), with the touching point's speed as the step began.
   if (!scenario_.obstacles.empty())
     for (std::size_t b = 0; b < model_.bodies.size(); ++b) {
       const ObstacleContact o = world_->obstacle_contact(model_.bodies[b].world_index);
-      if (state_.bodies[b].phase == BodyPhase::Crashed || !(o.pushed || o.distance_m <= 0.0)) continue;
+      if (state_.bodies[b].phase != BodyPhase::Flying || !(o.pushed || o.distance_m <= 0.0)) continue;
       const BodyState& before = state_.motion[b];
       const double speed = (before.velocity_W + before.omega_W.cross(o.point_W - before.com_W)).norm();
       ++state_.collisions;
@@ -837,6 +842,16 @@ void Simulation::merge(std::size_t pair_index) {
   world_->remove_body(a.world_index);
   world_->remove_body(b.world_index);
   const int world_index = world_->add_body(r.model, r.state, scenario_.assembly.representation);
+  // A body touching either of the two touches the merged one: not a new contact at the next step.
+  for (std::uint64_t& key : state_.touching) {
+    auto lo = static_cast<int>(key >> 32), hi = static_cast<int>(key & 0xffffffffu);
+    if (lo == a.world_index || lo == b.world_index) lo = world_index;
+    if (hi == a.world_index || hi == b.world_index) hi = world_index;
+    key = (std::uint64_t(std::uint32_t(std::min(lo, hi))) << 32) | std::uint32_t(std::max(lo, hi));
+  }
+  std::sort(state_.touching.begin(), state_.touching.end());
+  state_.touching.erase(std::unique(state_.touching.begin(), state_.touching.end()), state_.touching.end());
+  std::erase_if(state_.touching, [](std::uint64_t key) { return (key >> 32) == (key & 0xffffffffu); });  // the two with each other
 
   model_.merged_scripts.push_back(merged_script(scenario_, *a.spec, a.model, r.model));
   model_.merge_log.push_back({static_cast<std::uint64_t>(a.id.value), static_cast<std::uint64_t>(b.id.value),
@@ -1109,6 +1124,14 @@ void Simulation::restore(std::string_view body) {
     throw StateFileError("it does not hold a valid state: more pulls than captures could have made");
   for (const LatchPairState& p : state_.pairs)
     if (p.pull.value >= restored_world_.pulls_added) throw StateFileError("damaged: a latch pair's pull id was never handed out");
+  // The touching pairs: sorted, each once, of two different bodies handed out (note_collisions
+  // searches them).
+  for (std::size_t i = 0; i < state_.touching.size(); ++i) {
+    const std::uint64_t key = state_.touching[i];
+    const auto lo = static_cast<std::int64_t>(key >> 32), hi = static_cast<std::int64_t>(key & 0xffffffffu);
+    if (!(lo < hi) || hi >= restored_world_.bodies_added || (i > 0 && !(state_.touching[i - 1] < key)))
+      throw StateFileError("damaged: the touching body pairs are not sorted pairs of bodies handed out");
+  }
   // Bullet's world, new: the bodies at their indices in about their poses, the live pulls in the
   // solver's order, then the state exactly (PhysicsWorld::restore_state).
   if (world_->bodies_added() > 0) world_ = std::make_unique<PhysicsWorld>(model_.dt_s, field_of(scenario_));

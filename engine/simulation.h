@@ -214,6 +214,7 @@ class Simulation {
     double speed_m_s, tilt_deg;
   };
   std::vector<Struck> struck_;
+  std::vector<std::uint64_t> contacts_;  // note_collisions: the pairs in contact after this step
 };
 
 }  // namespace ftasim::engine

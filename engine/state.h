@@ -77,8 +77,9 @@ struct State {
   int merges = 0, captures_failed = 0, bodies_crashed = 0;
   int collisions = 0, retries = 0;  // Simulation::collisions, retries
   double assembled_s = -1.0;        // the time of the merge that completed the target; -1: not yet
-  // The world's touching body pairs after the last step (PhysicsWorld::touching_pairs): a pair
-  // not in it before is a new contact.
+  // The body pairs in contact after the last step (world indices, PhysicsWorld's pair keys): each
+  // from when it touched (touching_pairs) while Bullet keeps a point between them (near_pairs).
+  // A touching pair not in it before is a new contact.
   std::vector<std::uint64_t> touching;
   int active_pairs = 0;      // pairs for which LatchPairState::active(): the others are looked at on control steps
   BodyId next_body_id{0};    // the id of the next body made

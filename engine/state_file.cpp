@@ -70,7 +70,7 @@ std::string_view unframe_state(std::string_view file, const ScenarioSections& se
     if (it == saved.end() || it->second != digest)
       throw StateFileError(fmt::format(
           "it was saved from a scenario whose {} differs (a continuation needs the same module, assembly, initial, "
-          "payloads, controller, docking and sim, but for sim.duration_s and sim.seed)",
+          "obstacles, payloads, controller, docking and sim, but for sim.duration_s and sim.seed)",
           name));
   }
   if (saved.size() != sections.size()) throw StateFileError("it was saved from a scenario with other sections");

@@ -33,7 +33,8 @@ struct WorldState {
     int part_a = 0, index_a = 0, part_b = 0, index_b = 0, flags = 0, lifetime = 0;
   };
   // A manifold with contact points, in the solver's (canonical) order: the colliders it joins
-  // (body index, -1 the ground; link, -1 the base), as Bullet orders them, and its points.
+  // (body index, -1 the ground, -2 - i obstacle i; link, -1 the base), as Bullet orders them,
+  // and its points.
   struct Manifold {
     int body_a = -1, link_a = -1, body_b = -1, link_b = -1;
     std::vector<Point> points;

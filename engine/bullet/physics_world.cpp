@@ -474,8 +474,10 @@ WorldState PhysicsWorld::save_state() const {
   }
   std::sort(grounded.begin(), grounded.end());
   for (const int b : grounded) {
+    // `grounded` lists the bodies near an obstacle too; their obstacle contact is found afresh
+    // by the next step before anything reads it.
     const GroundContact& g = w.ground_contacts[static_cast<std::size_t>(b)];
-    s.grounds.push_back({b, g.touching, g.pushed, g.distance_m, g.point_W});
+    if (g.near()) s.grounds.push_back({b, g.touching, g.pushed, g.distance_m, g.point_W});
   }
   s.disabled_pairs.assign(w.filter.disabled.begin(), w.filter.disabled.end());
   std::sort(s.disabled_pairs.begin(), s.disabled_pairs.end());
@@ -724,14 +726,18 @@ void PhysicsWorld::Impl::bound(Shard& s) {
 void PhysicsWorld::Impl::note_changes() {
   std::int64_t rows = 0, dof_rows = 0;
   touching.clear();
+  near.clear();
   for (const auto& s : shards) {  // in shard order: the sums never depend on which thread stepped which
     rows += s->rows;
     dof_rows += s->dof_rows;
     touching.insert(touching.end(), s->touching.begin(), s->touching.end());
+    near.insert(near.end(), s->near.begin(), s->near.end());
   }
   // A pair has one manifold per pair of colliders (links, compound children): once each.
-  std::sort(touching.begin(), touching.end());
-  touching.erase(std::unique(touching.begin(), touching.end()), touching.end());
+  for (auto* pairs : {&touching, &near}) {
+    std::sort(pairs->begin(), pairs->end());
+    pairs->erase(std::unique(pairs->begin(), pairs->end()), pairs->end());
+  }
   const Totals now = totals();
   last_changes.manifolds_made_before = last_changes.manifolds_made;
   last_changes.bodies_or_pulls_added = static_cast<int>(now.added - at_last_step.added);
@@ -755,12 +761,14 @@ void PhysicsWorld::Impl::find_ground_contacts(Shard& s) {
   }
   s.grounded.clear();
   s.touching.clear();
+  s.near.clear();
   btDispatcher* d = s.world.getDispatcher();
   for (int i = 0; i < d->getNumManifolds(); ++i) {
     const btPersistentManifold* m = d->getManifoldByIndexInternal(i);
     if (m->getNumContacts() == 0) continue;
     const int i0 = body_of(m->getBody0()), i1 = body_of(m->getBody1());
     if (i0 >= 0 && i1 >= 0) {  // two bodies (never one body's own colliders: filtered)
+      s.near.push_back(pair_key(i0, i1));
       for (int c = 0; c < m->getNumContacts(); ++c)
         if (m->getContactPoint(c).getDistance() <= 0.001) {
           s.touching.push_back(pair_key(i0, i1));  // within the capacity reserved, but in steps that make contacts
@@ -795,6 +803,7 @@ ObstacleContact PhysicsWorld::obstacle_contact(int body) const {
 }
 
 const std::vector<std::uint64_t>& PhysicsWorld::touching_pairs() const { return impl_->touching; }
+const std::vector<std::uint64_t>& PhysicsWorld::near_pairs() const { return impl_->near; }
 
 GroundContact PhysicsWorld::ground_contact(int body) const {
   impl_->live(body);

@@ -115,6 +115,13 @@ struct GroundDef {
   std::vector<scenario::Obstacle> obstacles;
 };
 
+// The field a scenario's bodies fly in: the ground and its obstacles.
+inline GroundDef field_of(const scenario::Scenario& s) {
+  GroundDef g;
+  g.obstacles = s.obstacles;
+  return g;
+}
+
 class PhysicsWorld {
  public:
   PhysicsWorld(double dt_s, const GroundDef& ground = {});
@@ -217,6 +224,9 @@ class PhysicsWorld {
   // the last step(): pair keys a << 32 | b of body indices, a < b, sorted. Pairs whose
   // collisions are off have none.
   const std::vector<std::uint64_t>& touching_pairs() const;
+  // The pairs of different bodies Bullet keeps a contact point between after the last step (within
+  // its breaking threshold, about 2 cm): every touching pair among them. Keys and order as above.
+  const std::vector<std::uint64_t>& near_pairs() const;
   // One pass of Bullet's collision detection over the bodies where they are now (no step): for
   // each pair of different bodies (not the ground) whose colliders come within Bullet's contact
   // threshold (about 2 cm) of each other, the deepest penetration, in body order.

@@ -273,6 +273,7 @@ struct Shard {
   // to clear before the next (a body that moves to another shard takes its entries along).
   std::vector<int> grounded;
   std::vector<std::uint64_t> touching;  // its body pairs in contact after its last step (pair_key)
+  std::vector<std::uint64_t> near;      // its body pairs with a contact point kept at all
   std::int64_t rows = 0, dof_rows = 0;  // the solver's contact rows in the last step (note_changes)
   int live = 0;                         // bodies in it
   // Its bodies and their multibodies, in no particular order (the step's passes over them write
@@ -302,6 +303,7 @@ struct Shard {
       world.addRigidBody(obstacles.back().get(), kGroundGroup, kBodyGroup);
     }
     touching.reserve(64);
+    near.reserve(64);
   }
   ~Shard() {
     for (auto& o : obstacles) world.removeRigidBody(o.get());
@@ -368,6 +370,7 @@ struct PhysicsWorld::Impl {
   std::vector<GroundContact> ground_contacts;
   std::vector<ObstacleContact> obstacle_contacts;  // by body index, from the same pass
   std::vector<std::uint64_t> touching;  // every shard's touching pairs after the last step, sorted
+  std::vector<std::uint64_t> near;      // every shard's pairs with a contact point, sorted
   void find_ground_contacts(Shard& s);
   void count_rows(Shard& s);
   void bound(Shard& s);
@@ -401,7 +404,10 @@ struct PhysicsWorld::Impl {
   std::vector<int> near_a, near_b, seeds, component, stamp, moving_pulls;
   int stamp_now = 0;
 
-  explicit Impl(double dt) : dt_s(dt) { touching.reserve(256); }
+  explicit Impl(double dt) : dt_s(dt) {
+    touching.reserve(256);
+    near.reserve(256);
+  }
   ~Impl() {
     for (std::size_t i = 0; i < bodies.size(); ++i)
       if (bodies[i].multibody) remove(static_cast<int>(i));

@@ -5,6 +5,10 @@
 #include <gtest/gtest.h>
 #include <nlohmann/json.hpp>
 
+#include "assembly/fractal.h"
+#include "assembly/module_geometry.h"
+#include "engine/body_runtime.h"
+#include "engine/bullet/physics_world.h"
 #include "tests/engine/test_scenarios.h"
 
 namespace ftasim::engine {
@@ -91,6 +95,59 @@ TEST(SimulationCollisions, TwoModulesNotMeantForDockingCollide) {
   Simulation apart(s);
   EXPECT_TRUE(of_type<event::Collision>(run(apart)).empty());
   EXPECT_EQ(apart.collisions(), 0);
+}
+
+// Where module `other` touches `module0` when it hovers beside it along -y: the offset at which
+// their solids are 4.5 mm apart, their colliders (each grown by its 2 mm margin) 0.5 mm: in
+// contact, not pushed apart; found by bisection on Bullet's own penetration depth.
+std::array<double, 3> touching_beside(const scenario::Scenario& s, const std::array<double, 3>& module0, int other) {
+  scenario::InitialBody a, b;
+  a.first_module = 0;
+  a.position_m = module0;
+  b.first_module = other;
+  const BodyModel ma = compile_body(s, a), mb = compile_body(s, b);
+  double lo = 0.0, hi = 2.0;  // overlapping, apart
+  for (int i = 0; i < 40; ++i) {
+    const double mid = 0.5 * (lo + hi);
+    PhysicsWorld w(1e-3);
+    b.position_m = {module0[0], module0[1] - mid, module0[2]};
+    w.add_body(ma, initial_state(ma, a));
+    w.add_body(mb, initial_state(mb, b));
+    const std::vector<BodyPenetration> p = w.body_penetrations();
+    (p.empty() || p[0].depth_m < -0.0045 ? hi : lo) = mid;
+  }
+  return {module0[0], module0[1] - hi, module0[2]};
+}
+
+// Bodies may start touching: module 4 hovers against module 0 from the start (no latch pair
+// joins them in a 2-assembly's target), which is no collision; nor is it one when module 1
+// docks onto module 0 and module 4 touches the merged body.
+TEST(SimulationCollisions, BodiesThatStartTouchingOrMergeBesideOneAnotherDoNotCollide) {
+  scenario::Scenario s;
+  s.assembly.level = 2;
+  const std::array<double, 3> home = {0, 0, 1.5};
+  const double unit_m = assembly::module_geometry(s.module).submodule_circumradius_m;
+  const Eigen::Vector3d c0 = assembly::module_centre_lattice(assembly::ModuleId{0}, 2).position(unit_m);
+  const Eigen::Vector3d c1 = assembly::module_centre_lattice(assembly::ModuleId{1}, 2).position(unit_m);
+  const Eigen::Vector3d slot = Eigen::Vector3d(home[0], home[1], home[2]) + c1 - c0;
+  const Eigen::Vector3d axis = (c1 - assembly::group_centre_lattice(1, 0, 2).position(unit_m)).normalized();
+  const Eigen::Vector3d standoff = slot + 0.5 * axis;
+  scenario::InitialBody m0, m1, m4;
+  m0.first_module = 0;
+  m0.position_m = home;
+  m1 = module_flying(1, {standoff.x(), standoff.y(), standoff.z()}, {slot.x(), slot.y(), slot.z()}, 1.0, 6.0);
+  m4.first_module = 4;
+  m4.position_m = touching_beside(s, home, 4);
+  s.initial = {m0, m1, m4};
+  s.sim.duration_s = 9.0;
+  Simulation sim(s);
+  sim.step();
+  ASSERT_FALSE(sim.world().touching_pairs().empty()) << "module 4 starts against module 0";
+  const std::vector<Event> events = run(sim);
+  ASSERT_EQ(sim.merges(), 1);
+  for (const auto& c : of_type<event::Collision>(events)) ADD_FAILURE() << event_json(Event{c});
+  EXPECT_TRUE(of_type<event::Collision>(events).empty());
+  EXPECT_EQ(sim.collisions(), 0);
 }
 
 }  // namespace

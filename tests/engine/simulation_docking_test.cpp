@@ -140,6 +140,20 @@ TEST(SimulationDocking, FourTetracoptersBecomeAHoveringOneAssembly) {
   EXPECT_EQ(sim.body(0).rotor_count(), 16u);
 }
 
+// A target that starts whole is assembled at t = 0; one that never forms has no assembly time.
+TEST(SimulationDocking, AnAssemblyThatStartsWholeIsAssembledAtTimeZero) {
+  scenario::Scenario whole;
+  whole.assembly.level = 1;
+  whole.initial = {scenario::InitialBody{}};
+  whole.initial[0].level = 1;
+  whole.sim.duration_s = 0.1;
+  Simulation sim(whole);
+  ASSERT_TRUE(sim.assembled_at_s().has_value());
+  EXPECT_EQ(*sim.assembled_at_s(), 0.0);
+  Simulation apart(level1_docking(0));
+  EXPECT_FALSE(apart.assembled_at_s().has_value());
+}
+
 TEST(SimulationDocking, BodyIdsNameOnlyBodiesFlyingNow) {
   Simulation sim(level1_docking(3));
   for (int b = 0; b < 4; ++b) EXPECT_EQ(sim.index_of(engine::BodyId{b}), b);

@@ -188,7 +188,7 @@ int run(const RunOptions& o) {
   if (o.state_out) state_file = std::make_unique<engine::StagedFile>(*o.state_out);
   stop_if_interrupted();
   fmt::print("ftasim run: {} (seed {}): {}-assembly, {} rotors, {} s at {} Hz{}\n", engine::printable(s.name), s.sim.seed,
-             s.assembly.level, 4 * assembly::modules_in_level(s.assembly.level), s.sim.duration_s,
+             s.assembly.level, sim.rotors().size(), s.sim.duration_s,
              s.sim.physics_rate_hz,
              o.from_state ? fmt::format(", continued from {} at {:.9g} s", engine::printable(*o.from_state), sim.time_s()) : "");
   std::fflush(stdout);

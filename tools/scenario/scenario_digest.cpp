@@ -11,8 +11,10 @@ namespace ftasim::scenario {
 engine::ScenarioSections scenario_sections(const Scenario& scenario) {
   const YAML::Node root = YAML::Load(resolved_yaml(scenario));
   engine::ScenarioSections out;
-  for (const char* name : {"module", "assembly", "initial", "payloads", "controller", "docking", "sim"}) {
-    YAML::Node section = YAML::Clone(root[name]);
+  const YAML::Node& sections = root;
+  for (const char* name : {"module", "assembly", "initial", "obstacles", "payloads", "controller", "docking", "sim"}) {
+    // A field without obstacles has no such section: a null one, the same for every such field.
+    YAML::Node section = sections[name] ? YAML::Clone(sections[name]) : YAML::Node(YAML::NodeType::Null);
     // What a continuation may change: how long it runs, and its seed (random streams re-derived).
     if (std::string_view(name) == "sim" && section.IsMap()) {
       section.remove("duration_s");

@@ -239,7 +239,7 @@ void read_scatter(MapReader& m, ScatterSpec& sc, int level, const assembly::Modu
   sc.count = modules_in(level);
   // The replay holds 4^kMaxLevel modules at most: spares count too.
   m.read("count", sc.count, modules_in(level), std::min(4 * modules_in(level) + 64, modules_in(kMaxLevel)),
-         "at least the target's modules");
+         fmt::format("at least the target's modules, at most {} with spares", modules_in(kMaxLevel)));
   std::optional<Value> box = m.get("box");
   m.read("min_separation_m", sc.min_separation_m, ranges::kSeparation);
   m.read("on_ground", sc.on_ground, {{"true", true}, {"false", false}});
@@ -448,8 +448,10 @@ std::vector<InitialBody> read_initial(MapReader& root, const assembly::ModuleSpe
         body.free_slot = true;
         body.first_module = -1;
       } else {
-        body.first_module = static_cast<int>(first->integer(
-            0, total - 1, goal ? "the modules' count less one" : module_count_note(assembly_level) + ", then the spares' ids"));
+        // With a goal a module is pinned to a slot of the target; a spare's id is the plan's.
+        body.first_module = static_cast<int>(
+            goal ? first->integer(0, target - 1, module_count_note(assembly_level) + "; or write `free`")
+                 : first->integer(0, total - 1, module_count_note(assembly_level) + ", then the spares' ids"));
       }
     }
     const std::optional<Value> position = m.get("position_m");
@@ -864,9 +866,9 @@ Scenario read_root(const YAML::Node& root_node, const std::string& file) {
                           length_text(o.depth_m), fmt::format("{:.4f}", o.lowest_z_m), allowed,
                           length_text(o.depth_m - engine::kInitialOverlapTolerance_m))
         : o.other == engine::kObstacle
-            ? fmt::format("starts {} inside obstacles[{}]: a body may start touching an obstacle but not more than {} "
-                          "into it",
-                          length_text(o.depth_m), o.obstacle, allowed)
+            ? fmt::format("starts against obstacles[{}] (its collider {} into it): a body may not start touching an "
+                          "obstacle, which a flying body strikes at once; move it at least {} away",
+                          o.obstacle, length_text(o.depth_m), length_text(o.depth_m + 0.001))
             : fmt::format("starts {} inside initial[{}]: bodies may start touching (as in their slots) but not more than "
                           "{} into each other",
                           length_text(o.depth_m), o.other, allowed);

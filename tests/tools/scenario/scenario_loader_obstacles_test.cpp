@@ -5,6 +5,9 @@
 
 #include <string>
 
+#include <fmt/format.h>
+
+#include "engine/initial_contacts.h"
 #include "tests/tools/scenario/scenario_error_text.h"
 #include "tools/scenario/scenario_writer.h"
 
@@ -74,13 +77,30 @@ TEST(ScenarioLoaderObstacles, EachMistakeNamesItsKey) {
   EXPECT_NE(error_of(kHead + "obstacles: {shape: box}\n").find("obstacles: expected a list"), std::string::npos);
 }
 
+// Not even resting on one: a flying body strikes what it touches, and bodies land on the ground only.
+// (Bullet's hull meets a face about 3 mm below where the vertices say, as on the ground: 4 mm
+// under the resting height it touches.)
+TEST(ScenarioLoaderObstacles, ABodyMayNotStartOnAnObstacle) {
+  const Scenario free_start = parse_scenario(kHead, "x.yaml");
+  const double rest_z = engine::resting_centre_height_m(free_start.module, 0, {0, 0, 0});
+  const std::string on_box = kHead + "obstacles:\n  - {shape: box, centre_m: [0, 0, 0.5], size_m: [2, 2, 1]}\ninitial:\n"
+                                     "  - {position_m: [0, 0, " + fmt::format("{}", 1.0 + rest_z - 0.004) + "]}\n";
+  const std::string message = error_of(on_box);
+  EXPECT_NE(message.find("initial[0]: starts against obstacles[0]"), std::string::npos) << message;
+  EXPECT_NE(message.find("a body may not start touching an obstacle"), std::string::npos) << message;
+  // A centimetre above it: clear.
+  EXPECT_EQ(error_of(kHead + "obstacles:\n  - {shape: box, centre_m: [0, 0, 0.5], size_m: [2, 2, 1]}\ninitial:\n"
+                             "  - {position_m: [0, 0, " + fmt::format("{}", 1.01 + rest_z) + "]}\n"),
+            "(no error)");
+}
+
 TEST(ScenarioLoaderObstacles, ABodyMayNotStartInsideAnObstacle) {
   // The default start: the module's lowest point 1 m up, its centre above the origin.
   const std::string message =
       error_of(kHead + "obstacles:\n  - {shape: box, centre_m: [5, 5, 1], size_m: [1, 1, 2]}\n"
                        "  - {shape: cylinder, centre_m: [0, 0, 1], radius_m: 0.5, height_m: 2.5}\n");
   EXPECT_NE(message.find("initial[0]: starts"), std::string::npos) << message;
-  EXPECT_NE(message.find("inside obstacles[1]"), std::string::npos) << message;
+  EXPECT_NE(message.find("starts against obstacles[1]"), std::string::npos) << message;
   // Beside it, touching nothing: fine.
   EXPECT_EQ(error_of(kHead + "obstacles:\n  - {shape: cylinder, centre_m: [3, 0, 1], radius_m: 0.5, height_m: 2.5}\n"),
             "(no error)");

@@ -1498,6 +1498,10 @@ TEST(ScenarioLoader, SelfAssemblyRulesNameTheKey) {
             "x.yaml:8:12: planning: unknown key \"clerance_m\"; did you mean \"clearance_m\"?");
   EXPECT_EQ(error_of(kGoal + kFour + "faults:\n  - {t_s: 1, module: 0, mode: off}\n"),
             "x.yaml:8:1: faults: `faults` names modules by id, which a self-assembly's planner assigns (assembly.goal)");
+  // A module pinned to a slot names one of the target's; a spare's id is the plan's.
+  EXPECT_EQ(error_of(kGoal + kFour + "  - {first_module: 4, position_m: [0, 5, 1.5]}\n"),
+            "x.yaml:8:6: initial[4].first_module: expected an integer from 0 to 3 (a level-1 assembly has 4 modules; or "
+            "write `free`), got 4");
 }
 
 }  // namespace
@@ -1531,7 +1535,8 @@ TEST(ScenarioLoader, ScatterRulesNameTheKey) {
             "x.yaml:4:1: initial: give the modules either in `initial` or by `scatter`, not both");
   EXPECT_EQ(error_of(goal + "scatter: {count: 4}\n"), "x.yaml:3:1: scatter.box: required key is missing");
   EXPECT_EQ(error_of(goal + "scatter: {count: 3, " + box + "}\n"),
-            "x.yaml:3:11: scatter.count: expected an integer from 4 to 80 (at least the target's modules), got 3");
+            "x.yaml:3:11: scatter.count: expected an integer from 4 to 80 (at least the target's modules, at most 4096 with "
+            "spares), got 3");
   EXPECT_EQ(error_of(goal + "scatter: {box: {min_m: [-4, -3, 1], max_m: [4, 3, 1]}, on_ground: false}\n"),
             "x.yaml:3:37: scatter.box.max_m: expected a corner above min_m in every coordinate (1 is not above 1), got a list");
   EXPECT_EQ(error_of(goal + "scatter: {count: 40, box: {min_m: [-2, -2, 0], max_m: [2, 2, 0]}}\n"),

@@ -145,6 +145,38 @@ TEST(StateRestore, AmidCollisionsContinuesIdentically) {
   EXPECT_EQ(whole.bodies_crashed(), 1);
 }
 
+// The obstacles are part of what a continuation must share: a state saved among them is refused
+// by the same scenario with a pillar moved, or without it.
+TEST(StateRestore, AStateIsRefusedWithOtherObstacles) {
+  Scenario s;
+  s.assembly.level = 0;
+  s.initial = {InitialBody{}};
+  s.initial[0].position_m = {0, 0, 1.5};
+  Obstacle pillar;
+  pillar.shape = ObstacleShape::Cylinder;
+  pillar.centre_m = {1.0, 0, 1.0};
+  pillar.radius_m = 0.3;
+  pillar.height_m = 2.0;
+  s.obstacles = {pillar};
+  s.sim.duration_s = 1.0;
+  Simulation sim(s);
+  for (int i = 0; i < 100; ++i) sim.step();
+  const std::string saved = sim.save_state(scenario_sections(s));
+  EXPECT_NO_THROW(Simulation(s, saved, scenario_sections(s)));
+  Scenario moved = s;
+  moved.obstacles[0].centre_m[0] = 1.5;
+  Scenario none = s;
+  none.obstacles.clear();
+  for (const Scenario& other : {moved, none}) {
+    try {
+      Simulation restored(other, saved, scenario_sections(other));
+      ADD_FAILURE() << "restored with other obstacles";
+    } catch (const engine::StateFileError& e) {
+      EXPECT_NE(std::string(e.what()).find("obstacles"), std::string::npos) << e.what();
+    }
+  }
+}
+
 TEST(StateRestore, OnTwoThreadsAsOnOne) {
   const double t = expect_identical_continuation(from_file("dock_level1.yaml"), any_captured, 25, 3.0, 2);
   EXPECT_GT(t, 0.0);
