@@ -11,6 +11,7 @@ add_library(ftasim_assembly STATIC
   rotor_set.cpp
   disks.cpp
   truss.cpp
+  truss_solve.cpp
   allocation.cpp
   linearization.cpp
   hover_feasibility.cpp

@@ -11,6 +11,7 @@ add_executable(assembly_tests
   assembly/rotor_set_test.cpp
   assembly/disks_test.cpp
   assembly/truss_test.cpp
+  assembly/truss_solve_test.cpp
   assembly/allocation_test.cpp
   assembly/linearization_test.cpp
   assembly/hover_feasibility_test.cpp
