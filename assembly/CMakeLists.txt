@@ -12,6 +12,7 @@ add_library(ftasim_assembly STATIC
   disks.cpp
   truss.cpp
   truss_solve.cpp
+  truss_loads.cpp
   allocation.cpp
   linearization.cpp
   hover_feasibility.cpp

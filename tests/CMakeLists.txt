@@ -12,6 +12,7 @@ add_executable(assembly_tests
   assembly/disks_test.cpp
   assembly/truss_test.cpp
   assembly/truss_solve_test.cpp
+  assembly/truss_loads_test.cpp
   assembly/allocation_test.cpp
   assembly/linearization_test.cpp
   assembly/hover_feasibility_test.cpp
