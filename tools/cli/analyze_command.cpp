@@ -1,4 +1,4 @@
-// `ftasim analyze ...`: the assembly's static figures (inertia, rotor disks, truss topology, hover linearisation) as a table or JSON.
+// `ftasim analyze ...`: the assembly's static figures (inertia, rotor disks, truss topology and forces, hover linearisation) as a table or JSON.
 #include <algorithm>
 #include <cstdint>
 #include <span>
@@ -21,6 +21,9 @@
 #include "assembly/linearization.h"
 #include "assembly/module_geometry.h"
 #include "assembly/truss.h"
+#include "assembly/truss_loads.h"
+#include "assembly/truss_solve.h"
+#include "assembly/tube_section.h"
 #include "tools/cli/commands.h"
 #include "tools/output/json_eigen.h"
 #include "engine/body_model.h"
@@ -46,6 +49,9 @@ struct AnalyzeOptions {
   // analyze faults
   std::int64_t node_limit = assembly::FatalBudget{}.node_limit;
   std::optional<double> time_limit_s;
+  // analyze truss
+  std::string truss_case = "rest";
+  double payload_kg = 0.0;
 };
 
 // The module parameters and level to analyse: the scenario's when one is given, else the defaults.
@@ -403,6 +409,82 @@ int analyze_faults(const AnalyzeOptions& o) {
   return kExitOk;
 }
 
+// PHYSICS.md section 5: one load case on the assembly's truss, solved (docs/structure.md).
+int analyze_truss(const AnalyzeOptions& o) {
+  const AnalyzeInput in = resolve(o);
+  const assembly::TrussCase which = o.truss_case == "top"       ? assembly::TrussCase::Top
+                                    : o.truss_case == "corners" ? assembly::TrussCase::Corners
+                                                                : assembly::TrussCase::Rest;
+  const double edge_m = in.module.geometry.submodule_edge_m;
+  const assembly::Truss truss = assembly::assembly_truss(edge_m, in.level);
+  const assembly::TubeSection tube = assembly::tube_section(in.module.tube);
+  const assembly::TrussLoadCase load = assembly::truss_load_case(in.module, in.level, truss, which, o.payload_kg);
+  assembly::TrussSolution s;
+  try {
+    const assembly::TrussSolver solver(truss, tube.axial_stiffness_N, assembly::base_supports(truss, in.level),
+                                       assembly::fractal_elimination_order(truss, in.level));
+    s = solver.solve(load.joint_load_N);
+  } catch (const assembly::TrussError& e) {
+    std::cerr << "ftasim analyze truss: " << e.what() << '\n';
+    return kExitFailure;
+  }
+  int tension_at = -1, compression_at = -1;
+  double max_tension = 0.0, max_compression = 0.0;
+  for (std::size_t m = 0; m < s.axial_force_N.size(); ++m) {
+    const double n = s.axial_force_N[m];
+    if (n > max_tension) max_tension = n, tension_at = static_cast<int>(m);
+    if (-n > max_compression) max_compression = -n, compression_at = static_cast<int>(m);
+  }
+  double max_displacement = 0.0, max_reaction = 0.0;
+  for (const auto& u : s.displacement_m) max_displacement = std::max(max_displacement, u.norm());
+  for (const auto& r : s.support_reaction_N) max_reaction = std::max(max_reaction, r.norm());
+  const double k1 = assembly::euler_buckling_load_N(tube, edge_m, 1.0), k2 = assembly::euler_buckling_load_N(tube, edge_m, 2.0);
+  const std::optional<double> margin = max_compression > 0.0 ? std::optional<double>(k2 / max_compression) : std::nullopt;
+  if (o.json) {
+    json j;
+    j["level"] = in.level;
+    j["case"] = o.truss_case;
+    j["payload_kg"] = o.payload_kg;
+    j["members"] = truss.members.size();
+    j["joints"] = truss.joints_m.size();
+    j["max_tension_N"] = max_tension;
+    j["max_tension_member"] = tension_at;
+    j["max_compression_N"] = max_compression;
+    j["max_compression_member"] = compression_at;
+    j["buckling_load_K1_N"] = k1;
+    j["buckling_load_K2_N"] = k2;
+    j["min_buckling_margin"] = margin ? json(*margin) : json(nullptr);
+    j["max_displacement_m"] = max_displacement;
+    j["max_support_reaction_N"] = max_reaction;
+    j["hover_feasible"] = load.hover_feasible;
+    j["weight_N"] = load.weight_N;
+    json nodes = json::array(), bars = json::array(), external = json::array(), reaction = json::array();
+    for (std::size_t i = 0; i < truss.joints_m.size(); ++i) {
+      nodes.push_back(output::vector_json(truss.joints_m[i]));
+      external.push_back(output::vector_json(load.joint_load_N[i]));
+      reaction.push_back(output::vector_json(s.support_reaction_N[i]));
+    }
+    for (const auto& [a, b] : truss.members) bars.push_back({a, b});
+    j["nodes_m"] = nodes;
+    j["bars"] = bars;
+    j["axial_force_N"] = s.axial_force_N;
+    j["external_load_N"] = external;
+    j["support_reaction_N"] = reaction;
+    std::cout << j.dump(2) << '\n';
+    return kExitOk;
+  }
+  fmt::print("{}-assembly truss, case {}, payload {} kg: {} members, {} joints, weight {:.3f} N{}\n", in.level,
+             o.truss_case, o.payload_kg, truss.members.size(), truss.joints_m.size(), load.weight_N,
+             which == assembly::TrussCase::Rest ? "" : load.hover_feasible ? " (the rotors can hover it)" : " (beyond what the rotors can hover)");
+  fmt::print("{:<34}{:>12.4f}  (member {})\n", "largest tension [N]", max_tension, tension_at);
+  fmt::print("{:<34}{:>12.4f}  (member {})\n", "largest compression [N]", max_compression, compression_at);
+  fmt::print("{:<34}{:>12.4f} / {:.4f}\n", "Euler buckling load K = 1 / 2 [N]", k1, k2);
+  if (margin) fmt::print("{:<34}{:>12.4f}\n", "smallest buckling margin (K = 2)", *margin);
+  fmt::print("{:<34}{:>12.4e}\n", "largest joint displacement [m]", max_displacement);
+  fmt::print("{:<34}{:>12.4e}\n", "largest support reaction [N]", max_reaction);
+  return kExitOk;
+}
+
 CLI::App* add_verb(CLI::App& analyze, Action& action, const char* name, const char* help,
                    int (*run)(const AnalyzeOptions&), const std::function<void(CLI::App&, AnalyzeOptions&)>& extra = {}) {
   auto options = std::make_shared<AnalyzeOptions>();
@@ -449,6 +531,14 @@ void add_analyze_commands(CLI::App& app, Action& action) {
              verb.add_option("--time-limit-s", o.time_limit_s,
                              "optional wall-clock cap on that search (its answer then depends on the machine)")
                  ->check(finite_in(1e-3, 1e7, "s"));
+           });
+  add_verb(*analyze, action, "truss",
+           "member forces of the assembly's truss in a load case (PHYSICS.md section 5), buckling margins, displacements",
+           analyze_truss, [](CLI::App& verb, AnalyzeOptions& o) {
+             verb.add_option("--case", o.truss_case, "rest (on its three bottom corners), top (hovering, payload at the top "
+                                                     "vertex) or corners (hovering, payload shared by the bottom corners)")
+                 ->check(CLI::IsMember({"rest", "top", "corners"}));
+             verb.add_option("--payload-kg", o.payload_kg, "the payload (default 0)")->check(finite_in(0.0, 1e6, "kg"));
            });
   add_verb(*analyze, action, "linearize",
            "hover linearisation A, B (rotor-speed inputs), checked against finite differences of the engine",

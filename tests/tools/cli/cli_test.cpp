@@ -7,6 +7,8 @@
 #include <sstream>
 #include <string>
 
+#include <Eigen/Core>
+#include <Eigen/Geometry>
 #include <gtest/gtest.h>
 #include <nlohmann/json.hpp>
 
@@ -124,6 +126,47 @@ TEST(Cli, AnalyzeTopologyJson) {
   EXPECT_EQ(j["members"], 6 * 256);
   EXPECT_EQ(j["joints"], 2 * 256 + 2);
   EXPECT_EQ(j["statically_determinate"], true);
+}
+
+// analyze truss --json gives the whole model: from its nodes, bars, forces, loads and reactions
+// alone every joint is in equilibrium (the check anyone can make), and the summary keys agree
+// with the per-member forces; the buckling loads are Euler's for the default tube (PHYSICS.md 1b:
+// about 660 N at K = 1).
+TEST(Cli, AnalyzeTrussJsonHoldsACheckableModel) {
+  const Result r = run_ftasim("analyze truss --level 1 --case corners --payload-kg 4 --json");
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  const json j = parse_json_stdout(r);
+  EXPECT_EQ(j["level"], 1);
+  EXPECT_EQ(j["case"], "corners");
+  EXPECT_EQ(j["members"], 96);
+  EXPECT_EQ(j["joints"], 34);
+  EXPECT_TRUE(j["hover_feasible"].get<bool>());
+  EXPECT_NEAR(j["buckling_load_K1_N"].get<double>(), 660.0, 5.0);
+  EXPECT_NEAR(j["buckling_load_K2_N"].get<double>(), j["buckling_load_K1_N"].get<double>() / 4.0, 1e-9);
+  const auto& nodes = j["nodes_m"];
+  const auto& bars = j["bars"];
+  const auto& force = j["axial_force_N"];
+  std::vector<Eigen::Vector3d> sum(nodes.size(), Eigen::Vector3d::Zero());
+  double largest = 0.0, tension = 0.0, compression = 0.0;
+  const auto vec = [](const json& v) { return Eigen::Vector3d(v[0], v[1], v[2]); };
+  for (std::size_t i = 0; i < nodes.size(); ++i) {
+    sum[i] = vec(j["external_load_N"][i]) + vec(j["support_reaction_N"][i]);
+    largest = std::max(largest, vec(j["external_load_N"][i]).norm());
+  }
+  for (std::size_t m = 0; m < bars.size(); ++m) {
+    const int a = bars[m][0], b = bars[m][1];
+    const Eigen::Vector3d u = (vec(nodes[b]) - vec(nodes[a])).normalized();
+    const double n = force[m];
+    sum[a] += n * u;
+    sum[b] -= n * u;
+    tension = std::max(tension, n);
+    compression = std::max(compression, -n);
+  }
+  for (const auto& v : sum) EXPECT_LT(v.norm(), 1e-9 * largest);
+  EXPECT_EQ(j["max_tension_N"].get<double>(), tension);
+  EXPECT_EQ(j["max_compression_N"].get<double>(), compression);
+  EXPECT_LT(j["max_support_reaction_N"].get<double>(), 1e-9 * j["weight_N"].get<double>());  // hovering: balanced
+  EXPECT_EQ(run_ftasim("analyze truss --level 1 --case sideways").exit_code, 2);
 }
 
 TEST(Cli, AnalyzeHoverJson) {
