@@ -165,6 +165,13 @@ add_test(NAME fault_analysis_plots
           --out ${CMAKE_BINARY_DIR}/fault_analysis_plots.png)
 set_tests_properties(fault_analysis_plots PROPERTIES LABELS tools TIMEOUT 300)
 
+# tools/truss_force_plots.py end to end on level 1, three payloads per case: its figure through
+# `ftasim analyze truss` (a broken key or flag exits 2).
+add_test(NAME truss_force_plots
+  COMMAND python3 ${PROJECT_SOURCE_DIR}/tools/truss_force_plots.py $<TARGET_FILE:ftasim> --level 1 --max-payload-kg 10
+          --step-kg 5 --out ${CMAKE_BINARY_DIR}/truss_force_plots.png)
+set_tests_properties(truss_force_plots PROPERTIES LABELS tools TIMEOUT 300)
+
 # The control margin against Qhull's hull of the zonotope's 2^n vertices, 4 to 10 live rotors
 # (tests/tools/control_margin_hull_test.py; scipy from tools/deps.sh).
 add_test(NAME control_margin_hull
