@@ -13,6 +13,7 @@ add_library(ftasim_assembly STATIC
   truss.cpp
   truss_solve.cpp
   truss_loads.cpp
+  tetra3d.cpp
   allocation.cpp
   linearization.cpp
   hover_feasibility.cpp

@@ -20,6 +20,7 @@
 #include "assembly/hover_feasibility.h"
 #include "assembly/linearization.h"
 #include "assembly/module_geometry.h"
+#include "assembly/tetra3d.h"
 #include "assembly/truss.h"
 #include "assembly/truss_loads.h"
 #include "assembly/truss_solve.h"
@@ -485,6 +486,47 @@ int analyze_truss(const AnalyzeOptions& o) {
   return kExitOk;
 }
 
+// PHYSICS.md section 7: the 3D-Tetracopter's 256 configurations (docs/tetra3d.md). No level:
+// one tetrahedron of the module's edge and rotors.
+int analyze_configs(const AnalyzeOptions& o) {
+  assembly::ModuleSpec module;
+  if (!o.scenario_path.empty()) module = scenario::load_scenario(o.scenario_path).module;
+  const assembly::Tetra3dReport r = assembly::tetra3d_report(module);
+  const auto signs = [](const std::array<int, 4>& v) {
+    std::string out;
+    for (const int x : v) out += x > 0 ? '+' : '-';
+    return out;
+  };
+  if (o.json) {
+    json j;
+    j["configurations"] = r.configurations;
+    j["zero_torque"] = r.zero_torque;
+    j["usable"] = r.usable;
+    json classes = json::array();
+    for (const assembly::Tetra3dClass& c : r.classes)
+      classes.push_back({{"name", c.name},
+                         {"outward_rotors", c.outward_rotors},
+                         {"members", c.members},
+                         {"lift_over_rotor_thrust", c.equilibrium.lift_over_rotor_thrust},
+                         {"hover_axis_body", output::vector_json(c.equilibrium.hover_axis_body)},
+                         {"example_outward", signs(c.representative.outward)},
+                         {"example_spin", signs(c.representative.spin)},
+                         {"thrust_fraction", c.equilibrium.thrust_fraction}});
+    j["classes"] = classes;
+    std::cout << j.dump(2) << '\n';
+    return kExitOk;
+  }
+  fmt::print("3D-Tetracopter: {} configurations, {} with a zero-torque set of rotor speeds, {} of them usable (net thrust)\n",
+             r.configurations, r.zero_torque, r.usable);
+  fmt::print("{:<14}{:>9}{:>8}{:>10}   {:<26}{}\n", "class", "outward", "members", "lift / T", "hover axis (body)", "example: outward, spin");
+  for (const assembly::Tetra3dClass& c : r.classes) {
+    const Eigen::Vector3d& a = c.equilibrium.hover_axis_body;
+    fmt::print("{:<14}{:>9}{:>8}{:>10.4f}   [{:+.3f} {:+.3f} {:+.3f}]      {}, {}\n", c.name, c.outward_rotors, c.members,
+               c.equilibrium.lift_over_rotor_thrust, a.x(), a.y(), a.z(), signs(c.representative.outward), signs(c.representative.spin));
+  }
+  return kExitOk;
+}
+
 CLI::App* add_verb(CLI::App& analyze, Action& action, const char* name, const char* help,
                    int (*run)(const AnalyzeOptions&), const std::function<void(CLI::App&, AnalyzeOptions&)>& extra = {}) {
   auto options = std::make_shared<AnalyzeOptions>();
@@ -540,6 +582,9 @@ void add_analyze_commands(CLI::App& app, Action& action) {
                  ->check(CLI::IsMember({"rest", "top", "corners"}));
              verb.add_option("--payload-kg", o.payload_kg, "the payload (default 0)")->check(finite_in(0.0, 1e6, "kg"));
            });
+  add_verb(*analyze, action, "configs",
+           "the 3D-Tetracopter's 4^4 rotor configurations (PHYSICS.md section 7): which can hover, in classes, with their lift",
+           analyze_configs);
   add_verb(*analyze, action, "linearize",
            "hover linearisation A, B (rotor-speed inputs), checked against finite differences of the engine",
            analyze_linearize);

@@ -169,6 +169,22 @@ TEST(Cli, AnalyzeTrussJsonHoldsACheckableModel) {
   EXPECT_EQ(run_ftasim("analyze truss --level 1 --case sideways").exit_code, 2);
 }
 
+// analyze configs needs no level; its classes hold every usable configuration once.
+TEST(Cli, AnalyzeConfigsJson) {
+  const Result r = run_ftasim("analyze configs --json");
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  const json j = parse_json_stdout(r);
+  EXPECT_EQ(j["configurations"], 256);
+  int members = 0;
+  for (const auto& c : j["classes"]) {
+    members += c["members"].get<int>();
+    EXPECT_GT(c["lift_over_rotor_thrust"].get<double>(), 0.0);
+    EXPECT_NEAR(Eigen::Vector3d(c["hover_axis_body"][0], c["hover_axis_body"][1], c["hover_axis_body"][2]).norm(), 1.0, 1e-12);
+  }
+  EXPECT_EQ(members, j["usable"].get<int>());
+  EXPECT_LE(j["usable"].get<int>(), j["zero_torque"].get<int>());
+}
+
 TEST(Cli, AnalyzeHoverJson) {
   const Result r = run_ftasim("analyze hover --level 1 --failed 0,5 --json");
   ASSERT_EQ(r.exit_code, 0) << r.err;
