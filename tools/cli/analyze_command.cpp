@@ -26,6 +26,11 @@
 #include "assembly/truss_solve.h"
 #include "assembly/tube_section.h"
 #include "tools/cli/commands.h"
+#include "tools/render/egl_context.h"
+#include "tools/render/frame_sink.h"
+#include "tools/render/png_file.h"
+#include "tools/render/renderer.h"
+#include "tools/render/truss_scene.h"
 #include "tools/output/json_eigen.h"
 #include "engine/body_model.h"
 #include "engine/linearize.h"
@@ -53,6 +58,7 @@ struct AnalyzeOptions {
   // analyze truss
   std::string truss_case = "rest";
   double payload_kg = 0.0;
+  std::string render_png;  // --render: the truss drawn, members coloured by force
 };
 
 // The module parameters and level to analyse: the scenario's when one is given, else the defaults.
@@ -441,6 +447,24 @@ int analyze_truss(const AnalyzeOptions& o) {
   for (const auto& r : s.support_reaction_N) max_reaction = std::max(max_reaction, r.norm());
   const double k1 = assembly::euler_buckling_load_N(tube, edge_m, 1.0), k2 = assembly::euler_buckling_load_N(tube, edge_m, 2.0);
   const std::optional<double> margin = max_compression > 0.0 ? std::optional<double>(k2 / max_compression) : std::nullopt;
+  if (!o.render_png.empty()) {
+    // The picture first: a renderer that cannot run here fails the command before it prints.
+    try {
+      const render::EglContext context;
+      render::Renderer renderer({1280, 720, render::AntiAliasing::Fxaa});
+      const render::Scene scene = render::truss_scene(
+          truss.joints_m, truss.members, s.axial_force_N,
+          fmt::format("{}-assembly truss, case {}, payload {} kg: largest tension {:.1f} N, compression {:.1f} N", in.level,
+                      o.truss_case, o.payload_kg, max_tension, max_compression),
+          1280, 720);
+      render::Image image{1280, 720, {}};
+      renderer.draw(scene, image.rgb);
+      render::write_png(o.render_png, image);
+    } catch (const std::exception& e) {
+      std::cerr << "ftasim analyze truss: --render " << o.render_png << ": " << e.what() << '\n';
+      return kExitFailure;
+    }
+  }
   if (o.json) {
     json j;
     j["level"] = in.level;
@@ -581,6 +605,7 @@ void add_analyze_commands(CLI::App& app, Action& action) {
                                                      "vertex) or corners (hovering, payload shared by the bottom corners)")
                  ->check(CLI::IsMember({"rest", "top", "corners"}));
              verb.add_option("--payload-kg", o.payload_kg, "the payload (default 0)")->check(finite_in(0.0, 1e6, "kg"));
+             verb.add_option("--render", o.render_png, "also draw the truss to this PNG, members coloured by force (EGL offscreen)");
            });
   add_verb(*analyze, action, "configs",
            "the 3D-Tetracopter's 4^4 rotor configurations (PHYSICS.md section 7): which can hover, in classes, with their lift",
