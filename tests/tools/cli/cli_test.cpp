@@ -167,6 +167,12 @@ TEST(Cli, AnalyzeTrussJsonHoldsACheckableModel) {
   EXPECT_EQ(j["max_compression_N"].get<double>(), compression);
   EXPECT_LT(j["max_support_reaction_N"].get<double>(), 1e-9 * j["weight_N"].get<double>());  // hovering: balanced
   EXPECT_EQ(run_ftasim("analyze truss --level 1 --case sideways").exit_code, 2);
+  // --render writes the picture (a PNG) beside the same table.
+  const fs::path png = scratch("analyze_truss") / "truss.png";
+  const Result drawn = run_ftasim("analyze truss --level 1 --render '" + png.string() + "'");
+  ASSERT_EQ(drawn.exit_code, 0) << drawn.err;
+  EXPECT_NE(drawn.out.find("largest compression"), std::string::npos);
+  EXPECT_EQ(slurp(png).substr(0, 8), std::string("\x89PNG\r\n\x1a\n", 8));
 }
 
 // analyze configs needs no level; its classes hold every usable configuration once.
