@@ -14,6 +14,7 @@ add_library(ftasim_assembly STATIC
   truss_solve.cpp
   truss_loads.cpp
   tetra3d.cpp
+  port_loads.cpp
   allocation.cpp
   linearization.cpp
   hover_feasibility.cpp

@@ -13,17 +13,17 @@
 
 namespace ftasim::assembly {
 
-Truss assembly_truss(double submodule_edge_m, int level) {
+Truss module_set_truss(double submodule_edge_m, int level, std::span<const ModuleId> modules) {
   Truss truss;
   const double unit_m = circumradius_m(submodule_edge_m);
-  const std::int64_t modules = modules_in_level(level);
-  truss.tetrahedra = static_cast<int>(4 * modules);
+  truss.tetrahedra = static_cast<int>(4 * modules.size());
   std::unordered_map<LatticePoint, int, LatticePointHash> index;
-  index.reserve(static_cast<std::size_t>(8 * modules + 2));
-  truss.members.reserve(static_cast<std::size_t>(6 * truss.tetrahedra));
-  for (std::int64_t m = 0; m < modules; ++m) {
+  index.reserve(8 * modules.size() + 2);
+  truss.members.reserve(6 * static_cast<std::size_t>(truss.tetrahedra));
+  truss.member_module.reserve(6 * static_cast<std::size_t>(truss.tetrahedra));
+  for (const ModuleId m : modules) {
     for (int s = 0; s < 4; ++s) {
-      const LatticePoint centre = submodule_centre_lattice(ModuleId{static_cast<std::int32_t>(m)}, level, s);
+      const LatticePoint centre = submodule_centre_lattice(m, level, s);
       std::array<int, 4> corner{};
       for (int j = 0; j < 4; ++j) {
         LatticePoint v = centre;
@@ -36,11 +36,19 @@ Truss assembly_truss(double submodule_edge_m, int level) {
         corner[j] = it->second;
       }
       for (int j = 0; j < 4; ++j)
-        for (int k = j + 1; k < 4; ++k)
+        for (int k = j + 1; k < 4; ++k) {
           truss.members.push_back({std::min(corner[j], corner[k]), std::max(corner[j], corner[k])});
+          truss.member_module.push_back(m.value);
+        }
     }
   }
   return truss;
+}
+
+Truss assembly_truss(double submodule_edge_m, int level) {
+  std::vector<ModuleId> all(static_cast<std::size_t>(modules_in_level(level)));
+  for (std::size_t m = 0; m < all.size(); ++m) all[m] = ModuleId{static_cast<std::int32_t>(m)};
+  return module_set_truss(submodule_edge_m, level, all);
 }
 
 std::vector<Support> base_supports(const Truss& truss, int level) {
@@ -172,6 +180,7 @@ Truss renumbered(const Truss& truss, const std::vector<int>& order) {
   out.members.reserve(truss.members.size());
   for (const auto& [a, b] : truss.members)
     out.members.push_back({std::min(new_index[a], new_index[b]), std::max(new_index[a], new_index[b])});
+  out.member_module = truss.member_module;
   return out;
 }
 

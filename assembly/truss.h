@@ -2,11 +2,13 @@
 #pragma once
 
 #include <array>
+#include <span>
 #include <vector>
 
 #include <Eigen/Core>
 #include <Eigen/SparseCore>
 
+#include "assembly/ids.h"
 #include "assembly/tetrahedron.h"
 
 namespace ftasim::assembly {
@@ -18,9 +20,14 @@ struct Truss {
   std::vector<LatticePoint> joint_lattice;  // units of the submodule circumradius
   std::vector<Eigen::Vector3d> joints_m;
   std::vector<std::array<int, 2>> members;  // joint indices, first < second
+  std::vector<int> member_module;            // the module (id in the level's assembly) each member belongs to
 };
 
 Truss assembly_truss(double submodule_edge_m, int level);
+// The truss of some of a level-`level` assembly's modules only (a body holding part of it), at
+// their places in the assembly: their submodules' edges and vertices, numbered as the modules
+// are listed.
+Truss module_set_truss(double submodule_edge_m, int level, std::span<const ModuleId> modules);
 
 // A support restraint: joint `joint` cannot move along `direction` (unit).
 struct Support {
