@@ -15,6 +15,7 @@
 #include "engine/simulation.h"
 #include "engine/state_file.h"
 #include "engine/state_hash.h"
+#include "tests/obstacle_shapes.h"
 #include "tools/scenario/scenario_digest.h"
 #include "tools/scenario/scenario_loader.h"
 
@@ -130,12 +131,7 @@ TEST(StateRestore, AmidCollisionsContinuesIdentically) {
     return b;
   };
   s.initial = {flying(0, {-1.5, 0, 2}, {1.5, 0, 2}), flying(4, {1.5, 0, 2}, {-1.5, 0, 2}), flying(8, {0, 4, 2}, {6, 4, 2})};
-  Obstacle pillar;
-  pillar.shape = ObstacleShape::Cylinder;
-  pillar.centre_m = {4, 4, 2.5};
-  pillar.radius_m = 0.3;
-  pillar.height_m = 5;
-  s.obstacles = {pillar};
+  s.obstacles = {ftasim::testing::cylinder({4, 4, 2.5}, 0.3, 5.0)};
   s.sim.duration_s = 6.0;
   const double t = expect_identical_continuation(s, [](const Simulation& sim) { return sim.collisions() >= 1; }, 3, 1e9);
   EXPECT_GT(t, 0.0);
@@ -152,12 +148,7 @@ TEST(StateRestore, AStateIsRefusedWithOtherObstacles) {
   s.assembly.level = 0;
   s.initial = {InitialBody{}};
   s.initial[0].position_m = {0, 0, 1.5};
-  Obstacle pillar;
-  pillar.shape = ObstacleShape::Cylinder;
-  pillar.centre_m = {1.0, 0, 1.0};
-  pillar.radius_m = 0.3;
-  pillar.height_m = 2.0;
-  s.obstacles = {pillar};
+  s.obstacles = {ftasim::testing::cylinder({1.0, 0, 1.0}, 0.3, 2.0)};
   s.sim.duration_s = 1.0;
   Simulation sim(s);
   for (int i = 0; i < 100; ++i) sim.step();
