@@ -15,6 +15,7 @@ add_library(ftasim_assembly STATIC
   truss_loads.cpp
   tetra3d.cpp
   port_loads.cpp
+  body_truss.cpp
   allocation.cpp
   linearization.cpp
   hover_feasibility.cpp

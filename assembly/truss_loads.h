@@ -1,14 +1,61 @@
 // The loads the assembly's truss carries at its joints: each part's weight split over joints as PHYSICS.md 5 asks, rotor thrusts and reaction couples, payloads; the structural cases rest, top and corners.
 #pragma once
 
+#include <array>
+#include <unordered_map>
 #include <vector>
 
 #include <Eigen/Core>
+
+#include "assembly/fractal.h"
 
 #include "assembly/module_spec.h"
 #include "assembly/truss.h"
 
 namespace ftasim::assembly {
+
+// The truss's joints by lattice point (built once: a lookup per part).
+class TrussJointIndex {
+ public:
+  explicit TrussJointIndex(const Truss& truss);
+  int operator()(const LatticePoint& p) const;  // std::invalid_argument for a point that is no joint
+
+ private:
+  std::unordered_map<LatticePoint, int, LatticePointHash> index_;
+};
+
+// The four joints of submodule `sub` (0..3) of module `module` of the level-`level` assembly, in
+// vertex order p_1..p_4 (the first three its horizontal base).
+std::array<int, 4> submodule_joints(const TrussJointIndex& joint, int level, int module, int sub);
+
+// Weights w (sum 1, sum w_i x_i = point) of `point_m` over four joints: a force split by them
+// keeps its resultant and its moment about any point.
+Eigen::Vector4d barycentric_weights(const Truss& truss, const std::array<int, 4>& joints, const Eigen::Vector3d& point_m);
+
+// A couple on a submodule as forces at its three base joints (add_base_couple), set up once.
+struct BaseCouple {
+  std::array<int, 3> joint{};
+  std::array<Eigen::Vector3d, 3> q_m;  // each base joint from the base's centroid
+  double sum_q2_m2 = 0.0;
+  Eigen::Matrix3d vertical_inverse;    // (sum f, moment x, moment y) -> vertical forces f
+};
+BaseCouple base_couple(const Truss& truss, const std::array<int, 4>& submodule_joints);
+// Adds the couple `couple_Nm` (body axes, the base horizontal) to the loads of the three base
+// joints: tangential forces for its vertical part (as add_submodule_couple), vertical forces for
+// its horizontal part; they sum to zero and their moment is the couple, exactly.
+void add_base_couple(const BaseCouple& c, const Eigen::Vector3d& couple_Nm, Eigen::Vector3d* loads_at_joint[3]);
+
+// A module's mass lumped at its ten joints, as weight_joint_loads splits it: for each joint its
+// share of the rotor parts (barycentric), tubes, connectors, central plate and latch hardware
+// (`with_latch`). Sum and first moment are the module's (module_mass_properties), exactly up to
+// rounding; the plate in sixths when it is at the centre (an offset plate moves weight between
+// opposite vertices so that the first moment stays).
+struct JointMass {
+  int joint = 0;
+  double mass_kg = 0.0;
+};
+std::vector<JointMass> module_joint_masses(const ModuleSpec& spec, int level, const Truss& truss, const TrussJointIndex& joint,
+                                           int module, bool with_latch);
 
 // Where a module's parts load the truss (docs/structure.md): a part inside a submodule (motor,
 // ESC, arm mount, propeller: at the rotor hub) over that submodule's four vertices by barycentric
@@ -30,6 +77,9 @@ void add_submodule_force(const Truss& truss, int level, int module, int sub, con
 // would drop) as tangential forces at the three base vertices of its submodule, about their
 // centroid: they sum to zero and their moment is the couple, exactly.
 void add_submodule_couple(const Truss& truss, int level, int module, int sub, double torque_z_Nm,
+                          std::vector<Eigen::Vector3d>& loads);
+// A general couple (body axes) on the submodule, as add_base_couple places it.
+void add_submodule_couple(const Truss& truss, int level, int module, int sub, const Eigen::Vector3d& couple_Nm,
                           std::vector<Eigen::Vector3d>& loads);
 
 // PHYSICS.md section 5's cases: standing on its three bottom corners under its own weight

@@ -15,6 +15,7 @@ add_executable(assembly_tests
   assembly/truss_loads_test.cpp
   assembly/tetra3d_test.cpp
   assembly/port_loads_test.cpp
+  assembly/body_truss_test.cpp
   assembly/allocation_test.cpp
   assembly/linearization_test.cpp
   assembly/hover_feasibility_test.cpp
