@@ -33,6 +33,7 @@ add_library(ftasim_engine STATIC
   step_executor.cpp
   simulation.cpp
   state_file.cpp
+  latch_loads.cpp
   recorder.cpp
 )
 target_link_libraries(ftasim_engine PUBLIC ftasim_replay ftasim_assembly ftasim_bullet TBB::tbb PRIVATE fmt::fmt)

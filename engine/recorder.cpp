@@ -119,7 +119,7 @@ const std::vector<std::string>& timeseries_columns() {
 
 const std::vector<std::string>& run_output_names() {
   static const std::vector<std::string> names = {"timeseries.csv", "events.jsonl", "replay.ftr",
-                                                 "scenario.resolved.yaml", "model.json",
+                                                 "latch_loads.csv", "scenario.resolved.yaml", "model.json",
                                                  std::string(kProfileOutputName), "plan.json", "planned.yaml",
                                                  "summary.json"};
   return names;
@@ -159,6 +159,11 @@ RunRecorder::RunRecorder(const std::string& dir, const Simulation& sim) : dir_(d
   std::string header;
   for (const auto& c : timeseries_columns()) header += (header.empty() ? "" : ",") + c;
   timeseries_->write(header + "\n");
+  if (sim.scenario().outputs.latch_loads) {
+    latch_ = std::make_unique<LatchLoads>(sim.scenario());
+    latch_file_ = std::make_unique<StagedFile>(dir_ + "/latch_loads.csv");
+    latch_file_->write("t_s,body,port,module_a,module_b,fx_N,fy_N,fz_N,axial_max_N\n");
+  }
   pose7_.resize(7 * static_cast<std::size_t>(sim.module_count()));
   body_of_module_.resize(static_cast<std::size_t>(sim.module_count()));
   speeds_.resize(sim.rotors().size());
@@ -170,6 +175,7 @@ RunRecorder::~RunRecorder() {
   // The temporaries first (their owners remove them), then the folders this run made, if empty.
   timeseries_.reset();
   events_.reset();
+  latch_file_.reset();
   replay_.reset();
   whole_files_.clear();
   std::error_code ec;
@@ -232,6 +238,14 @@ void RunRecorder::record(const Simulation& sim) {
       flags_[static_cast<std::size_t>(bank.rotor_id()[i])] |= kRotorSaturated;
   }
   replay_->write_frame(t, pose7_, body_of_module_, speeds_, flags_);
+  if (!latch_) return;
+  latch_->compute(sim);
+  for (const LatchLoadRow& r : latch_->rows()) {
+    row_.clear();
+    fmt::format_to(std::back_inserter(row_), "{},{},{},{},{},{},{},{},{}\n", t, r.body.value, r.port, r.module_a, r.module_b,
+                   r.force_W.x(), r.force_W.y(), r.force_W.z(), r.axial_max_N);
+    latch_file_->write(row_);
+  }
 }
 
 void RunRecorder::events(Simulation& sim) {
@@ -282,6 +296,14 @@ nlohmann::json run_summary(const Simulation& sim) {
 nlohmann::json RunRecorder::finish(Simulation& sim, const nlohmann::json& more) {
   events(sim);
   nlohmann::json summary = run_summary(sim);
+  if (latch_) {
+    // Over every record: the largest latch and member forces, and how far the measured motion
+    // and the modelled loads disagreed (docs/structure.md).
+    summary["latch_load_solves"] = latch_->solves();
+    summary["max_latch_force_N"] = latch_->max_latch_force_N();
+    summary["max_member_force_N"] = latch_->max_member_force_N();
+    summary["max_latch_load_residual_N"] = latch_->max_residual_N();
+  }
   for (const auto& [key, value] : more.items()) summary[key] = value;
   StagedFile summary_file(dir_ + "/summary.json");
   // A file name that is not UTF-8 (Linux allows any bytes) is written with U+FFFD, not refused.
@@ -295,6 +317,10 @@ nlohmann::json RunRecorder::finish(Simulation& sim, const nlohmann::json& more) 
   replay_->finish(std::string(status_name(sim.status())));
   timeseries_->commit();
   events_->commit();
+  if (latch_file_) {
+    latch_file_->commit();
+    written.push_back("latch_loads.csv");
+  }
   for (auto& f : whole_files_) {
     f->commit();
     written.push_back(fs::path(f->path()).filename().string());

@@ -8,6 +8,7 @@
 
 #include <nlohmann/json.hpp>
 
+#include "engine/latch_loads.h"
 #include "engine/replay_file.h"
 #include "engine/simulation.h"
 #include "engine/staged_file.h"
@@ -54,6 +55,8 @@ class RunRecorder {
   std::vector<std::string> created_folders_;  // made by this run, deepest last
   bool finished_ = false;
   std::unique_ptr<StagedFile> timeseries_, events_;
+  std::unique_ptr<LatchLoads> latch_;        // outputs.latch_loads
+  std::unique_ptr<StagedFile> latch_file_;   // latch_loads.csv
   std::vector<std::unique_ptr<StagedFile>> whole_files_;  // added by add_file
   std::unique_ptr<ReplayWriter> replay_;
   std::vector<double> pose7_, speeds_;

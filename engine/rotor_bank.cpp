@@ -274,6 +274,20 @@ Wrench RotorBank::body_wrench(const RotorState& s, std::size_t begin, std::size_
   return out.total(omega_B);
 }
 
+void RotorBank::rotor_load(const RotorState& s, std::size_t i, const Eigen::Vector3d& omega_B, Eigen::Vector3d& force_B,
+                           Eigen::Vector3d& couple_B) const {
+  Accumulators acc;
+  const double w = s.speed_rad_s[i], w2 = s.speed_sq_rad2_s2[i] * s.thrust_factor[i];
+  Kernel::wrench(*this, i, w, w2, s.accel_rad_s2[i], Kernel::reaction(*this, i, w, w2),
+                 [&](Lanes Accumulators::*sum, double v) { (acc.*sum)[0] += v; });
+  force_B = Eigen::Vector3d(acc.fx[0], acc.fy[0], acc.fz[0]);
+  // The kernel's torque holds the thrust's moment about the com (the arm): what remains is the couple.
+  const Eigen::Vector3d arm(arm_x_[i], arm_y_[i], arm_z_[i]);
+  const Eigen::Vector3d h(acc.hx[0], acc.hy[0], acc.hz[0]);
+  const double thrust = force_B.dot(Eigen::Vector3d(axis_x_[i], axis_y_[i], axis_z_[i]));
+  couple_B = Eigen::Vector3d(acc.tx[0], acc.ty[0], acc.tz[0]) - thrust * arm - omega_B.cross(h);
+}
+
 Eigen::Vector3d RotorBank::friction_torque_B(const RotorState& s, std::size_t begin, std::size_t end) const {
   Lanes tx{}, ty{}, tz{};
   for_each_block(

@@ -62,6 +62,12 @@ class RotorBank {
   RotorSums advance_sums(RotorState& s, std::size_t begin, std::size_t end, double dt_s) const;
   void prepare(double dt_s) { prepare_lag(dt_s); }
 
+  // Rotor i's own share of body_wrench, for loads placed where the rotor sits: its thrust (along
+  // its axis, at its hub) and its couple (reaction, friction, spin-up and gyroscopic torques),
+  // body frame. Summed with the thrusts' moments they are body_wrench's wrench, to rounding.
+  void rotor_load(const RotorState& s, std::size_t i, const Eigen::Vector3d& omega_B, Eigen::Vector3d& force_B,
+                  Eigen::Vector3d& couple_B) const;
+
   // The bearing-friction torque sum -s k_F w a of rotors [begin, end): linear in w, so the
   // allocation (in w^2) leaves it out and the controller adds it back as a feedforward.
   Eigen::Vector3d friction_torque_B(const RotorState& s, std::size_t begin, std::size_t end) const;

@@ -318,6 +318,9 @@ struct ScatterSpec {
 
 struct OutputsSpec {
   std::string dir = "out";  // used when the command line gives no --out
+  // latch_loads.csv and the member forces in the replay (docs/structure.md): off by default, as
+  // the truss solve per record step costs time at level 5.
+  bool latch_loads = false;
 
   bool operator==(const OutputsSpec&) const = default;
 };

@@ -104,6 +104,14 @@ int Simulation::index_of(BodyId id) const {
   return static_cast<int>(it - model_.bodies.begin());
 }
 
+const BodyState* Simulation::motion_before_step(BodyId id) const {
+  if (before_step_ != state_.steps) return nullptr;
+  // The body's index then, which a merge after sense may have shifted since.
+  for (std::size_t b = 0; b < before_id_.size(); ++b)
+    if (before_id_[b] == id) return &motion_before_[b];
+  return nullptr;
+}
+
 Eigen::Vector3d Simulation::body_position_W(int b) const {
   return engine::body_position_W(model_.bodies[static_cast<std::size_t>(b)], state_.motion[static_cast<std::size_t>(b)]);
 }
@@ -250,6 +258,9 @@ void Simulation::plan_parallel_work() {
   took_over_.assign(n, 0);
   tilt_deg_.assign(n, 0.0);
   near_slot_.assign(model_.pairs.size(), 0);
+  motion_before_.assign(n, BodyState{});
+  before_id_.assign(n, kNoBody);
+  before_step_ = -1;
   model_.rotors.prepare(model_.dt_s);  // the lag factors, once: advance_sums then runs on many threads at once
 }
 
@@ -300,6 +311,9 @@ void Simulation::sense() {
       events_.emplace_back(event::Collision{time_s(), model_.bodies[b].id, kNoBody, o.obstacle, speed});
       struck_.push_back({static_cast<int>(b), speed, tilt_deg(before.q_WB)});
     }
+  // outputs.latch_loads: the state each body began the step with, for the loads recorded after it.
+  const bool keep_before = scenario_.outputs.latch_loads && state_.steps > 0 && record_due();  // not the start's reading
+  if (keep_before) before_step_ = state_.steps;
   // On this thread, not in parallel: Bullet's step just wrote these bodies on this thread, and
   // reading them from another core moves their cache lines there and back again for the next
   // Bullet step (measured with 1024 free bodies: sense 28 -> 93 us, Bullet's step 419 -> 545 us).
@@ -312,6 +326,10 @@ void Simulation::sense() {
         body.approach = state_.motion[b];  // the state before this step: the last one without a push
         body.approach_stale = false;
       }
+    }
+    if (keep_before) {
+      motion_before_[b] = state_.motion[b];
+      before_id_[b] = model_.bodies[b].id;
     }
     state_.motion[b] = world_->state(world_index);
     // A finite attitude that is not a unit quaternion is ftasim's bug (Bullet renormalises every

@@ -76,6 +76,10 @@ class Simulation {
   const RotorBank& rotors() const { return model_.rotors; }
   const RotorState& rotor_state() const { return state_.rotors; }
   PhysicsWorld& world() { return *world_; }
+  const PhysicsWorld& world() const { return *world_; }
+  // outputs.latch_loads: the body's pose and velocities as the step just taken began, kept by
+  // sense on record steps; nullptr otherwise, and for a body that a merge made in this step.
+  const BodyState* motion_before_step(BodyId id) const;
   const scenario::Scenario& scenario() const { return scenario_; }
   int module_count() const { return model_.module_count; }
   bool record_due() const { return state_.steps % model_.record_every == 0; }
@@ -215,6 +219,11 @@ class Simulation {
   };
   std::vector<Struck> struck_;
   std::vector<std::uint64_t> contacts_;  // note_collisions: the pairs in contact after this step
+  // outputs.latch_loads: each body's motion as step before_step_ began, and its id (derived from
+  // the steps taken, not state: kept again by the next record step's sense).
+  std::vector<BodyState> motion_before_;
+  std::vector<BodyId> before_id_;
+  std::int64_t before_step_ = -1;
 };
 
 }  // namespace ftasim::engine

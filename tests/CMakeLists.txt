@@ -49,6 +49,7 @@ add_executable(engine_tests
   engine/replay_obstacles_test.cpp
   engine/recorder_test.cpp
   engine/rotor_bank_test.cpp
+  engine/latch_loads_test.cpp
   engine/random_stream_test.cpp
   engine/initial_contacts_test.cpp
   engine/body_model_test.cpp

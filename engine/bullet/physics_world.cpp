@@ -848,6 +848,15 @@ BulletMassReadback PhysicsWorld::readback(int body) const {
   return r;
 }
 
+PhysicsWorld::ModuleReadback PhysicsWorld::module_readback(int body, int module) const {
+  const Impl::Body& b = impl_->live(body);
+  if (!b.links) throw std::invalid_argument("module_readback: the body is not in the links representation");
+  const btMultiBody& mb = *b.multibody;
+  const int link = b.link_of_module.at(static_cast<std::size_t>(module));
+  if (link < 0) return {mb.getBaseMass(), eig(mb.getBasePos())};
+  return {mb.getLinkMass(link), eig(mb.localPosToWorld(link, btVector3(0, 0, 0)))};
+}
+
 namespace {
 // One pass of Bullet's collision detection in every shard (no step): f(i0, i1, deepest) for each
 // manifold with points, i0 and i1 its colliders' user indices (body_of), deepest its largest

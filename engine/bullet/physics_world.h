@@ -215,6 +215,13 @@ class PhysicsWorld {
   // What the last step() changed (zeros before the first).
   const WorldChanges& last_step_changes() const;
   BulletMassReadback readback(int body) const;
+  // A module of a links body as Bullet holds it now: its link's mass and the world position of its
+  // com (the link's origin); module 0 is the base. For cross-checks of per-module loads.
+  struct ModuleReadback {
+    double mass_kg = 0.0;
+    Eigen::Vector3d com_W = Eigen::Vector3d::Zero();
+  };
+  ModuleReadback module_readback(int body, int module) const;
   // Whether any collider of the body touches the ground (a contact with penetration or touch).
   bool touches_ground(int body) const { return ground_contact(body).touching; }
   GroundContact ground_contact(int body) const;

@@ -87,6 +87,34 @@ TEST(RotorBank, GyroscopicAndSpinUpTorques) {
   EXPECT_LT((wr.torque_B - expected).norm(), 1e-12);
 }
 
+// Each rotor's own thrust and couple, placed at its hub, add up to the body's wrench.
+TEST(RotorBank, EachRotorsLoadSumsToTheBodysWrench) {
+  assembly::RotorSpec spec;
+  RotorBank bank;
+  std::vector<assembly::Rotor> rotors;
+  for (int k = 0; k < 5; ++k)
+    rotors.push_back(assembly::Rotor{assembly::RotorId{k}, Eigen::Vector3d(0.3 * k, -0.2 + 0.1 * k, 0.05 * k),
+                                     Eigen::Vector3d(0.1 * k, 0.0, 1.0).normalized(), k % 2 ? 1 : -1, 1.0 - 0.05 * k});
+  const Eigen::Vector3d com(0.2, -0.1, 0.03);
+  bank.add_body(rotors, com, spec);
+  RotorState s = bank.initial_state();
+  for (std::size_t i = 0; i < 5; ++i) s.set_command(i, 300.0 + 80.0 * static_cast<double>(i));
+  bank.apply_fault(s, 3, kFaultDegraded, 0.0, 0.6);
+  bank.update_motors(s, 1e-3);
+  const Eigen::Vector3d omega(0.4, -0.3, 0.9);
+  const Wrench whole = bank.body_wrench(s, 0, 5, omega);
+  Eigen::Vector3d force = Eigen::Vector3d::Zero(), torque = Eigen::Vector3d::Zero();
+  for (std::size_t i = 0; i < 5; ++i) {
+    Eigen::Vector3d f, c;
+    bank.rotor_load(s, i, omega, f, c);
+    EXPECT_LT(f.cross(rotors[i].axis).norm(), 1e-12 * f.norm()) << "thrust along the axis";
+    force += f;
+    torque += (rotors[i].pos_m - com).cross(f) + c;
+  }
+  EXPECT_LT((force - whole.force_B).norm(), 1e-12 * whole.force_B.norm());
+  EXPECT_LT((torque - whole.torque_B).norm(), 1e-12 * whole.force_B.norm());
+}
+
 TEST(RotorBank, ShaftEnergyOfASteadyRotor) {
   assembly::RotorSpec spec;
   spec.motor_time_constant_s = 0.0;

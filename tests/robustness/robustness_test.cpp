@@ -100,8 +100,9 @@ void check(const std::string& label, Verb verb, const Outcome& o, const fs::path
     EXPECT_FALSE(fs::exists(out)) << "wrote " << out << " though it failed: " << o.err;
   } else if (verb == Verb::Run) {
     for (const std::string& name : ftasim::engine::run_output_names()) {
-      // profile.json is written with --profile only, plan.json and planned.yaml with a goal only.
-      if (name != ftasim::engine::kProfileOutputName && name != "plan.json" && name != "planned.yaml") {
+      // profile.json is written with --profile only, plan.json and planned.yaml with a goal only,
+      // latch_loads.csv with outputs.latch_loads only.
+      if (name != ftasim::engine::kProfileOutputName && name != "plan.json" && name != "planned.yaml" && name != "latch_loads.csv") {
         EXPECT_TRUE(fs::exists(out / name)) << "a completed run without " << name;
       }
     }

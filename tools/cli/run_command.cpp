@@ -256,8 +256,9 @@ int run(const RunOptions& o) {
   }
   fmt::print("status {} after {:.9g} s: position error {:.4f} m, max tilt {:.2f} deg\n", summary["status"].get<std::string>(),
              sim.time_s(), summary["final_position_error_m"].get<double>(), summary["max_tilt_deg"].get<double>());
-  fmt::print("outputs in {}/: summary.json timeseries.csv events.jsonl replay.ftr scenario.resolved.yaml model.json{}{}\n",
-             engine::printable(dir), planned ? " plan.json planned.yaml" : "", o.profile ? " profile.json" : "");
+  fmt::print("outputs in {}/: summary.json timeseries.csv events.jsonl replay.ftr scenario.resolved.yaml model.json{}{}{}\n",
+             engine::printable(dir), planned ? " plan.json planned.yaml" : "", sim.scenario().outputs.latch_loads ? " latch_loads.csv" : "",
+             o.profile ? " profile.json" : "");
   if (o.profile) fmt::print("{}", profile_table(profile));
   return kExitOk;
 }

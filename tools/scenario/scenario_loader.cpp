@@ -775,7 +775,10 @@ void read_sim(MapReader& m, SimSpec& s, const std::string& scenario_file, int as
   if (rotor_commands) s.rotor_commands = read_rotor_commands_key(*rotor_commands, scenario_file, assembly_level);
 }
 
-void read_outputs(MapReader& m, OutputsSpec& o) { m.read("dir", o.dir, true); }
+void read_outputs(MapReader& m, OutputsSpec& o) {
+  m.read("dir", o.dir, true);
+  m.read("latch_loads", o.latch_loads, {{"true", true}, {"false", false}});
+}
 
 Scenario read_root(const YAML::Node& root_node, const std::string& file) {
   Scenario s;

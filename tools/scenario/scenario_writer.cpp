@@ -309,6 +309,7 @@ std::string resolved_yaml(const Scenario& s) {
     o.text(1, "rotor_commands", absolute_commands_path(s));
   o.line(0, "outputs:");
   o.text(1, "dir", s.outputs.dir);
+  o.word(1, "latch_loads", s.outputs.latch_loads ? "true" : "false");
   return o.str();
 }
 

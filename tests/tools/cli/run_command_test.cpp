@@ -74,7 +74,7 @@ TEST(RunCommand, AnInterruptedRunLeavesAnEarlierRunsOutputsUntouched) {
   ASSERT_EQ(run_ftasim("run scenarios/hover_tetracopter.yaml --out '" + out.string() + "' --seed 7 --profile").exit_code, 0);
   std::ofstream(out / "notes.txt") << "the user's own file";
   const auto before = contents_of(out);
-  ASSERT_EQ(before.size(), ftasim::engine::run_output_names().size() - 2 + 1);  // no plan.json, planned.yaml (no goal)
+  ASSERT_EQ(before.size(), ftasim::engine::run_output_names().size() - 3 + 1);  // no plan.json, planned.yaml (no goal), latch_loads.csv (off)
   for (const int s : {SIGINT, SIGTERM}) {
     const int status = interrupt_run(long_scenario(d), out, s, 100ms, d);
     ASSERT_TRUE(WIFEXITED(status));
@@ -107,6 +107,7 @@ TEST(RunCommand, ACompletedRunReplacesEveryOutputOfTheRunBefore) {
   const auto second = contents_of(out);
   for (const std::string& name : ftasim::engine::run_output_names()) {
     if (name == "plan.json" || name == "planned.yaml") continue;  // a self-assembly's (tests/tools/plan)
+    if (name == "latch_loads.csv") continue;                     // asked for (below)
     ASSERT_TRUE(second.count(name)) << name;
     EXPECT_NE(second.at(name), first.at(name)) << name << " is still the first run's";
   }
@@ -116,6 +117,32 @@ TEST(RunCommand, ACompletedRunReplacesEveryOutputOfTheRunBefore) {
   const Result info = run_ftasim("replay info '" + (out / "replay.ftr").string() + "' --json");
   ASSERT_EQ(info.exit_code, 0) << info.err;
   EXPECT_EQ(json::parse(info.out)["seed"], 2);
+  fs::remove_all(d);
+}
+
+// outputs.latch_loads: latch_loads.csv with a row per port of the flying 2-assembly per record
+// after the first, the summary's load keys; a later run without them takes the file away.
+TEST(RunCommand, LatchLoadsAreWrittenWhenAskedAndGoWithTheRunThatWroteThem) {
+  const fs::path d = scratch("run_latch");
+  const fs::path out = d / "out", scenario = d / "loads.yaml";
+  std::string text = slurp(FTASIM_SOURCE_DIR "/scenarios/hover_level2_payload.yaml") + "outputs:\n  latch_loads: true\n";
+  ASSERT_NE(text.find("duration_s: 10"), std::string::npos);
+  std::ofstream(scenario) << text.replace(text.find("duration_s: 10"), 14, "duration_s: 1");
+  const Result r = run_ftasim("run '" + scenario.string() + "' --out '" + out.string() + "'");
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  EXPECT_NE(r.out.find("latch_loads.csv"), std::string::npos) << r.out;
+  const std::string csv = slurp(out / "latch_loads.csv");
+  EXPECT_EQ(csv.substr(0, csv.find('\n')), "t_s,body,port,module_a,module_b,fx_N,fy_N,fz_N,axial_max_N");
+  EXPECT_EQ(lines(csv), 1 + 50 * 30) << "30 ports of a 2-assembly at each of the 50 records after the start";
+  const json summary = json::parse(slurp(out / "summary.json"));
+  EXPECT_EQ(summary["latch_load_solves"], 50);
+  EXPECT_GT(summary["max_latch_force_N"].get<double>(), 1.0);
+  EXPECT_GE(summary["max_member_force_N"].get<double>(), summary["max_latch_force_N"].get<double>() / 6.0);
+  EXPECT_LT(summary["max_latch_load_residual_N"].get<double>(), 1e-6);
+  EXPECT_NE(slurp(out / "scenario.resolved.yaml").find("latch_loads: true"), std::string::npos);
+  ASSERT_EQ(run_ftasim("run scenarios/hover_level2_payload.yaml --out '" + out.string() + "'").exit_code, 0);
+  EXPECT_FALSE(fs::exists(out / "latch_loads.csv")) << "the first run's loads beside the second run's flight";
+  EXPECT_FALSE(json::parse(slurp(out / "summary.json")).contains("max_latch_force_N"));
   fs::remove_all(d);
 }
 

@@ -131,8 +131,8 @@ TEST(RunProfile, ProfileJsonHasEveryDocumentedKeyAndTheOtherOutputsAreThoseOfARu
   const Result with = run_ftasim("run " + scenario + " --out '" + out.string() + "' --profile");
   ASSERT_EQ(with.exit_code, 0) << with.err;
   const auto profiled = contents_of(out);
-  // Every output name, profile.json too, but a self-assembly's plan.json and planned.yaml.
-  ASSERT_EQ(profiled.size(), ftasim::engine::run_output_names().size() - 2) << "every output name, profile.json too";
+  // Every output name, profile.json too, but a self-assembly's plan.json and planned.yaml and latch_loads.csv (off).
+  ASSERT_EQ(profiled.size(), ftasim::engine::run_output_names().size() - 3) << "every output name, profile.json too";
   const json p = json::parse(profiled.at("profile.json"));
   const json summary = json::parse(profiled.at("summary.json"));
   expect_documented_shape(p, summary);

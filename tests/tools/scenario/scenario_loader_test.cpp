@@ -444,6 +444,12 @@ TEST(ScenarioLoader, BooleansAreNotNumbers) {
   EXPECT_EQ(error_of(kHead + "assembly: {level: yes}\n"), "x.yaml:2:12: assembly.level: expected an integer, got yes");
 }
 
+TEST(ScenarioLoader, LatchLoadsAreTrueOrFalse) {
+  EXPECT_EQ(error_of(kHead + "outputs:\n  latch_loads: yes\n"),
+            "x.yaml:3:3: outputs.latch_loads: expected one of true, false, got yes");
+  EXPECT_EQ(error_of(kHead + "outputs:\n  latch_load: true\n"), "x.yaml:3:3: outputs: unknown key \"latch_load\"; did you mean \"latch_loads\"?");
+}
+
 TEST(ScenarioLoader, FixedLengthLists) {
   EXPECT_EQ(error_of(kHead + "initial:\n  - level: 0\n    position_m: [0, 1]\n"),
             "x.yaml:4:5: initial[0].position_m: expected a list of 3 numbers, got 2 items");
