@@ -42,6 +42,7 @@ constexpr char kHeadTag[5] = "HEAD";
 constexpr char kFrameTag[5] = "FRAM";
 constexpr char kEventTag[5] = "EVNT";
 constexpr char kTrailerTag[5] = "TRLR";
+constexpr char kLoadTag[5] = "LOAD";  // since minor 3: a frame's member forces, right after it
 
 constexpr std::size_t padded8(std::size_t n) { return (n + 7) & ~std::size_t{7}; }
 
@@ -53,6 +54,9 @@ constexpr std::size_t pose_offset(std::size_t) { return 8; }
 constexpr std::size_t speed_offset(std::size_t m) { return 8 + 28 * m; }
 constexpr std::size_t body_offset(std::size_t m) { return 8 + 44 * m; }
 constexpr std::size_t flags_offset(std::size_t m) { return 8 + 46 * m; }
+
+// Member-forces payload: f32 force[M][24]; a multiple of 8 bytes, so it needs no padding.
+constexpr std::size_t member_forces_bytes(std::size_t modules) { return 4 * kMembersPerModule * modules; }
 
 template <class T>
 T load(const std::uint8_t* p) {
@@ -403,6 +407,11 @@ ReplayHeader header_from_json(const json& j, std::uint16_t major) {
   if (const auto obstacles = j.find("obstacles"); obstacles != j.end()) h.obstacles = obstacles_from_json(*obstacles);
   if (const auto paths = j.find("planned_paths"); paths != j.end())
     h.planned_paths = planned_paths_from_json(*paths, h.modules);
+  // Optional since minor 3: absent is false (an older file, or a run without them).
+  if (const auto forces = j.find("member_forces"); forces != j.end()) {
+    if (!forces->is_boolean()) expected("member_forces", *forces, "true or false (a JSON boolean)");
+    h.member_forces = forces->get<bool>();
+  }
   // Optional: a reader of files without it sees {} (the writer always writes it).
   if (const auto extra = j.find("extra"); extra != j.end()) {
     if (!extra->is_object()) expected("extra", *extra, "a JSON object");
@@ -476,6 +485,8 @@ json header_json(const ReplayHeader& h) {
   j["planned_paths"] = json::array();
   for (const auto& p : h.planned_paths)
     j["planned_paths"].push_back({{"body", p.body}, {"t_s", p.t_s}, {"points_m", p.points_m}});
+  // Only when true: a replay without member forces keeps the header it had before minor 3.
+  if (h.member_forces) j["member_forces"] = true;
   j["extra"] = h.extra;
   return j;
 }
@@ -506,7 +517,7 @@ std::string checked_header_text(const ReplayHeader& h) {
 // Writer
 
 ReplayWriter::ReplayWriter(const std::string& path, const ReplayHeader& header)
-    : path_(path), modules_(header.modules) {
+    : path_(path), modules_(header.modules), member_forces_(header.member_forces) {
   const std::string text = checked_header_text(header);
   const fs::path target(path);
   std::error_code ec;
@@ -545,6 +556,13 @@ void ReplayWriter::check_open(const char* what) const {
   if (!file_) throw std::logic_error(path_ + ": " + what + " after a write failed");
 }
 
+void ReplayWriter::check_no_forces_due(const char* what) const {
+  if (member_forces_due_)
+    throw std::logic_error(fmt::format("{}: {} before the member forces of frame {} (the header says member_forces: "
+                                       "write_member_forces comes right after each write_frame)",
+                                       path_, what, frame_offsets_.size() - 1));
+}
+
 void ReplayWriter::put(const void* data, std::size_t n) {
   if (std::fwrite(data, 1, n, file_) != n) {
     const std::string why = std::strerror(errno);
@@ -579,6 +597,7 @@ void ReplayWriter::write_frame(double t_s, std::span<const double> module_pose,
                                std::span<const std::uint16_t> module_body, std::span<const double> rotor_speed_rad_s,
                                std::span<const std::uint8_t> rotor_flags) {
   check_open("write_frame");
+  check_no_forces_due("write_frame");
   const auto m = static_cast<std::size_t>(modules_);
   if (module_pose.size() != 7 * m || module_body.size() != m || rotor_speed_rad_s.size() != 4 * m ||
       rotor_flags.size() != 4 * m)
@@ -601,10 +620,31 @@ void ReplayWriter::write_frame(double t_s, std::span<const double> module_pose,
   write_record(kFrameTag, static_cast<std::uint32_t>(frame_offsets_.size()), p, frame_payload_bytes(m));
   frame_offsets_.push_back(at);
   last_frame_t_s_ = t_s;
+  member_forces_due_ = member_forces_;
+}
+
+void ReplayWriter::write_member_forces(std::span<const float> forces_N) {
+  check_open("write_member_forces");
+  if (!member_forces_)
+    throw std::logic_error(path_ + ": write_member_forces in a replay whose header does not say member_forces");
+  if (!member_forces_due_)
+    throw std::logic_error(frame_offsets_.empty()
+                               ? path_ + ": write_member_forces before the first frame (they follow their frame)"
+                               : fmt::format("{}: write_member_forces twice for frame {} (once after each write_frame)",
+                                             path_, frame_offsets_.size() - 1));
+  const auto m = static_cast<std::size_t>(modules_);
+  if (forces_N.size() != kMembersPerModule * m)
+    throw std::invalid_argument(fmt::format("{}: write_member_forces wants {} forces ({} per module of {}); got {}",
+                                            path_, kMembersPerModule * m, kMembersPerModule, m, forces_N.size()));
+  // Little-endian float32 as the file holds them (asserted above): written as they are, NaN's bits too.
+  write_record(kLoadTag, static_cast<std::uint32_t>(frame_offsets_.size() - 1),
+               reinterpret_cast<const std::uint8_t*>(forces_N.data()), member_forces_bytes(m));
+  member_forces_due_ = false;
 }
 
 void ReplayWriter::write_event(double t_s, const nlohmann::json& event) {
   check_open("write_event");
+  check_no_forces_due("write_event");
   const std::size_t n = event_offsets_.size();
   const auto refuse = [&](const std::string& words) {
     throw std::invalid_argument(
@@ -637,6 +677,7 @@ void ReplayWriter::write_event(double t_s, const nlohmann::json& event) {
 
 void ReplayWriter::finish(const std::string& status) {
   check_open("finish");
+  check_no_forces_due("finish");
   if (const std::string problem = utf8_problem(status); !problem.empty())
     throw std::invalid_argument(fmt::format("{}: the final status is not UTF-8 text: {}", path_, problem));
   const std::size_t frames = frame_offsets_.size(), events = event_offsets_.size();
@@ -689,6 +730,7 @@ std::string record_name(const char* tag, std::uint32_t seq) {
   if (std::memcmp(tag, kEventTag, 4) == 0) return fmt::format("event {}", seq);
   if (std::memcmp(tag, kHeadTag, 4) == 0) return "the header";
   if (std::memcmp(tag, kTrailerTag, 4) == 0) return "the trailer";
+  if (std::memcmp(tag, kLoadTag, 4) == 0) return fmt::format("the member forces of frame {}", seq);
   return fmt::format("record \"{}\"", printable(std::string_view(tag, 4)));
 }
 
@@ -755,6 +797,9 @@ void ReplayReader::parse() {
                std::memcmp(d + footer_trailer_at, kTrailerTag, 4) == 0;
   }
   bool in_header = true;
+  // Set from a frame's record to its member forces' (when the header has them): the frame is
+  // not complete until they have come.
+  bool forces_due = false;
   // The file ends before the record at `at` does.
   const auto cut_short = [&](const std::string& name, std::uint64_t at) {
     if (finished)
@@ -763,13 +808,15 @@ void ReplayReader::parse() {
                       "a footer pointing at a trailer (at byte {})",
                       name, at, size, footer_trailer_at));
     if (in_header) return error(ReplayProblem::Truncated, "truncated: the file ends inside its header");
-    if (frame_times_s_.empty()) return error(ReplayProblem::Truncated, "truncated: no trailer and no complete frame");
+    const std::size_t complete = frame_times_s_.size() - (forces_due ? 1 : 0);
+    if (complete == 0) return error(ReplayProblem::Truncated, "truncated: no trailer and no complete frame");
     return error(ReplayProblem::Truncated,
                  fmt::format("truncated: no trailer; the last complete frame is at t = {} s (frame {})",
-                             frame_times_s_.back(), frame_times_s_.size() - 1));
+                             frame_times_s_[complete - 1], complete - 1));
   };
 
-  std::size_t frame_length = 0;  // known once the header is read
+  std::size_t frame_length = 0;   // known once the header is read
+  std::size_t forces_length = 0;  // known once the header is read, and only where it has member forces
   const auto read_record = [&](std::uint64_t at) {
     if (size - at < kRecordHeaderBytes) throw cut_short("the record", at);
     Record r;
@@ -782,6 +829,10 @@ void ReplayReader::parse() {
     if (r.is(kFrameTag) && frame_length != 0 && r.length != frame_length)
       throw damaged(fmt::format("{} at byte {} has length {}, not the {} bytes of a frame of {} modules", name, at,
                                 r.length, frame_length, header_.modules));
+    if (r.is(kLoadTag) && forces_length != 0 && r.length != forces_length)
+      throw damaged(fmt::format("{} at byte {} are {} bytes long, not the {} bytes of {} forces (float32) for each "
+                                "of {} modules",
+                                name, at, r.length, forces_length, kMembersPerModule, header_.modules));
     if (r.is(kEventTag) && r.length > kMaxEventBytes)
       throw damaged(
           fmt::format("{} at byte {} has length {}, more than the 16 MiB an event may be", name, at, r.length));
@@ -810,12 +861,16 @@ void ReplayReader::parse() {
   }
   const auto m = static_cast<std::size_t>(header_.modules);
   frame_length = frame_payload_bytes(m);
+  if (header_.member_forces) forces_length = member_forces_bytes(m);
   in_header = false;
   at = head.end;
-  frame_payload_offsets_.reserve(static_cast<std::size_t>(
-      std::min(static_cast<double>((size - at) / (kRecordHeaderBytes + padded8(frame_length)) + 1), 1e7)));
+  const std::size_t per_frame_bytes =
+      kRecordHeaderBytes + padded8(frame_length) + (forces_length ? kRecordHeaderBytes + forces_length : 0);
+  frame_payload_offsets_.reserve(
+      static_cast<std::size_t>(std::min(static_cast<double>((size - at) / per_frame_bytes + 1), 1e7)));
   frame_times_s_.reserve(frame_payload_offsets_.capacity());
 
+  Record previous = head;  // the record before the one read, for a message
   const auto times_so_far = [&]() {
     return RecordTimes{frame_times_s_.size(), frame_times_s_.empty() ? 0.0 : frame_times_s_.back(), events_.size(),
                        events_.empty() ? 0.0 : events_.back().t_s};
@@ -830,6 +885,32 @@ void ReplayReader::parse() {
       throw cut_short("the record", at);
     }
     const Record r = read_record(at);
+    // A frame of a replay with member forces is followed by them and nothing else: its LOAD
+    // record, whose seq is the frame's number.
+    if (forces_due) {
+      const std::size_t frame = frame_times_s_.size() - 1;
+      const std::uint64_t frame_at = frame_payload_offsets_.back() - kRecordHeaderBytes;
+      if (!r.is(kLoadTag))
+        throw damaged(fmt::format("frame {} at byte {} is not followed by its member forces (the header says "
+                                  "member_forces: true): the record after it, at byte {}, is {}",
+                                  frame, frame_at, at, record_name(r.tag, r.seq)));
+      if (r.seq != frame)
+        throw damaged(fmt::format("the member forces at byte {} are numbered {} (seq), but follow frame {}", at, r.seq,
+                                  frame));
+      forces_due = false;
+      previous = r;
+      at = r.end;
+      continue;
+    }
+    if (r.is(kLoadTag)) {
+      if (!header_.member_forces)
+        throw damaged(fmt::format("member forces (a LOAD record, numbered {}) at byte {}, but the header does not say "
+                                  "member_forces: true",
+                                  r.seq, at));
+      throw damaged(fmt::format("member forces (a LOAD record, numbered {}) at byte {} that follow no frame: each "
+                                "comes right after its own, and the record before it is {}",
+                                r.seq, at, record_name(previous.tag, previous.seq)));
+    }
     if (r.is(kFrameTag)) {
       if (r.seq != frame_times_s_.size())
         throw damaged(fmt::format("frame {} at byte {} is out of sequence (expected frame {})", r.seq, at,
@@ -839,6 +920,7 @@ void ReplayReader::parse() {
         throw damaged(fmt::format("frame {} at byte {} {}", r.seq, at, problem));
       frame_payload_offsets_.push_back(at + kRecordHeaderBytes);
       frame_times_s_.push_back(t);
+      forces_due = header_.member_forces;
     } else if (r.is(kEventTag)) {
       if (r.seq != events_.size())
         throw damaged(
@@ -866,6 +948,7 @@ void ReplayReader::parse() {
           fmt::format("a second header at byte {} (the header is the first record, at byte {})", at, kPreambleBytes));
     }
     // Any other tag is a record a later minor version added: its checksum held, so skip it.
+    previous = r;
     at = r.end;
   }
 
@@ -889,6 +972,11 @@ void ReplayReader::parse() {
     const auto frame_it =
         std::find(frame_payload_offsets_.begin(), frame_payload_offsets_.end(), points_at + kRecordHeaderBytes);
     const auto event_it = std::find(event_record_offsets_.begin(), event_record_offsets_.end(), points_at);
+    // A frame's member forces come right after it: at its payload's end.
+    const auto forces_it =
+        std::find_if(frame_payload_offsets_.begin(), frame_payload_offsets_.end(), [&](std::uint64_t p) {
+          return header_.member_forces && p + padded8(frame_length) == points_at;
+        });
     if (points_at >= size)
       what = fmt::format("past the end of the file ({} bytes)", size);
     else if (points_at < kPreambleBytes)
@@ -899,6 +987,8 @@ void ReplayReader::parse() {
       what = fmt::format("frame {}", frame_it - frame_payload_offsets_.begin());
     else if (event_it != event_record_offsets_.end())
       what = fmt::format("event {}", event_it - event_record_offsets_.begin());
+    else if (forces_it != frame_payload_offsets_.end())
+      what = fmt::format("the member forces of frame {}", forces_it - frame_payload_offsets_.begin());
     else
       what = "not the start of a frame, an event or the header";
     throw damaged(
@@ -964,6 +1054,29 @@ std::size_t ReplayReader::frame_at_time(double t_s) const {
   if (frame_times_s_.empty()) throw std::out_of_range(path_ + ": frame_at_time in a replay without frames");
   const auto after = std::upper_bound(frame_times_s_.begin(), frame_times_s_.end(), t_s);
   return after == frame_times_s_.begin() ? 0 : static_cast<std::size_t>(after - frame_times_s_.begin() - 1);
+}
+
+std::span<const float> ReplayReader::member_forces(std::size_t i) const {
+  if (i >= frame_payload_offsets_.size())
+    throw std::out_of_range(
+        fmt::format("{}: member forces of frame {} of {}", path_, i, frame_payload_offsets_.size()));
+  if (!header_.member_forces) return {};
+  const auto m = static_cast<std::size_t>(header_.modules);
+  // The LOAD record right after the frame's (checked when the file was opened); its payload is
+  // 8-aligned like every payload.
+  const std::uint8_t* p = data_ + frame_payload_offsets_[i] + padded8(frame_payload_bytes(m)) + kRecordHeaderBytes;
+  return {reinterpret_cast<const float*>(p), kMembersPerModule * m};
+}
+
+std::optional<double> ReplayReader::largest_member_force_N() const {
+  std::optional<double> largest;
+  if (!header_.member_forces) return largest;
+  for (std::size_t i = 0; i < frame_count(); ++i) {
+    for (const float f : member_forces(i)) {
+      if (std::isfinite(f)) largest = std::max(largest.value_or(0.0), static_cast<double>(std::abs(f)));
+    }
+  }
+  return largest;
 }
 
 double ReplayReader::duration_s() const { return frame_times_s_.empty() ? 0.0 : frame_times_s_.back(); }

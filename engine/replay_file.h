@@ -19,7 +19,11 @@ namespace ftasim::engine {
 
 // The byte layout is docs/replay-format.md; these are the versions this code writes and reads.
 inline constexpr std::uint16_t kReplayVersionMajor = 1;  // readers reject a newer major version
-inline constexpr std::uint16_t kReplayVersionMinor = 2;  // additions only: readers accept any minor (1: fault bits, 2: obstacles and planned paths)
+inline constexpr std::uint16_t kReplayVersionMinor = 3;  // additions only: readers accept any minor (1: fault bits, 2: obstacles and planned paths, 3: member forces)
+
+// Since minor 3: the truss members of one module whose axial forces a LOAD record holds, member
+// 6 s + e being edge e of submodule s (assembly::module_set_truss's order).
+inline constexpr int kMembersPerModule = 24;
 
 // Bits of a rotor's flags byte; bits 2..7 are reserved (written 0, ignored by readers).
 inline constexpr std::uint8_t kRotorFailed = 1u << 0;      // the rotor is out (off: bounded to zero speed)
@@ -83,6 +87,9 @@ struct ReplayHeader {
   std::vector<ReplayPayload> payloads;
   std::vector<ReplayObstacle> obstacles;           // since minor 2: an older file reads with none
   std::vector<ReplayPlannedPath> planned_paths;    // since minor 2: an older file reads with none
+  // Since minor 3: every frame is followed by the member forces of its modules (a LOAD record).
+  // Written as a key only when true, so that a replay without them has the bytes it had before.
+  bool member_forces = false;
   nlohmann::json extra = nlohmann::json::object();  // free-form additions, stored under "extra"
 
   int rotors() const { return 4 * modules; }
@@ -144,6 +151,13 @@ class ReplayWriter {
   // once the index reserved in the constructor (duration x rate frames) is not outgrown.
   void write_frame(double t_s, std::span<const double> module_pose, std::span<const std::uint16_t> module_body,
                    std::span<const double> rotor_speed_rad_s, std::span<const std::uint8_t> rotor_flags);
+  // Since minor 3, only for a header with member_forces, and then once right after every
+  // write_frame (before the next frame, event or finish()): the axial force [N, tension positive]
+  // of each module's kMembersPerModule members, module-major (24 m + 6 s + e), NaN where the
+  // frame has none (a free module, a body the model does not solve). Stored bit for bit.
+  // Throws std::logic_error when not called so (std::invalid_argument for the wrong size, or
+  // write_frame, write_event or finish() before it), and allocates nothing.
+  void write_member_forces(std::span<const float> forces_N);
   // event is a JSON object with a string "type", UTF-8 strings and at most 64 levels of nesting;
   // its "t" is set to t_s (finite, at least 0, not before the last frame or event).
   void write_event(double t_s, const nlohmann::json& event);
@@ -157,6 +171,7 @@ class ReplayWriter {
   void write_record(const char (&tag)[5], std::uint32_t seq, const std::uint8_t* payload, std::size_t length);
   void put(const void* data, std::size_t n);
   void check_open(const char* what) const;
+  void check_no_forces_due(const char* what) const;
 
   std::string path_;
   std::optional<AtomicOutput> output_;  // the temporary, made once the header is checked
@@ -166,6 +181,8 @@ class ReplayWriter {
   double last_frame_t_s_ = 0.0;
   double last_event_t_s_ = 0.0;
   bool finished_ = false;
+  bool member_forces_ = false;     // the header says every frame is followed by its member forces
+  bool member_forces_due_ = false;  // a frame was written and its member forces not yet
   std::vector<std::uint8_t> frame_buffer_;  // one whole frame record, reused
   std::vector<std::uint64_t> frame_offsets_;
   std::vector<std::uint64_t> event_offsets_;
@@ -190,6 +207,15 @@ class ReplayReader {
   double frame_time_s(std::size_t i) const { return frame_times_s_.at(i); }
   // The last frame at or before t_s; frame 0 for a time before it. Throws std::out_of_range without frames.
   std::size_t frame_at_time(double t_s) const;
+  // Since minor 3: whether every frame has its member forces (the header's member_forces), and
+  // frame i's: M x kMembersPerModule axial forces [N], tension positive, NaN where not computed;
+  // a view into the mapped file like frame(). Empty for a replay without member forces; throws
+  // std::out_of_range for a frame past the last.
+  bool has_member_forces() const { return header_.member_forces; }
+  std::span<const float> member_forces(std::size_t frame) const;
+  // The largest finite |force| over every frame's member forces [N]; nullopt when the replay
+  // has none, or none is finite. Reads every LOAD record (on demand: opening does not).
+  std::optional<double> largest_member_force_N() const;
   const std::vector<ReplayEvent>& events() const { return events_; }
   const std::string& status() const { return status_; }
   double duration_s() const;  // the last frame's time (0 without frames)

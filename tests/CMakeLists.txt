@@ -46,6 +46,7 @@ add_executable(engine_tests
   engine/printable_text_test.cpp
   engine/replay_rules_test.cpp
   engine/replay_obstacles_test.cpp
+  engine/replay_member_forces_test.cpp
   engine/recorder_test.cpp
   engine/rotor_bank_test.cpp
   engine/random_stream_test.cpp

@@ -90,7 +90,7 @@ TEST(RecorderReplayHeader, ObstaclesAreTheScenariosInTheirOrder) {
   EXPECT_EQ(got[1].centre_m, s.obstacles[1].centre_m);
   EXPECT_EQ(got[1].radius_m, 0.4);
   EXPECT_EQ(got[1].height_m, 3.0);
-  EXPECT_EQ(r.version_minor(), 2);
+  EXPECT_EQ(r.version_minor(), ftasim::engine::kReplayVersionMinor);  // obstacles since minor 2
   fs::remove_all(dir);
 }
 

@@ -328,16 +328,21 @@ TEST(ReplayFile, ANewerMajorVersionIsRejectedAndANewerMinorRead) {
   EXPECT_NE(open_error(x.dir / "v7.ftr", ReplayProblem::NewerVersion)
                 .find("replay format version 7 is newer than this ftasim reads (1)"),
             std::string::npos);
-  spit(x.dir / "v1.3.ftr", with_version(x.bytes, 1, 3));
-  const ReplayReader r((x.dir / "v1.3.ftr").string());
-  EXPECT_EQ(r.version_minor(), 3);
+  const std::uint16_t newer = ftasim::engine::kReplayVersionMinor + 1;
+  spit(x.dir / "newer.ftr", with_version(x.bytes, 1, newer));
+  const ReplayReader r((x.dir / "newer.ftr").string());
+  EXPECT_EQ(r.version_minor(), newer);
   EXPECT_EQ(r.frame_count(), 4u);
-  // A replay of minor version 0 (before the rotor-fault flag bits) reads as it always did.
-  spit(x.dir / "v1.0.ftr", with_version(x.bytes, 1, 0));
-  const ReplayReader old((x.dir / "v1.0.ftr").string());
-  EXPECT_EQ(old.version_minor(), 0);
-  EXPECT_EQ(old.frame_count(), 4u);
-  EXPECT_EQ(old.frame(3).rotor_flags[0], r.frame(3).rotor_flags[0]);
+  // Replays of minor versions 0 (before the rotor-fault flag bits), 1 (before obstacles) and 2
+  // (before member forces) read as they always did.
+  for (const std::uint16_t minor : {0, 1, 2}) {
+    spit(x.dir / "old.ftr", with_version(x.bytes, 1, minor));
+    const ReplayReader old((x.dir / "old.ftr").string());
+    EXPECT_EQ(old.version_minor(), minor);
+    EXPECT_EQ(old.frame_count(), 4u);
+    EXPECT_EQ(old.frame(3).rotor_flags[0], r.frame(3).rotor_flags[0]);
+    EXPECT_FALSE(old.has_member_forces());
+  }
   fs::remove_all(x.dir);
 }
 

@@ -91,14 +91,16 @@ std::string refusal(const fs::path& dir, const std::string& bytes) {
   return "";
 }
 
-TEST(ReplayObstacles, TheWrittenMinorVersionIsTwo) {
-  EXPECT_EQ(ftasim::engine::kReplayVersionMinor, 2);
+// Minor 2 added them; a later minor (3: member forces) writes them as minor 2 did.
+TEST(ReplayObstacles, TheWrittenMinorVersionIsTwoOrLater) {
+  EXPECT_GE(ftasim::engine::kReplayVersionMinor, 2);
   const fs::path d = scratch();
   write(d / "field.ftr", field_header());
   const std::string bytes = slurp(d / "field.ftr");
   const ReplayParts parts = ReplayParts::of(bytes);
-  EXPECT_EQ(parts.minor, 2);
-  EXPECT_EQ(parts.header()["version"], json::array({1, 2}));
+  EXPECT_EQ(parts.minor, ftasim::engine::kReplayVersionMinor);
+  EXPECT_EQ(parts.header()["version"], json::array({1, ftasim::engine::kReplayVersionMinor}));
+  EXPECT_EQ(parts.header()["obstacles"].size(), 2u);
   fs::remove_all(d);
 }
 
@@ -143,6 +145,7 @@ TEST(ReplayObstacles, AMinorOneReplayWithoutThemReadsWithNone) {
   spit(d / "old.ftr", parts.bytes());
   const ReplayReader r((d / "old.ftr").string());
   EXPECT_EQ(r.version_minor(), 1);
+  EXPECT_FALSE(r.has_member_forces());
   EXPECT_TRUE(r.header().obstacles.empty());
   EXPECT_TRUE(r.header().planned_paths.empty());
   EXPECT_EQ(r.frame_count(), 3u);

@@ -1,7 +1,8 @@
-// No allocation in a step without a merge or an event (issue 11): global operator new/delete and malloc replaced by counting versions.
+// No allocation in a step without a merge or an event (issue 11), nor in the replay writer's frames and member forces: global operator new/delete and malloc replaced by counting versions.
 #include <cxxabi.h>
 #include <errno.h>
 #include <execinfo.h>
+#include <unistd.h>
 
 #include <fmt/core.h>
 
@@ -11,6 +12,7 @@
 #include <cstdint>
 #include <cstdlib>
 #include <cstring>
+#include <filesystem>
 #include <map>
 #include <memory>
 #include <new>
@@ -23,6 +25,7 @@
 
 #include "engine/bullet/physics_world.h"
 #include "engine/initial_contacts.h"
+#include "engine/replay_file.h"
 #include "engine/simulation.h"
 #include "tests/engine/test_scenarios.h"
 #include "tools/scenario/scenario_loader.h"
@@ -528,6 +531,38 @@ TEST(StepAllocation, BodiesInShards) {
 TEST(StepAllocation, TakeOffTourLanding) {
   // Resting, taking off, the tour, landing and resting again, under closed-loop control.
   expect_no_allocation_in_quiet_steps(from_file("takeoff_tour_landing.yaml"), 40.0);
+}
+
+// The replay writer a step records with: once its first frame is written (the stream's buffer
+// made), frames and their member forces allocate nothing, within the index reserved for the
+// header's duration.
+TEST(ReplayWriterAllocation, FramesAndTheirMemberForcesAllocateNothing) {
+  ReplayHeader h;
+  h.modules = 4;
+  h.duration_s = 1.0;
+  h.member_forces = true;
+  const std::string path =
+      (std::filesystem::temp_directory_path() / ("ftasim_alloc_forces_" + std::to_string(::getpid()) + ".ftr")).string();
+  ReplayWriter w(path, h);
+  std::vector<double> pose(28, 0.0), speed(16, 1000.0);
+  const std::vector<std::uint16_t> body(4, 0);
+  const std::vector<std::uint8_t> flags(16, 0);
+  std::vector<float> forces(96, 1.5f);
+  w.write_frame(0.0, pose, body, speed, flags);
+  w.write_member_forces(forces);
+  EXPECT_EQ(allocations_of([&] {
+              for (int i = 1; i <= 40; ++i) {
+                forces[0] = static_cast<float>(i);
+                w.write_frame(i / 50.0, pose, body, speed, flags);
+                w.write_member_forces(forces);
+              }
+            }),
+            0);
+  w.finish("ok");
+  const ReplayReader r(path);
+  EXPECT_EQ(r.frame_count(), 41u);
+  EXPECT_EQ(r.member_forces(40)[0], 40.0f);
+  std::filesystem::remove(path);
 }
 
 }  // namespace
