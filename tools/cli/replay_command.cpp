@@ -1,7 +1,8 @@
-// `ftasim replay info FILE`: what a replay file holds (scenario, sizes, obstacles, planned paths, frames, events, final status), as text or JSON.
+// `ftasim replay info FILE`: what a replay file holds (scenario, sizes, obstacles, planned paths, member forces, frames, events, final status), as text or JSON.
 #include <iostream>
 #include <map>
 #include <memory>
+#include <optional>
 #include <string>
 #include <utility>
 
@@ -38,6 +39,8 @@ int replay_info(const InfoOptions& o) {
   const engine::ReplayHeader& h = r.header();
   std::map<std::string, int> by_type;  // sorted, so the output does not depend on event order
   for (const auto& e : r.events()) ++by_type[e.type];
+  // Every frame's member forces read once: the largest finite |force| of the whole replay.
+  const std::optional<double> largest_force_N = r.largest_member_force_N();
 
   if (o.json) {
     json j;
@@ -54,6 +57,8 @@ int replay_info(const InfoOptions& o) {
     j["scenario_duration_s"] = h.duration_s;
     j["obstacles"] = h.obstacles.size();
     j["planned_paths"] = h.planned_paths.size();
+    j["member_forces"] = r.has_member_forces();
+    j["member_force_max_abs_N"] = largest_force_N ? json(*largest_force_N) : json(nullptr);  // null: none, or none finite
     j["events"] = r.events().size();
     j["events_by_type"] = by_type;
     j["status"] = r.status();
@@ -82,6 +87,10 @@ int replay_info(const InfoOptions& o) {
   fmt::print("{:<14}{} Hz\n", "record rate", h.record_rate_hz);
   fmt::print("{:<14}{} s (scenario {} s)\n", "duration", r.duration_s(), h.duration_s);
   fmt::print("{:<14}{}\n{:<14}{}\n", "obstacles", h.obstacles.size(), "planned paths", h.planned_paths.size());
+  fmt::print("{:<14}{}\n", "member forces",
+             !r.has_member_forces() ? std::string("no")
+             : largest_force_N      ? fmt::format("yes, largest |force| {:.6g} N", *largest_force_N)
+                                    : std::string("yes, none finite"));
   fmt::print("{:<14}{}\n{:<14}{}\n", "events", events, "status", printable(r.status()));
   fmt::print("{:<14}{} bytes\n", "file size", r.file_size_bytes());
   return kExitOk;

@@ -2,6 +2,7 @@
 #include <algorithm>
 #include <chrono>
 #include <cstdio>
+#include <cmath>
 #include <cstring>
 #include <filesystem>
 #include <fstream>
@@ -115,6 +116,56 @@ TEST(ReplayCommand, InfoCountsTheObstaclesAndPlannedPaths) {
   ASSERT_EQ(text.exit_code, 0) << text.err;
   for (const char* s : {"obstacles     2\n", "planned paths 3\n"})
     EXPECT_NE(text.out.find(s), std::string::npos) << "missing '" << s << "' in\n" << text.out;
+  fs::remove_all(d);
+}
+
+TEST(ReplayCommand, InfoSaysWhetherItHoldsMemberForcesAndTheLargest) {
+  const fs::path d = scratch("forces");
+  // Without: "no", and null for the largest.
+  const fs::path without = write_replay(d);
+  Result j = run_ftasim("replay info '" + without.string() + "' --json");
+  ASSERT_EQ(j.exit_code, 0) << j.err;
+  EXPECT_EQ(json::parse(j.out)["member_forces"], false);
+  EXPECT_TRUE(json::parse(j.out)["member_force_max_abs_N"].is_null());
+  Result text = run_ftasim("replay info '" + without.string() + "'");
+  EXPECT_NE(text.out.find("member forces no\n"), std::string::npos) << text.out;
+  // With: one module's members up to -1234.5 N in the second of three frames, NaN and an
+  // infinity left out; then a replay whose forces are all NaN.
+  ftasim::engine::ReplayHeader h;
+  h.modules = 2;
+  h.duration_s = 1.0;
+  h.member_forces = true;
+  for (const bool finite : {true, false}) {
+    const fs::path path = d / (finite ? "with.ftr" : "nan.ftr");
+    {
+      ftasim::engine::ReplayWriter w(path.string(), h);
+      std::vector<double> pose(14, 0.0), speed(8, 0.0);
+      pose[3] = pose[10] = 1.0;
+      for (int i = 0; i < 3; ++i) {
+        w.write_frame(i / 50.0, pose, std::vector<std::uint16_t>{0, 1}, speed, std::vector<std::uint8_t>(8, 0));
+        std::vector<float> f(48, NAN);
+        if (finite) {
+          for (int k = 0; k < 24; ++k) f[static_cast<std::size_t>(k)] = static_cast<float>(k * (i + 1));
+          if (i == 1) f[3] = -1234.5f;
+          f[4] = INFINITY;
+        }
+        w.write_member_forces(f);
+      }
+      w.finish("ok");
+    }
+    j = run_ftasim("replay info '" + path.string() + "' --json");
+    ASSERT_EQ(j.exit_code, 0) << j.err;
+    EXPECT_EQ(json::parse(j.out)["member_forces"], true);
+    text = run_ftasim("replay info '" + path.string() + "'");
+    ASSERT_EQ(text.exit_code, 0) << text.err;
+    if (finite) {
+      EXPECT_EQ(json::parse(j.out)["member_force_max_abs_N"], 1234.5);
+      EXPECT_NE(text.out.find("member forces yes, largest |force| 1234.5 N\n"), std::string::npos) << text.out;
+    } else {
+      EXPECT_TRUE(json::parse(j.out)["member_force_max_abs_N"].is_null());
+      EXPECT_NE(text.out.find("member forces yes, none finite\n"), std::string::npos) << text.out;
+    }
+  }
   fs::remove_all(d);
 }
 
