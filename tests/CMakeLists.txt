@@ -127,6 +127,8 @@ add_executable(render_tests
   tools/render/replay_values_test.cpp
   tools/render/font_atlas_test.cpp
   tools/render/truss_scene_test.cpp
+  tools/render/force_ramp_test.cpp
+  tools/render/replay_scene_forces_test.cpp
 )
 target_link_libraries(render_tests PRIVATE ftasim_render ftasim_render_output PNG::PNG GTest::gtest_main)
 target_compile_definitions(render_tests PRIVATE

@@ -9,6 +9,7 @@
 #include <string>
 #include <variant>
 #include <tuple>
+#include <vector>
 
 #include <fmt/core.h>
 #include <fmt/format.h>
@@ -47,7 +48,13 @@ struct RenderFlags {
   bool legend = false;
   bool profile = false;
   std::string at_event;  // TYPE:first|last|N[+S|-S]: the instant of an event of the run
+  std::vector<std::string> layers;  // --layer, repeatable or comma-separated: forces
+  double force_scale_N = 0.0;       // --force-scale-N: the force ramp's ends
+  bool force_scale_given = false;
 };
+
+// The layers --layer may add to the picture.
+constexpr const char* kLayers[] = {"forces"};
 
 // One line: file names and flag values are escaped (a newline or a terminal escape in a name
 // stays inside the line).
@@ -105,6 +112,20 @@ int render(const RenderFlags& o) {
   }
   if (replay->frame_count() == 0) return bad(o.replay + ": the replay holds no frames");
   if (const auto problem = render::header_problem(replay->header())) return bad(o.replay + ": " + *problem);
+  bool forces_layer = false;
+  for (const std::string& layer : o.layers) {
+    if (std::find(std::begin(kLayers), std::end(kLayers), layer) == std::end(kLayers))
+      return bad(fmt::format("--layer {}: expected {} (a layer to add; repeat the flag or separate them with commas)",
+                             layer, fmt::join(kLayers, ", ")));
+    forces_layer = forces_layer || layer == "forces";
+  }
+  if (forces_layer && !replay->has_member_forces())
+    return bad(o.replay +
+               ": --layer forces: the replay holds no member forces (its header has no member_forces: true; a run "
+               "records them with outputs.latch_loads: true)");
+  if (o.force_scale_given && !forces_layer) return bad("--force-scale-N: only with --layer forces");
+  if (o.force_scale_given && !(std::isfinite(o.force_scale_N) && o.force_scale_N > 0.0))
+    return bad(fmt::format("--force-scale-N {}: expected a positive force in newtons", flag_value(o.force_scale_N)));
   if (o.width < kMinSide_px || o.width > kMaxSide_px || o.height < kMinSide_px || o.height > kMaxSide_px) {
     return bad(fmt::format("--width {} --height {}: each must be {} to {} pixels", o.width, o.height, kMinSide_px,
                            kMaxSide_px));
@@ -185,6 +206,8 @@ int render(const RenderFlags& o) {
   const render::CameraRig rig(*replay, camera, single ? time : from, single ? time : to, o.width, o.height);
   render::SceneOptions scene_options;
   scene_options.legend = o.legend;
+  scene_options.member_forces = forces_layer;
+  scene_options.force_scale_N = o.force_scale_given ? o.force_scale_N : 0.0;
   render::ReplayScene builder(*replay, rig, scene_options, o.width, o.height);
   render::Scene scene;
   render::Image image{o.width, o.height, {}};
@@ -257,9 +280,20 @@ void add_render_command(CLI::App& app, Action& action) {
   cmd->add_option("--at-event", o->at_event,
                   "the instant of a single .png from the run's events: TYPE:first, TYPE:last or TYPE:N, optionally +S or -S "
                   "seconds (e.g. capture:last)");
+  cmd->add_option("--layer", o->layers,
+                  "a layer to add to the picture, repeatable or comma-separated: forces (each member coloured by its "
+                  "axial force, blue compression to red tension, where the replay has it)")
+      ->expected(1)  // one value a flag (the replay after it stays the replay), comma-separated ones split
+      ->allow_extra_args(false)
+      ->delimiter(',')
+      ->take_all();
+  CLI::Option* force_scale = cmd->add_option(
+      "--force-scale-N", o->force_scale_N,
+      "with --layer forces: the force [N] at the ramp's ends; default the largest |force| of the whole replay");
   cmd->add_flag("--legend", o->legend, "draw a key to the colours");
   cmd->add_flag("--profile", o->profile, "print where the time went, and frames per second, to stderr");
-  cmd->callback([o, &action, time, from, to] {
+  cmd->callback([o, &action, time, from, to, force_scale] {
+    o->force_scale_given = force_scale->count() > 0;
     o->time_given = time->count() > 0;
     o->from_given = from->count() > 0;
     o->to_given = to->count() > 0;

@@ -21,6 +21,7 @@ add_library(ftasim_render STATIC
   camera_rig.cpp
   replay_scene.cpp
   replay_values.cpp
+  force_ramp.cpp
   truss_scene.cpp
 )
 target_link_libraries(ftasim_render PUBLIC ftasim_replay ftasim_assembly ftasim_render_output fmt::fmt

@@ -5,12 +5,14 @@
 #include <cmath>
 #include <numbers>
 #include <numeric>
+#include <span>
 
 #include <fmt/format.h>
 
 #include "assembly/tetrahedron.h"
 #include "assembly/truss.h"
 #include "engine/printable_text.h"
+#include "tools/render/force_ramp.h"
 #include "tools/render/replay_values.h"
 #include "tools/render/style.h"
 
@@ -94,6 +96,16 @@ ReplayScene::ReplayScene(const engine::ReplayReader& replay, const CameraRig& ri
   for (const auto& m : truss.members) {
     members_M_.emplace_back(truss.joints_m[static_cast<std::size_t>(m[0])].cast<float>(),
                             truss.joints_m[static_cast<std::size_t>(m[1])].cast<float>());
+  }
+  if (members_M_.size() != static_cast<std::size_t>(engine::kMembersPerModule))
+    throw std::logic_error(fmt::format("a module's truss has {} members, the replay's member forces {}",
+                                       members_M_.size(), engine::kMembersPerModule));
+  if (options_.member_forces) {
+    if (!replay.has_member_forces())
+      throw std::invalid_argument(replay.path() + ": the replay holds no member forces to draw");
+    force_scale_N_ = options_.force_scale_N > 0.0 && std::isfinite(options_.force_scale_N)
+                         ? options_.force_scale_N
+                         : replay.largest_member_force_N().value_or(0.0);
   }
   for (int k = 0; k < 4; ++k) {
     corners_M_[k] = (module_radius_m_ * assembly::vertex_directions()[static_cast<std::size_t>(k)]).cast<float>();
@@ -215,7 +227,7 @@ void ReplayScene::build(double t_s, Scene& s) {
   add_ground(s);
   add_shadows(s);
   if (options_.obstacles) add_obstacles(s);
-  add_modules(f, s);
+  add_modules(frame, f, s);
   add_rotors(f, s);
   add_ports(f, s);
   add_payloads(s);
@@ -223,7 +235,9 @@ void ReplayScene::build(double t_s, Scene& s) {
   if (options_.planned_paths) add_planned_paths(t_s, s);
   if (options_.flashes) add_flashes(t_s, s);
   if (options_.overlay) add_overlay(frame, f, s);
-  if (options_.legend) add_legend(s);
+  // The force ramp's key is part of its layer; above the colour key when there is one.
+  const int key_top_px = options_.legend ? add_legend(s) : height_px_;
+  if (options_.member_forces) add_force_legend(key_top_px, s);
 }
 
 ReplayScene::Unknowns ReplayScene::unknowns_of(const engine::ReplayFrameView& f) const {
@@ -331,12 +345,24 @@ void ReplayScene::add_planned_paths(double t_s, Scene& s) const {
   }
 }
 
-void ReplayScene::add_modules(const engine::ReplayFrameView& f, Scene& s) const {
+void ReplayScene::add_modules(std::size_t frame, const engine::ReplayFrameView& f, Scene& s) const {
+  const std::span<const float> forces_N =
+      options_.member_forces ? replay_.member_forces(frame) : std::span<const float>();
+  constexpr auto kMembers = static_cast<std::size_t>(engine::kMembersPerModule);
   for (int m = 0; m < modules_; ++m) {
     const Pose& p = poses_[static_cast<std::size_t>(m)];
     if (!p.drawn) continue;
+    // By force only where the frame has every member's (a free module's are NaN): a module is
+    // never drawn half in forces, half in its body's colour.
+    const std::span<const float> own =
+        forces_N.empty() ? forces_N : forces_N.subspan(kMembers * static_cast<std::size_t>(m), kMembers);
+    const bool by_force = !own.empty() && std::all_of(own.begin(), own.end(), [](float x) { return std::isfinite(x); });
     const Rgba c = style::body_colour(f.module_body[m]);
-    for (const auto& [a, b] : members_M_) s.tubes.push_back({p.p + p.R * a, p.p + p.R * b, member_radius_m_, c});
+    for (std::size_t k = 0; k < kMembers; ++k) {
+      const auto& [a, b] = members_M_[k];
+      const Rgba colour = by_force ? force_colour(own[k], force_scale_N_) : c;
+      s.tubes.push_back({p.p + p.R * a, p.p + p.R * b, member_radius_m_, colour});
+    }
   }
 }
 
@@ -569,7 +595,13 @@ void ReplayScene::add_overlay(std::size_t frame, const engine::ReplayFrameView& 
                       style::kOverlayText, size, style::kOverlayPanel, pad});
 }
 
-void ReplayScene::add_legend(Scene& s) const {
+void ReplayScene::add_force_legend(int bottom_px, Scene& s) const {
+  // As the truss picture's (truss_scene.h), right-aligned, its panel ending 1.5 lines above bottom_px.
+  const int size = std::max(11, height_px_ / 50);
+  render::add_force_legend(s, force_scale_N_, width_px_ - 26 * size, bottom_px - 5 * size, size);
+}
+
+int ReplayScene::add_legend(Scene& s) const {
   const int size = std::max(11, height_px_ / 50);
   const int line = size * 5 / 4 + 2;
   const int swatch = size;
@@ -614,6 +646,7 @@ void ReplayScene::add_legend(Scene& s) const {
     s.panels.push_back({x0 + size / 2, y - swatch + 2, swatch, swatch - 2, entries[i].colour});
     s.labels.push_back({x0 + size / 2 + swatch + size / 2, y, entries[i].text, style::kOverlayText, size});
   }
+  return y0;
 }
 
 }  // namespace ftasim::render

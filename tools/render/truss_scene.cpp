@@ -10,18 +10,6 @@
 
 namespace ftasim::render {
 
-Rgba force_colour(double force_N, double scale_N) {
-  const double t = scale_N > 0.0 && std::isfinite(force_N) ? std::clamp(force_N / scale_N, -1.0, 1.0) : 0.0;
-  // White to red (tension) or to blue (compression), linear in each channel.
-  const std::array<double, 3> red{178, 24, 43}, blue{33, 102, 172}, white{247, 247, 247};
-  const std::array<double, 3>& end = t >= 0.0 ? red : blue;
-  const double a = std::abs(t);
-  Rgba c{0, 0, 0, 255};
-  for (int i = 0; i < 3; ++i)
-    c[static_cast<std::size_t>(i)] = static_cast<std::uint8_t>(std::lround(white[static_cast<std::size_t>(i)] + a * (end[static_cast<std::size_t>(i)] - white[static_cast<std::size_t>(i)])));
-  return c;
-}
-
 Scene truss_scene(const std::vector<Eigen::Vector3d>& nodes_m, const std::vector<std::array<int, 2>>& bars,
                   const std::vector<double>& axial_force_N, const std::string& title, int width_px, int height_px) {
   Scene s;
@@ -52,15 +40,8 @@ Scene truss_scene(const std::vector<Eigen::Vector3d>& nodes_m, const std::vector
   const int size = std::max(11, height_px / 50);
   const int pad = size / 2;
   s.labels.push_back({2 * pad, 2 * pad + size, title, style::kOverlayText, size, style::kOverlayPanel, pad});
-  // The legend: the ramp in twenty swatches between its end values.
-  const int bar_w = 22 * size, swatch = size;
-  const int x0 = width_px - bar_w - 4 * size, y0 = height_px - 5 * size;
-  s.panels.push_back({x0 - size, y0 - 2 * size, bar_w + 2 * size + size, 5 * size + size / 2, style::kOverlayPanel});
-  s.labels.push_back({x0, y0 - size / 2, "axial force [N]", style::kOverlayText, size});
-  for (int i = 0; i < 20; ++i)
-    s.panels.push_back({x0 + i * bar_w / 20, y0 + size / 2, bar_w / 20 + 1, swatch, force_colour((i - 9.5) / 9.5 * scale, scale)});
-  s.labels.push_back({x0, y0 + 2 * size + size / 2, fmt::format("-{:.3g} compression", scale), style::kOverlayText, size});
-  s.labels.push_back({x0 + bar_w - 6 * size, y0 + 2 * size + size / 2, fmt::format("tension +{:.3g}", scale), style::kOverlayText, size});
+  // The legend: the ramp in twenty swatches between its end values, in the bottom right.
+  add_force_legend(s, scale, width_px - 26 * size, height_px - 5 * size, size);
   return s;
 }
 

@@ -7,12 +7,10 @@
 
 #include <Eigen/Core>
 
+#include "tools/render/force_ramp.h"
 #include "tools/render/scene.h"
 
 namespace ftasim::render {
-
-// The diverging ramp: -scale_N (and beyond) full blue, 0 white, +scale_N (and beyond) full red.
-Rgba force_colour(double force_N, double scale_N);
 
 // The truss standing on the ground (its lowest joint at z = 0), seen from a raised three-quarter
 // view that frames it whole, each member a tube in its force's colour, each joint a small grey

@@ -1,6 +1,7 @@
 // End-to-end tests of `ftasim render`: PNG, sequence and MP4 outputs of a real run (a diverged one too), and one clear error for every bad input.
 #include <filesystem>
 #include <fstream>
+#include <limits>
 #include <string>
 #include <vector>
 
@@ -234,6 +235,65 @@ TEST(RenderCommand, ARunThatEndsOutOfControlRendersToPngAndMp4) {
     EXPECT_TRUE(is_a_picture(img)) << png;
   }
   EXPECT_EQ(probe_frames(out / "flight.mp4").substr(0, 4), "320,");
+}
+
+// Two modules side by side, module 0 with its members from -23 N to +23 N, module 1 free (NaN).
+std::string forces_replay(const std::string& name) {
+  namespace rt = ftasim::render::testing;
+  return rt::write_replay_with_forces(name, rt::test_header(2), rt::level_modules({{0, 0, 1}, {0.6, 0, 1}}, 1400), [](int) {
+    std::vector<float> f(48, std::numeric_limits<float>::quiet_NaN());
+    for (int k = 0; k < 24; ++k) f[static_cast<std::size_t>(k)] = 2.0f * static_cast<float>(k) - 23.0f;
+    return f;
+  });
+}
+
+TEST(RenderCommand, TheForcesLayerColoursTheMembersOfAReplayThatHasThem) {
+  const fs::path d = scratch("render_forces");
+  const std::string path = forces_replay("cli_forces");
+  const std::string in = "render '" + path + "' --width 320 --height 180 --aa none ";
+  const Result plain = run_ftasim(in + "--out '" + (d / "plain.png").string() + "'");
+  ASSERT_EQ(plain.exit_code, 0) << plain.err;
+  const Result forces = run_ftasim(in + "--out '" + (d / "forces.png").string() + "' --layer forces");
+  ASSERT_EQ(forces.exit_code, 0) << forces.err;
+  EXPECT_EQ(forces.err, "");
+  // Comma-separated or repeated, the same layer; a scale of its own changes the colours.
+  const Result listed = run_ftasim(in + "--out '" + (d / "listed.png").string() + "' --layer forces,forces --layer forces");
+  ASSERT_EQ(listed.exit_code, 0) << listed.err;
+  const Result scaled = run_ftasim(in + "--out '" + (d / "scaled.png").string() + "' --layer forces --force-scale-N 200");
+  ASSERT_EQ(scaled.exit_code, 0) << scaled.err;
+  EXPECT_NE(slurp(d / "forces.png"), slurp(d / "plain.png"));
+  EXPECT_EQ(slurp(d / "listed.png"), slurp(d / "forces.png"));
+  EXPECT_NE(slurp(d / "scaled.png"), slurp(d / "forces.png"));
+  // The same bytes twice.
+  const Result again = run_ftasim(in + "--out '" + (d / "again.png").string() + "' --layer forces");
+  ASSERT_EQ(again.exit_code, 0) << again.err;
+  EXPECT_EQ(slurp(d / "again.png"), slurp(d / "forces.png"));
+  fs::remove(path);
+}
+
+TEST(RenderCommand, TheForcesLayerWithoutForcesOrWithABadScaleIsOneLineAndExitTwo) {
+  const fs::path d = scratch("render_forces_bad");
+  const std::string path = forces_replay("cli_forces_bad");
+  const std::string out = "--out '" + (d / "x.png").string() + "' ";
+  const std::vector<std::pair<std::string, std::string>> cases = {
+      {"render '" + replay() + "' " + out + "--layer forces",
+       replay() + ": --layer forces: the replay holds no member forces (its header has no member_forces: true"},
+      {"render '" + path + "' " + out + "--layer stress", "--layer stress: expected forces"},
+      {"render '" + path + "' " + out + "--layer forces,stress", "--layer stress: expected forces"},
+      {"render '" + path + "' " + out + "--force-scale-N 10", "--force-scale-N: only with --layer forces"},
+      {"render '" + path + "' " + out + "--layer forces --force-scale-N 0", "--force-scale-N 0: expected a positive force in newtons"},
+      {"render '" + path + "' " + out + "--layer forces --force-scale-N -5", "--force-scale-N -5: expected a positive"},
+      {"render '" + path + "' " + out + "--layer forces --force-scale-N nan", "--force-scale-N nan: expected a positive"},
+      {"render '" + path + "' " + out + "--layer forces --force-scale-N inf", "--force-scale-N inf: expected a positive"},
+  };
+  for (const auto& [args, says] : cases) {
+    const Result r = run_ftasim(args);
+    EXPECT_EQ(r.exit_code, 2) << args << "\n" << r.err;
+    EXPECT_NE(r.err.find(says), std::string::npos) << args << "\n" << r.err;
+    EXPECT_EQ(lines(r.err), 1) << args << "\n" << r.err;
+  }
+  EXPECT_TRUE(folder_is_empty(d));
+  fs::remove(path);
 }
 
 TEST(RenderCommand, AReplayWhoseModulesCannotBeFramedIsOneLineAndExitTwo) {

@@ -1,4 +1,4 @@
-// Test helper: writes small replays with chosen module poses and rotor flags (and one of NaN, infinite and huge values), for the renderer's tests.
+// Test helper: writes small replays with chosen module poses, rotor flags and member forces (and one of NaN, infinite and huge values), for the renderer's tests.
 #pragma once
 
 #include <algorithm>
@@ -83,6 +83,22 @@ inline std::string write_replay(const std::string& name, const engine::ReplayHea
       std::filesystem::temp_directory_path() / ("ftasim_render_" + name + "_" + std::to_string(::getpid()) + ".ftr");
   engine::ReplayWriter w(p.string(), header);
   for (int i = 0; i < frames; ++i) w.write_frame(0.02 * i, frame.pose, frame.body, frame.rotor_speed_rad_s, frame.flags);
+  w.finish("ok");
+  return p.string();
+}
+
+// Writes `frames` frames 0.02 s apart, every one equal to `frame`, each followed by its member
+// forces forces_N(i) (24 per module, module-major), with the header's member_forces set; returns the path.
+inline std::string write_replay_with_forces(const std::string& name, engine::ReplayHeader header, const TestFrame& frame,
+                                            const std::function<std::vector<float>(int)>& forces_N, int frames = 3) {
+  header.member_forces = true;
+  const std::filesystem::path p =
+      std::filesystem::temp_directory_path() / ("ftasim_render_" + name + "_" + std::to_string(::getpid()) + ".ftr");
+  engine::ReplayWriter w(p.string(), header);
+  for (int i = 0; i < frames; ++i) {
+    w.write_frame(0.02 * i, frame.pose, frame.body, frame.rotor_speed_rad_s, frame.flags);
+    w.write_member_forces(forces_N(i));
+  }
   w.finish("ok");
   return p.string();
 }

@@ -1,7 +1,10 @@
-// Tests of tools/render/truss_scene: the diverging force ramp, the scene's parts and framing, and a drawn truss showing both ends of the ramp where its members carry them.
+// Tests of tools/render/truss_scene: the scene's parts and framing, its force key, and a drawn truss showing both ends of the ramp where its members carry them.
 #include "tools/render/truss_scene.h"
 
+#include <algorithm>
 #include <cmath>
+
+#include <fmt/core.h>
 
 #include <Eigen/Geometry>
 #include <gtest/gtest.h>
@@ -15,16 +18,6 @@
 
 namespace ftasim::render {
 namespace {
-
-TEST(TrussScene, TheRampRunsBlueWhiteRed) {
-  EXPECT_EQ(force_colour(0.0, 10.0), (Rgba{247, 247, 247, 255}));
-  EXPECT_EQ(force_colour(10.0, 10.0), (Rgba{178, 24, 43, 255}));
-  EXPECT_EQ(force_colour(-25.0, 10.0), (Rgba{33, 102, 172, 255}));  // beyond the scale: its end
-  EXPECT_EQ(force_colour(NAN, 10.0), force_colour(0.0, 10.0));
-  const Rgba half = force_colour(5.0, 10.0);
-  EXPECT_GT(half[0], half[2]);  // reddish
-  EXPECT_LT(half[0], 247);
-}
 
 struct Solved {
   assembly::Truss truss;
@@ -53,6 +46,9 @@ TEST(TrussScene, EveryMemberAndJointIsThereStandingOnTheGroundInView) {
     lowest = std::min({lowest, scene.tubes[m].a.z(), scene.tubes[m].b.z()});
   }
   EXPECT_NEAR(lowest, 0.0f, 1e-6f);
+  // The ramp's key in the bottom right, its ends the largest force in either sense.
+  EXPECT_TRUE(std::any_of(scene.labels.begin(), scene.labels.end(),
+                          [&](const Label& l) { return l.text == fmt::format("tension +{:.3g}", scale); }));
   // In the camera's own axes: every joint within the half-fields, vertically and (16:9) horizontally.
   const Eigen::Vector3f forward = (scene.camera.target - scene.camera.eye).normalized();
   const Eigen::Vector3f right = forward.cross(scene.camera.up).normalized(), up = right.cross(forward);
