@@ -47,6 +47,7 @@ add_executable(engine_tests
   engine/printable_text_test.cpp
   engine/replay_rules_test.cpp
   engine/replay_obstacles_test.cpp
+  engine/replay_member_forces_test.cpp
   engine/recorder_test.cpp
   engine/rotor_bank_test.cpp
   engine/latch_loads_test.cpp
@@ -128,6 +129,8 @@ add_executable(render_tests
   tools/render/replay_values_test.cpp
   tools/render/font_atlas_test.cpp
   tools/render/truss_scene_test.cpp
+  tools/render/force_ramp_test.cpp
+  tools/render/replay_scene_forces_test.cpp
 )
 target_link_libraries(render_tests PRIVATE ftasim_render ftasim_render_output PNG::PNG GTest::gtest_main)
 target_compile_definitions(render_tests PRIVATE
