@@ -103,6 +103,8 @@ ReplayHeader replay_header(const Simulation& sim) {
     if (init.path == scenario::Path::Spline && !init.waypoints.empty())
       h.planned_paths.push_back(planned_path(static_cast<int>(i), init));
   }
+  // outputs.latch_loads: every frame's member forces (docs/structure.md), for `render --layer forces`.
+  h.member_forces = s.outputs.latch_loads;
   return h;
 }
 }  // namespace
@@ -237,9 +239,10 @@ void RunRecorder::record(const Simulation& sim) {
     for (std::size_t i = sim.body(b).rotor_begin; i < sim.body(b).rotor_end; ++i)
       flags_[static_cast<std::size_t>(bank.rotor_id()[i])] |= kRotorSaturated;
   }
+  if (latch_) latch_->compute(sim);
   replay_->write_frame(t, pose7_, body_of_module_, speeds_, flags_);
   if (!latch_) return;
-  latch_->compute(sim);
+  replay_->write_member_forces(latch_->member_forces_N());
   for (const LatchLoadRow& r : latch_->rows()) {
     row_.clear();
     fmt::format_to(std::back_inserter(row_), "{},{},{},{},{},{},{},{},{}\n", t, r.body.value, r.port, r.module_a, r.module_b,

@@ -180,6 +180,12 @@ add_test(NAME truss_force_plots
           --step-kg 5 --out ${CMAKE_BINARY_DIR}/truss_force_plots.png)
 set_tests_properties(truss_force_plots PROPERTIES LABELS tools TIMEOUT 300)
 
+# tools/latch_load_plots.py end to end: the manoeuvre scenario's latch loads, then its figure
+# beside the static top case (`ftasim analyze truss`; a broken column, key or flag exits 2).
+add_test(NAME latch_load_plots
+  COMMAND sh -c "'$<TARGET_FILE:ftasim>' run '${PROJECT_SOURCE_DIR}/scenarios/loads_level2_manoeuvre.yaml' --out '${CMAKE_BINARY_DIR}/latch_load_plots' >/dev/null && python3 '${PROJECT_SOURCE_DIR}/tools/latch_load_plots.py' '$<TARGET_FILE:ftasim>' '${CMAKE_BINARY_DIR}/latch_load_plots' --out '${CMAKE_BINARY_DIR}/latch_load_plots.png'")
+set_tests_properties(latch_load_plots PROPERTIES LABELS tools TIMEOUT 300)
+
 # The control margin against Qhull's hull of the zonotope's 2^n vertices, 4 to 10 live rotors
 # (tests/tools/control_margin_hull_test.py; scipy from tools/deps.sh).
 add_test(NAME control_margin_hull

@@ -25,6 +25,7 @@ add_library(ftasim_tools STATIC
   bench/mujoco_scene.cpp
   bench/render_bench.cpp
   bench/faults_bench.cpp
+  bench/loads_bench.cpp
 )
 # profile.json names the version and build type of the binary that timed the run.
 set_source_files_properties(cli/run_profile.cpp PROPERTIES COMPILE_DEFINITIONS

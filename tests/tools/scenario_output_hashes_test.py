@@ -4,7 +4,7 @@
 Usage: scenario_output_hashes_test.py FTASIM SOURCE_DIR WORK_DIR [--update]
 Each file of scenarios/ is run from SOURCE_DIR (so summary.json's "source" is the same relative
 path everywhere) into WORK_DIR; summary.json, timeseries.csv, events.jsonl and replay.ftr are
-hashed. A commit that changes a scenario's outputs on purpose reruns this with --update and says
+hashed, and latch_loads.csv where the scenario asks for latch loads. A commit that changes a scenario's outputs on purpose reruns this with --update and says
 in its message which outputs changed and why.
 """
 import hashlib
@@ -15,6 +15,7 @@ import subprocess
 import sys
 
 HASHED = ("summary.json", "timeseries.csv", "events.jsonl", "replay.ftr")
+OPTIONAL = ("latch_loads.csv",)  # hashed where written (outputs.latch_loads)
 
 
 def hashes_of(ftasim, source_dir, work_dir):
@@ -26,7 +27,8 @@ def hashes_of(ftasim, source_dir, work_dir):
         shutil.rmtree(run_dir, ignore_errors=True)
         subprocess.run([ftasim, "run", "scenarios/" + name, "--out", run_dir], cwd=source_dir, check=True,
                        stdout=subprocess.DEVNULL)
-        out[name] = {f: hashlib.sha256(open(os.path.join(run_dir, f), "rb").read()).hexdigest() for f in HASHED}
+        out[name] = {f: hashlib.sha256(open(os.path.join(run_dir, f), "rb").read()).hexdigest() for f in HASHED
+                     + tuple(f for f in OPTIONAL if os.path.exists(os.path.join(run_dir, f)))}
         shutil.rmtree(run_dir)
     return out
 
@@ -50,7 +52,8 @@ def main():
         elif name not in got:
             differ.append(f"{name}: in the fixture but not in scenarios/")
         else:
-            differ += [f"{name}: {f} differs" for f in HASHED if got[name][f] != expected[name].get(f)]
+            differ += [f"{name}: {f} differs" for f in sorted(set(got[name]) | set(expected[name]))
+                       if got[name].get(f) != expected[name].get(f)]
     for line in differ:
         print(line)
     print(f"{len(got) - len({d.split(':')[0] for d in differ})} passed, {len({d.split(':')[0] for d in differ})} failed")

@@ -19,6 +19,7 @@
 #include "tools/scenario/scenario_digest.h"
 #include "tools/bench/mujoco_scene.h"
 #include "tools/bench/faults_bench.h"
+#include "tools/bench/loads_bench.h"
 #include "tools/bench/render_bench.h"
 #include "tools/cli/commands.h"
 
@@ -285,6 +286,7 @@ void add_bench_commands(CLI::App& app, Action& action) {
   bench_cmd->require_subcommand(1);
   bench::add_render_bench(*bench_cmd, action);
   bench::add_faults_bench(*bench_cmd, action);
+  bench::add_loads_bench(*bench_cmd, action);
 
   auto hover = std::make_shared<BenchOptions>();
   CLI::App* h = bench_cmd->add_subcommand("hover", "one n-assembly hovering under its controller");

@@ -361,7 +361,9 @@ void ReplayScene::add_modules(std::size_t frame, const engine::ReplayFrameView& 
     for (std::size_t k = 0; k < kMembers; ++k) {
       const auto& [a, b] = members_M_[k];
       const Rgba colour = by_force ? force_colour(own[k], force_scale_N_) : c;
-      s.tubes.push_back({p.p + p.R * a, p.p + p.R * b, member_radius_m_, colour});
+      // Twice as thick in forces: the layer is about the members, and the thin tubes' colours
+      // are hard to tell apart at a whole assembly's distance.
+      s.tubes.push_back({p.p + p.R * a, p.p + p.R * b, by_force ? 2.0f * member_radius_m_ : member_radius_m_, colour});
     }
   }
 }

@@ -140,6 +140,11 @@ TEST(RunCommand, LatchLoadsAreWrittenWhenAskedAndGoWithTheRunThatWroteThem) {
   EXPECT_GE(summary["max_member_force_N"].get<double>(), summary["max_latch_force_N"].get<double>() / 6.0);
   EXPECT_LT(summary["max_latch_load_residual_N"].get<double>(), 1e-6);
   EXPECT_NE(slurp(out / "scenario.resolved.yaml").find("latch_loads: true"), std::string::npos);
+  // The same bytes on one thread as on the default count.
+  const fs::path one = d / "one";
+  ASSERT_EQ(run_ftasim("run '" + scenario.string() + "' --out '" + one.string() + "' --threads 1").exit_code, 0);
+  EXPECT_EQ(slurp(one / "latch_loads.csv"), csv);
+  EXPECT_EQ(slurp(one / "replay.ftr"), slurp(out / "replay.ftr"));
   ASSERT_EQ(run_ftasim("run scenarios/hover_level2_payload.yaml --out '" + out.string() + "'").exit_code, 0);
   EXPECT_FALSE(fs::exists(out / "latch_loads.csv")) << "the first run's loads beside the second run's flight";
   EXPECT_FALSE(json::parse(slurp(out / "summary.json")).contains("max_latch_force_N"));
