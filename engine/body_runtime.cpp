@@ -27,6 +27,23 @@ BodyState initial_state(const BodyModel& model, const scenario::InitialBody& ini
   return s;
 }
 
+std::vector<RotorTruth> rotor_truths(const scenario::Scenario& scenario, std::span<const assembly::Rotor> rotors) {
+  const auto& modules = scenario.uncertainty.modules;
+  if (modules.empty()) return {};
+  std::vector<RotorTruth> out;
+  out.reserve(rotors.size());
+  for (const assembly::Rotor& r : rotors) {
+    const auto m = static_cast<std::size_t>(r.id.value / 4), k = static_cast<std::size_t>(r.id.value % 4);
+    if (m >= modules.size()) {
+      out.emplace_back();
+      continue;
+    }
+    const scenario::ModuleUncertainty& u = modules[m];
+    out.push_back({u.thrust_factor[k], u.torque_factor[k], u.motor_time_constant_factor[k]});
+  }
+  return out;
+}
+
 BodyDesign make_body_design(const scenario::Scenario& scenario, const scenario::InitialBody& init, BodyModel model,
                             int world_index, RotorBank& rotors, double control_dt_s) {
   BodyDesign b;
@@ -34,7 +51,7 @@ BodyDesign make_body_design(const scenario::Scenario& scenario, const scenario::
   b.spec = &init;
   b.world_index = world_index;
   const auto& rs = scenario.module.rotor;
-  b.rotor_begin = rotors.add_body(b.model.rotors, b.model.mass_G.com_m, rs);
+  b.rotor_begin = rotors.add_body(b.model.rotors, b.model.mass_G.com_m, rs, rotor_truths(scenario, b.model.rotors));
   b.rotor_end = rotors.size();
   assembly::Effectiveness effectiveness =
       assembly::effectiveness_matrix(b.model.rotors, b.model.mass_G.com_m, rs.k_thrust_N_per_rad2s2, rs.k_drag_Nm_per_rad2s2);

@@ -88,6 +88,10 @@ BodyState initial_state(const BodyModel& model, const scenario::InitialBody& ini
 // The spline a `path: spline` body flies: its start pose at t = 0 (unless its first waypoint is
 // at 0), then its waypoints' positions and yaws at their times (docs/scenarios.md).
 assembly::FlightSpline flight_spline_of(const scenario::InitialBody& init);
+// Each rotor's truth (the scenario's `uncertainty` of its module, by flat id), in `rotors`' order;
+// empty when the scenario has none.
+std::vector<RotorTruth> rotor_truths(const scenario::Scenario& scenario, std::span<const assembly::Rotor> rotors);
+
 BodyDesign make_body_design(const scenario::Scenario& scenario, const scenario::InitialBody& init, BodyModel model,
                             int world_index, RotorBank& rotors, double control_dt_s);
 // Its control scratch, sized for its rotors.

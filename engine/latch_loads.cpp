@@ -21,6 +21,19 @@ struct LatchLoads::Body {
 };
 
 LatchLoads::LatchLoads(const scenario::Scenario& scenario) : scenario_(scenario) {}
+
+void LatchLoads::resume(const LatchLoadTotals& totals, std::int64_t at_step) {
+  totals_ = totals;
+  recounted_step_ = at_step;
+}
+
+namespace {
+// The largest so far, NaN once a value is not a number (a diverging body's loads are not
+// dropped without a word).
+void keep_largest(double& largest, double x) {
+  if (std::isnan(x) || x > largest) largest = x;
+}
+}  // namespace
 LatchLoads::~LatchLoads() = default;
 
 LatchLoads::Body* LatchLoads::body_for(const Simulation& sim, int b) {
@@ -70,30 +83,30 @@ void LatchLoads::compute(const Simulation& sim) {
   const State& state = sim.state();
   const PhysicsWorld& world = sim.world();
   const double dt_s = sim.dt_s();
-  // Bodies in a capture, or touching another body: forces on them the loads do not hold.
+  // Bodies near another body (Bullet keeps a contact point between them, and may push them
+  // apart within a step): forces the loads do not hold.
   std::vector<std::uint8_t> excluded(static_cast<std::size_t>(sim.body_count()), 0);
-  for (std::size_t k = 0; k < sim.model().pairs.size(); ++k)
-    if (state.pairs[k].latch.state() == LatchState::Captured) {
-      excluded[static_cast<std::size_t>(sim.model().pairs[k].body_a)] = 1;
-      excluded[static_cast<std::size_t>(sim.model().pairs[k].body_b)] = 1;
-    }
-  std::vector<int> body_at_world(static_cast<std::size_t>(world.bodies_added()), -1);
-  for (int b = 0; b < sim.body_count(); ++b) body_at_world[static_cast<std::size_t>(sim.body(b).world_index)] = b;
-  for (const std::uint64_t key : world.touching_pairs())
-    for (const auto w : {key >> 32, key & 0xffffffffu}) {
-      const int b = body_at_world[static_cast<std::size_t>(w)];
-      if (b >= 0) excluded[static_cast<std::size_t>(b)] = 1;
-    }
-
+  if (!world.near_pairs().empty()) {
+    std::vector<int> body_at_world(static_cast<std::size_t>(world.bodies_added()), -1);
+    for (int b = 0; b < sim.body_count(); ++b) body_at_world[static_cast<std::size_t>(sim.body(b).world_index)] = b;
+    for (const std::uint64_t key : world.near_pairs())
+      for (const auto w : {key >> 32, key & 0xffffffffu}) {
+        const int b = body_at_world[static_cast<std::size_t>(w)];
+        if (b >= 0) excluded[static_cast<std::size_t>(b)] = 1;
+      }
+  }
+  const bool count = sim.steps() != recounted_step_;
   for (int b = 0; b < sim.body_count(); ++b) {
     const BodyDesign& d = sim.body(b);
-    const BodyState* before = sim.motion_before_step(d.id);
-    if (!before || sim.flight(b).phase != BodyPhase::Flying || excluded[static_cast<std::size_t>(b)]) continue;
+    const BodyModel& m = d.model;
+    if (m.level < 1 || m.modules.size() != static_cast<std::size_t>(assembly::modules_in_level(m.level))) continue;
+    if (sim.flight(b).phase != BodyPhase::Flying || excluded[static_cast<std::size_t>(b)]) continue;
+    const Simulation::StepStart* start = sim.step_start(b);
+    if (!start || start->pulled) continue;
     const GroundContact ground = world.ground_contact(d.world_index);
     const ObstacleContact obstacle = world.obstacle_contact(d.world_index);
     if (ground.touching || ground.pushed || obstacle.pushed || obstacle.distance_m <= 0.0) continue;
-    const BodyModel& m = d.model;
-    if (m.level < 1 || m.modules.size() != static_cast<std::size_t>(assembly::modules_in_level(m.level))) continue;
+    const BodyState* before = &start->motion;
     Body* body = body_for(sim, b);
     const BodyState& after = state.motion[static_cast<std::size_t>(b)];
 
@@ -113,7 +126,8 @@ void LatchLoads::compute(const Simulation& sim) {
     motion.omega_rad_s = R0.transpose() * w;
 
     // The loads of the step: the rotors at the speeds it flew, drag at the air speeds it began with.
-    const Eigen::Vector3d velocity_B = R0.transpose() * before->velocity_W;
+    const Eigen::Vector3d wind_W(scenario_.wind.velocity_m_s[0], scenario_.wind.velocity_m_s[1], scenario_.wind.velocity_m_s[2]);
+    const Eigen::Vector3d velocity_B = R0.transpose() * (before->velocity_W - wind_W);  // through the air, as the step's drag
     for (std::size_t j = 0; j < d.rotor_count(); ++j)
       sim.rotors().rotor_load(sim.rotor_state(), d.rotor_begin + j, motion.omega_rad_s, body->rotor_force[j], body->rotor_couple[j]);
     for (std::size_t i = 0; i < m.modules.size(); ++i) {
@@ -122,8 +136,8 @@ void LatchLoads::compute(const Simulation& sim) {
       body->module_couple[i] = drag.torque_B - m.module_centres_B[i].cross(drag.force_B);
     }
     body->truss->solve(motion, {body->rotor_force, body->rotor_couple, body->module_force, body->module_couple}, body->result);
-    ++solves_;
-    max_residual_N_ = std::max(max_residual_N_, body->result.residual_N);
+    if (count) ++totals_.solves;
+    keep_largest(totals_.max_residual_N, body->result.residual_N);
     const auto& ports = body->result.ports;
     for (std::size_t p = 0; p < ports.size(); ++p) {
       LatchLoadRow row;
@@ -133,7 +147,7 @@ void LatchLoads::compute(const Simulation& sim) {
       row.module_b = ports[p].port.module_b.value + m.first_module;
       row.force_W = R0 * ports[p].force_N;
       row.axial_max_N = ports[p].axial_max_N;
-      max_latch_N_ = std::max(max_latch_N_, row.force_W.norm());
+      keep_largest(totals_.max_latch_N, row.force_W.norm());
       rows_.push_back(row);
     }
     const std::vector<double>& axial = body->result.axial_force_N;
@@ -141,7 +155,7 @@ void LatchLoads::compute(const Simulation& sim) {
       for (std::size_t k = 0; k < 24; ++k) {
         const double f = axial[24 * i + k];
         member_forces_N_[24 * static_cast<std::size_t>(m.modules[i].value) + k] = static_cast<float>(f);
-        max_member_N_ = std::max(max_member_N_, std::abs(f));
+        keep_largest(totals_.max_member_N, std::abs(f));
       }
   }
   // The trusses of bodies merged away go; a body that lands, or touches something for a while,

@@ -10,6 +10,7 @@
 #include <Eigen/Core>
 
 #include "assembly/body_truss.h"
+#include "engine/latch_load_totals.h"
 #include "engine/simulation.h"
 
 namespace ftasim::engine {
@@ -27,8 +28,8 @@ struct LatchLoadRow {
 
 // The loads are solved for a body that holds a whole group of the fractal (level 1 or more: as a
 // pin-jointed truss anything less is a mechanism), flies (neither resting nor crashed), touches
-// nothing (ground, obstacle or another body: their forces are not measured) and is in no capture
-// (the pull acts on it). Its loads over the step just taken (docs/structure.md): gravity; the
+// nothing (ground, obstacle, or another body within Bullet's contact threshold: their forces
+// are not measured) and was in no capture as the step began (the pull acted on it). Its loads over the step just taken (docs/structure.md): gravity; the
 // inertial loads of its rigid motion, measured from Bullet's states at the step's start and end
 // (the base's velocity change over dt, the angular velocity as the step began, as Bullet's
 // explicit step uses them); each rotor's thrust and couple at the speeds the step flew; each
@@ -37,6 +38,9 @@ struct LatchLoadRow {
 class LatchLoads {
  public:
   explicit LatchLoads(const scenario::Scenario& scenario);
+  // Continuing a run saved at step `at_step` with `totals` so far (Simulation::restored_*): the
+  // record at that step, which the saved run made and counted, is not counted again.
+  void resume(const LatchLoadTotals& totals, std::int64_t at_step);
   ~LatchLoads();
 
   // The loads over the step just taken (call after it, on a record step): rows() and
@@ -51,10 +55,11 @@ class LatchLoads {
   // Over every record so far: the largest latch force, member force and residual (the largest
   // support reaction: how far the measured motion and the modelled loads disagree), and how
   // many body solves there were.
-  double max_latch_force_N() const { return max_latch_N_; }
-  double max_member_force_N() const { return max_member_N_; }
-  double max_residual_N() const { return max_residual_N_; }
-  std::int64_t solves() const { return solves_; }
+  double max_latch_force_N() const { return totals_.max_latch_N; }
+  double max_member_force_N() const { return totals_.max_member_N; }
+  double max_residual_N() const { return totals_.max_residual_N; }
+  std::int64_t solves() const { return totals_.solves; }
+  const LatchLoadTotals& totals() const { return totals_; }
 
  private:
   struct Body;  // a body's truss and its scratch
@@ -64,8 +69,8 @@ class LatchLoads {
   std::map<std::uint64_t, std::unique_ptr<Body>> bodies_;  // by body id; dropped when the body is gone
   std::vector<LatchLoadRow> rows_;
   std::vector<float> member_forces_N_;
-  double max_latch_N_ = 0.0, max_member_N_ = 0.0, max_residual_N_ = 0.0;
-  std::int64_t solves_ = 0;
+  LatchLoadTotals totals_;
+  std::int64_t recounted_step_ = -1;  // resume: the step whose record the saved run counted
 };
 
 }  // namespace ftasim::engine

@@ -163,6 +163,8 @@ RunRecorder::RunRecorder(const std::string& dir, const Simulation& sim) : dir_(d
   timeseries_->write(header + "\n");
   if (sim.scenario().outputs.latch_loads) {
     latch_ = std::make_unique<LatchLoads>(sim.scenario());
+    // A continued run: the totals the saved run had reached, its record at this step counted once.
+    if (sim.restored_at_step() >= 0) latch_->resume(sim.restored_latch_totals(), sim.restored_at_step());
     latch_file_ = std::make_unique<StagedFile>(dir_ + "/latch_loads.csv");
     latch_file_->write("t_s,body,port,module_a,module_b,fx_N,fy_N,fz_N,axial_max_N\n");
   }
@@ -302,10 +304,12 @@ nlohmann::json RunRecorder::finish(Simulation& sim, const nlohmann::json& more) 
   if (latch_) {
     // Over every record: the largest latch and member forces, and how far the measured motion
     // and the modelled loads disagreed (docs/structure.md).
+    // null where nothing was solved (and where a load was not finite: JSON has no NaN).
+    const bool any = latch_->solves() > 0;
     summary["latch_load_solves"] = latch_->solves();
-    summary["max_latch_force_N"] = latch_->max_latch_force_N();
-    summary["max_member_force_N"] = latch_->max_member_force_N();
-    summary["max_latch_load_residual_N"] = latch_->max_residual_N();
+    summary["max_latch_force_N"] = any ? nlohmann::json(latch_->max_latch_force_N()) : nlohmann::json(nullptr);
+    summary["max_member_force_N"] = any ? nlohmann::json(latch_->max_member_force_N()) : nlohmann::json(nullptr);
+    summary["max_latch_load_residual_N"] = any ? nlohmann::json(latch_->max_residual_N()) : nlohmann::json(nullptr);
   }
   for (const auto& [key, value] : more.items()) summary[key] = value;
   StagedFile summary_file(dir_ + "/summary.json");

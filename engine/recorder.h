@@ -49,6 +49,8 @@ class RunRecorder {
   // outputs of names this run did not write are removed. Returns the summary.
   // `more`: keys the caller adds to summary.json (a self-assembly's plan: tools/cli/run_command.cpp).
   nlohmann::json finish(Simulation& sim, const nlohmann::json& more = nlohmann::json::object());
+  // The latch loads' totals so far (zeros without outputs.latch_loads): what a saved state carries.
+  LatchLoadTotals latch_totals() const { return latch_ ? latch_->totals() : LatchLoadTotals{}; }
 
  private:
   std::string dir_;

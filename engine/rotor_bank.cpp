@@ -4,15 +4,19 @@
 #include <Eigen/Geometry>
 #include <algorithm>
 #include <cmath>
+#include <stdexcept>
 
 #include "engine/partial_sums.h"
 
 namespace ftasim::engine {
 
 std::size_t RotorBank::add_body(std::span<const assembly::Rotor> rotors, const Eigen::Vector3d& com_m,
-                                const assembly::RotorSpec& spec) {
+                                const assembly::RotorSpec& spec, std::span<const RotorTruth> truth) {
+  if (!truth.empty() && truth.size() != rotors.size()) throw std::invalid_argument("one RotorTruth per rotor, or none");
   const std::size_t first = size();
-  for (const auto& r : rotors) {
+  for (std::size_t j = 0; j < rotors.size(); ++j) {
+    const assembly::Rotor& r = rotors[j];
+    const RotorTruth t = truth.empty() ? RotorTruth{} : truth[j];
     const Eigen::Vector3d p = r.pos_m - com_m;
     pos_x_.push_back(p.x());
     pos_y_.push_back(p.y());
@@ -25,14 +29,14 @@ std::size_t RotorBank::add_body(std::span<const assembly::Rotor> rotors, const E
     arm_y_.push_back(arm.y());
     arm_z_.push_back(arm.z());
     spin_.push_back(static_cast<double>(r.spin));
-    spin_drag_.push_back(static_cast<double>(r.spin) * spec.k_drag_Nm_per_rad2s2);
+    spin_drag_.push_back(static_cast<double>(r.spin) * (spec.k_drag_Nm_per_rad2s2 * t.torque_factor));
     spin_friction_.push_back(static_cast<double>(r.spin) * spec.k_friction_Nm_s_per_rad);
     spin_inertia_.push_back(static_cast<double>(r.spin) * spec.inertia_kgm2);
-    thrust_coeff_.push_back(r.efficiency * spec.k_thrust_N_per_rad2s2);
-    drag_coeff_.push_back(spec.k_drag_Nm_per_rad2s2);
+    thrust_coeff_.push_back(r.efficiency * (spec.k_thrust_N_per_rad2s2 * t.thrust_factor));
+    drag_coeff_.push_back(spec.k_drag_Nm_per_rad2s2 * t.torque_factor);
     friction_coeff_.push_back(spec.k_friction_Nm_s_per_rad);
     inertia_.push_back(spec.inertia_kgm2);
-    time_constant_.push_back(spec.motor_time_constant_s);
+    time_constant_.push_back(spec.motor_time_constant_s * t.time_constant_factor);
     w_min_.push_back(spec.speed_min_rad_s);
     w_max_.push_back(spec.speed_max_rad_s);
     keep_.push_back(0.0);  // sized with the others: prepare_lag then fills it without allocating

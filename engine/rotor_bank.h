@@ -27,6 +27,13 @@ struct RotorSums {
   double energy_J(double dt_s) const { return lanes_total(power_W) * dt_s; }
 };
 
+// A rotor as it truly is where it differs from the model the controller and allocator use (the
+// scenario's `uncertainty`): its thrust constant, reaction torque constant and motor time
+// constant times these.
+struct RotorTruth {
+  double thrust_factor = 1.0, torque_factor = 1.0, time_constant_factor = 1.0;
+};
+
 // The rotors' constants (the Model's): every rotor of a simulation ordered by body, each body's
 // rotors contiguous, as structure-of-arrays so that the per-step loops vectorise and touch memory
 // once; `rotor_id` maps back to the flat id. What changes is a RotorState in the same order
@@ -35,9 +42,10 @@ class RotorBank {
  public:
   RotorBank() = default;
   // Rotors of one body, positions relative to the body's centre of mass (frame B); returns the
-  // index of the body's first rotor. Call once per body, bodies in order.
+  // index of the body's first rotor. Call once per body, bodies in order. `truth`: each rotor's
+  // (in `rotors`' order), or empty for the nominal rotors.
   std::size_t add_body(std::span<const assembly::Rotor> rotors, const Eigen::Vector3d& com_m,
-                       const assembly::RotorSpec& spec);
+                       const assembly::RotorSpec& spec, std::span<const RotorTruth> truth = {});
 
   std::size_t size() const { return rotor_id_.size(); }
   // Every rotor at rest, within its speed range, not failed.

@@ -316,6 +316,32 @@ struct ScatterSpec {
   bool operator==(const ScatterSpec&) const = default;
 };
 
+// The true plant where it differs from the model the controllers and allocators use
+// (`uncertainty:`): fixed values, which a batch file draws. Per module (entry i for module i; a
+// shorter list leaves the rest nominal), per rotor k = 1..4: the true thrust constant, reaction
+// torque constant and motor time constant over the module's nominal ones. Module properties:
+// they go with the module through every merge.
+struct ModuleUncertainty {
+  std::array<double, 4> thrust_factor = {1.0, 1.0, 1.0, 1.0};
+  std::array<double, 4> torque_factor = {1.0, 1.0, 1.0, 1.0};
+  std::array<double, 4> motor_time_constant_factor = {1.0, 1.0, 1.0, 1.0};
+
+  bool operator==(const ModuleUncertainty&) const = default;
+};
+struct UncertaintySpec {
+  std::vector<ModuleUncertainty> modules;
+
+  bool operator==(const UncertaintySpec&) const = default;
+};
+
+// A steady wind (`wind:`): the air moves at `velocity_m_s` (world frame) everywhere, so each
+// module's drag acts on its velocity relative to it.
+struct WindSpec {
+  std::array<double, 3> velocity_m_s = {0.0, 0.0, 0.0};
+
+  bool operator==(const WindSpec&) const = default;
+};
+
 struct OutputsSpec {
   std::string dir = "out";  // used when the command line gives no --out
   // latch_loads.csv and the member forces in the replay (docs/structure.md): off by default, as
@@ -343,6 +369,8 @@ struct Scenario {
   PlanningSpec planning;  // read and written only with assembly.goal
   std::optional<ScatterSpec> scatter;  // with assembly.goal, instead of `initial`
   std::vector<Obstacle> obstacles;     // `obstacles:` static colliders of the field, in the order written
+  UncertaintySpec uncertainty;         // `uncertainty:` the true plant's differences from the nominal model
+  WindSpec wind;                       // `wind:` a steady wind
 
   bool operator==(const Scenario&) const = default;
 };

@@ -55,6 +55,7 @@ Simulation::Simulation(const scenario::Scenario& scenario, int threads, Unstarte
   model_.control_every = std::llround(scenario.sim.physics_rate_hz / scenario.sim.control_rate_hz);
   model_.record_every = std::llround(scenario.sim.physics_rate_hz / scenario.sim.record_rate_hz);
   model_.total_steps = std::llround(scenario.sim.duration_s * scenario.sim.physics_rate_hz);
+  wind_W_ = Eigen::Vector3d(scenario.wind.velocity_m_s[0], scenario.wind.velocity_m_s[1], scenario.wind.velocity_m_s[2]);
   struck_.reserve(8);  // grows only in a step in which more bodies than that strike obstacles
   contacts_.reserve(64);
   for (std::size_t i = 0; i < scenario.faults.size(); ++i) fault_order_.push_back(i);
@@ -104,11 +105,14 @@ int Simulation::index_of(BodyId id) const {
   return static_cast<int>(it - model_.bodies.begin());
 }
 
-const BodyState* Simulation::motion_before_step(BodyId id) const {
+const Simulation::StepStart* Simulation::step_start(int b) const {
   if (before_step_ != state_.steps) return nullptr;
-  // The body's index then, which a merge after sense may have shifted since.
-  for (std::size_t b = 0; b < before_id_.size(); ++b)
-    if (before_id_[b] == id) return &motion_before_[b];
+  const BodyId id = model_.bodies[static_cast<std::size_t>(b)].id;
+  // The body's index then: its index now unless a merge after sense shifted it.
+  const auto i = static_cast<std::size_t>(b);
+  if (i < before_id_.size() && before_id_[i] == id) return &step_start_[i];
+  for (std::size_t k = 0; k < before_id_.size(); ++k)
+    if (before_id_[k] == id) return &step_start_[k];
   return nullptr;
 }
 
@@ -258,9 +262,9 @@ void Simulation::plan_parallel_work() {
   took_over_.assign(n, 0);
   tilt_deg_.assign(n, 0.0);
   near_slot_.assign(model_.pairs.size(), 0);
-  motion_before_.assign(n, BodyState{});
-  before_id_.assign(n, kNoBody);
-  before_step_ = -1;
+  // Capacity only: after a merge the copies sense made before it still serve this step's record.
+  step_start_.reserve(n);
+  before_id_.reserve(n);
   model_.rotors.prepare(model_.dt_s);  // the lag factors, once: advance_sums then runs on many threads at once
 }
 
@@ -311,9 +315,21 @@ void Simulation::sense() {
       events_.emplace_back(event::Collision{time_s(), model_.bodies[b].id, kNoBody, o.obstacle, speed});
       struck_.push_back({static_cast<int>(b), speed, tilt_deg(before.q_WB)});
     }
-  // outputs.latch_loads: the state each body began the step with, for the loads recorded after it.
-  const bool keep_before = scenario_.outputs.latch_loads && state_.steps > 0 && record_due();  // not the start's reading
-  if (keep_before) before_step_ = state_.steps;
+  // outputs.latch_loads: each body as it began the step, for loads recorded after it (after
+  // every step: a run may end, and record, on any), with whether a capture pulled it (the pairs
+  // are still as the step began: dock comes after).
+  const bool keep_before = scenario_.outputs.latch_loads && state_.steps > 0;  // not the start's reading
+  if (keep_before) {
+    before_step_ = state_.steps;
+    step_start_.resize(model_.bodies.size());  // within the capacity reserved
+    before_id_.resize(model_.bodies.size());
+    for (StepStart& x : step_start_) x.pulled = false;
+    for (std::size_t k = 0; k < model_.pairs.size(); ++k)
+      if (state_.pairs[k].latch.state() == LatchState::Captured) {
+        step_start_[static_cast<std::size_t>(model_.pairs[k].body_a)].pulled = true;
+        step_start_[static_cast<std::size_t>(model_.pairs[k].body_b)].pulled = true;
+      }
+  }
   // On this thread, not in parallel: Bullet's step just wrote these bodies on this thread, and
   // reading them from another core moves their cache lines there and back again for the next
   // Bullet step (measured with 1024 free bodies: sense 28 -> 93 us, Bullet's step 419 -> 545 us).
@@ -328,7 +344,7 @@ void Simulation::sense() {
       }
     }
     if (keep_before) {
-      motion_before_[b] = state_.motion[b];
+      step_start_[b].motion = state_.motion[b];
       before_id_[b] = model_.bodies[b].id;
     }
     state_.motion[b] = world_->state(world_index);
@@ -482,7 +498,7 @@ void Simulation::apply_loads() {
       // All rotors of the body summed into one wrench: one Bullet call per body, not per rotor.
       const Eigen::Matrix3d R_BW = s.q_WB.conjugate().toRotationMatrix();
       const Eigen::Vector3d omega_B = R_BW * s.omega_W;
-      const Eigen::Vector3d velocity_B = R_BW * s.velocity_W;
+      const Eigen::Vector3d velocity_B = R_BW * (s.velocity_W - wind_W_);  // through the air
       RotorSums sums;
       if (b.rotor_count() <= kRotorBlock) {
         sums = bank.advance_sums(rotors, b.rotor_begin, b.rotor_end, dt_s);
@@ -499,7 +515,7 @@ void Simulation::apply_loads() {
     // Links: each module's own rotors and drag act on its own link, so that joint loads are real.
     const Eigen::Matrix3d R_WB = s.q_WB.toRotationMatrix();
     const Eigen::Vector3d omega_B = R_WB.transpose() * s.omega_W;
-    const Eigen::Vector3d velocity_B = R_WB.transpose() * s.velocity_W;
+    const Eigen::Vector3d velocity_B = R_WB.transpose() * (s.velocity_W - wind_W_);
     for (std::size_t m = 0; m < b.model.modules.size(); ++m) {
       const std::size_t first = b.rotor_begin + 4 * m;
       const RotorSums sums = bank.advance_sums(rotors, first, first + 4, dt_s);
@@ -898,7 +914,7 @@ void Simulation::merge(std::size_t pair_index) {
       continue;
     }
     BodyDesign& o = designs.emplace_back(std::move(model_.bodies[static_cast<std::size_t>(i)]));
-    o.rotor_begin = bank.add_body(o.model.rotors, o.model.mass_G.com_m, scenario_.module.rotor);
+    o.rotor_begin = bank.add_body(o.model.rotors, o.model.mass_G.com_m, scenario_.module.rotor, rotor_truths(scenario_, o.model.rotors));
     o.rotor_end = bank.size();
     flights.push_back(std::move(state_.bodies[static_cast<std::size_t>(i)]));
   }
@@ -987,7 +1003,7 @@ std::uint64_t Simulation::state_hash() const {
 
 // The structure first (what the model is made of: the merges, the bodies with their world
 // indices, the latch pairs watched with their pulls), then the field list.
-std::string Simulation::save_state(const ScenarioSections& sections) const {
+std::string Simulation::save_state(const ScenarioSections& sections, const LatchLoadTotals& latch_totals) const {
   StateWriter w;
   w(model_.merge_log);
   w(model_.bodies.size());
@@ -1002,6 +1018,17 @@ std::string Simulation::save_state(const ScenarioSections& sections) const {
     w(state_.pairs[k].pull.value);
   }
   const_cast<Simulation*>(this)->visit_state(w);
+  // Beside the state (what the outputs carry across, not hashed): each body as the last step
+  // began, for the latch loads of a record there, and the latch loads' totals.
+  w(before_step_);
+  w(before_id_.size());
+  for (std::size_t i = 0; i < before_id_.size(); ++i) {
+    w(before_id_[i].value);
+    w(const_cast<BodyState&>(step_start_[i].motion));
+    w(step_start_[i].pulled);
+  }
+  LatchLoadTotals totals = latch_totals;
+  w(totals);
   return frame_state(sections, w.bytes());
 }
 
@@ -1127,6 +1154,21 @@ void Simulation::restore(std::string_view body) {
     state_.pairs.push_back(std::move(p));
   }
   visit_state(r);
+  std::int64_t before_step = -1;
+  std::size_t kept = 0;
+  r(before_step);
+  r(kept);
+  if (kept > model_.bodies.size() || before_step > state_.steps) throw StateFileError("damaged: its step-start states do not fit it");
+  std::vector<BodyId> before_id(kept);
+  std::vector<StepStart> step_start(kept);
+  for (std::size_t i = 0; i < kept; ++i) {
+    std::int32_t id = -1;
+    r(id);
+    before_id[i] = BodyId{id};
+    r(step_start[i].motion);
+    r(step_start[i].pulled);
+  }
+  r(restored_latch_totals_);
   if (!r.at_end()) throw StateFileError("damaged: bytes beyond its state");
   check_restored();
   if (state_.steps >= model_.total_steps)
@@ -1174,6 +1216,13 @@ void Simulation::restore(std::string_view body) {
   world_->restore_state(restored_world_);
   restored_world_ = WorldState{};
   plan_parallel_work();  // reads the world (which bodies are links)
+  // The step-start states for the record at this step (outputs.latch_loads), as the saved run had them.
+  before_step_ = before_step;
+  step_start_.assign(step_start.begin(), step_start.end());
+  before_id_.assign(before_id.begin(), before_id.end());
+  step_start_.reserve(model_.bodies.size());
+  before_id_.reserve(model_.bodies.size());
+  restored_at_step_ = state_.steps;
   if (scenario_.docking.pull == scenario::PullModel::Constraint)
     for (const LatchPairState& p : state_.pairs)
       if (p.latch.state() == LatchState::Captured && !world_->has_pull(p.pull))

@@ -20,6 +20,7 @@
 #include "engine/docking.h"
 #include "engine/bullet/physics_world.h"
 #include "engine/events.h"
+#include "engine/latch_load_totals.h"
 #include "engine/lqr_controller.h"
 #include "engine/pid_controller.h"
 #include "engine/rotor_bank.h"
@@ -45,8 +46,10 @@ class Simulation {
   // a scenario that differs.
   Simulation(const scenario::Scenario& scenario, std::string_view saved_state, const ScenarioSections& sections,
              int threads = 1);
-  // The whole state after the last step, as a state file's bytes (engine/state_file.h).
-  std::string save_state(const ScenarioSections& sections) const;
+  // The whole state after the last step, as a state file's bytes (engine/state_file.h), with
+  // what the outputs carry across (not part of the state's hash): each body's state as the
+  // step began (for the latch loads of the record there) and `latch_totals` (the recorder's).
+  std::string save_state(const ScenarioSections& sections, const LatchLoadTotals& latch_totals = {}) const;
   int threads() const { return executor_.threads(); }
 
   void step();
@@ -77,9 +80,18 @@ class Simulation {
   const RotorState& rotor_state() const { return state_.rotors; }
   PhysicsWorld& world() { return *world_; }
   const PhysicsWorld& world() const { return *world_; }
-  // outputs.latch_loads: the body's pose and velocities as the step just taken began, kept by
-  // sense on record steps; nullptr otherwise, and for a body that a merge made in this step.
-  const BodyState* motion_before_step(BodyId id) const;
+  // outputs.latch_loads: the body as the step just taken began (its pose and velocities, and
+  // whether a capture pulled it during the step), kept by sense after every step; nullptr
+  // before the first step and for a body that a merge made in this step.
+  struct StepStart {
+    BodyState motion;
+    bool pulled = false;
+  };
+  const StepStart* step_start(int b) const;  // b: the body's index now
+  // A run continued from a saved state: the step it continued from and the latch loads' totals
+  // the saved run had reached (saved with save_state's `latch_totals`); -1 and zeros otherwise.
+  std::int64_t restored_at_step() const { return restored_at_step_; }
+  const LatchLoadTotals& restored_latch_totals() const { return restored_latch_totals_; }
   const scenario::Scenario& scenario() const { return scenario_; }
   int module_count() const { return model_.module_count; }
   bool record_due() const { return state_.steps % model_.record_every == 0; }
@@ -219,11 +231,14 @@ class Simulation {
   };
   std::vector<Struck> struck_;
   std::vector<std::uint64_t> contacts_;  // note_collisions: the pairs in contact after this step
-  // outputs.latch_loads: each body's motion as step before_step_ began, and its id (derived from
-  // the steps taken, not state: kept again by the next record step's sense).
-  std::vector<BodyState> motion_before_;
+  Eigen::Vector3d wind_W_ = Eigen::Vector3d::Zero();  // the scenario's steady wind: drag acts on the air speed
+  // outputs.latch_loads: each body as step before_step_ began, and its id (sense keeps them after
+  // every step; not State: a saved state carries them beside it).
+  std::vector<StepStart> step_start_;
   std::vector<BodyId> before_id_;
   std::int64_t before_step_ = -1;
+  std::int64_t restored_at_step_ = -1;
+  LatchLoadTotals restored_latch_totals_;
 };
 
 }  // namespace ftasim::engine

@@ -14,7 +14,7 @@ namespace ftasim::engine {
 // field list, engine/state_hash.h), and the FNV-1a hash of every byte before it. All integers
 // as 8 bytes little-endian; a text as its length and bytes.
 inline constexpr std::string_view kStateFileMagic = "FTASTATE";
-inline constexpr std::uint64_t kStateFormatVersion = 5;
+inline constexpr std::uint64_t kStateFormatVersion = 6;  // 6: the step-start states and latch totals beside the state
 
 // Each section's name and digest, in a fixed order (tools/scenario/scenario_digest.h makes them).
 using ScenarioSections = std::vector<std::pair<std::string, std::uint64_t>>;

@@ -233,7 +233,7 @@ AssemblyPlan plan_assembly(const AssemblyProblem& P) {
   if (P.faulty.empty()) {
     plan.assignment.assignment = optimal_assignment(plan.cost);
   } else {
-    plan.assignment = fault_aware_assignment(P.module, L, plan.cost, P.faulty);
+    plan.assignment = fault_aware_assignment(P.module, L, plan.cost, P.faulty, 0.25, P.check_point);
   }
   if (!plan.assignment.assignment.feasible) {
     plan.why = P.faulty.empty() ? "no assignment of the modules to the slots"
@@ -294,6 +294,7 @@ AssemblyPlan plan_assembly(const AssemblyProblem& P) {
     q.radius_m = radius[0];
     q.earliest_depart_s = t;
     q.seed = next_seed();
+    if (P.check_point) P.check_point();
     const Transfer tr = plan_transfer(air, q, S);
     if (!tr.planned) return fail(fmt::format("module {} (slot {}): {}", who[m], m, tr.why));
     air.end_reservation(at_start[who[m]], tr.depart_s);
@@ -339,7 +340,8 @@ AssemblyPlan plan_assembly(const AssemblyProblem& P) {
         q.radius_m = radius[k - 1];
         q.earliest_depart_s = formed[k - 1][c] + kSettle_s;
         q.seed = next_seed();
-        const Transfer tr = plan_transfer(air, q, S);
+        if (P.check_point) P.check_point();
+    const Transfer tr = plan_transfer(air, q, S);
         if (!tr.planned) return fail(fmt::format("the level-{} group of modules {} to {}: {}", k - 1, first, first + sub - 1, tr.why));
         // It leaves its forming place: what its modules held there ends.
         for (const Provisional& o : open)

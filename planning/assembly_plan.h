@@ -2,6 +2,7 @@
 #pragma once
 
 #include <cstdint>
+#include <functional>
 #include <string>
 #include <vector>
 
@@ -35,6 +36,9 @@ struct AssemblyProblem {
   double standoff_m = 0.5;                         // the staging stand-off (planning.standoff_m or docking.standoff_m)
   std::uint64_t seed = 1;                          // the run's: every OMPL query's seed is drawn from it
   Eigen::Vector3d field_min_m = Eigen::Vector3d(-20, -20, 0), field_max_m = Eigen::Vector3d(20, 20, 12);
+  // Called before each transfer is planned (the long part): a caller's chance to stop the
+  // planning by throwing (`ftasim run`'s Ctrl-C). Empty: never.
+  std::function<void()> check_point;
 };
 
 // One timed flight of the plan: a body (named by its receiving module, whose script flies it)

@@ -20,13 +20,14 @@ namespace {
 // the (module index within the assembly, factors) list.
 class MarginCache {
  public:
-  explicit MarginCache(const assembly::ModuleSpec& spec) : spec_(spec) {}
+  MarginCache(const assembly::ModuleSpec& spec, const std::function<void()>& check_point) : spec_(spec), check_point_(check_point) {}
 
   using Derated = std::vector<std::pair<int, std::array<double, 4>>>;  // sorted by module
 
   double margin(int level, const Derated& derated) {
     const auto key = std::make_pair(level, derated);
     if (const auto it = cache_.find(key); it != cache_.end()) return it->second;
+    if (check_point_) check_point_();
     assembly::HoverProblem p = problem(level);
     std::vector<int> failed;
     for (const auto& [module, factor] : derated)
@@ -51,6 +52,7 @@ class MarginCache {
   }
 
   assembly::ModuleSpec spec_;
+  const std::function<void()>& check_point_;
   std::map<int, assembly::HoverProblem> problems_;
   std::map<std::pair<int, Derated>, double> cache_;
 };
@@ -58,7 +60,8 @@ class MarginCache {
 }  // namespace
 
 FaultAwareAssignment fault_aware_assignment(const assembly::ModuleSpec& spec, int level, const Eigen::MatrixXd& cost,
-                                            std::span<const FaultyModule> faulty, double min_margin_share) {
+                                            std::span<const FaultyModule> faulty, double min_margin_share,
+                                            const std::function<void()>& check_point) {
   const int slots = static_cast<int>(assembly::modules_in_level(level));
   const int candidates = static_cast<int>(cost.cols());
   if (cost.rows() != slots) throw std::invalid_argument("fault_aware_assignment: one cost row per slot of the target");
@@ -74,7 +77,7 @@ FaultAwareAssignment fault_aware_assignment(const assembly::ModuleSpec& spec, in
   for (int c = 0; c < candidates; ++c)
     if (!is_faulty[static_cast<std::size_t>(c)]) healthy.push_back(c);
 
-  MarginCache margins(spec);
+  MarginCache margins(spec, check_point);
   FaultAwareAssignment best;
   best.healthy_margin = margins.margin(level, {});
   std::vector<double> healthy_margin_of_level(static_cast<std::size_t>(level + 1));

@@ -3,6 +3,7 @@
 
 #include <array>
 #include <cstdint>
+#include <functional>
 #include <span>
 #include <vector>
 
@@ -38,7 +39,10 @@ struct FaultAwareAssignment {
 // optimal_assignment for each placement. The margin is exact (every facet) up to level 2; from
 // level 3 on, the certified lower bound of assembly::control_margin_bounds. Not feasible when no
 // placement is admissible or the healthy candidates cannot fill the rest.
+// `check_point` is called before each margin not yet known is computed (the long part; it may
+// throw to stop).
 FaultAwareAssignment fault_aware_assignment(const assembly::ModuleSpec& spec, int level, const Eigen::MatrixXd& cost,
-                                            std::span<const FaultyModule> faulty, double min_margin_share = 0.25);
+                                            std::span<const FaultyModule> faulty, double min_margin_share = 0.25,
+                                            const std::function<void()>& check_point = {});
 
 }  // namespace ftasim::planning

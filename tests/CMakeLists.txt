@@ -51,6 +51,7 @@ add_executable(engine_tests
   engine/recorder_test.cpp
   engine/rotor_bank_test.cpp
   engine/latch_loads_test.cpp
+  engine/plant_uncertainty_test.cpp
   engine/random_stream_test.cpp
   engine/initial_contacts_test.cpp
   engine/body_model_test.cpp
@@ -98,6 +99,7 @@ add_executable(tools_tests
   tools/scenario/docking_scenarios_test.cpp
   tools/scenario/thread_identity_test.cpp
   tools/scenario/state_restore_test.cpp
+  tools/scenario/latch_loads_docking_test.cpp
   tools/cli/cli_test.cpp
   tools/cli/run_command_test.cpp
   tools/cli/state_file_test.cpp

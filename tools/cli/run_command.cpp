@@ -107,7 +107,7 @@ int run(const RunOptions& o) {
   // A self-assembly is planned first, then its plan flies (planned.yaml: the same flight).
   std::optional<plan::PlannedScenario> planned;
   if (loaded.assembly.goal) {
-    planned = plan::plan_scenario(loaded);
+    planned = plan::plan_scenario(loaded, [] { stop_if_interrupted(); });  // Ctrl-C stops the planning too
     if (!planned->plan.planned) {
       std::cerr << engine::printable(fmt::format("ftasim run: {}: no plan: {}", o.scenario_path, planned->plan.why)) << '\n';
       return kExitFailure;
@@ -192,12 +192,12 @@ int run(const RunOptions& o) {
              s.sim.physics_rate_hz,
              o.from_state ? fmt::format(", continued from {} at {:.9g} s", engine::printable(*o.from_state), sim.time_s()) : "");
   std::fflush(stdout);
-  std::string state;  // the saved state, once its step is reached
-  const auto save_if_due = [&] {
-    if (save_step && sim.steps() == *save_step) state = sim.save_state(sections);
-  };
   const auto start = std::chrono::steady_clock::now();
   engine::RunRecorder recorder(dir, sim);
+  std::string state;  // the saved state, once its step is reached (after its record: the totals count it)
+  const auto save_if_due = [&] {
+    if (save_step && sim.steps() == *save_step) state = sim.save_state(sections, recorder.latch_totals());
+  };
   recorder.add_file("scenario.resolved.yaml", resolved);
   recorder.add_file("model.json", model);
   if (planned) {

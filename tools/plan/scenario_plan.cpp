@@ -93,7 +93,7 @@ planning::AssemblyProblem assembly_problem(const scenario::Scenario& s) {
   return p;
 }
 
-PlannedScenario plan_scenario(const scenario::Scenario& given) {
+PlannedScenario plan_scenario(const scenario::Scenario& given, const std::function<void()>& check_point) {
   PlannedScenario out;
   scenario::Scenario s = given;
   if (s.scatter) {
@@ -105,7 +105,9 @@ PlannedScenario plan_scenario(const scenario::Scenario& given) {
     }
     s.scatter.reset();
   }
-  out.plan = planning::plan_assembly(assembly_problem(s));
+  planning::AssemblyProblem problem = assembly_problem(s);
+  problem.check_point = check_point;
+  out.plan = planning::plan_assembly(problem);
   if (!out.plan.planned) return out;
   for (std::size_t c = 0; c < s.initial.size(); ++c)
     if (!s.initial[c].faults.empty() && out.plan.slot_of_candidate[c] < 0) ++out.spares_used;

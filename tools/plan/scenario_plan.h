@@ -1,6 +1,7 @@
 // A self-assembly scenario planned: the problem the planner is given, the scripted scenario its plan flies, and plan.json.
 #pragma once
 
+#include <functional>
 #include <string>
 
 #include <nlohmann/json.hpp>
@@ -30,7 +31,8 @@ std::vector<scenario::InitialBody> scatter_modules(const scenario::Scenario& s);
 // Plans the scenario (which has assembly.goal; a scatter is drawn first). The scripted scenario
 // gives the modules the plan leaves out (spares) the ids after the target's, in the order
 // listed, and no waypoints: each stays where it started.
-PlannedScenario plan_scenario(const scenario::Scenario& s);
+// `check_point`: called before each transfer is planned (it may throw to stop the planning).
+PlannedScenario plan_scenario(const scenario::Scenario& s, const std::function<void()>& check_point = {});
 
 // plan.json: the assignment with its costs, the schedule, every flight's timed knots with its
 // planner, iterations and length, and the predicted assembly time.

@@ -12,7 +12,7 @@ engine::ScenarioSections scenario_sections(const Scenario& scenario) {
   const YAML::Node root = YAML::Load(resolved_yaml(scenario));
   engine::ScenarioSections out;
   const YAML::Node& sections = root;
-  for (const char* name : {"module", "assembly", "initial", "obstacles", "payloads", "controller", "docking", "sim"}) {
+  for (const char* name : {"module", "assembly", "initial", "obstacles", "payloads", "uncertainty", "wind", "controller", "docking", "sim"}) {
     // A field without obstacles has no such section: a null one, the same for every such field.
     YAML::Node section = sections[name] ? YAML::Clone(sections[name]) : YAML::Node(YAML::NodeType::Null);
     // What a continuation may change: how long it runs, and its seed (random streams re-derived).

@@ -775,6 +775,34 @@ void read_sim(MapReader& m, SimSpec& s, const std::string& scenario_file, int as
   if (rotor_commands) s.rotor_commands = read_rotor_commands_key(*rotor_commands, scenario_file, assembly_level);
 }
 
+// Factors of the true plant over the nominal model (`uncertainty`): positive, within 10 either way.
+constexpr Range kPlantFactor{0.1, 10.0, "", false};
+constexpr Range kWindSpeed{-100.0, 100.0, "m/s"};
+
+// `uncertainty.modules`: entry i for module i, at most one per module of the target and its spares.
+void read_uncertainty(MapReader& m, UncertaintySpec& u, int modules) {
+  if (const std::optional<Value> list = m.get("modules")) {
+    const std::vector<Value> items = list->items();
+    if (static_cast<int>(items.size()) > modules)
+      list->fail(fmt::format("{} entries for {} module{}: at most one per module", items.size(), modules, modules == 1 ? "" : "s"));
+    for (const Value& item : items) {
+      MapReader e(item);
+      ModuleUncertainty mu;
+      e.read("thrust_factor", mu.thrust_factor, kPlantFactor);
+      e.read("torque_factor", mu.torque_factor, kPlantFactor);
+      e.read("motor_time_constant_factor", mu.motor_time_constant_factor, kPlantFactor);
+      e.finish();
+      u.modules.push_back(mu);
+    }
+  }
+  m.finish();
+}
+
+void read_wind(MapReader& m, WindSpec& w) {
+  m.read("velocity_m_s", w.velocity_m_s, kWindSpeed);
+  m.finish();
+}
+
 void read_outputs(MapReader& m, OutputsSpec& o) {
   m.read("dir", o.dir, true);
   m.read("latch_loads", o.latch_loads, {{"true", true}, {"false", false}});
@@ -794,7 +822,7 @@ Scenario read_root(const YAML::Node& root_node, const std::string& file) {
   // a wrong level in `initial`, and "fromat" as a missing format. Every section listed here is
   // read below (the loader test reads a file that has them all).
   for (const char* key : {"name", "description", "module", "assembly", "initial", "scatter", "obstacles", "payloads",
-                          "faults", "controller", "docking", "planning", "sim", "outputs"})
+                          "faults", "uncertainty", "wind", "controller", "docking", "planning", "sim", "outputs"})
     root.has(key);
   root.finish();
   root.require("format");
@@ -821,6 +849,10 @@ Scenario read_root(const YAML::Node& root_node, const std::string& file) {
     for (const auto& [key, given] : {std::pair{"payloads", !s.payloads.empty()}, std::pair{"faults", !s.faults.empty()}})
       if (given)
         root.fail(key, fmt::format("`{}` names modules by id, which a self-assembly's planner assigns (assembly.goal)", key));
+  // Per module by id: the target's modules and the spares listed (a goal's: the target's, by the
+  // slot the planner gives each).
+  root.section("uncertainty", [&](MapReader& m) { read_uncertainty(m, s.uncertainty, modules_in(s.assembly.level) + spares); });
+  root.section("wind", [&](MapReader& m) { read_wind(m, s.wind); });
   root.section("controller", [&](MapReader& m) { read_controller(m, s.controller); });
   root.section("docking", [&](MapReader& m) { read_docking(m, s.docking); });
   if (root.has("planning") && !s.assembly.goal)

@@ -279,6 +279,20 @@ std::string resolved_yaml(const Scenario& s) {
     o.word(2, "detection", fault_detection_word(f.detection));
     if (f.detection == FaultDetection::Delayed) o.number(2, "delay_s", f.delay_s);
   }
+  // Absent when nominal, so that files without them read and digest as before.
+  if (!s.uncertainty.modules.empty()) {
+    o.line(0, "uncertainty:");
+    o.line(1, "modules:");
+    for (const ModuleUncertainty& m : s.uncertainty.modules) {
+      o.list(2, "- thrust_factor", m.thrust_factor);
+      o.list(3, "torque_factor", m.torque_factor);
+      o.list(3, "motor_time_constant_factor", m.motor_time_constant_factor);
+    }
+  }
+  if (s.wind != WindSpec{}) {
+    o.line(0, "wind:");
+    o.list(1, "velocity_m_s", s.wind.velocity_m_s);
+  }
   write_controller(o, s.controller);
   write_docking(o, s.docking);
   if (s.assembly.goal) {  // the planner's settings: a self-assembly's only

@@ -66,7 +66,17 @@ void expect_continuation(const fs::path& whole, const fs::path& continued, doubl
     ASSERT_TRUE(same(fa.module_pose, fb.module_pose) && same(fa.rotor_speed_rad_s, fb.rotor_speed_rad_s) &&
                 same(fa.module_body, fb.module_body) && same(fa.rotor_flags, fb.rotor_flags))
         << "frame at " << fa.t_s << " s";
+    ASSERT_TRUE(same(a.member_forces(first + i), b.member_forces(i))) << "member forces at " << fa.t_s << " s";
   }
+  // The latch loads (outputs.latch_loads): every row from T on, the record at T included.
+  ASSERT_EQ(fs::exists(continued / "latch_loads.csv"), fs::exists(whole / "latch_loads.csv"));
+  if (!fs::exists(whole / "latch_loads.csv")) return;
+  const auto loads = lines_of(slurp(whole / "latch_loads.csv")), loads_tail = lines_of(slurp(continued / "latch_loads.csv"));
+  std::vector<std::string> loads_after(loads.begin() + 1, loads.end());
+  std::erase_if(loads_after, [&](const std::string& r) { return time_of_row(r) < t_s - 1e-9; });
+  EXPECT_EQ(std::vector<std::string>(loads_tail.begin() + 1, loads_tail.end()), loads_after);
+  ASSERT_FALSE(loads_after.empty());
+  EXPECT_NEAR(time_of_row(loads_after.front()), t_s, 1e-9) << "the record at T has its loads";
 }
 
 void expect_saved_and_continued(const std::string& scenario, const std::string& t, const std::string& threads = "1") {
@@ -97,6 +107,10 @@ TEST(StateFile, ContinuedAfterMergesAsTheWholeRun) { expect_saved_and_continued(
 TEST(StateFile, ContinuedInTheLinksRepresentationAsTheWholeRun) {
   expect_saved_and_continued("scenarios/hover_level2_payload.yaml", "1.5");
 }
+
+// At the manoeuvre's peak: the record at T needs the state its step began with, and the
+// summary's latch totals count the saved run's records once.
+TEST(StateFile, LatchLoadsContinueAsTheWholeRun) { expect_saved_and_continued("scenarios/loads_level2_manoeuvre.yaml", "4.18"); }
 
 TEST(StateFile, ContinuedWhileRestingOnTheGroundAsTheWholeRun) {
   expect_saved_and_continued("scenarios/takeoff_tour_landing.yaml", "0.5");

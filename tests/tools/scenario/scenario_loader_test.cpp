@@ -450,6 +450,17 @@ TEST(ScenarioLoader, LatchLoadsAreTrueOrFalse) {
   EXPECT_EQ(error_of(kHead + "outputs:\n  latch_load: true\n"), "x.yaml:3:3: outputs: unknown key \"latch_load\"; did you mean \"latch_loads\"?");
 }
 
+TEST(ScenarioLoader, UncertaintyAndWindAreCheckedAtTheirKeys) {
+  EXPECT_EQ(error_of(kHead + "uncertainty:\n  modules:\n    - {thrust_factor: [1, 1, 0, 1]}\n"),
+            "x.yaml:4:30: uncertainty.modules[0].thrust_factor[2]: expected a number from 0.1 to 10, got 0");
+  EXPECT_EQ(error_of(kHead + "uncertainty:\n  modules: [{}, {}]\n"),
+            "x.yaml:3:3: uncertainty.modules: 2 entries for 1 module: at most one per module");
+  EXPECT_EQ(error_of(kHead + "uncertainty:\n  modules: [{mass_factor: 1}]\n"),
+            "x.yaml:3:14: uncertainty.modules[0]: unknown key \"mass_factor\"");
+  EXPECT_EQ(error_of(kHead + "wind: {velocity_m_s: [200, 0, 0]}\n"),
+            "x.yaml:2:23: wind.velocity_m_s[0]: expected a number from -100 to 100 m/s, got 200");
+}
+
 TEST(ScenarioLoader, FixedLengthLists) {
   EXPECT_EQ(error_of(kHead + "initial:\n  - level: 0\n    position_m: [0, 1]\n"),
             "x.yaml:4:5: initial[0].position_m: expected a list of 3 numbers, got 2 items");

@@ -218,6 +218,28 @@ TEST(ScenarioWriter, FaultsRoundTrip) {
   EXPECT_NE(resolved_yaml(parse_scenario("format: ftasim/1\n", "m.yaml")).find("\nfaults: []\n"), std::string::npos);
 }
 
+TEST(ScenarioWriter, UncertaintyAndWindRoundTripAndAreAbsentWhenNominal) {
+  const Scenario loaded = parse_scenario(
+      "format: ftasim/1\nassembly: {level: 1}\nuncertainty:\n  modules:\n    - {}\n"
+      "    - {thrust_factor: [0.9, 1, 1.05, 1], torque_factor: [1, 1.2, 1, 1], motor_time_constant_factor: [1, 1, 1, 2]}\n"
+      "wind: {velocity_m_s: [3, -1, 0.5]}\n",
+      "u.yaml");
+  ASSERT_EQ(loaded.uncertainty.modules.size(), 2u);
+  EXPECT_EQ(loaded.uncertainty.modules[0], ModuleUncertainty{});
+  EXPECT_EQ(loaded.uncertainty.modules[1].thrust_factor[0], 0.9);
+  EXPECT_EQ(loaded.uncertainty.modules[1].torque_factor[1], 1.2);
+  EXPECT_EQ(loaded.uncertainty.modules[1].motor_time_constant_factor[3], 2.0);
+  EXPECT_EQ(loaded.wind.velocity_m_s[1], -1.0);
+  const std::string text = resolved_yaml(loaded);
+  EXPECT_NE(text.find("wind:\n  velocity_m_s: [3, -1, 0.5]\n"), std::string::npos) << text;
+  const Scenario again = parse_scenario(text, loaded.source);
+  EXPECT_EQ(again, loaded);
+  EXPECT_EQ(resolved_yaml(again), text);
+  const std::string plain = resolved_yaml(parse_scenario("format: ftasim/1\n", "m.yaml"));
+  EXPECT_EQ(plain.find("uncertainty:"), std::string::npos);
+  EXPECT_EQ(plain.find("wind:"), std::string::npos);
+}
+
 TEST(ScenarioWriter, ASelfAssemblyRoundTripsWithItsGoalFreeModulesAndPlanning) {
   const Scenario loaded = parse_scenario(
       "format: ftasim/1\nassembly: {level: 1, goal: {position_m: [1, 2, 3], yaw_deg: 30}}\ninitial:\n"
