@@ -37,6 +37,8 @@ enum class RandomPurpose : std::uint32_t {
   Faults = 1,    // rotor-fault times and rotors (scenario `faults`)
   Planning = 2,  // the seed of each OMPL query of a self-assembly plan, in the plan's order
   Scatter = 3,   // the modules a `scatter:` places: positions, then heading, module by module
+  BatchRun = 4,  // a batch's run seeds: run i's seed is draw i under the batch's seed (tools/batch/batch_sampling.h)
+  BatchSample = 5,  // a batch run's sampled values, under the run's seed, in the order the batch file lists them
 };
 
 // Draw n of purpose p under seed s is the n-th 64-bit word of the sequence

@@ -26,11 +26,16 @@ add_library(ftasim_tools STATIC
   bench/render_bench.cpp
   bench/faults_bench.cpp
   bench/loads_bench.cpp
+  batch/batch_sampling.cpp
+  batch/batch_statistics.cpp
 )
 # profile.json names the version and build type of the binary that timed the run.
 set_source_files_properties(cli/run_profile.cpp PROPERTIES COMPILE_DEFINITIONS
   "FTASIM_VERSION=\"${PROJECT_VERSION}\";FTASIM_BUILD_TYPE=\"$<CONFIG>\"")
 target_link_libraries(ftasim_tools PUBLIC ftasim_engine ftasim_assembly ftasim_planning ftasim_render yaml-cpp CLI11::CLI11 nlohmann_json::nlohmann_json fmt::fmt)
+# Boost.Math (header-only): the normal and beta quantiles of the batch statistics and sampling.
+find_package(Boost 1.74 REQUIRED)
+target_link_libraries(ftasim_tools PRIVATE Boost::headers)
 # MuJoCo 2.2.2, the baseline of `ftasim bench`; its headers stay inside tools/bench/mujoco_scene.cpp
 # (an imported target: they are system headers, so its warnings stay out of ours).
 # Debian's config also names /usr/include/libqhull_r/ (from libqhull-dev, which mujoco.h never

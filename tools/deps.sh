@@ -14,6 +14,8 @@ PACKAGES=(
   libompl-dev libboost-serialization-dev libboost-filesystem-dev libboost-system-dev
   # tools/: command line, scenario files, outputs
   libyaml-cpp-dev libcli11-dev nlohmann-json3-dev libfmt-dev libpng-dev
+  # tools/batch/: Boost.Math (header-only) for the batch statistics' quantiles
+  libboost-dev
   # renderer: headless EGL on Mesa's llvmpipe
   libegl-dev libegl-mesa0 libgl1-mesa-dri libgles-dev libopengl-dev
   # renderer: the overlay's text (FreeType and the DejaVu Sans Mono font)
