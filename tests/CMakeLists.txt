@@ -102,6 +102,7 @@ add_executable(tools_tests
   tools/scenario/latch_loads_docking_test.cpp
   tools/batch/batch_sampling_test.cpp
   tools/batch/batch_statistics_test.cpp
+  tools/batch/key_path_test.cpp
   tools/cli/cli_test.cpp
   tools/cli/run_command_test.cpp
   tools/cli/state_file_test.cpp
