@@ -1,4 +1,4 @@
-// Latch loads through docking (dock_level2.yaml recorded at every step): a merge in a record step leaves every other solved body's loads in place, and a new body's ports are numbered as the target's.
+// Latch loads through docking (dock_level2.yaml recorded at every step): a merge in a record step leaves every other solved body's loads in place, a body a capture pulls is not solved, and a new body's ports are numbered as the target's.
 #include <filesystem>
 #include <map>
 #include <set>
@@ -22,7 +22,7 @@ std::set<std::int32_t> solved_bodies(const engine::LatchLoads& loads) {
   return ids;
 }
 
-TEST(LatchLoadsDocking, AMergeInARecordStepKeepsTheOtherBodiesLoads) {
+TEST(LatchLoadsDocking, MergesKeepTheOtherBodiesLoadsAndPulledBodiesHaveNone) {
   Scenario s = load_scenario((fs::path(FTASIM_SOURCE_DIR) / "scenarios" / "dock_level2.yaml").string());
   s.sim.record_rate_hz = s.sim.physics_rate_hz;  // every step a record
   s.outputs.latch_loads = true;
@@ -31,11 +31,19 @@ TEST(LatchLoadsDocking, AMergeInARecordStepKeepsTheOtherBodiesLoads) {
   const std::vector<assembly::Port> target = assembly::assembly_ports(s.assembly.level);
   std::set<std::int32_t> before;
   int merge_steps_checked = 0;
+  int pulled_steps = 0;
   while (!sim.finished()) {
     const int merges = sim.merges();
+    // The bodies a capture pulls during this step (captured as it begins): no loads for them.
+    std::set<std::int32_t> pulled;
+    for (std::size_t k = 0; k < sim.model().pairs.size(); ++k)
+      if (sim.state().pairs[k].latch.state() == engine::LatchState::Captured)
+        for (const int b : {sim.model().pairs[k].body_a, sim.model().pairs[k].body_b}) pulled.insert(sim.body_id(b).value);
     sim.step();
     loads.compute(sim);
     const std::set<std::int32_t> now = solved_bodies(loads);
+    for (const std::int32_t id : pulled) EXPECT_FALSE(now.count(id)) << "body " << id << " solved while a capture pulled it";
+    pulled_steps += pulled.empty() ? 0 : 1;
     for (const engine::LatchLoadRow& r : loads.rows()) {
       // The port is the target's, joining the row's modules.
       ASSERT_GE(r.port, 0);
@@ -58,6 +66,7 @@ TEST(LatchLoadsDocking, AMergeInARecordStepKeepsTheOtherBodiesLoads) {
     before = now;
   }
   EXPECT_GE(merge_steps_checked, 1) << "no merge happened beside a solved body";
+  EXPECT_GT(pulled_steps, 100) << "no capture pulled a body";
   EXPECT_GT(loads.solves(), 1000);
   EXPECT_LT(loads.max_residual_N(), 1e-6);
 }
