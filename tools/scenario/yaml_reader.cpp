@@ -423,6 +423,12 @@ bool MapReader::has(const std::string& key) {
   return find(key) != nullptr;
 }
 
+std::vector<std::string> MapReader::keys() const {
+  std::vector<std::string> out;
+  for (const Entry& e : entries_) out.push_back(e.key);
+  return out;
+}
+
 std::string MapReader::path(const std::string& key) const {
   return self_.path().empty() ? key : self_.path() + "." + key;
 }

@@ -180,6 +180,8 @@ class MapReader {
   bool section(const std::string& key, const std::function<void(MapReader&)>& read_section);
 
   bool has(const std::string& key);
+  // Every key of the map, in file order (for maps whose keys are names the file chooses).
+  std::vector<std::string> keys() const;
   std::string path(const std::string& key) const;  // this map's path joined with `key`
   const std::string& path() const { return self_.path(); }
   Place place(const std::string& key) const;  // the key's place when present, else the map's
