@@ -31,6 +31,7 @@ add_library(ftasim_tools STATIC
   batch/key_path.cpp
   batch/success_expression.cpp
   batch/batch_file.cpp
+  batch/batch_run.cpp
 )
 # profile.json names the version and build type of the binary that timed the run.
 set_source_files_properties(cli/run_profile.cpp PROPERTIES COMPILE_DEFINITIONS
