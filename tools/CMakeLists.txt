@@ -32,6 +32,7 @@ add_library(ftasim_tools STATIC
   batch/success_expression.cpp
   batch/batch_file.cpp
   batch/batch_run.cpp
+  batch/batch_flight.cpp
 )
 # profile.json names the version and build type of the binary that timed the run.
 set_source_files_properties(cli/run_profile.cpp PROPERTIES COMPILE_DEFINITIONS

@@ -32,6 +32,9 @@ RunInputs run_inputs(const BatchFile& batch, std::int64_t index) {
   }
   base.sim.seed = r.seed;
   YAML::Node root = YAML::Load(scenario::resolved_yaml(base));
+  // The resolved file leaves out a calm `wind`: written out when a key names it.
+  const bool names_wind = std::any_of(batch.vary.begin(), batch.vary.end(), [](const Varied& v) { return v.key[0].key == "wind"; });
+  if (names_wind && !root["wind"]) root["wind"]["velocity_m_s"] = YAML::Load("[0, 0, 0]");
   engine::RandomStream stream(r.seed, engine::RandomPurpose::BatchSample);
   for (const Varied& v : batch.vary) {
     std::vector<KeyPath> paths;

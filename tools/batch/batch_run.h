@@ -19,7 +19,8 @@ struct RunInputs {
 };
 
 // Run `index`'s inputs. The base is the base scenario's resolved file, with uncertainty.modules
-// written out for every module (the target's and the spares listed) when a key names it; each
+// written out for every module (the target's and the spares listed), and `wind`, when a key
+// names them; each
 // vary entry's [*] expanded over the lists there, one draw per concrete path; sim.seed set to
 // the run's seed (before the values, so a key may still set it). ScenarioError when a drawn
 // value does not fit its key (the run fails with it).
