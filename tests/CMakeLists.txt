@@ -107,6 +107,7 @@ add_executable(tools_tests
   tools/batch/batch_file_test.cpp
   tools/batch/batch_run_test.cpp
   tools/batch/batch_flight_test.cpp
+  tools/batch/batch_runner_test.cpp
   tools/cli/cli_test.cpp
   tools/cli/run_command_test.cpp
   tools/cli/state_file_test.cpp

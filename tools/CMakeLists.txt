@@ -33,6 +33,7 @@ add_library(ftasim_tools STATIC
   batch/batch_file.cpp
   batch/batch_run.cpp
   batch/batch_flight.cpp
+  batch/batch_runner.cpp
 )
 # profile.json names the version and build type of the binary that timed the run.
 set_source_files_properties(cli/run_profile.cpp PROPERTIES COMPILE_DEFINITIONS
