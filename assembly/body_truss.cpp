@@ -132,6 +132,12 @@ BodyTruss::BodyTruss(const ModuleSpec& spec, int level, std::span<const ModuleId
   joint_load_.assign(t.joints_m.size(), Eigen::Vector3d::Zero());
 }
 
+std::vector<Port> BodyTruss::ports() const {
+  std::vector<Port> out;
+  for (const PortMap& p : port_) out.push_back(p.load.port);
+  return out;
+}
+
 std::span<const Eigen::Vector3d> BodyTruss::last_module_loads(std::size_t module) const {
   return std::span<const Eigen::Vector3d>(local_).subspan(10 * module, module_[module].joints.size());
 }

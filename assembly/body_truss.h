@@ -60,6 +60,8 @@ class BodyTruss {
   void solve(const BodyMotion& motion, const BodyExternalLoads& loads, BodyTrussResult& out) const;
 
   const Truss& truss() const { return solver_.truss(); }
+  // The ports between two of the body's modules, in the order solve() gives their loads.
+  std::vector<Port> ports() const;
   std::size_t modules() const { return modules_.size(); }
   // For the tests: each module's lumped joint masses, and the joint loads of the last solve split
   // by module (module m's own loads at its joints: what its side of a shared joint receives).

@@ -65,12 +65,8 @@ LatchLoads::Body* LatchLoads::body_for(const Simulation& sim, int b) {
   slot->rotor_couple.assign(4 * n, Eigen::Vector3d::Zero());
   slot->module_force.assign(n, Eigen::Vector3d::Zero());
   slot->module_couple.assign(n, Eigen::Vector3d::Zero());
-  // The port list is the BodyTruss's, in assembly_ports order of the group: solve once with no
-  // load to read it.
-  slot->truss->solve(assembly::BodyMotion{},
-                     {slot->rotor_force, slot->rotor_couple, slot->module_force, slot->module_couple}, slot->result);
-  for (const assembly::PortLoad& p : slot->result.ports) {
-    const auto it = index_of.find({p.port.module_a.value + m.first_module, p.port.module_b.value + m.first_module});
+  for (const assembly::Port& p : slot->truss->ports()) {
+    const auto it = index_of.find({p.module_a.value + m.first_module, p.module_b.value + m.first_module});
     if (it == index_of.end()) throw std::logic_error("a body's port is not among the target assembly's");
     slot->port_index.push_back(it->second);
   }
@@ -96,6 +92,7 @@ void LatchLoads::compute(const Simulation& sim) {
       }
   }
   const bool count = sim.steps() != recounted_step_;
+  const Eigen::Vector3d wind_W(scenario_.wind.velocity_m_s[0], scenario_.wind.velocity_m_s[1], scenario_.wind.velocity_m_s[2]);
   for (int b = 0; b < sim.body_count(); ++b) {
     const BodyDesign& d = sim.body(b);
     const BodyModel& m = d.model;
@@ -126,7 +123,6 @@ void LatchLoads::compute(const Simulation& sim) {
     motion.omega_rad_s = R0.transpose() * w;
 
     // The loads of the step: the rotors at the speeds it flew, drag at the air speeds it began with.
-    const Eigen::Vector3d wind_W(scenario_.wind.velocity_m_s[0], scenario_.wind.velocity_m_s[1], scenario_.wind.velocity_m_s[2]);
     const Eigen::Vector3d velocity_B = R0.transpose() * (before->velocity_W - wind_W);  // through the air, as the step's drag
     for (std::size_t j = 0; j < d.rotor_count(); ++j)
       sim.rotors().rotor_load(sim.rotor_state(), d.rotor_begin + j, motion.omega_rad_s, body->rotor_force[j], body->rotor_couple[j]);

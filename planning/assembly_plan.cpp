@@ -233,7 +233,7 @@ AssemblyPlan plan_assembly(const AssemblyProblem& P) {
   if (P.faulty.empty()) {
     plan.assignment.assignment = optimal_assignment(plan.cost);
   } else {
-    plan.assignment = fault_aware_assignment(P.module, L, plan.cost, P.faulty, 0.25, P.check_point);
+    plan.assignment = fault_aware_assignment(P.module, L, plan.cost, P.faulty, kMinMarginShare, P.check_point);
   }
   if (!plan.assignment.assignment.feasible) {
     plan.why = P.faulty.empty() ? "no assignment of the modules to the slots"

@@ -41,8 +41,9 @@ struct FaultAwareAssignment {
 // placement is admissible or the healthy candidates cannot fill the rest.
 // `check_point` is called before each margin not yet known is computed (the long part; it may
 // throw to stop).
+inline constexpr double kMinMarginShare = 0.25;  // the default share of the healthy margin kept
 FaultAwareAssignment fault_aware_assignment(const assembly::ModuleSpec& spec, int level, const Eigen::MatrixXd& cost,
-                                            std::span<const FaultyModule> faulty, double min_margin_share = 0.25,
+                                            std::span<const FaultyModule> faulty, double min_margin_share = kMinMarginShare,
                                             const std::function<void()>& check_point = {});
 
 }  // namespace ftasim::planning
